@@ -1,0 +1,52 @@
+# One helper per kind of target (after COLMAP's COLMAP_ADD_LIBRARY / COLMAP_ADD_TEST), so each
+# module's CMakeLists.txt is a short list of sources and dependencies.
+#
+#   textile_add_library(NAME core SRCS a.cc b.cc DEPS opencv_core)  -> target textile_core,
+#                                                                       alias textile::core
+#   textile_add_executable(NAME textile-synth SRCS main.cc DEPS textile::synth)  -> bin/
+#   textile_add_test(NAME npy_test SRCS npy_test.cc DEPS textile::core)  -> gtest + ctest
+#   textile_add_benchmark(NAME ps_benchmark SRCS ps_benchmark.cc DEPS ...)  -> bin/, not a test
+
+set(TEXTILE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+
+function(textile_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(textile_${ARG_NAME} ${ARG_SRCS})
+  add_library(textile::${ARG_NAME} ALIAS textile_${ARG_NAME})
+  target_include_directories(textile_${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(textile_${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_options(textile_${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
+endfunction()
+
+function(textile_add_executable)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS})
+  target_compile_options(${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
+endfunction()
+
+# Tests run from the source tree's root so they can find ../shared (real data; tests skip without).
+function(textile_add_test)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${ARG_NAME} PRIVATE
+    TEXTILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TEXTILE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  include(GoogleTest)
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()
+
+function(textile_add_benchmark)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  target_compile_definitions(${ARG_NAME} PRIVATE TEXTILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+namespace textile {
+
+// NumPy .npy (format 1.0) for float maps: float32, row-major H x W x C (DESIGN.md, Formats).
+// A single-channel Mat is written as H x W, a multi-channel one as H x W x C.
+void WriteNpy(const std::filesystem::path& path, const cv::Mat& mat);
+
+// Reads a little-endian float32 or float64 .npy of rank 2 or 3 (C <= 4) into a CV_32FC(C) Mat.
+// Throws std::runtime_error naming the file on anything else.
+cv::Mat ReadNpy(const std::filesystem::path& path);
+
+}  // namespace textile

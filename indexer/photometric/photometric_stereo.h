@@ -1,0 +1,43 @@
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "indexer/core/photometric_sample.h"
+
+namespace textile::photometric {
+
+enum class PsMethod {
+  kLeastSquares,  // Woodham 1980: n k_d = L^+ I per pixel, all observations
+  kRobust,        // per-pixel rejection of shadowed and specular observations (see .cc)
+};
+
+PsMethod ParsePsMethod(const std::string& name);  // "ls" | "robust"; throws on anything else
+std::string ToString(PsMethod method);
+
+struct PsOptions {
+  PsMethod method = PsMethod::kLeastSquares;
+  // Refuse light sets whose N x 3 matrix has a larger 2-norm condition number (near coplanar).
+  double max_condition_number = 1e3;
+  int num_threads = 0;  // 0: OpenCV's default
+};
+
+struct PsResult {
+  cv::Mat normal;  // CV_32FC3 unit (n_x, n_y, n_z), zero outside the mask
+  cv::Mat albedo;  // CV_32FC3 R, G, B
+  cv::Mat mask;    // CV_8UC1: the input mask less pixels that could not be solved
+  double condition_number = 0;
+  double rms_residual = 0;      // over used observations, luminance, intensity units
+  double rejected_fraction = 0; // observations rejected by the robust mode
+  int pixels = 0;               // solved pixels
+};
+
+// Condition number (sigma_max / sigma_min) of the lights' N x 3 matrix.
+double LightConditionNumber(const std::vector<cv::Vec3d>& lights);
+
+// Solves for normals and albedo. Throws SampleError for fewer than 3 lights, ill-conditioned
+// (near-coplanar) lights (reporting the condition number), or an albedo-only sample.
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options);
+
+}  // namespace textile::photometric

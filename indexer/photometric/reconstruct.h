@@ -1,0 +1,38 @@
+#pragma once
+
+#include <string>
+
+#include "indexer/core/photometric_sample.h"
+#include "indexer/core/surface.h"
+#include "indexer/photometric/integration.h"
+#include "indexer/photometric/photometric_stereo.h"
+
+namespace textile::photometric {
+
+struct ReconstructOptions {
+  PsOptions ps;
+  Integrator integrator = Integrator::kFrankotChellappa;
+};
+
+struct ReconstructReport {
+  int pixels = 0;
+  int lights = 0;
+  double condition_number = 0;
+  double rms_residual = 0;
+  double rejected_fraction = 0;
+  double solve_ms = 0;
+  double integrate_ms = 0;
+};
+
+// Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample
+// gives a surface with its image as albedo and has_geometry = false.
+Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
+                    ReconstructReport* report = nullptr);
+
+// Gradient fields from unit normals: p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero outside the
+// mask and where n_z is too small for a finite slope (clamped at kMaxSlope).
+void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
+                        cv::Mat* g);
+inline constexpr float kMaxSlope = 20.f;
+
+}  // namespace textile::photometric

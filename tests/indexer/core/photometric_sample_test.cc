@@ -1,0 +1,125 @@
+#include "indexer/core/photometric_sample.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "indexer/core/sample_error.h"
+
+namespace textile {
+namespace {
+namespace fs = std::filesystem;
+
+// A small valid 16-bit grey DiLiGenT directory with three lights.
+class SampleDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("textile_sample_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream names(dir_ / "filenames.txt"), lights(dir_ / "light_directions.txt");
+    const char* dirs[] = {"0 0 1", "0.5 0 0.866", "0 0.5 0.866"};
+    for (int i = 0; i < 3; ++i) {
+      const std::string name = "img" + std::to_string(i) + ".png";
+      cv::imwrite((dir_ / name).string(), cv::Mat(6, 8, CV_16UC1, cv::Scalar(1000 * (i + 1))));
+      names << name << "\n";
+      lights << dirs[i] << "\n";
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void ExpectErrorContaining(const std::string& text) {
+    try {
+      ReadPhotometricSample(dir_, "s1");
+      FAIL() << "expected SampleError containing '" << text << "'";
+    } catch (const SampleError& e) {
+      EXPECT_EQ(e.sample(), "s1");
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(SampleDir, ReadsSixteenBitGreyAsLinearRgb) {
+  const PhotometricSample s = ReadPhotometricSample(dir_, "s1");
+  ASSERT_EQ(s.num_lights(), 3);
+  EXPECT_EQ(s.width(), 8);
+  EXPECT_EQ(s.height(), 6);
+  EXPECT_NEAR(s.images[1].at<cv::Vec3f>(0, 0)[2], 2000.0 / 65535.0, 1e-7);
+  EXPECT_NEAR(cv::norm(s.light_directions[1]), 1.0, 1e-12);
+  EXPECT_EQ(s.light_intensities[0], cv::Vec3d(1, 1, 1));
+  EXPECT_EQ(cv::countNonZero(s.mask), 48);
+}
+
+TEST_F(SampleDir, MissingImageNamesTheFile) {
+  fs::remove(dir_ / "img1.png");
+  ExpectErrorContaining("missing image img1.png");
+}
+
+TEST_F(SampleDir, TruncatedImageIsCorrupt) {
+  fs::resize_file(dir_ / "img2.png", 20);
+  ExpectErrorContaining("corrupt or unreadable image img2.png");
+}
+
+TEST_F(SampleDir, ImagesOfDifferentSizes) {
+  cv::imwrite((dir_ / "img2.png").string(), cv::Mat(7, 8, CV_16UC1, cv::Scalar(5)));
+  ExpectErrorContaining("image size mismatch");
+}
+
+TEST_F(SampleDir, LightCountMismatch) {
+  std::ofstream(dir_ / "light_directions.txt") << "0 0 1\n0 1 1\n";
+  ExpectErrorContaining("light count mismatch");
+}
+
+TEST_F(SampleDir, ZeroLightVector) {
+  std::ofstream(dir_ / "light_directions.txt") << "0 0 1\n0 0 0\n0 1 1\n";
+  ExpectErrorContaining("zero direction");
+}
+
+TEST_F(SampleDir, NanLightVector) {
+  std::ofstream(dir_ / "light_directions.txt") << "0 0 1\nnan 0 1\n0 1 1\n";
+  ExpectErrorContaining("non-finite");
+}
+
+TEST_F(SampleDir, EmptyMask) {
+  cv::imwrite((dir_ / "mask.png").string(), cv::Mat::zeros(6, 8, CV_8UC1));
+  ExpectErrorContaining("mask.png is empty");
+}
+
+TEST_F(SampleDir, IntensityCountMismatch) {
+  std::ofstream(dir_ / "light_intensities.txt") << "1 1 1\n";
+  ExpectErrorContaining("light intensities");
+}
+
+TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
+  const fs::path path = fs::temp_directory_path() / "textile_plain.png";
+  cv::Mat bgr(4, 5, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::imwrite(path.string(), bgr);
+  const PhotometricSample s = ReadPhotometricSample(path, "plain");
+  EXPECT_TRUE(s.albedo_only);
+  ASSERT_EQ(s.images.size(), 1u);
+  // R, G, B order: the red channel is the BGR image's third.
+  EXPECT_NEAR(s.images[0].at<cv::Vec3f>(0, 0)[0], 30 / 255.0, 1e-6);
+  fs::remove(path);
+}
+
+TEST(PhotometricSample, MissingPathIsAnError) {
+  EXPECT_THROW(ReadPhotometricSample("/nonexistent/textile", "x"), SampleError);
+}
+
+TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
+  const fs::path ball = "../shared/data/diligent/ballPNG";
+  if (!fs::exists(ball)) GTEST_SKIP() << "../shared data absent";
+  const PhotometricSample s = ReadPhotometricSample(ball, "ball");
+  EXPECT_EQ(s.num_lights(), 96);
+  EXPECT_EQ(s.width(), 612);
+  EXPECT_EQ(s.height(), 512);
+  EXPECT_GT(cv::countNonZero(s.mask), 10000);
+}
+
+}  // namespace
+}  // namespace textile
