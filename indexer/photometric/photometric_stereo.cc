@@ -1,0 +1,237 @@
+#include "indexer/photometric/photometric_stereo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+
+#include "indexer/core/sample_error.h"
+
+namespace textile::photometric {
+namespace {
+
+// Rec. 601 luma weights (cv::COLOR_RGB2GRAY). Measured on DiLiGenT, all 96 images divided by
+// the light intensities: ball 4.17 deg, cat 8.41 deg, the published Woodham baseline.
+constexpr float kLuma[3] = {0.299f, 0.587f, 0.114f};
+
+// Robust mode (chosen by measuring on DiLiGenT ball and cat, README "Photometric stereo"):
+// start from an order-statistic selection (drop the darkest observations, likely shadowed, and
+// the brightest, likely specular), then iterate: fit Lambertian, reject observations whose
+// residual exceeds kRejectSigmas robust standard deviations of the kept set (cast shadows,
+// highlights, interreflections) or whose predicted shading l.n is below kMinShading (attached
+// shadow and grazing light, where real BRDFs depart most from Lambert).
+constexpr double kDropDarkest = 0.25;
+constexpr double kDropBrightest = 0.20;
+constexpr int kIterations = 5;
+constexpr double kRejectSigmas = 1.5;
+constexpr double kMinShading = 0.2;
+
+// Observations of the masked pixels, pixel-major: luma[p * N + i], rgb[(p * N + i) * 3 + c].
+struct Observations {
+  int num_lights = 0;
+  std::vector<int> pixel_index;  // row * width + col of each masked pixel
+  std::vector<float> luma;
+  std::vector<float> rgb;
+};
+
+Observations Gather(const PhotometricSample& sample) {
+  Observations obs;
+  const int n = sample.num_lights();
+  obs.num_lights = n;
+  for (int y = 0; y < sample.mask.rows; ++y)
+    for (int x = 0; x < sample.mask.cols; ++x)
+      if (sample.mask.at<uchar>(y, x)) obs.pixel_index.push_back(y * sample.mask.cols + x);
+  const size_t pixels = obs.pixel_index.size();
+  obs.luma.resize(pixels * n);
+  obs.rgb.resize(pixels * n * 3);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const cv::Vec3f* image = sample.images[i].ptr<cv::Vec3f>();
+      const cv::Vec3d e = sample.light_intensities[i];
+      const float inv[3] = {float(1 / e[0]), float(1 / e[1]), float(1 / e[2])};
+      for (size_t p = 0; p < pixels; ++p) {
+        const cv::Vec3f v = image[obs.pixel_index[p]];
+        float* rgb = &obs.rgb[(p * n + i) * 3];
+        rgb[0] = v[0] * inv[0];
+        rgb[1] = v[1] * inv[1];
+        rgb[2] = v[2] * inv[2];
+        obs.luma[p * n + i] = kLuma[0] * rgb[0] + kLuma[1] * rgb[1] + kLuma[2] * rgb[2];
+      }
+    }
+  });
+  return obs;
+}
+
+// Solves the 3x3 normal equations A b = r of the selected observations (A symmetric).
+bool Solve3x3(const double a[6], const double r[3], double b[3]) {
+  // a = {a00, a01, a02, a11, a12, a22}
+  const double c00 = a[3] * a[5] - a[4] * a[4];
+  const double c01 = a[2] * a[4] - a[1] * a[5];
+  const double c02 = a[1] * a[4] - a[2] * a[3];
+  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+  const double scale = a[0] * a[3] * a[5];
+  if (!(std::abs(det) > 1e-12 * std::max(scale, 1e-300))) return false;
+  const double c11 = a[0] * a[5] - a[2] * a[2];
+  const double c12 = a[1] * a[2] - a[0] * a[4];
+  const double c22 = a[0] * a[3] - a[1] * a[1];
+  b[0] = (c00 * r[0] + c01 * r[1] + c02 * r[2]) / det;
+  b[1] = (c01 * r[0] + c11 * r[1] + c12 * r[2]) / det;
+  b[2] = (c02 * r[0] + c12 * r[1] + c22 * r[2]) / det;
+  return true;
+}
+
+// Least-squares b = rho n over the observations with use[i] set.
+bool FitSelected(const std::vector<cv::Vec3d>& lights, const float* y, const uint8_t* use,
+                 double b[3]) {
+  double a[6] = {0, 0, 0, 0, 0, 0}, r[3] = {0, 0, 0};
+  int count = 0;
+  for (size_t i = 0; i < lights.size(); ++i) {
+    if (!use[i]) continue;
+    const cv::Vec3d& l = lights[i];
+    a[0] += l[0] * l[0]; a[1] += l[0] * l[1]; a[2] += l[0] * l[2];
+    a[3] += l[1] * l[1]; a[4] += l[1] * l[2]; a[5] += l[2] * l[2];
+    r[0] += l[0] * y[i]; r[1] += l[1] * y[i]; r[2] += l[2] * y[i];
+    ++count;
+  }
+  return count >= 3 && Solve3x3(a, r, b);
+}
+
+}  // namespace
+
+PsMethod ParsePsMethod(const std::string& name) {
+  if (name == "ls") return PsMethod::kLeastSquares;
+  if (name == "robust") return PsMethod::kRobust;
+  throw std::invalid_argument("unknown photometric stereo method '" + name + "' (ls|robust)");
+}
+
+std::string ToString(PsMethod method) {
+  return method == PsMethod::kLeastSquares ? "ls" : "robust";
+}
+
+double LightConditionNumber(const std::vector<cv::Vec3d>& lights) {
+  if (lights.size() < 3) return std::numeric_limits<double>::infinity();
+  cv::Mat l(static_cast<int>(lights.size()), 3, CV_64F);
+  for (size_t i = 0; i < lights.size(); ++i)
+    for (int k = 0; k < 3; ++k) l.at<double>(static_cast<int>(i), k) = lights[i][k];
+  cv::Mat w;
+  cv::SVD::compute(l, w, cv::SVD::NO_UV);
+  const double lo = w.at<double>(2), hi = w.at<double>(0);
+  return lo > 0 ? hi / lo : std::numeric_limits<double>::infinity();
+}
+
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options) {
+  if (sample.albedo_only) throw SampleError(sample.id, "photometric stereo needs lights; this is an albedo-only image");
+  const int n = sample.num_lights();
+  if (n < 3) throw SampleError(sample.id, "photometric stereo needs at least 3 lights, got " + std::to_string(n));
+  PsResult result;
+  result.condition_number = LightConditionNumber(sample.light_directions);
+  if (!(result.condition_number <= options.max_condition_number)) {
+    std::ostringstream cause;
+    cause << "light directions are near coplanar: condition number " << result.condition_number
+          << " exceeds " << options.max_condition_number
+          << " (add lights at a different slant, or raise --max-condition)";
+    throw SampleError(sample.id, cause.str());
+  }
+
+  const Observations obs = Gather(sample);
+  const size_t pixels = obs.pixel_index.size();
+  const std::vector<cv::Vec3d>& lights = sample.light_directions;
+  const bool robust = options.method == PsMethod::kRobust && n >= 4;
+
+  std::vector<cv::Vec3f> normal(pixels), albedo(pixels);
+  std::vector<uint8_t> solved(pixels, 0);
+  std::vector<double> sq_residual(pixels, 0), used_count(pixels, 0);
+
+  // Pixel-parallel: each pixel's fit is independent.
+  cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
+    std::vector<uint8_t> use(n);
+    std::vector<int> order(n);
+    std::vector<double> shading(n), residual(n);
+    for (int p = range.start; p < range.end; ++p) {
+      const float* y = &obs.luma[static_cast<size_t>(p) * n];
+      std::fill(use.begin(), use.end(), 1);
+      if (robust) {
+        std::iota(order.begin(), order.end(), 0);
+        std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
+        int drop_dark = static_cast<int>(kDropDarkest * n);
+        int drop_bright = static_cast<int>(kDropBrightest * n);
+        // Keep at least three observations (N = 4: drop only the darkest).
+        drop_bright = std::min(drop_bright, std::max(0, n - 3 - drop_dark));
+        drop_dark = std::min(drop_dark, n - 3 - drop_bright);
+        for (int k = 0; k < drop_dark; ++k) use[order[k]] = 0;
+        for (int k = 0; k < drop_bright; ++k) use[order[n - 1 - k]] = 0;
+      }
+      double b[3];
+      if (!FitSelected(lights, y, use.data(), b)) continue;
+      for (int it = 0; robust && it < kIterations; ++it) {
+        const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        if (!(rho > 0)) break;
+        double sum_sq = 0;
+        int kept = 0;
+        for (int i = 0; i < n; ++i) {
+          shading[i] = (lights[i][0] * b[0] + lights[i][1] * b[1] + lights[i][2] * b[2]) / rho;
+          residual[i] = y[i] - rho * shading[i];
+          if (use[i]) sum_sq += residual[i] * residual[i], ++kept;
+        }
+        const double sigma = std::sqrt(sum_sq / std::max(kept, 1)) + 1e-6 * rho;
+        int next = 0;
+        for (int i = 0; i < n; ++i) {
+          use[i] = shading[i] > kMinShading && std::abs(residual[i]) < kRejectSigmas * sigma;
+          next += use[i];
+        }
+        // Too few consistent observations: keep the previous fit rather than extrapolate.
+        double nb[3];
+        if (next < 3 || !FitSelected(lights, y, use.data(), nb)) {
+          for (int i = 0; i < n; ++i) use[i] = shading[i] > kMinShading;
+          break;
+        }
+        std::copy(nb, nb + 3, b);
+      }
+      const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+      if (!(rho > 1e-12) || !std::isfinite(rho)) continue;
+      const cv::Vec3d nrm(b[0] / rho, b[1] / rho, b[2] / rho);
+      // Per-channel albedo for the fixed normal: rho_c = sum I_c s / sum s^2 (least squares).
+      double num[3] = {0, 0, 0}, den = 0, res = 0;
+      int used = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!use[i]) continue;
+        const double s = lights[i].dot(nrm);
+        const float* rgb = &obs.rgb[(static_cast<size_t>(p) * n + i) * 3];
+        for (int c = 0; c < 3; ++c) num[c] += rgb[c] * s;
+        den += s * s;
+        const double r = y[i] - rho * s;
+        res += r * r;
+        ++used;
+      }
+      normal[p] = cv::Vec3f(nrm);
+      for (int c = 0; c < 3; ++c) albedo[p][c] = den > 0 ? static_cast<float>(num[c] / den) : 0.f;
+      sq_residual[p] = res;
+      used_count[p] = used;
+      solved[p] = 1;
+    }
+  });
+
+  result.normal = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
+  result.albedo = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
+  result.mask = cv::Mat::zeros(sample.mask.size(), CV_8UC1);
+  double total_sq = 0, total_used = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    if (!solved[p]) continue;
+    const int idx = obs.pixel_index[p];
+    result.normal.ptr<cv::Vec3f>()[idx] = normal[p];
+    result.albedo.ptr<cv::Vec3f>()[idx] = albedo[p];
+    result.mask.ptr<uchar>()[idx] = 255;
+    total_sq += sq_residual[p];
+    total_used += used_count[p];
+    ++result.pixels;
+  }
+  if (result.pixels == 0)
+    throw SampleError(sample.id, "no pixel could be solved (all observations dark or inconsistent)");
+  result.rms_residual = total_used > 0 ? std::sqrt(total_sq / total_used) : 0;
+  result.rejected_fraction = 1.0 - total_used / (static_cast<double>(result.pixels) * n);
+  return result;
+}
+
+}  // namespace textile::photometric

@@ -1,0 +1,76 @@
+#include "indexer/photometric/reconstruct.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace textile::photometric {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
+                        cv::Mat* g) {
+  p->create(normal.size(), CV_32FC1);
+  q->create(normal.size(), CV_32FC1);
+  g->create(normal.size(), CV_32FC1);
+  for (int y = 0; y < normal.rows; ++y) {
+    const cv::Vec3f* n = normal.ptr<cv::Vec3f>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    float* py = p->ptr<float>(y);
+    float* qy = q->ptr<float>(y);
+    float* gy = g->ptr<float>(y);
+    for (int x = 0; x < normal.cols; ++x) {
+      float px = 0, qx = 0;
+      if (m[x] && n[x][2] > 0) {
+        px = std::clamp(-n[x][0] / n[x][2], -kMaxSlope, kMaxSlope);
+        qx = std::clamp(-n[x][1] / n[x][2], -kMaxSlope, kMaxSlope);
+      }
+      py[x] = px;
+      qy[x] = qx;
+      gy[x] = std::sqrt(px * px + qx * qx);
+    }
+  }
+}
+
+Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
+                    ReconstructReport* report) {
+  Surface surface;
+  surface.id = sample.id;
+  if (sample.albedo_only) {
+    surface.albedo = sample.images.front().clone();
+    surface.mask = sample.mask.clone();
+    surface.has_geometry = false;
+    if (report) {
+      *report = ReconstructReport{};
+      report->pixels = cv::countNonZero(surface.mask);
+    }
+    return surface;
+  }
+  auto start = std::chrono::steady_clock::now();
+  PsResult ps = SolvePhotometricStereo(sample, options.ps);
+  const double solve_ms = MsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  surface.albedo = std::move(ps.albedo);
+  surface.normal = std::move(ps.normal);
+  surface.mask = std::move(ps.mask);
+  NormalsToGradients(surface.normal, surface.mask, &surface.p, &surface.q, &surface.gradient);
+  surface.height = IntegrateGradients(surface.p, surface.q, surface.mask, options.integrator);
+  surface.has_geometry = true;
+  if (report) {
+    report->pixels = ps.pixels;
+    report->lights = sample.num_lights();
+    report->condition_number = ps.condition_number;
+    report->rms_residual = ps.rms_residual;
+    report->rejected_fraction = ps.rejected_fraction;
+    report->solve_ms = solve_ms;
+    report->integrate_ms = MsSince(start);
+  }
+  return surface;
+}
+
+}  // namespace textile::photometric
