@@ -27,6 +27,7 @@ constexpr double kDropBrightest = 0.20;
 constexpr int kIterations = 5;
 constexpr double kRejectSigmas = 1.5;
 constexpr double kMinShading = 0.2;
+constexpr float kShadowFloor = 0.05f;  // of the brightest kept observation
 
 // Observations of the masked pixels, pixel-major: luma[p * N + i], rgb[(p * N + i) * 3 + c].
 struct Observations {
@@ -157,6 +158,9 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
         std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
         int drop_dark = static_cast<int>(kDropDarkest * n);
         int drop_bright = static_cast<int>(kDropBrightest * n);
+        // Observations near black are shadowed whatever their share: drop them all.
+        const float brightest_kept = y[order[n - 1 - drop_bright]];
+        while (drop_dark < n && y[order[drop_dark]] < kShadowFloor * brightest_kept) ++drop_dark;
         // Keep at least three observations (N = 4: drop only the darkest).
         drop_bright = std::min(drop_bright, std::max(0, n - 3 - drop_dark));
         drop_dark = std::min(drop_dark, n - 3 - drop_bright);
