@@ -5,3 +5,6 @@ textile_add_library(NAME photometric
 
 textile_add_executable(NAME textile-reconstruct SRCS reconstruct_main.cc
   DEPS textile::photometric CLI11::CLI11)
+
+textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
+  DEPS textile::photometric)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <mutex>
 #include <sstream>
 
 #include <opencv2/core.hpp>
@@ -41,24 +42,39 @@ Observations Gather(const PhotometricSample& sample) {
   Observations obs;
   const int n = sample.num_lights();
   obs.num_lights = n;
-  for (int y = 0; y < sample.mask.rows; ++y)
+  obs.pixel_index.reserve(sample.mask.total());
+  for (int y = 0; y < sample.mask.rows; ++y) {
+    const uchar* m = sample.mask.ptr<uchar>(y);
     for (int x = 0; x < sample.mask.cols; ++x)
-      if (sample.mask.at<uchar>(y, x)) obs.pixel_index.push_back(y * sample.mask.cols + x);
+      if (m[x]) obs.pixel_index.push_back(y * sample.mask.cols + x);
+  }
   const size_t pixels = obs.pixel_index.size();
   obs.luma.resize(pixels * n);
   obs.rgb.resize(pixels * n * 3);
-  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    for (int i = range.start; i < range.end; ++i) {
-      const cv::Vec3f* image = sample.images[i].ptr<cv::Vec3f>();
-      const cv::Vec3d e = sample.light_intensities[i];
-      const float inv[3] = {float(1 / e[0]), float(1 / e[1]), float(1 / e[2])};
-      for (size_t p = 0; p < pixels; ++p) {
-        const cv::Vec3f v = image[obs.pixel_index[p]];
-        float* rgb = &obs.rgb[(p * n + i) * 3];
-        rgb[0] = v[0] * inv[0];
-        rgb[1] = v[1] * inv[1];
-        rgb[2] = v[2] * inv[2];
-        obs.luma[p * n + i] = kLuma[0] * rgb[0] + kLuma[1] * rgb[1] + kLuma[2] * rgb[2];
+  std::vector<const cv::Vec3f*> images(n);
+  std::vector<cv::Vec3f> inverse_intensity(n);
+  for (int i = 0; i < n; ++i) {
+    images[i] = sample.images[i].ptr<cv::Vec3f>();
+    const cv::Vec3d e = sample.light_intensities[i];
+    inverse_intensity[i] = cv::Vec3f(float(1 / e[0]), float(1 / e[1]), float(1 / e[2]));
+  }
+  // Transpose image-major input into pixel-major blocks that stay in cache.
+  constexpr int kBlock = 256;
+  const int blocks = static_cast<int>((pixels + kBlock - 1) / kBlock);
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int blk = range.start; blk < range.end; ++blk) {
+      const size_t begin = static_cast<size_t>(blk) * kBlock, end = std::min(pixels, begin + kBlock);
+      for (int i = 0; i < n; ++i) {
+        const cv::Vec3f* image = images[i];
+        const cv::Vec3f inv = inverse_intensity[i];
+        for (size_t p = begin; p < end; ++p) {
+          const cv::Vec3f v = image[obs.pixel_index[p]];
+          float* rgb = &obs.rgb[(p * n + i) * 3];
+          rgb[0] = v[0] * inv[0];
+          rgb[1] = v[1] * inv[1];
+          rgb[2] = v[2] * inv[2];
+          obs.luma[p * n + i] = kLuma[0] * rgb[0] + kLuma[1] * rgb[1] + kLuma[2] * rgb[2];
+        }
       }
     }
   });
@@ -141,15 +157,69 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
   const std::vector<cv::Vec3d>& lights = sample.light_directions;
   const bool robust = options.method == PsMethod::kRobust && n >= 4;
 
-  std::vector<cv::Vec3f> normal(pixels), albedo(pixels);
-  std::vector<uint8_t> solved(pixels, 0);
-  std::vector<double> sq_residual(pixels, 0), used_count(pixels, 0);
+  // Each pixel writes only its own output element, so threads share the maps without locks.
+  result.normal = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
+  result.albedo = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
+  result.mask = cv::Mat::zeros(sample.mask.size(), CV_8UC1);
+  cv::Vec3f* normal_out = result.normal.ptr<cv::Vec3f>();
+  cv::Vec3f* albedo_out = result.albedo.ptr<cv::Vec3f>();
+  uchar* mask_out = result.mask.ptr<uchar>();
+  std::mutex totals_mutex;
+  double total_sq = 0, total_used = 0;
+  long total_solved = 0;
+  auto add_totals = [&](double sq, double used, long solved) {
+    std::lock_guard<std::mutex> lock(totals_mutex);
+    total_sq += sq;
+    total_used += used;
+    total_solved += solved;
+  };
+
+  // Least squares uses every observation, so b = L^+ y with one pseudo-inverse for all pixels.
+  cv::Matx<double, 3, 3> ltl = cv::Matx<double, 3, 3>::zeros();
+  for (const cv::Vec3d& l : lights) ltl += l * l.t();
+  const cv::Matx<double, 3, 3> ltl_inv = ltl.inv(cv::DECOMP_SVD);
+  std::vector<cv::Vec3f> pinv(n);  // column i of L^+ = (L^T L)^-1 l_i
+  for (int i = 0; i < n; ++i) pinv[i] = cv::Vec3f(ltl_inv * lights[i]);
+  std::vector<cv::Vec3f> lights_f(lights.begin(), lights.end());
 
   // Pixel-parallel: each pixel's fit is independent.
-  cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
+  if (!robust) {
+    cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
+      double range_sq = 0, range_used = 0;
+      long range_solved = 0;
+      for (int p = range.start; p < range.end; ++p) {
+        const float* y = &obs.luma[static_cast<size_t>(p) * n];
+        const float* rgb = &obs.rgb[static_cast<size_t>(p) * n * 3];
+        cv::Vec3f b(0, 0, 0);
+        for (int i = 0; i < n; ++i) b += pinv[i] * y[i];
+        const float rho = std::sqrt(b.dot(b));
+        if (!(rho > 1e-12f) || !std::isfinite(rho)) continue;
+        const cv::Vec3f nrm = b / rho;
+        float num[3] = {0, 0, 0}, den = 0, res = 0;
+        for (int i = 0; i < n; ++i) {
+          const float s = lights_f[i].dot(nrm);
+          num[0] += rgb[3 * i] * s;
+          num[1] += rgb[3 * i + 1] * s;
+          num[2] += rgb[3 * i + 2] * s;
+          den += s * s;
+          res += (y[i] - rho * s) * (y[i] - rho * s);
+        }
+        const int idx = obs.pixel_index[p];
+        normal_out[idx] = nrm;
+        for (int c = 0; c < 3; ++c) albedo_out[idx][c] = den > 0 ? num[c] / den : 0.f;
+        mask_out[idx] = 255;
+        range_sq += res;
+        range_used += n;
+        ++range_solved;
+      }
+      add_totals(range_sq, range_used, range_solved);
+    });
+  } else cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
     std::vector<uint8_t> use(n);
     std::vector<int> order(n);
     std::vector<double> shading(n), residual(n);
+    double range_sq = 0, range_used = 0;
+    long range_solved = 0;
     for (int p = range.start; p < range.end; ++p) {
       const float* y = &obs.luma[static_cast<size_t>(p) * n];
       std::fill(use.begin(), use.end(), 1);
@@ -209,28 +279,18 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
         res += r * r;
         ++used;
       }
-      normal[p] = cv::Vec3f(nrm);
-      for (int c = 0; c < 3; ++c) albedo[p][c] = den > 0 ? static_cast<float>(num[c] / den) : 0.f;
-      sq_residual[p] = res;
-      used_count[p] = used;
-      solved[p] = 1;
+      const int idx = obs.pixel_index[p];
+      normal_out[idx] = cv::Vec3f(nrm);
+      for (int c = 0; c < 3; ++c) albedo_out[idx][c] = den > 0 ? static_cast<float>(num[c] / den) : 0.f;
+      mask_out[idx] = 255;
+      range_sq += res;
+      range_used += used;
+      ++range_solved;
     }
+    add_totals(range_sq, range_used, range_solved);
   });
 
-  result.normal = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
-  result.albedo = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
-  result.mask = cv::Mat::zeros(sample.mask.size(), CV_8UC1);
-  double total_sq = 0, total_used = 0;
-  for (size_t p = 0; p < pixels; ++p) {
-    if (!solved[p]) continue;
-    const int idx = obs.pixel_index[p];
-    result.normal.ptr<cv::Vec3f>()[idx] = normal[p];
-    result.albedo.ptr<cv::Vec3f>()[idx] = albedo[p];
-    result.mask.ptr<uchar>()[idx] = 255;
-    total_sq += sq_residual[p];
-    total_used += used_count[p];
-    ++result.pixels;
-  }
+  result.pixels = static_cast<int>(total_solved);
   if (result.pixels == 0)
     throw SampleError(sample.id, "no pixel could be solved (all observations dark or inconsistent)");
   result.rms_residual = total_used > 0 ? std::sqrt(total_sq / total_used) : 0;
