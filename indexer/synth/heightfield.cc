@@ -1,0 +1,233 @@
+#include "indexer/synth/heightfield.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace textile::synth {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNoLayer = -std::numeric_limits<double>::infinity();
+
+int Mod(int a, int n) { return ((a % n) + n) % n; }
+
+// C1 smooth maximum (Quilez, "smooth minimum", 2013): equals max(a, b) once |a - b| >= k.
+// *weight_a is a's share, used to blend the albedo the same way.
+double SmoothMax(double a, double b, double k, double* weight_a) {
+  if (a == kNoLayer) { *weight_a = 0; return b; }
+  if (b == kNoLayer) { *weight_a = 1; return a; }
+  const double w = std::clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);
+  *weight_a = w;
+  return b + (a - b) * w + k * w * (1 - w);
+}
+
+// Smooth 1D value noise in [0, 1]: hashed lattice values, smoothstep-interpolated; the lattice
+// index wraps at `period` so repeating textiles stay periodic.
+double ValueNoise(std::uint64_t seed, std::int64_t key, double x, int period) {
+  const double f = std::floor(x);
+  const int i = static_cast<int>(f);
+  const double t = x - f;
+  const double s = t * t * (3 - 2 * t);
+  const double a = HashUniform(seed, key, Mod(i, period));
+  const double b = HashUniform(seed, key, Mod(i + 1, period));
+  return a + (b - a) * s;
+}
+
+// Exact cos/sin for multiples of 90 deg so that quarter turns map pixel centres onto pixel
+// centres bit for bit.
+void CosSin(double deg, double* c, double* s) {
+  const double r = std::fmod(std::fmod(deg, 360.0) + 360.0, 360.0);
+  if (r == 0) { *c = 1; *s = 0; return; }
+  if (r == 90) { *c = 0; *s = 1; return; }
+  if (r == 180) { *c = -1; *s = 0; return; }
+  if (r == 270) { *c = 0; *s = -1; return; }
+  *c = std::cos(deg * kPi / 180);
+  *s = std::sin(deg * kPi / 180);
+}
+
+}  // namespace
+
+WovenSurface::WovenSurface(const TextileSpec& spec)
+    : spec_(spec), pattern_(MakeWeavePattern(spec.weave)) {
+  spec_.Validate();
+  const double mean_spacing = 0.5 * (spec_.warp_spacing + spec_.weft_spacing);
+  const double thickness = spec_.thickness * mean_spacing;
+  auto make_yarns = [&](int count, double spacing, double width, std::uint64_t salt) {
+    std::vector<Yarn> yarns(count);
+    for (int k = 0; k < count; ++k) {
+      auto r = [&](int which) { return 2 * HashUniform(spec_.seed ^ salt, k, which) - 1; };
+      yarns[k].offset = spec_.jitter * spacing * r(0);
+      yarns[k].half_width = 0.5 * width * spacing * (1 + spec_.jitter * r(1));
+      yarns[k].thickness = thickness * (1 + 2 * spec_.jitter * r(2));
+      yarns[k].phase = kPi * r(3);
+      yarns[k].dye = 0.75 * spec_.albedo_noise * r(4);
+    }
+    return yarns;
+  };
+  warps_ = make_yarns(spec_.WarpCycle(), spec_.warp_spacing, spec_.warp_width, 0xa11ce);
+  wefts_ = make_yarns(spec_.WeftCycle(), spec_.weft_spacing, spec_.weft_width, 0xb0b);
+  crimp_px_ = spec_.crimp * thickness;
+  floor_height_ = -crimp_px_ - 0.25 * thickness;
+  blend_px_ = 0.12 * thickness;
+  cv::Vec3d mean(0, 0, 0);
+  for (const cv::Vec3f& c : spec_.warp_colours) mean += cv::Vec3d(c) / double(spec_.warp_colours.size());
+  floor_albedo_ = 0.35 * mean;  // the darker ground seen through the gaps
+  twist_tan_ = std::tan(spec_.twist_angle_deg * kPi / 180);
+  // Streak lattices along a yarn count crossings and wrap with the textile's repeat.
+  const cv::Size2d repeat = spec_.RepeatPixels();
+  warp_along_period_ = std::max(1, static_cast<int>(std::lround(repeat.height / spec_.weft_spacing)));
+  weft_along_period_ = std::max(1, static_cast<int>(std::lround(repeat.width / spec_.warp_spacing)));
+}
+
+double WovenSurface::Crimp(int yarn, int cross_floor, double frac, bool warp) const {
+  // Warp end `yarn` sits at +crimp over picks where it is on top and at -crimp under the others,
+  // and moves between them along half a cosine (weft: the opposite).
+  const bool over0 = warp ? pattern_.WarpOnTop(yarn, cross_floor) : !pattern_.WarpOnTop(cross_floor, yarn);
+  const bool over1 = warp ? pattern_.WarpOnTop(yarn, cross_floor + 1) : !pattern_.WarpOnTop(cross_floor + 1, yarn);
+  const double s0 = over0 ? 1.0 : -1.0, s1 = over1 ? 1.0 : -1.0;
+  return crimp_px_ * (s0 + (s1 - s0) * 0.5 * (1 - std::cos(kPi * frac)));
+}
+
+WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
+  // Warp ends: spaced along u, running along v.
+  Layer best{kNoLayer, 0, 0};
+  const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
+  const int i0 = static_cast<int>(std::floor(u / sx));
+  const double t = v / sy - 0.5;
+  const int j = static_cast<int>(std::floor(t));
+  for (int i = i0 - 1; i <= i0 + 1; ++i) {
+    const Yarn& y = warps_[Mod(i, static_cast<int>(warps_.size()))];
+    const double d = u - ((i + 0.5) * sx + y.offset);
+    const double a = d / y.half_width;
+    if (std::abs(a) >= 1) continue;
+    const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
+    const double ripple = spec_.twist_amplitude * y.thickness * profile *
+        std::cos(2 * kPi * spec_.twists_per_crossing * (v + d * twist_tan_) / sy + y.phase);
+    const double h = Crimp(i, j, t - j, true) + y.thickness * profile + ripple;
+    if (h > best.height) best = {h, a, i};
+  }
+  return best;
+}
+
+WovenSurface::Layer WovenSurface::WeftLayer(double u, double v) const {
+  // Weft picks: spaced along v, running along u.
+  Layer best{kNoLayer, 0, 0};
+  const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
+  const int j0 = static_cast<int>(std::floor(v / sy));
+  const double t = u / sx - 0.5;
+  const int i = static_cast<int>(std::floor(t));
+  for (int j = j0 - 1; j <= j0 + 1; ++j) {
+    const Yarn& y = wefts_[Mod(j, static_cast<int>(wefts_.size()))];
+    const double d = v - ((j + 0.5) * sy + y.offset);
+    const double a = d / y.half_width;
+    if (std::abs(a) >= 1) continue;
+    const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
+    const double ripple = spec_.twist_amplitude * y.thickness * profile *
+        std::cos(2 * kPi * spec_.twists_per_crossing * (u + d * twist_tan_) / sx + y.phase);
+    const double h = Crimp(j, i, t - i, false) + y.thickness * profile + ripple;
+    if (h > best.height) best = {h, a, j};
+  }
+  return best;
+}
+
+double WovenSurface::Streak(int yarn, double across, double along, bool warp) const {
+  // Fibres run along the yarn: fine streaks across it, a slow variation along it.
+  const std::uint64_t seed = spec_.seed ^ (warp ? 0x5eedULL : 0xfeedULL);
+  const double spacing_along = warp ? spec_.weft_spacing : spec_.warp_spacing;
+  const std::int64_t key = Mod(yarn, static_cast<int>(warp ? warps_.size() : wefts_.size()));
+  const double fine = ValueNoise(seed, key, 3 * (across + 1), 1 << 20);
+  const double slow = ValueNoise(seed + 1, key, along / spacing_along,
+                                 warp ? warp_along_period_ : weft_along_period_);
+  return spec_.albedo_noise * (1.4 * (fine - 0.5) + 0.6 * (slow - 0.5));
+}
+
+double WovenSurface::Height(double u, double v) const {
+  double w;
+  const double yarns = SmoothMax(WarpLayer(u, v).height, WeftLayer(u, v).height, blend_px_, &w);
+  return SmoothMax(yarns, floor_height_, blend_px_, &w);
+}
+
+double WovenSurface::Evaluate(double u, double v, cv::Vec3d* albedo) const {
+  const Layer warp = WarpLayer(u, v), weft = WeftLayer(u, v);
+  double w_warp, w_yarn;
+  const double yarns = SmoothMax(warp.height, weft.height, blend_px_, &w_warp);
+  const double h = SmoothMax(yarns, floor_height_, blend_px_, &w_yarn);
+  if (albedo) {
+    cv::Vec3d colour(0, 0, 0);
+    if (w_warp > 0) {
+      const int n = static_cast<int>(spec_.warp_colours.size());
+      const Yarn& y = warps_[Mod(warp.yarn, static_cast<int>(warps_.size()))];
+      colour += w_warp * (1 + y.dye + Streak(warp.yarn, warp.across, v, true)) *
+                cv::Vec3d(spec_.warp_colours[Mod(warp.yarn, n)]);
+    }
+    if (w_warp < 1) {
+      const int n = static_cast<int>(spec_.weft_colours.size());
+      const Yarn& y = wefts_[Mod(weft.yarn, static_cast<int>(wefts_.size()))];
+      colour += (1 - w_warp) * (1 + y.dye + Streak(weft.yarn, weft.across, u, false)) *
+                cv::Vec3d(spec_.weft_colours[Mod(weft.yarn, n)]);
+    }
+    *albedo = w_yarn * colour + (1 - w_yarn) * floor_albedo_;
+  }
+  return h;
+}
+
+GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, double rotation_deg,
+                            const SurfaceOptions& options) {
+  if (width < 1 || height < 1) throw std::invalid_argument("GenerateSurface: empty size");
+  if (options.supersampling < 1) throw std::invalid_argument("GenerateSurface: supersampling < 1");
+  const WovenSurface surface(spec);
+  double c, s;
+  CosSin(rotation_deg, &c, &s);
+  GroundTruth gt;
+  gt.rotation_deg = rotation_deg;
+  gt.height.create(height, width, CV_32FC1);
+  gt.p.create(height, width, CV_32FC1);
+  gt.q.create(height, width, CV_32FC1);
+  gt.normal.create(height, width, CV_32FC3);
+  gt.albedo.create(height, width, CV_32FC3);
+  const int ss = options.supersampling;
+  const double e = options.gradient_step;
+  const double half_w = 0.5 * width, half_h = 0.5 * height;
+  // Textile coordinates of image point (x, y): R(-theta) (x, y).
+  auto at = [&](double x, double y) { return surface.Height(c * x + s * y, -s * x + c * y); };
+
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+    for (int r = rows.start; r < rows.end; ++r) {
+      for (int col = 0; col < width; ++col) {
+        double h_sum = 0, p_sum = 0, q_sum = 0;
+        cv::Vec3d a_sum(0, 0, 0);
+        for (int sy = 0; sy < ss; ++sy) {
+          for (int sx = 0; sx < ss; ++sx) {
+            const double x = col + (sx + 0.5) / ss - half_w;
+            const double y = half_h - r - (sy + 0.5) / ss;
+            cv::Vec3d albedo;
+            h_sum += surface.Evaluate(c * x + s * y, -s * x + c * y, &albedo);
+            a_sum += albedo;
+            p_sum += (at(x + e, y) - at(x - e, y)) / (2 * e);
+            q_sum += (at(x, y + e) - at(x, y - e)) / (2 * e);
+          }
+        }
+        const double n_sub = ss * ss;
+        const double p = p_sum / n_sub, q = q_sum / n_sub;
+        const double norm = std::sqrt(p * p + q * q + 1);
+        gt.height.at<float>(r, col) = static_cast<float>(h_sum / n_sub);
+        gt.p.at<float>(r, col) = static_cast<float>(p);
+        gt.q.at<float>(r, col) = static_cast<float>(q);
+        gt.normal.at<cv::Vec3f>(r, col) = cv::Vec3f(-p / norm, -q / norm, 1 / norm);
+        gt.albedo.at<cv::Vec3f>(r, col) = cv::Vec3f(a_sum / n_sub);
+      }
+    }
+  });
+
+  const cv::Size2d repeat = spec.RepeatPixels();
+  auto multiple = [](double size, double period) {
+    const double k = size / period;
+    return std::abs(k - std::round(k)) < 1e-9 && std::round(k) >= 1;
+  };
+  gt.periodic = c == 1 && s == 0 && multiple(width, repeat.width) && multiple(height, repeat.height);
+  return gt;
+}
+
+}  // namespace textile::synth

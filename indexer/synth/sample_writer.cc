@@ -1,0 +1,95 @@
+#include "indexer/synth/sample_writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "indexer/core/npy.h"
+
+namespace textile::synth {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Triple(const cv::Vec3d& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%.9g %.9g %.9g\n", v[0], v[1], v[2]);
+  return buf;
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error("cannot write " + path.string());
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const RenderOptions& o) {
+  return {
+      {"cast_shadows", o.cast_shadows},   {"shadow_bias", o.shadow_bias},
+      {"shadow_step", o.shadow_step},     {"specular", o.specular},
+      {"specular_model", ToString(o.specular_model)},
+      {"shininess", o.shininess},         {"roughness", o.roughness},
+      {"albedo_scale", o.albedo_scale},   {"noise_sigma", o.noise_sigma},
+      {"full_well", o.full_well},         {"noise_seed", o.noise_seed},
+  };
+}
+
+nlohmann::json ToJson(const std::vector<Light>& lights) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Light& l : lights) {
+    const cv::Vec3d d = l.direction / cv::norm(l.direction);
+    out.push_back({{"direction", {d[0], d[1], d[2]}},
+                   {"intensity", {l.intensity[0], l.intensity[1], l.intensity[2]}},
+                   {"tilt_deg", std::atan2(d[1], d[0]) * 180 / kPi},
+                   {"slant_deg", std::acos(std::clamp(d[2], -1.0, 1.0)) * 180 / kPi}});
+  }
+  return out;
+}
+
+void WriteSample(const fs::path& dir, const GroundTruth& truth, const std::vector<Light>& lights,
+                 const std::vector<cv::Mat>& images, const RenderOptions& options,
+                 const nlohmann::json& parameters) {
+  if (images.size() != lights.size() || images.empty())
+    throw std::invalid_argument("WriteSample: need one image per light");
+  fs::create_directories(dir);
+  const int digits = std::max(3, static_cast<int>(std::to_string(images.size()).size()));
+  std::string names, directions, intensities;
+  for (size_t i = 0; i < images.size(); ++i) {
+    std::string name = std::to_string(i + 1);
+    name = std::string(digits - name.size(), '0') + name + ".png";
+    WriteImage(dir / name, QuantiseToPng16(images[i]));
+    names += name + "\n";
+    directions += Triple(lights[i].direction / cv::norm(lights[i].direction));
+    intensities += Triple(lights[i].intensity);
+  }
+  WriteText(dir / "filenames.txt", names);
+  WriteText(dir / "light_directions.txt", directions);
+  WriteText(dir / "light_intensities.txt", intensities);
+  WriteImage(dir / "mask.png", cv::Mat(images[0].size(), CV_8UC1, cv::Scalar(255)));
+  WriteNpy(dir / "normal_gt.npy", truth.normal);
+  cv::Mat albedo = truth.albedo * options.albedo_scale;
+  WriteNpy(dir / "albedo_gt.npy", albedo);
+  WriteNpy(dir / "height_gt.npy", truth.height);
+
+  nlohmann::json meta = parameters;
+  meta["lights"] = ToJson(lights);
+  meta["render"] = ToJson(options);
+  meta["width"] = images[0].cols;
+  meta["height"] = images[0].rows;
+  meta["periodic"] = truth.periodic;
+  meta["rotation_deg"] = truth.rotation_deg;
+  WriteText(dir / "synth.json", meta.dump(2) + "\n");
+}
+
+}  // namespace textile::synth
