@@ -4,7 +4,7 @@ textile_add_library(NAME photometric
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 textile_add_executable(NAME textile-reconstruct SRCS reconstruct_main.cc
-  DEPS textile::photometric CLI11::CLI11)
+  DEPS textile::photometric CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
   DEPS textile::photometric)

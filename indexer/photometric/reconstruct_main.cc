@@ -1,10 +1,15 @@
-// textile-reconstruct: one photometric sample -> the SPEC §1 surface maps.
+// textile-reconstruct: photometric samples -> the SPEC §1 surface maps.
+//   textile-reconstruct SAMPLE --out DIR            one sample into DIR
+//   textile-reconstruct --list manifest.jsonl --out DIR   every entry into DIR/<id>/, and
+//                                                   DIR/summary.json; failures recorded, go on
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "indexer/core/npy.h"
 #include "indexer/core/sample_error.h"
@@ -14,13 +19,97 @@
 
 namespace fs = std::filesystem;
 using namespace textile;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+struct Entry {
+  std::string id;
+  fs::path path;
+};
+
+// Reconstructs one sample into out_dir; returns its summary (throws on failure).
+nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
+                              const photometric::ReconstructOptions& options, bool print) {
+  auto start = Clock::now();
+  const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
+  const double read_ms = MsSince(start);
+  photometric::ReconstructReport report;
+  const Surface surface = photometric::Reconstruct(sample, options, &report);
+  start = Clock::now();
+  fs::create_directories(out_dir);
+  photometric::WriteSurface(surface, out_dir);
+  const double write_ms = MsSince(start);
+
+  nlohmann::json summary = {{"id", entry.id},
+                            {"width", surface.width()},
+                            {"height", surface.height_px()},
+                            {"pixels", report.pixels},
+                            {"lights", report.lights},
+                            {"has_geometry", surface.has_geometry},
+                            {"condition_number", report.condition_number},
+                            {"rms_residual", report.rms_residual},
+                            {"rejected_fraction", report.rejected_fraction},
+                            {"ms", {{"read", read_ms}, {"solve", report.solve_ms},
+                                    {"integrate", report.integrate_ms}, {"write", write_ms}}}};
+  std::string accuracy;
+  const fs::path gt = fs::is_directory(entry.path) ? entry.path / "normal_gt.npy" : fs::path();
+  if (!gt.empty() && fs::exists(gt) && surface.has_geometry) {
+    const cv::Mat reference = ReadNpy(gt);
+    if (reference.size() == surface.normal.size() && reference.channels() == 3) {
+      const double error = photometric::MeanAngularErrorDeg(surface.normal, reference, sample.mask);
+      summary["mean_angular_error_deg"] = error;
+      char buffer[96];
+      std::snprintf(buffer, sizeof buffer, ", mean angular error %.2f deg vs normal_gt.npy", error);
+      accuracy = buffer;
+    }
+  }
+  if (print) {
+    std::printf("%s: %dx%d, %d pixels, %d lights, %s/%s, condition %.2f, rms residual %.4g, "
+                "rejected %.1f%%; read %.0f ms, solve %.1f ms, integrate %.1f ms, write %.0f ms%s\n",
+                entry.id.c_str(), surface.width(), surface.height_px(), report.pixels, report.lights,
+                surface.has_geometry ? photometric::ToString(options.ps.method).c_str() : "albedo-only",
+                surface.has_geometry ? photometric::ToString(options.integrator).c_str() : "-",
+                report.condition_number, report.rms_residual, 100 * report.rejected_fraction, read_ms,
+                report.solve_ms, report.integrate_ms, write_ms, accuracy.c_str());
+    std::fflush(stdout);
+  }
+  return summary;
+}
+
+std::vector<Entry> ReadManifest(const fs::path& manifest, nlohmann::json* failures) {
+  std::ifstream in(manifest);
+  if (!in) throw std::runtime_error("cannot open manifest " + manifest.string());
+  std::vector<Entry> entries;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      fs::path path = j.at("path").get<std::string>();
+      if (path.is_relative()) path = manifest.parent_path() / path;
+      entries.push_back({j.at("id").get<std::string>(), path});
+    } catch (const std::exception& e) {
+      failures->push_back({{"line", number}, {"cause", std::string("malformed manifest line: ") + e.what()}});
+    }
+  }
+  return entries;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Reconstruct albedo, normals, gradients and height from a photometric sample "
-               "(DiLiGenT-format directory, or a plain image as an albedo-only sample)."};
-  std::string sample_path, out_dir, method = "ls", integrate = "fc", id;
+  CLI::App app{"Reconstruct albedo, normals, gradients and height from photometric samples "
+               "(DiLiGenT-format directories, or plain images as albedo-only samples)."};
+  std::string sample_path, list, out_dir, method = "ls", integrate = "fc", id;
   double max_condition = 1e3;
-  app.add_option("SAMPLE", sample_path, "sample directory or image file")->required();
+  auto* sample_option = app.add_option("SAMPLE", sample_path, "sample directory or image file");
+  app.add_option("--list", list, "a catalogue manifest.jsonl: reconstruct every entry into OUT/<id>/")
+      ->excludes(sample_option);
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--method", method, "photometric stereo: ls (Woodham least squares) or robust "
                                      "(rejects shadowed/specular observations, N >= 4)")
@@ -35,55 +124,67 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--id", id, "sample id used in messages (default: the path's name)");
   CLI11_PARSE(app, argc, argv);
-
-  const fs::path path = fs::path(sample_path);
-  if (id.empty()) id = path.filename().empty() ? path.parent_path().filename().string()
-                                               : path.filename().string();
-  try {
-    auto start = std::chrono::steady_clock::now();
-    const PhotometricSample sample = ReadPhotometricSample(path, id);
-    const double read_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
-    photometric::ReconstructOptions options;
-    options.ps.method = photometric::ParsePsMethod(method);
-    options.ps.max_condition_number = max_condition;
-    options.integrator = photometric::ParseIntegrator(integrate);
-    photometric::ReconstructReport report;
-    const Surface surface = photometric::Reconstruct(sample, options, &report);
-
-    start = std::chrono::steady_clock::now();
-    fs::create_directories(out_dir);
-    photometric::WriteSurface(surface, out_dir);
-    const double write_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
-    std::string accuracy;
-    for (const char* gt_name : {"normal_gt.npy"}) {
-      const fs::path gt = fs::is_directory(path) ? path / gt_name : fs::path();
-      if (!gt.empty() && fs::exists(gt) && surface.has_geometry) {
-        const cv::Mat reference = ReadNpy(gt);
-        if (reference.size() == surface.normal.size() && reference.channels() == 3) {
-          char buffer[96];
-          std::snprintf(buffer, sizeof buffer, ", mean angular error %.2f deg vs %s",
-                        photometric::MeanAngularErrorDeg(surface.normal, reference, sample.mask),
-                        gt_name);
-          accuracy = buffer;
-        }
-      }
-    }
-    std::printf("%s: %dx%d, %d pixels, %d lights, %s/%s, condition %.2f, rms residual %.4g, "
-                "rejected %.1f%%; read %.0f ms, solve %.1f ms, integrate %.1f ms, write %.0f ms%s\n",
-                id.c_str(), surface.width(), surface.height_px(), report.pixels, report.lights,
-                surface.has_geometry ? method.c_str() : "albedo-only",
-                surface.has_geometry ? integrate.c_str() : "-", report.condition_number,
-                report.rms_residual, 100 * report.rejected_fraction, read_ms, report.solve_ms,
-                report.integrate_ms, write_ms, accuracy.c_str());
-    return 0;
-  } catch (const SampleError& e) {
-    std::fprintf(stderr, "textile-reconstruct: error: %s\n", e.what());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "textile-reconstruct: error: sample '%s': %s\n", id.c_str(), e.what());
+  if (sample_path.empty() && list.empty()) {
+    std::fprintf(stderr, "textile-reconstruct: error: give a SAMPLE or --list manifest.jsonl\n");
+    return 2;
   }
-  return 1;
+
+  photometric::ReconstructOptions options;
+  options.ps.method = photometric::ParsePsMethod(method);
+  options.ps.max_condition_number = max_condition;
+  options.integrator = photometric::ParseIntegrator(integrate);
+
+  if (!sample_path.empty()) {
+    const fs::path path = fs::path(sample_path);
+    if (id.empty())
+      id = path.filename().empty() ? path.parent_path().filename().string() : path.filename().string();
+    try {
+      ReconstructOne({id, path}, out_dir, options, true);
+      return 0;
+    } catch (const SampleError& e) {
+      std::fprintf(stderr, "textile-reconstruct: error: %s\n", e.what());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "textile-reconstruct: error: sample '%s': %s\n", id.c_str(), e.what());
+    }
+    return 1;
+  }
+
+  nlohmann::json failures = nlohmann::json::array(), samples = nlohmann::json::array();
+  std::vector<Entry> entries;
+  try {
+    entries = ReadManifest(list, &failures);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "textile-reconstruct: error: %s\n", e.what());
+    return 1;
+  }
+  const auto start = Clock::now();
+  for (size_t i = 0; i < entries.size(); ++i) {
+    try {
+      std::printf("[%zu/%zu] ", i + 1, entries.size());
+      samples.push_back(ReconstructOne(entries[i], fs::path(out_dir) / entries[i].id, options, true));
+    } catch (const std::exception& e) {
+      const auto* sample_error = dynamic_cast<const SampleError*>(&e);
+      const std::string cause = sample_error ? sample_error->cause() : e.what();
+      std::printf("%s: FAILED: %s\n", entries[i].id.c_str(), cause.c_str());
+      failures.push_back({{"id", entries[i].id}, {"cause", cause}});
+    }
+    const double elapsed_s = MsSince(start) / 1000;
+    const double rate = (i + 1) / std::max(elapsed_s, 1e-9);
+    std::fprintf(stderr, "progress: %zu/%zu samples, %.1f samples/s, ETA %.0f s, %zu failed\n", i + 1,
+                 entries.size(), rate, (entries.size() - i - 1) / rate, failures.size());
+  }
+  const nlohmann::json summary = {{"manifest", list},
+                                  {"method", method},
+                                  {"integration", integrate},
+                                  {"samples", samples.size()},
+                                  {"failed", failures.size()},
+                                  {"seconds", MsSince(start) / 1000},
+                                  {"results", samples},
+                                  {"failures", failures}};
+  fs::create_directories(out_dir);
+  std::ofstream(fs::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
+  std::printf("textile-reconstruct: %zu reconstructed, %zu failed in %.1f s; summary in %s\n",
+              samples.size(), failures.size(), MsSince(start) / 1000,
+              (fs::path(out_dir) / "summary.json").c_str());
+  return failures.empty() ? 0 : 1;
 }
