@@ -1,13 +1,13 @@
 // Per-stage cost of reconstruction (issue: reading, solve, integration for 512 x 512 with 3 and
 // 96 lights). One core: cv::setNumThreads(1). Run: build/bin/photometric_benchmark
 #include <filesystem>
-#include <fstream>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "indexer/core/photometric_sample_writer.h"
 #include "indexer/photometric/reconstruct.h"
 
 namespace textile::photometric {
@@ -46,18 +46,7 @@ void BM_Read(benchmark::State& state) {
   cv::setNumThreads(1);
   const PhotometricSample s = MakeSample(static_cast<int>(state.range(0)));
   const fs::path dir = fs::temp_directory_path() / ("textile_bench_read_" + std::to_string(state.range(0)));
-  fs::create_directories(dir);
-  std::ofstream names(dir / "filenames.txt"), lights(dir / "light_directions.txt");
-  for (size_t i = 0; i < s.images.size(); ++i) {
-    cv::Mat bgr, u16;
-    cv::cvtColor(s.images[i], bgr, cv::COLOR_RGB2BGR);
-    bgr.convertTo(u16, CV_16UC3, 65535);
-    cv::imwrite((dir / s.filenames[i]).string(), u16);
-    names << s.filenames[i] << "\n";
-    lights << s.light_directions[i][0] << " " << s.light_directions[i][1] << " " << s.light_directions[i][2] << "\n";
-  }
-  names.close();
-  lights.close();
+  WritePhotometricSample(dir, s);
   for (auto _ : state) benchmark::DoNotOptimize(ReadPhotometricSample(dir, "bench"));
   fs::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "indexer/core/photometric_sample_writer.h"
 #include "indexer/core/sample_error.h"
 
 namespace textile {
@@ -119,6 +120,36 @@ TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
   EXPECT_EQ(s.width(), 612);
   EXPECT_EQ(s.height(), 512);
   EXPECT_GT(cv::countNonZero(s.mask), 10000);
+}
+
+}  // namespace
+}  // namespace textile
+
+namespace textile {
+namespace {
+
+TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
+  PhotometricSample s;
+  s.id = "rt";
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat image(5, 6, CV_32FC3, cv::Scalar(0.1 * (i + 1), 0.2, 0.3));
+    s.images.push_back(image);
+    s.filenames.push_back("i" + std::to_string(i) + ".png");
+    s.light_directions.push_back(cv::normalize(cv::Vec3d(i == 0, i == 1, 1)));
+    s.light_intensities.push_back({1.0, 1.5, 2.0});
+  }
+  s.mask = cv::Mat(5, 6, CV_8UC1, cv::Scalar(255));
+  s.mask.at<uchar>(0, 0) = 0;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "textile_writer_rt";
+  std::filesystem::remove_all(dir);
+  WritePhotometricSample(dir, s);
+  const PhotometricSample back = ReadPhotometricSample(dir, "rt");
+  ASSERT_EQ(back.num_lights(), 3);
+  EXPECT_NEAR(back.images[2].at<cv::Vec3f>(1, 1)[0], 0.3, 1.0 / 65535);
+  EXPECT_NEAR(back.light_intensities[1][2], 2.0, 1e-9);
+  EXPECT_NEAR(cv::norm(back.light_directions[1] - s.light_directions[1]), 0.0, 1e-8);
+  EXPECT_EQ(cv::countNonZero(back.mask), 29);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

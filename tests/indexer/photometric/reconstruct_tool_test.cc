@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "indexer/core/npy.h"
+#include "indexer/core/photometric_sample_writer.h"
 #include "tests/indexer/photometric/synthetic_capture.h"
 
 namespace textile {
@@ -40,16 +41,7 @@ class ReconstructTool : public ::testing::Test {
     fs::create_directories(sample_);
     textile::testing::Heightfield field;
     const auto capture = textile::testing::Capture(field, textile::testing::RingOfLights(4, 40), {});
-    std::ofstream names(sample_ / "filenames.txt"), lights(sample_ / "light_directions.txt");
-    for (size_t i = 0; i < capture.images.size(); ++i) {
-      cv::Mat bgr, image16;
-      cv::cvtColor(capture.images[i], bgr, cv::COLOR_RGB2BGR);
-      bgr.convertTo(image16, CV_16UC3, 65535.0);
-      cv::imwrite((sample_ / capture.filenames[i]).string(), image16);
-      names << capture.filenames[i] << "\n";
-      const cv::Vec3d& l = capture.light_directions[i];
-      lights << l[0] << " " << l[1] << " " << l[2] << "\n";
-    }
+    WritePhotometricSample(sample_, capture);
     out_ = root_ / "out";
   }
   void TearDown() override { fs::remove_all(root_); }
