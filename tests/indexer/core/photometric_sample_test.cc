@@ -154,3 +154,42 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
 
 }  // namespace
 }  // namespace textile
+
+namespace textile {
+namespace {
+
+// TIFF and PNG, 8 and 16 bits, grey and RGB all read as linear RGB in [0, 1].
+struct Format {
+  const char* extension;
+  int type;
+  double full_scale;
+};
+class ImageFormats : public ::testing::TestWithParam<Format> {};
+
+TEST_P(ImageFormats, ReadsAsLinearRgb) {
+  const Format f = GetParam();
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("textile_format" + std::to_string(f.type) + f.extension);
+  cv::Mat image(4, 5, f.type, cv::Scalar::all(0.25 * f.full_scale));
+  if (image.channels() == 3) image.setTo(cv::Scalar(0.1 * f.full_scale, 0.2 * f.full_scale, 0.3 * f.full_scale));
+  ASSERT_TRUE(cv::imwrite(path.string(), image));
+  const cv::Mat rgb = ReadLinearImage(path, "fmt");
+  ASSERT_EQ(rgb.type(), CV_32FC3);
+  const cv::Vec3f v = rgb.at<cv::Vec3f>(2, 3);
+  if (image.channels() == 1) {
+    EXPECT_NEAR(v[0], 0.25, 2.0 / f.full_scale);
+    EXPECT_EQ(v[0], v[2]);
+  } else {
+    EXPECT_NEAR(v[0], 0.3, 2.0 / f.full_scale);  // BGR on disk's third channel is red
+    EXPECT_NEAR(v[2], 0.1, 2.0 / f.full_scale);
+  }
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(PngAndTiff, ImageFormats,
+                         ::testing::Values(Format{".png", CV_8UC1, 255}, Format{".png", CV_16UC3, 65535},
+                                           Format{".tiff", CV_16UC1, 65535}, Format{".tif", CV_8UC3, 255},
+                                           Format{".tiff", CV_16UC3, 65535}));
+
+}  // namespace
+}  // namespace textile
