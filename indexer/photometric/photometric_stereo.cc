@@ -29,6 +29,7 @@ constexpr int kIterations = 5;
 constexpr double kRejectSigmas = 1.5;
 constexpr double kMinShading = 0.2;
 constexpr float kShadowFloor = 0.05f;  // of the brightest kept observation
+constexpr float kSaturation = 0.995f;  // of full scale: clipped, so not a measurement
 
 // Observations of the masked pixels, pixel-major: luma[p * N + i], rgb[(p * N + i) * 3 + c].
 struct Observations {
@@ -36,6 +37,7 @@ struct Observations {
   std::vector<int> pixel_index;  // row * width + col of each masked pixel
   std::vector<float> luma;
   std::vector<float> rgb;
+  std::vector<uint8_t> saturated;  // saturated[p * N + i]: a channel at the sensor's full scale
 };
 
 Observations Gather(const PhotometricSample& sample) {
@@ -51,6 +53,7 @@ Observations Gather(const PhotometricSample& sample) {
   const size_t pixels = obs.pixel_index.size();
   obs.luma.resize(pixels * n);
   obs.rgb.resize(pixels * n * 3);
+  obs.saturated.resize(pixels * n);
   std::vector<const cv::Vec3f*> images(n);
   std::vector<cv::Vec3f> inverse_intensity(n);
   for (int i = 0; i < n; ++i) {
@@ -74,6 +77,7 @@ Observations Gather(const PhotometricSample& sample) {
           rgb[1] = v[1] * inv[1];
           rgb[2] = v[2] * inv[2];
           obs.luma[p * n + i] = kLuma[0] * rgb[0] + kLuma[1] * rgb[1] + kLuma[2] * rgb[2];
+          obs.saturated[p * n + i] = std::max({v[0], v[1], v[2]}) >= kSaturation;
         }
       }
     }
@@ -223,6 +227,7 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
     for (int p = range.start; p < range.end; ++p) {
       const float* y = &obs.luma[static_cast<size_t>(p) * n];
       std::fill(use.begin(), use.end(), 1);
+      const uint8_t* saturated = &obs.saturated[static_cast<size_t>(p) * n];
       if (robust) {
         std::iota(order.begin(), order.end(), 0);
         std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
@@ -236,6 +241,10 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
         drop_dark = std::min(drop_dark, n - 3 - drop_bright);
         for (int k = 0; k < drop_dark; ++k) use[order[k]] = 0;
         for (int k = 0; k < drop_bright; ++k) use[order[n - 1 - k]] = 0;
+        int unsaturated = 0;
+        for (int i = 0; i < n; ++i) unsaturated += use[i] && !saturated[i];
+        if (unsaturated >= 3)
+          for (int i = 0; i < n; ++i) use[i] = use[i] && !saturated[i];
       }
       double b[3];
       if (!FitSelected(lights, y, use.data(), b)) continue;
@@ -252,7 +261,8 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
         const double sigma = std::sqrt(sum_sq / std::max(kept, 1)) + 1e-6 * rho;
         int next = 0;
         for (int i = 0; i < n; ++i) {
-          use[i] = shading[i] > kMinShading && std::abs(residual[i]) < kRejectSigmas * sigma;
+          use[i] = !saturated[i] && shading[i] > kMinShading &&
+                   std::abs(residual[i]) < kRejectSigmas * sigma;
           next += use[i];
         }
         // Too few consistent observations: keep the previous fit rather than extrapolate.

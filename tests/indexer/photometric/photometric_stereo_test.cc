@@ -140,6 +140,18 @@ TEST(PhotometricStereo, RobustRejectsSpecularHighlights) {
   EXPECT_LT(robust, 0.5 * ls);
 }
 
+TEST(PhotometricStereo, RobustIgnoresSaturatedObservations) {
+  Heightfield field;
+  CaptureOptions options;
+  options.albedo = {1.3, 1.2, 1.1};  // over-exposed: frontal lights clip at full scale
+  auto sample = Capture(field, RingOfLights(12, 50), options);
+  for (cv::Mat& image : sample.images) image = cv::min(image, 1.0);
+  const double ls = ErrorDeg(sample, field, PsMethod::kLeastSquares);
+  const double robust = ErrorDeg(sample, field, PsMethod::kRobust);
+  EXPECT_GT(ls, 1.0);
+  EXPECT_LT(robust, 0.25 * ls);
+}
+
 TEST(PhotometricStereo, RobustFallsBackToExactFitWithThreeLights) {
   Heightfield field;
   const auto sample = Capture(field, RingOfLights(3, 30), {});
