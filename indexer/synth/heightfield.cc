@@ -5,19 +5,18 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 namespace textile::synth {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kNoLayer = -std::numeric_limits<double>::infinity();
 
 int Mod(int a, int n) { return ((a % n) + n) % n; }
 
 // C1 smooth maximum (Quilez, "smooth minimum", 2013): equals max(a, b) once |a - b| >= k.
 // *weight_a is a's share, used to blend the albedo the same way.
 double SmoothMax(double a, double b, double k, double* weight_a) {
-  if (a == kNoLayer) { *weight_a = 0; return b; }
-  if (b == kNoLayer) { *weight_a = 1; return a; }
   const double w = std::clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);
   *weight_a = w;
   return b + (a - b) * w + k * w * (1 - w);
@@ -70,7 +69,7 @@ WovenSurface::WovenSurface(const TextileSpec& spec)
   wefts_ = make_yarns(spec_.WeftCycle(), spec_.weft_spacing, spec_.weft_width, 0xb0b);
   crimp_px_ = spec_.crimp * thickness;
   floor_height_ = -crimp_px_ - 0.25 * thickness;
-  blend_px_ = 0.12 * thickness;
+  blend_px_ = 0.2 * thickness;
   cv::Vec3d mean(0, 0, 0);
   for (const cv::Vec3f& c : spec_.warp_colours) mean += cv::Vec3d(c) / double(spec_.warp_colours.size());
   floor_albedo_ = 0.35 * mean;  // the darker ground seen through the gaps
@@ -92,9 +91,10 @@ double WovenSurface::Crimp(int yarn, int cross_floor, double frac, bool warp) co
 
 WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
   // Warp ends: spaced along u, running along v.
-  Layer best{kNoLayer, 0, 0};
   const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
   const int i0 = static_cast<int>(std::floor(u / sx));
+  // Between tubes the layer is the ground itself, so it is continuous where a tube begins.
+  Layer best{floor_height_, 1, i0};
   const double t = v / sy - 0.5;
   const int j = static_cast<int>(std::floor(t));
   for (int i = i0 - 1; i <= i0 + 1; ++i) {
@@ -105,7 +105,9 @@ WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
     const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
     const double ripple = spec_.twist_amplitude * y.thickness * profile *
         std::cos(2 * kPi * spec_.twists_per_crossing * (v + d * twist_tan_) / sy + y.phase);
-    const double h = Crimp(i, j, t - j, true) + y.thickness * profile + ripple;
+    // The tube rises from the ground at its edges to its crest, so heights stay continuous.
+    const double crest = Crimp(i, j, t - j, true) + y.thickness;
+    const double h = floor_height_ + (crest - floor_height_) * profile + ripple;
     if (h > best.height) best = {h, a, i};
   }
   return best;
@@ -113,9 +115,9 @@ WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
 
 WovenSurface::Layer WovenSurface::WeftLayer(double u, double v) const {
   // Weft picks: spaced along v, running along u.
-  Layer best{kNoLayer, 0, 0};
   const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
   const int j0 = static_cast<int>(std::floor(v / sy));
+  Layer best{floor_height_, 1, j0};
   const double t = u / sx - 0.5;
   const int i = static_cast<int>(std::floor(t));
   for (int j = j0 - 1; j <= j0 + 1; ++j) {
@@ -126,7 +128,8 @@ WovenSurface::Layer WovenSurface::WeftLayer(double u, double v) const {
     const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
     const double ripple = spec_.twist_amplitude * y.thickness * profile *
         std::cos(2 * kPi * spec_.twists_per_crossing * (u + d * twist_tan_) / sx + y.phase);
-    const double h = Crimp(j, i, t - i, false) + y.thickness * profile + ripple;
+    const double crest = Crimp(j, i, t - i, false) + y.thickness;
+    const double h = floor_height_ + (crest - floor_height_) * profile + ripple;
     if (h > best.height) best = {h, a, j};
   }
   return best;
@@ -145,16 +148,17 @@ double WovenSurface::Streak(int yarn, double across, double along, bool warp) co
 
 double WovenSurface::Height(double u, double v) const {
   double w;
-  const double yarns = SmoothMax(WarpLayer(u, v).height, WeftLayer(u, v).height, blend_px_, &w);
-  return SmoothMax(yarns, floor_height_, blend_px_, &w);
+  return SmoothMax(WarpLayer(u, v).height, WeftLayer(u, v).height, blend_px_, &w);
 }
 
 double WovenSurface::Evaluate(double u, double v, cv::Vec3d* albedo) const {
   const Layer warp = WarpLayer(u, v), weft = WeftLayer(u, v);
-  double w_warp, w_yarn;
-  const double yarns = SmoothMax(warp.height, weft.height, blend_px_, &w_warp);
-  const double h = SmoothMax(yarns, floor_height_, blend_px_, &w_yarn);
+  double w_warp;
+  const double h = SmoothMax(warp.height, weft.height, blend_px_, &w_warp);
   if (albedo) {
+    // The dark ground shows through where the surface is within 0.4 yarn thicknesses of it.
+    const double t = std::clamp((h - floor_height_ - 0.25 * blend_px_) / (2 * blend_px_), 0.0, 1.0);
+    const double w_yarn = t * t * (3 - 2 * t);
     cv::Vec3d colour(0, 0, 0);
     if (w_warp > 0) {
       const int n = static_cast<int>(spec_.warp_colours.size());
@@ -182,44 +186,55 @@ GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, doub
   CosSin(rotation_deg, &c, &s);
   GroundTruth gt;
   gt.rotation_deg = rotation_deg;
-  gt.height.create(height, width, CV_32FC1);
-  gt.p.create(height, width, CV_32FC1);
-  gt.q.create(height, width, CV_32FC1);
-  gt.normal.create(height, width, CV_32FC3);
-  gt.albedo.create(height, width, CV_32FC3);
   const int ss = options.supersampling;
   const double e = options.gradient_step;
-  const double half_w = 0.5 * width, half_h = 0.5 * height;
+  // Sub-samples on a grid with a margin wide enough for the PSF, so the blur never sees a border
+  // and a quarter turn maps the grid onto itself.
+  const int margin = options.psf_sigma > 0 ? static_cast<int>(std::ceil(3 * options.psf_sigma)) + 1 : 0;
+  const int sub_w = (width + 2 * margin) * ss, sub_h = (height + 2 * margin) * ss;
+  const double x0 = -0.5 * width - margin, y0 = 0.5 * height + margin;
+  cv::Mat h_sub(sub_h, sub_w, CV_32FC1), p_sub(sub_h, sub_w, CV_32FC1), q_sub(sub_h, sub_w, CV_32FC1);
+  cv::Mat a_sub(sub_h, sub_w, CV_32FC3);
   // Textile coordinates of image point (x, y): R(-theta) (x, y).
   auto at = [&](double x, double y) { return surface.Height(c * x + s * y, -s * x + c * y); };
-
-  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-    for (int r = rows.start; r < rows.end; ++r) {
-      for (int col = 0; col < width; ++col) {
-        double h_sum = 0, p_sum = 0, q_sum = 0;
-        cv::Vec3d a_sum(0, 0, 0);
-        for (int sy = 0; sy < ss; ++sy) {
-          for (int sx = 0; sx < ss; ++sx) {
-            const double x = col + (sx + 0.5) / ss - half_w;
-            const double y = half_h - r - (sy + 0.5) / ss;
-            cv::Vec3d albedo;
-            h_sum += surface.Evaluate(c * x + s * y, -s * x + c * y, &albedo);
-            a_sum += albedo;
-            p_sum += (at(x + e, y) - at(x - e, y)) / (2 * e);
-            q_sum += (at(x, y + e) - at(x, y - e)) / (2 * e);
-          }
-        }
-        const double n_sub = ss * ss;
-        const double p = p_sum / n_sub, q = q_sum / n_sub;
-        const double norm = std::sqrt(p * p + q * q + 1);
-        gt.height.at<float>(r, col) = static_cast<float>(h_sum / n_sub);
-        gt.p.at<float>(r, col) = static_cast<float>(p);
-        gt.q.at<float>(r, col) = static_cast<float>(q);
-        gt.normal.at<cv::Vec3f>(r, col) = cv::Vec3f(-p / norm, -q / norm, 1 / norm);
-        gt.albedo.at<cv::Vec3f>(r, col) = cv::Vec3f(a_sum / n_sub);
+  cv::parallel_for_(cv::Range(0, sub_h), [&](const cv::Range& rows) {
+    for (int j = rows.start; j < rows.end; ++j) {
+      const double y = y0 - (j + 0.5) / ss;
+      for (int i = 0; i < sub_w; ++i) {
+        const double x = x0 + (i + 0.5) / ss;
+        cv::Vec3d albedo;
+        h_sub.at<float>(j, i) = static_cast<float>(surface.Evaluate(c * x + s * y, -s * x + c * y, &albedo));
+        a_sub.at<cv::Vec3f>(j, i) = cv::Vec3f(albedo);
+        p_sub.at<float>(j, i) = static_cast<float>((at(x + e, y) - at(x - e, y)) / (2 * e));
+        q_sub.at<float>(j, i) = static_cast<float>((at(x, y + e) - at(x, y - e)) / (2 * e));
       }
     }
   });
+  // The camera: a Gaussian PSF, then integration over each pixel's area. Both are linear and
+  // shift-invariant, so the filtered p, q stay the exact gradient of the filtered height.
+  const cv::Rect crop(margin, margin, width, height);
+  auto camera = [&](const cv::Mat& sub) {
+    cv::Mat blurred = sub;
+    if (options.psf_sigma > 0) {
+      const double sigma = options.psf_sigma * ss;
+      const int k = 2 * static_cast<int>(std::ceil(3 * sigma)) + 1;
+      cv::GaussianBlur(sub, blurred, cv::Size(k, k), sigma, sigma, cv::BORDER_REFLECT);
+    }
+    cv::Mat pixels;
+    cv::resize(blurred, pixels, cv::Size(width + 2 * margin, height + 2 * margin), 0, 0, cv::INTER_AREA);
+    return pixels(crop).clone();
+  };
+  gt.height = camera(h_sub);
+  gt.p = camera(p_sub);
+  gt.q = camera(q_sub);
+  gt.albedo = camera(a_sub);
+  gt.normal.create(height, width, CV_32FC3);
+  for (int r = 0; r < height; ++r)
+    for (int col = 0; col < width; ++col) {
+      const double p = gt.p.at<float>(r, col), q = gt.q.at<float>(r, col);
+      const double norm = std::sqrt(p * p + q * q + 1);
+      gt.normal.at<cv::Vec3f>(r, col) = cv::Vec3f(-p / norm, -q / norm, 1 / norm);
+    }
 
   const cv::Size2d repeat = spec.RepeatPixels();
   auto multiple = [](double size, double period) {

@@ -75,14 +75,19 @@ struct SurfaceOptions {
   // Sub-samples per pixel along each axis: heights, gradients and albedo are box-averaged over
   // them (an area-sampling camera), so the maps are anti-aliased at any rotation.
   int supersampling = 3;
+  // Standard deviation (px) of the camera's Gaussian point-spread function, applied before the
+  // pixel's area integration. It removes detail finer than the pixel grid can carry, so
+  // central differences of height_gt agree with normal_gt; 0 turns it off.
+  double psf_sigma = 0.7;
   // Step for the central differences that give the gradient of the continuous surface (px).
   double gradient_step = 1e-3;
 };
 
 // Samples the textile rotated counter-clockwise by `rotation_deg` (x right, y up) about the
 // image centre: pixel (row, col) sees the textile at R(-theta) (col + 0.5 - W/2, H/2 - row - 0.5),
-// so a rotation is a fresh evaluation, never a resampling. Normals come from the box-averaged
-// analytic (central-difference) gradient: n = normalize(-p, -q, 1).
+// so a rotation is a fresh evaluation, never a resampling. Heights, gradients and albedo pass
+// through the same camera filter (Gaussian PSF, then pixel-area average of sub-samples), and
+// normals come from the filtered analytic gradient: n = normalize(-p, -q, 1).
 GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, double rotation_deg,
                             const SurfaceOptions& options = {});
 

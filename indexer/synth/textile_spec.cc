@@ -83,8 +83,8 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
   TextileSpec spec;
   spec.weave = weave;
   spec.seed = seed;
-  spec.warp_spacing = rng.uniform(6, 11);
-  spec.weft_spacing = rng.uniform(0.0, 1.0) < 0.6 ? spec.warp_spacing : rng.uniform(6, 11);
+  spec.warp_spacing = rng.uniform(8, 13);
+  spec.weft_spacing = rng.uniform(0.0, 1.0) < 0.6 ? spec.warp_spacing : rng.uniform(8, 13);
   if (weave == Weave::kRibWarp) spec.weft_spacing = spec.warp_spacing + 2;  // ribs: thicker picks
   if (weave == Weave::kRibWeft) spec.warp_spacing = spec.weft_spacing + 2;
   spec.warp_width = rng.uniform(0.78, 0.95);

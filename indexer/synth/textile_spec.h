@@ -50,7 +50,8 @@ struct TextileSpec {
 
 // A plausible random textile of the given weave: spacing, yarn shape and a colour scheme (solid,
 // warp stripes, weft stripes or a check; 4-and-4 check for houndstooth) drawn from `seed`.
-// Spacings are integers from 6 to 10 px so that tiles can be made periodic.
+// Spacings are integers from 8 to 12 px (ribs: +2 for the thick yarn), so tiles can be made
+// periodic and central differences resolve the yarns.
 TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed);
 
 nlohmann::json ToJson(const TextileSpec& spec);

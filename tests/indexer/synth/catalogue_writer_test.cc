@@ -1,0 +1,210 @@
+#include "indexer/synth/catalogue_writer.h"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "indexer/core/npy.h"
+#include "indexer/core/photometric_sample.h"
+#include "tests/indexer/synth/synth_test_util.h"
+
+namespace textile::synth {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A small noise-free catalogue: 2 textiles x (0, 90 deg and one random rotation), 48 x 48,
+// 4 lights at slant 50, cast shadows on, one noise realisation.
+CatalogueOptions SmallOptions() {
+  CatalogueOptions o;
+  o.seed = 42;
+  o.width = o.height = 48;
+  o.weaves = {Weave::kTwill21, Weave::kHoundstooth};
+  o.classes = 2;
+  o.rotations = {0, 90};
+  o.random_rotations = 1;
+  o.lights = RingLights(4, 50, 10);
+  o.random_intensities = true;
+  o.render.cast_shadows = true;
+  o.render.noise_sigma = 0;
+  return o;
+}
+
+class SynthCatalogue : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / "textile_synth_catalogue_test";
+    fs::remove_all(dir_);
+    summary_ = GenerateCatalogue(dir_, SmallOptions());
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static std::vector<nlohmann::json> Manifest() {
+    std::vector<nlohmann::json> lines;
+    std::ifstream in(dir_ / "manifest.jsonl");
+    std::string line;
+    while (std::getline(in, line)) lines.push_back(nlohmann::json::parse(line));
+    return lines;
+  }
+
+  static inline fs::path dir_;
+  static inline CatalogueSummary summary_;
+};
+
+TEST_F(SynthCatalogue, ManifestListsEverySampleWithItsClass) {
+  const std::vector<nlohmann::json> lines = Manifest();
+  ASSERT_EQ(lines.size(), 6u);
+  ASSERT_EQ(summary_.entries.size(), 6u);
+  std::map<std::string, int> per_class;
+  std::set<std::string> ids;
+  for (const nlohmann::json& j : lines) {
+    ASSERT_TRUE(j.contains("id") && j.contains("path") && j.contains("class")) << j.dump();
+    EXPECT_TRUE(fs::is_directory(dir_ / j["path"].get<std::string>())) << j.dump();
+    EXPECT_TRUE(fs::path(j["path"].get<std::string>()).is_relative());
+    ids.insert(j["id"].get<std::string>());
+    ++per_class[j["class"].get<std::string>()];
+  }
+  EXPECT_EQ(ids.size(), 6u);  // unique ids
+  ASSERT_EQ(per_class.size(), 2u);
+  EXPECT_EQ(per_class["c00_twill_2_1"], 3);
+  EXPECT_EQ(per_class["c01_houndstooth"], 3);
+}
+
+TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
+  for (const CatalogueEntry& e : summary_.entries) {
+    const PhotometricSample s = ReadPhotometricSample(dir_ / e.path, e.id);
+    ASSERT_EQ(s.num_lights(), 4) << e.id;
+    EXPECT_EQ(s.width(), 48);
+    EXPECT_EQ(s.height(), 48);
+    EXPECT_EQ(cv::countNonZero(s.mask), 48 * 48);
+    const std::vector<Light> expected = SmallOptions().lights;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_LT(cv::norm(s.light_directions[i] - expected[i].direction), 1e-8);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_GE(s.light_intensities[i][c], 0.8);
+        EXPECT_LE(s.light_intensities[i][c], 1.2);
+      }
+    }
+    const nlohmann::json meta = nlohmann::json::parse(Slurp(dir_ / e.path / "synth.json"));
+    EXPECT_EQ(meta["class"], e.class_name);
+    EXPECT_DOUBLE_EQ(meta["rotation_deg"].get<double>(), e.rotation_deg);
+    EXPECT_EQ(meta["textile"]["weave"], e.class_name.substr(4));
+    EXPECT_EQ(meta["lights"].size(), 4u);
+  }
+  // Fixed rotations first, then the random one in [0, 360).
+  EXPECT_EQ(summary_.entries[0].rotation_deg, 0);
+  EXPECT_EQ(summary_.entries[1].rotation_deg, 90);
+  EXPECT_GE(summary_.entries[2].rotation_deg, 0);
+  EXPECT_LT(summary_.entries[2].rotation_deg, 360);
+}
+
+TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
+  for (const CatalogueEntry& e : summary_.entries) {
+    const cv::Mat n = ReadNpy(dir_ / e.path / "normal_gt.npy"), h = ReadNpy(dir_ / e.path / "height_gt.npy");
+    const cv::Mat a = ReadNpy(dir_ / e.path / "albedo_gt.npy");
+    ASSERT_EQ(n.type(), CV_32FC3);
+    ASSERT_EQ(h.type(), CV_32FC1);
+    ASSERT_EQ(a.type(), CV_32FC3);
+    ASSERT_EQ(n.size(), cv::Size(48, 48));
+    for (int r = 0; r < 48; ++r)
+      for (int c = 0; c < 48; ++c) ASSERT_NEAR(cv::norm(n.at<cv::Vec3f>(r, c)), 1, 1e-5);
+    // See heightfield_test.cc: a few degrees by central differences, and an exact identity
+    // between the height and the normals' gradients.
+    const std::vector<double> errors = testing::NormalVsHeightErrors(h, n);
+    EXPECT_LT(testing::Percentile(errors, 0.5), 4.0) << e.id;
+    EXPECT_LT(testing::Percentile(errors, 0.9), 7.0) << e.id;
+    cv::Mat p, q;
+    testing::GradientsFromNormals(n, &p, &q);
+    const std::vector<double> residuals = testing::GradientResiduals(h, p, q);
+    EXPECT_LT(testing::Percentile(residuals, 0.5), 0.01) << e.id;
+    EXPECT_LT(testing::Percentile(residuals, 0.99), 0.05) << e.id;
+  }
+}
+
+TEST_F(SynthCatalogue, LambertianRerenderMatchesImagesWhereUnshadowed) {
+  for (const CatalogueEntry& e : summary_.entries) {
+    const fs::path d = dir_ / e.path;
+    const PhotometricSample s = ReadPhotometricSample(d, e.id);
+    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"), h = ReadNpy(d / "height_gt.npy");
+    const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
+    int lit = 0, shadowed = 0;
+    for (int i = 0; i < s.num_lights(); ++i) {
+      const cv::Mat visible = CastShadowVisibility(h, s.light_directions[i], periodic);
+      for (int r = 0; r < 48; ++r)
+        for (int c = 0; c < 48; ++c) {
+          const double shade = std::max(0.0, cv::Vec3d(n.at<cv::Vec3f>(r, c)).dot(s.light_directions[i]));
+          for (int ch = 0; ch < 3; ++ch) {
+            const double expected = a.at<cv::Vec3f>(r, c)[ch] * s.light_intensities[i][ch] * shade;
+            const double got = s.images[i].at<cv::Vec3f>(r, c)[ch];
+            if (visible.at<unsigned char>(r, c)) {
+              // 1e-3 relative, plus half a 16-bit step of quantisation.
+              ASSERT_LE(std::abs(got - expected), 1e-3 * expected + 0.5 / 65535 + 1e-7)
+                  << e.id << " light " << i << " at " << r << "," << c;
+              ++lit;
+            } else {
+              ASSERT_LE(got, 0.5 / 65535 + 1e-7);  // a cast shadow is black (no ambient term)
+              ++shadowed;
+            }
+          }
+        }
+    }
+    EXPECT_GT(lit, 0);
+    EXPECT_LT(shadowed, lit);
+  }
+}
+
+TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
+  const fs::path a = fs::temp_directory_path() / "textile_synth_det_a";
+  const fs::path b = fs::temp_directory_path() / "textile_synth_det_b";
+  const fs::path c = fs::temp_directory_path() / "textile_synth_det_c";
+  CatalogueOptions o = SmallOptions();
+  o.width = o.height = 24;
+  o.classes = 1;
+  o.render.noise_sigma = 0.01;
+  GenerateCatalogue(a, o);
+  GenerateCatalogue(b, o);
+  o.seed = 43;
+  GenerateCatalogue(c, o);
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), a);
+    EXPECT_EQ(Slurp(a / rel), Slurp(b / rel)) << rel;
+    ++files;
+  }
+  EXPECT_EQ(files, 1 + 3 * (4 + 8));  // manifest + per sample 4 images and 8 other files
+  EXPECT_NE(Slurp(a / "c00_twill_2_1/r00/001.png"), Slurp(c / "c00_twill_2_1/r00/001.png"));
+  for (const fs::path& p : {a, b, c}) fs::remove_all(p);
+}
+
+TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
+  const CatalogueOptions o = DefaultCatalogueOptions();
+  EXPECT_EQ(o.width, 128);
+  EXPECT_EQ(o.lights.size(), 4u);
+  EXPECT_EQ(o.classes * (o.rotations.size() + o.random_rotations), 18u);
+  std::set<std::string> weaves;
+  for (int k = 0; k < o.classes; ++k) weaves.insert(ToString(CatalogueClassSpec(o, k).weave));
+  EXPECT_EQ(weaves.size(), 6u);
+  EXPECT_THROW(
+      [] {
+        CatalogueOptions bad = DefaultCatalogueOptions();
+        bad.width = 4;
+        GenerateCatalogue(fs::temp_directory_path() / "textile_synth_never", bad);
+      }(),
+      std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace textile::synth

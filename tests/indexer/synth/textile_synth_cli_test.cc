@@ -1,0 +1,115 @@
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kBinary = TEXTILE_BINARY_DIR "/bin/textile-synth";
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Result RunSynth(const std::string& args) {
+  const std::string command = kBinary + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string output;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+int CountLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) n += !line.empty();
+  return n;
+}
+
+TEST(SynthCli, HelpListsTheOptions) {
+  const Result r = RunSynth("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* option : {"--out", "--seed", "--size", "--weaves", "--classes", "--rotations",
+                             "--random-rotations", "--lights", "--tilt-slant", "--light-file", "--slant",
+                             "--noise", "--no-shadows", "--specular", "--random-intensities",
+                             "--default-catalogue", "herringbone"})
+    EXPECT_NE(r.output.find(option), std::string::npos) << option;
+}
+
+struct BadCase {
+  const char* args;
+  const char* message;
+};
+
+class SynthCliErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(SynthCliErrors, ExitNonZeroWithAClearMessage) {
+  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_bad";
+  const Result r = RunSynth("--out " + out.string() + " " + GetParam().args);
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(GetParam().message), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "manifest.jsonl"));
+  fs::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadArguments, SynthCliErrors,
+    ::testing::Values(BadCase{"--weaves plain,zigzag", "unknown weave 'zigzag'"},
+                      BadCase{"--size 4", "minimum size is 8"},
+                      BadCase{"--size 64x", "expected N or WxH"},
+                      BadCase{"--slant 95", "outside (0, 90)"},
+                      BadCase{"--slant 0", "outside (0, 90)"},
+                      BadCase{"--tilt-slant \"0,45;90,100\"", "outside (0, 90)"},
+                      BadCase{"--light-vectors \"0,0,1;0,0,0\"", "zero"},
+                      BadCase{"--light-file /nonexistent/light_directions.txt", "cannot open"},
+                      BadCase{"--lights 4 --tilt-slant \"0,45\"", "excludes"},
+                      BadCase{"--rotations 0,abc", "'abc' is not a number"},
+                      BadCase{"--noise -0.1", "--noise must be in [0, 1)"},
+                      BadCase{"--classes 0", "--classes"},
+                      BadCase{"--specular-model mirror", "unknown specular model"}));
+
+TEST(SynthCli, MissingOutIsAnError) {
+  const Result r = RunSynth("--size 16");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--out is required"), std::string::npos) << r.output;
+}
+
+TEST(SynthCli, WritesTheRequestedCatalogue) {
+  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_small";
+  fs::remove_all(out);
+  const Result r = RunSynth("--out " + out.string() +
+                       " --size 32x24 --weaves plain,rib_weft --classes 3 --rotations 0,45 --lights 5 "
+                       "--slant 30 --noise 0.001 --no-shadows --specular 0.05 --seed 9");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(CountLines(out / "manifest.jsonl"), 6);
+  EXPECT_NE(r.output.find("[6/6]"), std::string::npos) << r.output;  // a progress line per sample
+  EXPECT_NE(r.output.find("wrote 6 samples (3 classes"), std::string::npos) << r.output;
+  EXPECT_EQ(CountLines(out / "c02_plain/r01/light_directions.txt"), 5);
+  EXPECT_TRUE(fs::exists(out / "c01_rib_weft/r00/005.png"));
+  fs::remove_all(out);
+}
+
+TEST(SynthCli, DefaultCatalogueHas18Samples) {
+  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_default";
+  fs::remove_all(out);
+  const Result r = RunSynth("--out " + out.string() + " --default-catalogue");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(CountLines(out / "manifest.jsonl"), 18);
+  EXPECT_EQ(CountLines(out / "c00_plain/r00/filenames.txt"), 4);
+  EXPECT_NE(r.output.find("wrote 18 samples (6 classes, 128x128, 4 lights)"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+}  // namespace
