@@ -119,6 +119,7 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
             {"repeat", rep},
             {"textile", ToJson(spec)},
             {"supersampling", options.surface.supersampling},
+            {"psf_sigma", options.surface.psf_sigma},
             {"random_intensities", options.random_intensities},
             {"saturated_fraction", entry.saturated_fraction},
         };

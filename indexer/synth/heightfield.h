@@ -74,7 +74,7 @@ class WovenSurface {
 struct SurfaceOptions {
   // Sub-samples per pixel along each axis: heights, gradients and albedo are box-averaged over
   // them (an area-sampling camera), so the maps are anti-aliased at any rotation.
-  int supersampling = 3;
+  int supersampling = 2;
   // Standard deviation (px) of the camera's Gaussian point-spread function, applied before the
   // pixel's area integration. It removes detail finer than the pixel grid can carry, so
   // central differences of height_gt agree with normal_gt; 0 turns it off.

@@ -87,9 +87,9 @@ int main(int argc, char** argv) {
   std::string out, size = "256", weaves_text, rotations_text, tilt_slant, light_vectors, light_file;
   std::string specular_model = "blinn-phong";
   std::uint64_t seed = 1;
-  int classes = 0, random_rotations = 0, repeats = 1, num_lights = 3, supersampling = 3;
+  int classes = 0, random_rotations = 0, repeats = 1, num_lights = 3, supersampling = 2;
   double slant = 45, noise = 0, full_well = 0, specular = 0, shininess = 40, roughness = 0.3;
-  double albedo_scale = 1;
+  double albedo_scale = 1, psf = 0.7;
   bool shadows = true, random_intensities = false, default_catalogue = false, quiet = false;
 
   app.add_option("--out", out, "Output catalogue directory (created)")->required()->type_name("DIR");
@@ -130,8 +130,10 @@ int main(int argc, char** argv) {
       ->type_name("S");
   app.add_flag("--random-intensities", random_intensities,
                "Random per-light RGB intensities in [0.8, 1.2] (written to light_intensities.txt)");
-  app.add_option("--supersampling", supersampling, "Sub-samples per pixel and axis (default 3)")
+  app.add_option("--supersampling", supersampling, "Sub-samples per pixel and axis (default 2)")
       ->type_name("N")->check(CLI::Range(1, 8));
+  app.add_option("--psf", psf, "Camera PSF sigma in pixels, applied to all ground-truth maps (default 0.7; 0: off)")
+      ->type_name("SIGMA")->check(CLI::Range(0.0, 4.0));
   app.add_flag("--default-catalogue", default_catalogue,
                "The embedded default catalogue: 6 textiles x rotations 0, 30 and one random = 18 samples, "
                "128x128, 4 lights, noise 0.002, shadows on; other options given explicitly override it");
@@ -190,6 +192,7 @@ int main(int argc, char** argv) {
     options.render.albedo_scale = albedo_scale;
     if (given("--random-intensities")) options.random_intensities = random_intensities;
     options.surface.supersampling = supersampling;
+    options.surface.psf_sigma = psf;
 
     const CatalogueSummary summary = GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {
       if (!quiet)
