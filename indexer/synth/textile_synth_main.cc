@@ -204,9 +204,11 @@ int main(int argc, char** argv) {
                      "or --specular\n", e.id.c_str(), 100 * e.saturated_fraction);
       std::fflush(stdout);
     });
-    std::printf("textile-synth: wrote %zu samples (%d classes, %dx%d, %zu lights) to %s in %.2f s\n",
-                summary.entries.size(), summary.classes, options.width, options.height, options.lights.size(),
-                out.c_str(), summary.seconds);
+    const size_t n = summary.entries.size();
+    std::printf("textile-synth: wrote %zu sample%s (%d class%s, %dx%d, %zu light%s) to %s in %.2f s\n", n,
+                n == 1 ? "" : "s", summary.classes, summary.classes == 1 ? "" : "es", options.width,
+                options.height, options.lights.size(), options.lights.size() == 1 ? "" : "s", out.c_str(),
+                summary.seconds);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "textile-synth: error: %s\n", e.what());
     return 2;

@@ -165,6 +165,50 @@ TEST_F(SynthCatalogue, LambertianRerenderMatchesImagesWhereUnshadowed) {
   }
 }
 
+TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
+  // SPEC §2: at pixels lit by every light, I_c / E_c = k_d,c (L n) is solved exactly by least
+  // squares (Woodham 1980), so the captures and normal_gt / albedo_gt tell one story.
+  for (const CatalogueEntry& e : summary_.entries) {
+    const fs::path d = dir_ / e.path;
+    const PhotometricSample s = ReadPhotometricSample(d, e.id);
+    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"), h = ReadNpy(d / "height_gt.npy");
+    const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
+    const int k = s.num_lights();
+    cv::Mat lights(k, 3, CV_64F);
+    std::vector<cv::Mat> visible;
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < 3; ++j) lights.at<double>(i, j) = s.light_directions[i][j];
+      visible.push_back(CastShadowVisibility(h, s.light_directions[i], periodic));
+    }
+    double worst_deg = 0, worst_albedo = 0;
+    int solved = 0;
+    for (int r = 0; r < 48; ++r)
+      for (int c = 0; c < 48; ++c) {
+        bool usable = true;
+        cv::Mat obs(k, 1, CV_64F);
+        const cv::Vec3d gt_n(n.at<cv::Vec3f>(r, c));
+        for (int i = 0; i < k && usable; ++i)
+          usable = visible[i].at<unsigned char>(r, c) && gt_n.dot(s.light_directions[i]) > 0.2;
+        if (!usable) continue;
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int i = 0; i < k; ++i)
+            obs.at<double>(i) = s.images[i].at<cv::Vec3f>(r, c)[ch] / s.light_intensities[i][ch];
+          cv::Mat t;
+          cv::solve(lights, obs, t, cv::DECOMP_SVD);
+          const cv::Vec3d tv(t.at<double>(0), t.at<double>(1), t.at<double>(2));
+          const double albedo = cv::norm(tv);
+          worst_albedo = std::max(worst_albedo, std::abs(albedo - a.at<cv::Vec3f>(r, c)[ch]) / albedo);
+          if (albedo > 0.02)  // dark channels carry little direction information at 16 bits
+            worst_deg = std::max(worst_deg, std::acos(std::min(1.0, tv.dot(gt_n) / albedo)) * 180 / CV_PI);
+        }
+        ++solved;
+      }
+    EXPECT_GT(solved, 48 * 48 / 10) << e.id;  // steep yarn flanks: ~17% see all 4 lights at 50 deg
+    EXPECT_LT(worst_deg, 0.5) << e.id;
+    EXPECT_LT(worst_albedo, 5e-3) << e.id;
+  }
+}
+
 TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
   const fs::path a = fs::temp_directory_path() / "textile_synth_det_a";
   const fs::path b = fs::temp_directory_path() / "textile_synth_det_b";
