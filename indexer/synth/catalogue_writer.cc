@@ -51,7 +51,7 @@ CatalogueOptions DefaultCatalogueOptions() {
   o.classes = 6;
   o.rotations = {0, 30};
   o.random_rotations = 1;
-  o.lights = RingLights(4, 45);
+  o.lights = RingLights(4, 50);  // 50 deg: some cast shadows in the gaps, as in real captures
   o.render.noise_sigma = 0.002;
   o.render.cast_shadows = true;
   return o;

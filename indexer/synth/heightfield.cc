@@ -68,7 +68,7 @@ WovenSurface::WovenSurface(const TextileSpec& spec)
   warps_ = make_yarns(spec_.WarpCycle(), spec_.warp_spacing, spec_.warp_width, 0xa11ce);
   wefts_ = make_yarns(spec_.WeftCycle(), spec_.weft_spacing, spec_.weft_width, 0xb0b);
   crimp_px_ = spec_.crimp * thickness;
-  floor_height_ = -crimp_px_ - 0.25 * thickness;
+  floor_height_ = -crimp_px_ - 0.15 * thickness;
   blend_px_ = 0.2 * thickness;
   cv::Vec3d mean(0, 0, 0);
   for (const cv::Vec3f& c : spec_.warp_colours) mean += cv::Vec3d(c) / double(spec_.warp_colours.size());

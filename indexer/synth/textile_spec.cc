@@ -89,7 +89,7 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
   if (weave == Weave::kRibWeft) spec.warp_spacing = spec.weft_spacing + 2;
   spec.warp_width = rng.uniform(0.78, 0.95);
   spec.weft_width = rng.uniform(0.78, 0.95);
-  spec.thickness = rng.uniform(0.22, 0.36);
+  spec.thickness = rng.uniform(0.14, 0.24);
   spec.crimp = rng.uniform(0.25, 0.45);
   spec.profile_exponent = rng.uniform(1.2, 2.0);
   spec.twist_amplitude = rng.uniform(0.03, 0.08);

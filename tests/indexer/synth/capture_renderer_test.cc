@@ -78,20 +78,23 @@ TEST(SynthRender, CastShadowsOnlyDarkenAndGrowWithSlant) {
   const GroundTruth gt = GenerateSurface(RandomTextileSpec(Weave::kTwill31, 9), 64, 64, 15);
   RenderOptions on, off;
   off.cast_shadows = false;
-  double last_fraction = -1;
-  for (double slant : {20.0, 40.0, 60.0, 75.0}) {
+  std::vector<double> fractions;
+  for (double slant : {30.0, 50.0, 60.0, 70.0, 80.0}) {
     const std::vector<Light> lights = {LightFromTiltSlant(33, slant)};
     RenderStats stats;
     const cv::Mat shadowed = RenderCaptures(gt, lights, on, &stats)[0];
     const cv::Mat lit = RenderCaptures(gt, lights, off)[0];
-    double worst_brightening;
     const cv::Mat diff = shadowed - lit;
+    double worst_brightening;
     cv::minMaxLoc(diff.reshape(1), nullptr, &worst_brightening);
     EXPECT_LE(worst_brightening, 0.0) << slant;
-    EXPECT_GT(stats.shadowed_fraction[0], last_fraction) << slant;
-    last_fraction = stats.shadowed_fraction[0];
+    if (!fractions.empty()) EXPECT_GE(stats.shadowed_fraction[0], fractions.back()) << slant;
+    fractions.push_back(stats.shadowed_fraction[0]);
   }
-  EXPECT_GT(last_fraction, 0.05);  // grazing light over a twill: real shadows
+  // Measured for this twill: none up to 50 deg, then 5%, 23%, 48%.
+  EXPECT_GT(fractions[3], fractions[2] + 0.05);
+  EXPECT_GT(fractions[4], fractions[3] + 0.05);
+  EXPECT_GT(fractions[4], 0.3);
 }
 
 TEST(SynthRender, NoiseHasTheRequestedSigmaAndSeed) {

@@ -124,12 +124,12 @@ TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
     // between the height and the normals' gradients.
     const std::vector<double> errors = testing::NormalVsHeightErrors(h, n);
     EXPECT_LT(testing::Percentile(errors, 0.5), 4.0) << e.id;
-    EXPECT_LT(testing::Percentile(errors, 0.9), 7.0) << e.id;
+    EXPECT_LT(testing::Percentile(errors, 0.9), 6.5) << e.id;
     cv::Mat p, q;
     testing::GradientsFromNormals(n, &p, &q);
     const std::vector<double> residuals = testing::GradientResiduals(h, p, q);
-    EXPECT_LT(testing::Percentile(residuals, 0.5), 0.01) << e.id;
-    EXPECT_LT(testing::Percentile(residuals, 0.99), 0.05) << e.id;
+    EXPECT_LT(testing::Percentile(residuals, 0.5), 0.005) << e.id;
+    EXPECT_LT(testing::Percentile(residuals, 0.99), 0.025) << e.id;
   }
 }
 

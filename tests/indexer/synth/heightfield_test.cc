@@ -13,8 +13,9 @@ using testing::NormalVsHeightErrors;
 using testing::Percentile;
 
 // Bounds on |dh - integral of p| per two-pixel step, px (see GradientResiduals).
-constexpr double kMedianResidual = 0.01;
-constexpr double kP99Residual = 0.05;
+// Measured over 12 seeds x all weaves: 99th percentile <= 0.012 px with the defaults.
+constexpr double kMedianResidual = 0.005;
+constexpr double kP99Residual = 0.025;
 
 // An 8 px twill whose whole repeat (jitter cycle 8 yarns) is 64 px.
 TextileSpec PeriodicTwill() {
@@ -48,11 +49,11 @@ TEST_P(SynthSurfaceWeaves, NormalsAreUnitAndMatchHeightDifferences) {
       ASSERT_NEAR(-n[1] / n[2], gt.q.at<float>(r, c), 1e-4);
     }
   // Central differences only approximate the derivative: yarns 8-12 px apart are resolved by a
-  // few pixels, so normals from them are a few degrees off (measured: median <= 2.6, 90th
-  // percentile <= 4.8 deg over all weaves with the default 0.7 px PSF; 4.6 / 14 without it).
+  // few pixels, so normals from them are a few degrees off (measured over 12 seeds x all weaves:
+  // median <= 2.4, 90th percentile <= 4.0 deg with the default 0.7 px PSF; ~3x more without).
   const std::vector<double> errors = NormalVsHeightErrors(gt.height, gt.normal);
   EXPECT_LT(Percentile(errors, 0.5), 4.0) << ToString(weave);
-  EXPECT_LT(Percentile(errors, 0.9), 7.0) << ToString(weave);
+  EXPECT_LT(Percentile(errors, 0.9), 6.5) << ToString(weave);
   // The exact relation: the height difference over two pixels is the integral of the gradient.
   const std::vector<double> residuals = testing::GradientResiduals(gt.height, gt.p, gt.q);
   EXPECT_LT(Percentile(residuals, 0.5), kMedianResidual) << ToString(weave);
@@ -61,7 +62,7 @@ TEST_P(SynthSurfaceWeaves, NormalsAreUnitAndMatchHeightDifferences) {
   EXPECT_GT(Percentile(errors, 0.5), 0.0);
   double h_min, h_max;
   cv::minMaxLoc(gt.height, &h_min, &h_max);
-  EXPECT_GT(h_max - h_min, 2.0);
+  EXPECT_GT(h_max - h_min, 1.5);
   double a_min, a_max;
   cv::minMaxLoc(gt.albedo.reshape(1), &a_min, &a_max);
   EXPECT_GE(a_min, 0.0);
