@@ -4,3 +4,4 @@ textile_add_library(NAME synth
   DEPS textile::core opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 textile_add_executable(NAME textile-synth SRCS textile_synth_main.cc DEPS textile::synth CLI11::CLI11)
+textile_add_benchmark(NAME synth_benchmark SRCS synth_benchmark.cc DEPS textile::synth)

@@ -112,4 +112,30 @@ TEST(SynthCli, DefaultCatalogueHas18Samples) {
   fs::remove_all(out);
 }
 
+TEST(SynthCli, WarnsWhenImagesSaturate) {
+  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_bright";
+  const Result r = RunSynth("--out " + out.string() + " --size 16 --weaves plain --classes 1 --albedo-scale 3");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: c00_plain_r00"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--albedo-scale"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+TEST(SynthCli, TakesLightsFromADiligentFile) {
+  // Real DiLiGenT lights (96, with intensities) when ../shared is present.
+  const fs::path lights = "../shared/data/diligent/ballPNG/light_directions.txt";
+  if (!fs::exists(lights)) GTEST_SKIP() << "no " << lights;
+  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_diligent";
+  const Result r = RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
+                            lights.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(CountLines(out / "c00_satin_5/r00/light_directions.txt"), 96);
+  std::ifstream written(out / "c00_satin_5/r00/light_intensities.txt"), source(lights.parent_path() / "light_intensities.txt");
+  double a, b;
+  written >> a;
+  source >> b;
+  EXPECT_NEAR(a, b, 1e-6);  // the file's intensities travel with its directions
+  fs::remove_all(out);
+}
+
 }  // namespace
