@@ -26,7 +26,8 @@ double SampleHeight(const cv::Mat& h, double row, double col, bool periodic, boo
     return 0;
   }
   *inside = true;
-  const int r0 = std::min(static_cast<int>(row), rows - 1), c0 = std::min(static_cast<int>(col), cols - 1);
+  const int r0 = std::min(static_cast<int>(row), rows - 1),
+            c0 = std::min(static_cast<int>(col), cols - 1);
   const double fr = row - r0, fc = col - c0;
   const int r1 = periodic ? (r0 + 1) % rows : std::min(r0 + 1, rows - 1);
   const int c1 = periodic ? (c0 + 1) % cols : std::min(c0 + 1, cols - 1);
@@ -55,7 +56,8 @@ double Specular(const RenderOptions& o, const cv::Vec3d& n, const cv::Vec3d& l) 
 }  // namespace
 
 SpecularModel ParseSpecularModel(const std::string& name) {
-  if (name == "blinn-phong" || name == "blinn_phong" || name == "phong") return SpecularModel::kBlinnPhong;
+  if (name == "blinn-phong" || name == "blinn_phong" || name == "phong")
+    return SpecularModel::kBlinnPhong;
   if (name == "torrance-sparrow" || name == "torrance_sparrow" || name == "cook-torrance")
     return SpecularModel::kTorranceSparrow;
   throw std::invalid_argument("unknown specular model '" + name +
@@ -67,7 +69,9 @@ std::string ToString(SpecularModel model) {
 }
 
 double RenderStats::max_saturated_fraction() const {
-  return saturated_fraction.empty() ? 0 : *std::max_element(saturated_fraction.begin(), saturated_fraction.end());
+  return saturated_fraction.empty()
+             ? 0
+             : *std::max_element(saturated_fraction.begin(), saturated_fraction.end());
 }
 
 cv::Mat CastShadowVisibility(const cv::Mat& height, const cv::Vec3d& light_direction, bool periodic,
@@ -105,8 +109,10 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
                                     const RenderOptions& options, RenderStats* stats) {
   CV_Assert(truth.normal.type() == CV_32FC3 && truth.albedo.type() == CV_32FC3 &&
             truth.normal.size() == truth.albedo.size());
-  if (options.noise_sigma < 0 || options.full_well < 0 || options.specular < 0 || options.albedo_scale <= 0)
-    throw std::invalid_argument("render options: noise, full well and k_s must be >= 0, albedo scale > 0");
+  if (options.noise_sigma < 0 || options.full_well < 0 || options.specular < 0 ||
+      options.albedo_scale <= 0)
+    throw std::invalid_argument(
+        "render options: noise, full well and k_s must be >= 0, albedo scale > 0");
   std::vector<cv::Mat> images;
   if (stats) *stats = RenderStats{};
   for (size_t i = 0; i < lights.size(); ++i) {
@@ -114,7 +120,8 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
     const cv::Vec3d e = lights[i].intensity;
     cv::Mat visible;
     if (options.cast_shadows && !truth.height.empty())
-      visible = CastShadowVisibility(truth.height, l, truth.periodic, options.shadow_bias, options.shadow_step);
+      visible = CastShadowVisibility(truth.height, l, truth.periodic, options.shadow_bias,
+                                     options.shadow_step);
     cv::Mat image(truth.normal.size(), CV_32FC3);
     std::vector<int> clipped(image.rows, 0), shadowed(image.rows, 0);
     const std::uint64_t seed = HashCombine(options.noise_seed, i);
@@ -135,8 +142,9 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
             double value = (options.albedo_scale * kd[ch] * shade + spec) * e[ch];
             if (value >= 1) clip = true;
             if (options.noise_sigma > 0 || options.full_well > 0) {
-              const double var = options.noise_sigma * options.noise_sigma +
-                                 (options.full_well > 0 ? std::max(0.0, value) / options.full_well : 0.0);
+              const double var =
+                  options.noise_sigma * options.noise_sigma +
+                  (options.full_well > 0 ? std::max(0.0, value) / options.full_well : 0.0);
               value += std::sqrt(var) * rng.gaussian(1.0);
             }
             out[ch] = static_cast<float>(std::clamp(value, 0.0, 1.0));
@@ -149,7 +157,10 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
     if (stats) {
       const double total = static_cast<double>(image.total());
       long clip_sum = 0, shadow_sum = 0;
-      for (int r = 0; r < image.rows; ++r) { clip_sum += clipped[r]; shadow_sum += shadowed[r]; }
+      for (int r = 0; r < image.rows; ++r) {
+        clip_sum += clipped[r];
+        shadow_sum += shadowed[r];
+      }
       stats->saturated_fraction.push_back(clip_sum / total);
       stats->shadowed_fraction.push_back(shadow_sum / total);
     }

@@ -28,11 +28,11 @@ struct RenderOptions {
   double shadow_step = 0.5;  // ray-march step along the image plane (px)
   double specular = 0;       // k_s; 0 turns the lobe off (the default: Lambertian only)
   SpecularModel specular_model = SpecularModel::kBlinnPhong;
-  double shininess = 40;     // Blinn-Phong exponent
-  double roughness = 0.3;    // Beckmann RMS slope for Torrance-Sparrow
-  double albedo_scale = 1;   // multiplies k_d, so bright yarns need not saturate
-  double noise_sigma = 0;    // Gaussian read noise, fraction of full scale
-  double full_well = 0;      // shot noise: electrons at full scale (0: none); var = I / full_well
+  double shininess = 40;    // Blinn-Phong exponent
+  double roughness = 0.3;   // Beckmann RMS slope for Torrance-Sparrow
+  double albedo_scale = 1;  // multiplies k_d, so bright yarns need not saturate
+  double noise_sigma = 0;   // Gaussian read noise, fraction of full scale
+  double full_well = 0;     // shot noise: electrons at full scale (0: none); var = I / full_well
   std::uint64_t noise_seed = 0;
 };
 

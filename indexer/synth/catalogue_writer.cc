@@ -25,10 +25,12 @@ void Validate(const CatalogueOptions& o) {
     if (!ok) throw std::invalid_argument(what);
   };
   require(o.width >= 8 && o.height >= 8, "size " + std::to_string(o.width) + "x" +
-                                              std::to_string(o.height) + " is below the minimum of 8x8");
+                                             std::to_string(o.height) +
+                                             " is below the minimum of 8x8");
   require(o.classes >= 0, "the number of classes must be >= 1");
   require(o.random_rotations >= 0 && o.repeats >= 1, "random rotations must be >= 0, repeats >= 1");
-  require(!o.rotations.empty() || o.random_rotations > 0, "no rotations: give a list or a random count");
+  require(!o.rotations.empty() || o.random_rotations > 0,
+          "no rotations: give a list or a random count");
   require(!o.lights.empty(), "no lights");
   require(o.render.noise_sigma >= 0 && o.render.noise_sigma < 1, "noise sigma must be in [0, 1)");
   require(o.render.specular >= 0, "specular k_s must be >= 0");
@@ -46,8 +48,8 @@ CatalogueOptions DefaultCatalogueOptions() {
   CatalogueOptions o;
   o.seed = 1;
   o.width = o.height = 128;
-  o.weaves = {Weave::kPlain, Weave::kTwill22, Weave::kSatin5, Weave::kBasket2, Weave::kHerringbone,
-              Weave::kHoundstooth};
+  o.weaves = {Weave::kPlain,   Weave::kTwill22,     Weave::kSatin5,
+              Weave::kBasket2, Weave::kHerringbone, Weave::kHoundstooth};
   o.classes = 6;
   o.rotations = {0, 30};
   o.random_rotations = 1;
@@ -59,7 +61,8 @@ CatalogueOptions DefaultCatalogueOptions() {
 
 TextileSpec CatalogueClassSpec(const CatalogueOptions& options, int index) {
   const std::vector<Weave>& weaves = options.weaves.empty() ? AllWeaves() : options.weaves;
-  return RandomTextileSpec(weaves[index % weaves.size()], HashCombine(HashCombine(options.seed, kClassSalt), index));
+  return RandomTextileSpec(weaves[index % weaves.size()],
+                           HashCombine(HashCombine(options.seed, kClassSalt), index));
 }
 
 std::string CatalogueClassName(const CatalogueOptions& options, int index) {
@@ -71,9 +74,12 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
                                    const CatalogueProgress& progress) {
   Validate(options);
   const auto start = std::chrono::steady_clock::now();
-  const int classes = options.classes > 0 ? options.classes
-                                          : static_cast<int>((options.weaves.empty() ? AllWeaves() : options.weaves).size());
-  const int per_class = (static_cast<int>(options.rotations.size()) + options.random_rotations) * options.repeats;
+  const int classes =
+      options.classes > 0
+          ? options.classes
+          : static_cast<int>((options.weaves.empty() ? AllWeaves() : options.weaves).size());
+  const int per_class =
+      (static_cast<int>(options.rotations.size()) + options.random_rotations) * options.repeats;
   const int total = classes * per_class;
   fs::create_directories(dir);
 
@@ -84,12 +90,14 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
     const std::string class_name = CatalogueClassName(options, k);
     std::vector<double> rotations = options.rotations;
     cv::RNG rotation_rng(HashCombine(HashCombine(options.seed, kRotationSalt), k));
-    for (int r = 0; r < options.random_rotations; ++r) rotations.push_back(rotation_rng.uniform(0.0, 360.0));
+    for (int r = 0; r < options.random_rotations; ++r)
+      rotations.push_back(rotation_rng.uniform(0.0, 360.0));
 
     int capture = 0;
     for (double rotation : rotations) {
       const auto t0 = std::chrono::steady_clock::now();
-      const GroundTruth truth = GenerateSurface(spec, options.width, options.height, rotation, options.surface);
+      const GroundTruth truth =
+          GenerateSurface(spec, options.width, options.height, rotation, options.surface);
       for (int rep = 0; rep < options.repeats; ++rep, ++capture) {
         const auto t1 = std::chrono::steady_clock::now();
         const std::uint64_t sample_seed = HashCombine(HashCombine(options.seed, k), capture);
@@ -109,7 +117,8 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
         entry.class_name = class_name;
         entry.rotation_deg = rotation;
         entry.saturated_fraction = stats.max_saturated_fraction();
-        for (double s : stats.shadowed_fraction) entry.shadowed_fraction += s / stats.shadowed_fraction.size();
+        for (double s : stats.shadowed_fraction)
+          entry.shadowed_fraction += s / stats.shadowed_fraction.size();
 
         nlohmann::json parameters = {
             {"id", entry.id},
@@ -125,7 +134,9 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
         };
         WriteSample(dir / entry.path, truth, lights, images, render, parameters);
         // The surface is shared by the repeats; charge it to the first.
-        entry.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - (rep == 0 ? t0 : t1)).count();
+        entry.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - (rep == 0 ? t0 : t1))
+                .count();
         summary.entries.push_back(entry);
         if (progress) progress(static_cast<int>(summary.entries.size()) - 1, total, entry);
       }
@@ -134,7 +145,8 @@ CatalogueSummary GenerateCatalogue(const fs::path& dir, const CatalogueOptions& 
 
   std::ofstream manifest(dir / "manifest.jsonl", std::ios::binary);
   for (const CatalogueEntry& e : summary.entries)
-    manifest << nlohmann::json{{"id", e.id}, {"path", e.path}, {"class", e.class_name}}.dump() << "\n";
+    manifest << nlohmann::json{{"id", e.id}, {"path", e.path}, {"class", e.class_name}}.dump()
+             << "\n";
   if (!manifest) throw std::runtime_error("cannot write " + (dir / "manifest.jsonl").string());
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

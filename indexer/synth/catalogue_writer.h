@@ -20,16 +20,16 @@ struct CatalogueOptions {
   std::uint64_t seed = 1;
   int width = 256;
   int height = 256;
-  std::vector<Weave> weaves;           // cycled over the classes; empty: every weave
-  int classes = 0;                     // 0: one class per weave
-  std::vector<double> rotations = {0}; // degrees, counter-clockwise, for every class
-  int random_rotations = 0;            // plus this many uniform in [0, 360) per class
-  int repeats = 1;                     // noise realisations per rotation
+  std::vector<Weave> weaves;            // cycled over the classes; empty: every weave
+  int classes = 0;                      // 0: one class per weave
+  std::vector<double> rotations = {0};  // degrees, counter-clockwise, for every class
+  int random_rotations = 0;             // plus this many uniform in [0, 360) per class
+  int repeats = 1;                      // noise realisations per rotation
   std::vector<Light> lights = RingLights(3, 45);
-  bool random_intensities = false;     // per sample, uniform in [0.8, 1.2] per channel
+  bool random_intensities = false;  // per sample, uniform in [0.8, 1.2] per channel
   RenderOptions render;
   SurfaceOptions surface;
-  double warn_saturated = 0.001;       // warn when more of a sample's pixels clip
+  double warn_saturated = 0.001;  // warn when more of a sample's pixels clip
 };
 
 // The small catalogue embedded as textile's default: 6 textiles of different weaves and colours
@@ -39,7 +39,7 @@ CatalogueOptions DefaultCatalogueOptions();
 
 struct CatalogueEntry {
   std::string id;
-  std::string path;        // relative to the catalogue directory
+  std::string path;  // relative to the catalogue directory
   std::string class_name;
   double rotation_deg = 0;
   double saturated_fraction = 0;  // worst image of the sample
@@ -64,7 +64,8 @@ std::string CatalogueClassName(const CatalogueOptions& options, int index);
 // Generates every sample into `dir`/CLASS/rNN (DiLiGenT directories, WriteSample) and writes
 // `dir`/manifest.jsonl, one {"id", "path", "class"} per line, paths relative to `dir`.
 // The same options give the same bytes. Throws std::invalid_argument on bad options.
-CatalogueSummary GenerateCatalogue(const std::filesystem::path& dir, const CatalogueOptions& options,
+CatalogueSummary GenerateCatalogue(const std::filesystem::path& dir,
+                                   const CatalogueOptions& options,
                                    const CatalogueProgress& progress = {});
 
 }  // namespace textile::synth

@@ -38,10 +38,26 @@ double ValueNoise(std::uint64_t seed, std::int64_t key, double x, int period) {
 // centres bit for bit.
 void CosSin(double deg, double* c, double* s) {
   const double r = std::fmod(std::fmod(deg, 360.0) + 360.0, 360.0);
-  if (r == 0) { *c = 1; *s = 0; return; }
-  if (r == 90) { *c = 0; *s = 1; return; }
-  if (r == 180) { *c = -1; *s = 0; return; }
-  if (r == 270) { *c = 0; *s = -1; return; }
+  if (r == 0) {
+    *c = 1;
+    *s = 0;
+    return;
+  }
+  if (r == 90) {
+    *c = 0;
+    *s = 1;
+    return;
+  }
+  if (r == 180) {
+    *c = -1;
+    *s = 0;
+    return;
+  }
+  if (r == 270) {
+    *c = 0;
+    *s = -1;
+    return;
+  }
   *c = std::cos(deg * kPi / 180);
   *s = std::sin(deg * kPi / 180);
 }
@@ -71,20 +87,25 @@ WovenSurface::WovenSurface(const TextileSpec& spec)
   floor_height_ = -crimp_px_ - 0.15 * thickness;
   blend_px_ = 0.2 * thickness;
   cv::Vec3d mean(0, 0, 0);
-  for (const cv::Vec3f& c : spec_.warp_colours) mean += cv::Vec3d(c) / double(spec_.warp_colours.size());
+  for (const cv::Vec3f& c : spec_.warp_colours)
+    mean += cv::Vec3d(c) / double(spec_.warp_colours.size());
   floor_albedo_ = 0.35 * mean;  // the darker ground seen through the gaps
   twist_tan_ = std::tan(spec_.twist_angle_deg * kPi / 180);
   // Streak lattices along a yarn count crossings and wrap with the textile's repeat.
   const cv::Size2d repeat = spec_.RepeatPixels();
-  warp_along_period_ = std::max(1, static_cast<int>(std::lround(repeat.height / spec_.weft_spacing)));
-  weft_along_period_ = std::max(1, static_cast<int>(std::lround(repeat.width / spec_.warp_spacing)));
+  warp_along_period_ =
+      std::max(1, static_cast<int>(std::lround(repeat.height / spec_.weft_spacing)));
+  weft_along_period_ =
+      std::max(1, static_cast<int>(std::lround(repeat.width / spec_.warp_spacing)));
 }
 
 double WovenSurface::Crimp(int yarn, int cross_floor, double frac, bool warp) const {
   // Warp end `yarn` sits at +crimp over picks where it is on top and at -crimp under the others,
   // and moves between them along half a cosine (weft: the opposite).
-  const bool over0 = warp ? pattern_.WarpOnTop(yarn, cross_floor) : !pattern_.WarpOnTop(cross_floor, yarn);
-  const bool over1 = warp ? pattern_.WarpOnTop(yarn, cross_floor + 1) : !pattern_.WarpOnTop(cross_floor + 1, yarn);
+  const bool over0 =
+      warp ? pattern_.WarpOnTop(yarn, cross_floor) : !pattern_.WarpOnTop(cross_floor, yarn);
+  const bool over1 =
+      warp ? pattern_.WarpOnTop(yarn, cross_floor + 1) : !pattern_.WarpOnTop(cross_floor + 1, yarn);
   const double s0 = over0 ? 1.0 : -1.0, s1 = over1 ? 1.0 : -1.0;
   return crimp_px_ * (s0 + (s1 - s0) * 0.5 * (1 - std::cos(kPi * frac)));
 }
@@ -103,7 +124,8 @@ WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
     const double a = d / y.half_width;
     if (std::abs(a) >= 1) continue;
     const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
-    const double ripple = spec_.twist_amplitude * y.thickness * profile *
+    const double ripple =
+        spec_.twist_amplitude * y.thickness * profile *
         std::cos(2 * kPi * spec_.twists_per_crossing * (v + d * twist_tan_) / sy + y.phase);
     // The tube rises from the ground at its edges to its crest, so heights stay continuous.
     const double crest = Crimp(i, j, t - j, true) + y.thickness;
@@ -126,7 +148,8 @@ WovenSurface::Layer WovenSurface::WeftLayer(double u, double v) const {
     const double a = d / y.half_width;
     if (std::abs(a) >= 1) continue;
     const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
-    const double ripple = spec_.twist_amplitude * y.thickness * profile *
+    const double ripple =
+        spec_.twist_amplitude * y.thickness * profile *
         std::cos(2 * kPi * spec_.twists_per_crossing * (u + d * twist_tan_) / sx + y.phase);
     const double crest = Crimp(j, i, t - i, false) + y.thickness;
     const double h = floor_height_ + (crest - floor_height_) * profile + ripple;
@@ -190,10 +213,12 @@ GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, doub
   const double e = options.gradient_step;
   // Sub-samples on a grid with a margin wide enough for the PSF, so the blur never sees a border
   // and a quarter turn maps the grid onto itself.
-  const int margin = options.psf_sigma > 0 ? static_cast<int>(std::ceil(3 * options.psf_sigma)) + 1 : 0;
+  const int margin =
+      options.psf_sigma > 0 ? static_cast<int>(std::ceil(3 * options.psf_sigma)) + 1 : 0;
   const int sub_w = (width + 2 * margin) * ss, sub_h = (height + 2 * margin) * ss;
   const double x0 = -0.5 * width - margin, y0 = 0.5 * height + margin;
-  cv::Mat h_sub(sub_h, sub_w, CV_32FC1), p_sub(sub_h, sub_w, CV_32FC1), q_sub(sub_h, sub_w, CV_32FC1);
+  cv::Mat h_sub(sub_h, sub_w, CV_32FC1), p_sub(sub_h, sub_w, CV_32FC1),
+      q_sub(sub_h, sub_w, CV_32FC1);
   cv::Mat a_sub(sub_h, sub_w, CV_32FC3);
   // Textile coordinates of image point (x, y): R(-theta) (x, y).
   auto at = [&](double x, double y) { return surface.Height(c * x + s * y, -s * x + c * y); };
@@ -203,7 +228,8 @@ GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, doub
       for (int i = 0; i < sub_w; ++i) {
         const double x = x0 + (i + 0.5) / ss;
         cv::Vec3d albedo;
-        h_sub.at<float>(j, i) = static_cast<float>(surface.Evaluate(c * x + s * y, -s * x + c * y, &albedo));
+        h_sub.at<float>(j, i) =
+            static_cast<float>(surface.Evaluate(c * x + s * y, -s * x + c * y, &albedo));
         a_sub.at<cv::Vec3f>(j, i) = cv::Vec3f(albedo);
         p_sub.at<float>(j, i) = static_cast<float>((at(x + e, y) - at(x - e, y)) / (2 * e));
         q_sub.at<float>(j, i) = static_cast<float>((at(x, y + e) - at(x, y - e)) / (2 * e));
@@ -221,7 +247,8 @@ GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, doub
       cv::GaussianBlur(sub, blurred, cv::Size(k, k), sigma, sigma, cv::BORDER_REFLECT);
     }
     cv::Mat pixels;
-    cv::resize(blurred, pixels, cv::Size(width + 2 * margin, height + 2 * margin), 0, 0, cv::INTER_AREA);
+    cv::resize(blurred, pixels, cv::Size(width + 2 * margin, height + 2 * margin), 0, 0,
+               cv::INTER_AREA);
     return pixels(crop).clone();
   };
   gt.height = camera(h_sub);
@@ -241,7 +268,8 @@ GroundTruth GenerateSurface(const TextileSpec& spec, int width, int height, doub
     const double k = size / period;
     return std::abs(k - std::round(k)) < 1e-9 && std::round(k) >= 1;
   };
-  gt.periodic = c == 1 && s == 0 && multiple(width, repeat.width) && multiple(height, repeat.height);
+  gt.periodic =
+      c == 1 && s == 0 && multiple(width, repeat.width) && multiple(height, repeat.height);
   return gt;
 }
 

@@ -12,11 +12,11 @@ namespace textile::synth {
 // Ground truth of one synthetic capture on its pixel grid, image row order (row 0 at the top),
 // DiLiGenT frame: x right, y up, z towards the camera.
 struct GroundTruth {
-  cv::Mat height;  // CV_32FC1, pixel units
-  cv::Mat normal;  // CV_32FC3 (n_x, n_y, n_z) = normalize(-p, -q, 1), unit
-  cv::Mat albedo;  // CV_32FC3, linear R, G, B
-  cv::Mat p;       // CV_32FC1, dh/dx (x right)
-  cv::Mat q;       // CV_32FC1, dh/dy (y up, i.e. -dh/drow)
+  cv::Mat height;         // CV_32FC1, pixel units
+  cv::Mat normal;         // CV_32FC3 (n_x, n_y, n_z) = normalize(-p, -q, 1), unit
+  cv::Mat albedo;         // CV_32FC3, linear R, G, B
+  cv::Mat p;              // CV_32FC1, dh/dx (x right)
+  cv::Mat q;              // CV_32FC1, dh/dy (y up, i.e. -dh/drow)
   bool periodic = false;  // the tile repeats exactly (rotation 0, size a multiple of the repeat)
   double rotation_deg = 0;
 };
@@ -40,16 +40,16 @@ class WovenSurface {
 
  private:
   struct Yarn {
-    double offset;     // centre shift, px
-    double half_width; // px
-    double thickness;  // px
-    double phase;      // twist ripple phase, radians
-    double dye;        // relative brightness change
+    double offset;      // centre shift, px
+    double half_width;  // px
+    double thickness;   // px
+    double phase;       // twist ripple phase, radians
+    double dye;         // relative brightness change
   };
   struct Layer {
-    double height;     // top of the layer at this point, -inf when outside every yarn
-    double across;     // -1..1 across the yarn that is on top
-    int yarn;          // its index
+    double height;  // top of the layer at this point, -inf when outside every yarn
+    double across;  // -1..1 across the yarn that is on top
+    int yarn;       // its index
   };
   // The highest warp (or weft) tube at a point; `along` is the coordinate along the yarns,
   // `across` the one across them.

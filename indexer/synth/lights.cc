@@ -61,11 +61,13 @@ Light LightFromTiltSlant(double tilt_deg, double slant_deg) {
 Light LightFromVector(const cv::Vec3d& v) {
   const double norm = cv::norm(v);
   if (!std::isfinite(norm) || !(norm > 1e-12))
-    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) +
-                                ", " + std::to_string(v[2]) + ") is zero or not finite");
+    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " +
+                                std::to_string(v[1]) + ", " + std::to_string(v[2]) +
+                                ") is zero or not finite");
   if (!(v[2] > 0))
-    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) +
-                                ", " + std::to_string(v[2]) + ") does not point above the surface (z <= 0)");
+    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " +
+                                std::to_string(v[1]) + ", " + std::to_string(v[2]) +
+                                ") does not point above the surface (z <= 0)");
   Light light;
   light.direction = v / norm;
   return light;
@@ -126,7 +128,8 @@ std::vector<Light> ReadLightFile(const fs::path& path) {
     try {
       lights.push_back(LightFromVector(v));
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(path.string() + " light " + std::to_string(number) + ": " + e.what());
+      throw std::invalid_argument(path.string() + " light " + std::to_string(number) + ": " +
+                                  e.what());
     }
   }
   if (lights.empty()) throw std::invalid_argument("no lights in " + path.string());

@@ -39,6 +39,7 @@ std::vector<Light> ReadLightFile(const std::filesystem::path& path);
 
 // Replaces every light's intensity by an RGB triple drawn uniformly from [lo, hi] per channel,
 // as an uncalibrated LED ring would give.
-void RandomiseIntensities(std::vector<Light>* lights, cv::RNG* rng, double lo = 0.8, double hi = 1.2);
+void RandomiseIntensities(std::vector<Light>* lights, cv::RNG* rng, double lo = 0.8,
+                          double hi = 1.2);
 
 }  // namespace textile::synth

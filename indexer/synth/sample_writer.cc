@@ -36,12 +36,17 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
 
 nlohmann::json ToJson(const RenderOptions& o) {
   return {
-      {"cast_shadows", o.cast_shadows},   {"shadow_bias", o.shadow_bias},
-      {"shadow_step", o.shadow_step},     {"specular", o.specular},
+      {"cast_shadows", o.cast_shadows},
+      {"shadow_bias", o.shadow_bias},
+      {"shadow_step", o.shadow_step},
+      {"specular", o.specular},
       {"specular_model", ToString(o.specular_model)},
-      {"shininess", o.shininess},         {"roughness", o.roughness},
-      {"albedo_scale", o.albedo_scale},   {"noise_sigma", o.noise_sigma},
-      {"full_well", o.full_well},         {"noise_seed", o.noise_seed},
+      {"shininess", o.shininess},
+      {"roughness", o.roughness},
+      {"albedo_scale", o.albedo_scale},
+      {"noise_sigma", o.noise_sigma},
+      {"full_well", o.full_well},
+      {"noise_seed", o.noise_seed},
   };
 }
 

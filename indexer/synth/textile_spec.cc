@@ -58,8 +58,10 @@ int TextileSpec::WeftCycle() const {
 
 cv::Size2d TextileSpec::RepeatPixels() const {
   const WeavePattern pattern = MakeWeavePattern(weave);
-  const int ends = std::lcm(std::lcm(pattern.ends(), static_cast<int>(warp_colours.size())), WarpCycle());
-  const int picks = std::lcm(std::lcm(pattern.picks(), static_cast<int>(weft_colours.size())), WeftCycle());
+  const int ends =
+      std::lcm(std::lcm(pattern.ends(), static_cast<int>(warp_colours.size())), WarpCycle());
+  const int picks =
+      std::lcm(std::lcm(pattern.picks(), static_cast<int>(weft_colours.size())), WeftCycle());
   return {ends * warp_spacing, picks * weft_spacing};
 }
 

@@ -21,8 +21,8 @@ struct TextileSpec {
   double weft_spacing = 8.0;  // distance between neighbouring picks (px)
   double warp_width = 0.85;   // yarn width as a fraction of its spacing (< 1 leaves gaps)
   double weft_width = 0.85;
-  double thickness = 0.18;    // yarn tube height as a fraction of the mean spacing
-  double crimp = 0.35;        // over/under undulation amplitude as a fraction of the thickness
+  double thickness = 0.18;        // yarn tube height as a fraction of the mean spacing
+  double crimp = 0.35;            // over/under undulation amplitude as a fraction of the thickness
   double profile_exponent = 1.5;  // cross-section cos(pi a / 2)^e, |a| <= 1; e > 1 meets the
                                   // floor with zero slope, so heights stay C1
   double twist_amplitude = 0.06;  // fibre-twist ripple height as a fraction of the thickness

@@ -92,51 +92,86 @@ int main(int argc, char** argv) {
   double albedo_scale = 1, psf = 0.7;
   bool shadows = true, random_intensities = false, default_catalogue = false, quiet = false;
 
-  app.add_option("--out", out, "Output catalogue directory (created)")->required()->type_name("DIR");
-  app.add_option("--seed", seed, "Random seed: textiles, random rotations, noise (default 1)")->type_name("N");
-  app.add_option("--size", size, "Image size N (square) or WxH, at least 8 (default 256)")->type_name("N|WxH");
-  app.add_option("--weaves", weaves_text, "Comma-separated weaves, cycled over the classes (default: all): " +
-                 KnownWeaveNames())->type_name("LIST");
+  app.add_option("--out", out, "Output catalogue directory (created)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("--seed", seed, "Random seed: textiles, random rotations, noise (default 1)")
+      ->type_name("N");
+  app.add_option("--size", size, "Image size N (square) or WxH, at least 8 (default 256)")
+      ->type_name("N|WxH");
+  app.add_option(
+         "--weaves", weaves_text,
+         "Comma-separated weaves, cycled over the classes (default: all): " + KnownWeaveNames())
+      ->type_name("LIST");
   app.add_option("--classes", classes, "Number of distinct textiles (default: one per weave)")
-      ->type_name("N")->check(CLI::PositiveNumber);
-  app.add_option("--rotations", rotations_text, "Comma-separated rotations in degrees, counter-clockwise, "
-                 "one capture each per textile (default 0)")->type_name("LIST");
-  app.add_option("--random-rotations", random_rotations, "Add K captures per textile at uniform random rotations")
-      ->type_name("K")->check(CLI::NonNegativeNumber);
+      ->type_name("N")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--rotations", rotations_text,
+                 "Comma-separated rotations in degrees, counter-clockwise, "
+                 "one capture each per textile (default 0)")
+      ->type_name("LIST");
+  app.add_option("--random-rotations", random_rotations,
+                 "Add K captures per textile at uniform random rotations")
+      ->type_name("K")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--repeats", repeats, "Noise realisations per rotation (default 1)")
-      ->type_name("R")->check(CLI::PositiveNumber);
-  auto* lights_opt = app.add_option("--lights", num_lights, "N lights evenly spaced in tilt at --slant (default 3)")
-      ->type_name("N")->check(CLI::PositiveNumber);
-  auto* ts_opt = app.add_option("--tilt-slant", tilt_slant, "Explicit lights as tilt,slant pairs in degrees: "
-                                "\"t,s;t,s;...\"")->type_name("LIST");
-  auto* vec_opt = app.add_option("--light-vectors", light_vectors, "Explicit light vectors \"x,y,z;x,y,z;...\" "
-                                 "(normalised; z > 0)")->type_name("LIST");
-  auto* file_opt = app.add_option("--light-file", light_file, "DiLiGenT light_directions.txt (intensities from a "
-                                  "light_intensities.txt beside it)")->type_name("PATH");
+      ->type_name("R")
+      ->check(CLI::PositiveNumber);
+  auto* lights_opt = app.add_option("--lights", num_lights,
+                                    "N lights evenly spaced in tilt at --slant (default 3)")
+                         ->type_name("N")
+                         ->check(CLI::PositiveNumber);
+  auto* ts_opt = app.add_option("--tilt-slant", tilt_slant,
+                                "Explicit lights as tilt,slant pairs in degrees: "
+                                "\"t,s;t,s;...\"")
+                     ->type_name("LIST");
+  auto* vec_opt = app.add_option("--light-vectors", light_vectors,
+                                 "Explicit light vectors \"x,y,z;x,y,z;...\" "
+                                 "(normalised; z > 0)")
+                      ->type_name("LIST");
+  auto* file_opt = app.add_option("--light-file", light_file,
+                                  "DiLiGenT light_directions.txt (intensities from a "
+                                  "light_intensities.txt beside it)")
+                       ->type_name("PATH");
   lights_opt->excludes(ts_opt)->excludes(vec_opt)->excludes(file_opt);
   ts_opt->excludes(vec_opt)->excludes(file_opt);
   vec_opt->excludes(file_opt);
-  app.add_option("--slant", slant, "Slant of the --lights ring in degrees, in (0, 90) (default 45)")->type_name("DEG");
-  app.add_option("--noise", noise, "Gaussian sensor noise sigma, fraction of full scale (default 0)")->type_name("SIGMA");
-  app.add_option("--shot-noise", full_well, "Add shot noise for this full-well capacity in electrons (default 0: off)")
-      ->type_name("E")->check(CLI::NonNegativeNumber);
+  app.add_option("--slant", slant, "Slant of the --lights ring in degrees, in (0, 90) (default 45)")
+      ->type_name("DEG");
+  app.add_option("--noise", noise,
+                 "Gaussian sensor noise sigma, fraction of full scale (default 0)")
+      ->type_name("SIGMA");
+  app.add_option("--shot-noise", full_well,
+                 "Add shot noise for this full-well capacity in electrons (default 0: off)")
+      ->type_name("E")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--shadows,!--no-shadows", shadows, "Cast shadows on or off (default on)");
-  app.add_option("--specular", specular, "Specular coefficient k_s (default 0: Lambertian only)")->type_name("K_S");
-  app.add_option("--specular-model", specular_model, "blinn-phong or torrance-sparrow (default blinn-phong)")
+  app.add_option("--specular", specular, "Specular coefficient k_s (default 0: Lambertian only)")
+      ->type_name("K_S");
+  app.add_option("--specular-model", specular_model,
+                 "blinn-phong or torrance-sparrow (default blinn-phong)")
       ->type_name("NAME");
   app.add_option("--shininess", shininess, "Blinn-Phong exponent (default 40)")->type_name("X");
-  app.add_option("--roughness", roughness, "Torrance-Sparrow Beckmann roughness (default 0.3)")->type_name("M");
-  app.add_option("--albedo-scale", albedo_scale, "Multiply albedo by S so that images do not saturate (default 1)")
+  app.add_option("--roughness", roughness, "Torrance-Sparrow Beckmann roughness (default 0.3)")
+      ->type_name("M");
+  app.add_option("--albedo-scale", albedo_scale,
+                 "Multiply albedo by S so that images do not saturate (default 1)")
       ->type_name("S");
   app.add_flag("--random-intensities", random_intensities,
                "Random per-light RGB intensities in [0.8, 1.2] (written to light_intensities.txt)");
   app.add_option("--supersampling", supersampling, "Sub-samples per pixel and axis (default 2)")
-      ->type_name("N")->check(CLI::Range(1, 8));
-  app.add_option("--psf", psf, "Camera PSF sigma in pixels, applied to all ground-truth maps (default 0.7; 0: off)")
-      ->type_name("SIGMA")->check(CLI::Range(0.0, 4.0));
-  app.add_flag("--default-catalogue", default_catalogue,
-               "The embedded default catalogue: 6 textiles x rotations 0, 30 and one random = 18 samples, "
-               "128x128, 4 lights at slant 50, noise 0.002, shadows on; options given explicitly override it");
+      ->type_name("N")
+      ->check(CLI::Range(1, 8));
+  app.add_option(
+         "--psf", psf,
+         "Camera PSF sigma in pixels, applied to all ground-truth maps (default 0.7; 0: off)")
+      ->type_name("SIGMA")
+      ->check(CLI::Range(0.0, 4.0));
+  app.add_flag(
+      "--default-catalogue", default_catalogue,
+      "The embedded default catalogue: 6 textiles x rotations 0, 30 and one random = 18 samples, "
+      "128x128, 4 lights at slant 50, noise 0.002, shadows on; options given explicitly override "
+      "it");
   app.add_flag("-q,--quiet", quiet, "No progress lines");
 
   try {
@@ -152,7 +187,8 @@ int main(int argc, char** argv) {
     if (!default_catalogue || given("--size")) ParseSize(size, &options.width, &options.height);
     if (given("--weaves")) {
       options.weaves.clear();
-      for (const std::string& name : SplitList(weaves_text)) options.weaves.push_back(ParseWeave(name));
+      for (const std::string& name : SplitList(weaves_text))
+        options.weaves.push_back(ParseWeave(name));
       if (options.weaves.empty()) throw std::invalid_argument("--weaves: empty list");
     }
     if (given("--classes")) options.classes = classes;
@@ -174,15 +210,19 @@ int main(int argc, char** argv) {
     } else if (given("--light-file")) {
       options.lights = ReadLightFile(light_file);
     } else if (!default_catalogue || given("--lights") || given("--slant")) {
-      const int count = given("--lights") || !default_catalogue ? num_lights : static_cast<int>(options.lights.size());
+      const int count = given("--lights") || !default_catalogue
+                            ? num_lights
+                            : static_cast<int>(options.lights.size());
       options.lights = RingLights(count, slant);
     }
-    if (given("--slant") && (given("--tilt-slant") || given("--light-vectors") || given("--light-file")))
+    if (given("--slant") &&
+        (given("--tilt-slant") || given("--light-vectors") || given("--light-file")))
       throw std::invalid_argument("--slant applies to --lights only");
     if (!default_catalogue || given("--noise")) options.render.noise_sigma = noise;
     if (noise < 0 || noise >= 1) throw std::invalid_argument("--noise must be in [0, 1)");
     options.render.full_well = full_well;
-    if (!default_catalogue || given("--shadows") || given("--no-shadows")) options.render.cast_shadows = shadows;
+    if (!default_catalogue || given("--shadows") || given("--no-shadows"))
+      options.render.cast_shadows = shadows;
     if (specular < 0) throw std::invalid_argument("--specular must be >= 0");
     options.render.specular = specular;
     options.render.specular_model = ParseSpecularModel(specular_model);
@@ -194,21 +234,27 @@ int main(int argc, char** argv) {
     options.surface.supersampling = supersampling;
     options.surface.psf_sigma = psf;
 
-    const CatalogueSummary summary = GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {
-      if (!quiet)
-        std::printf("[%*d/%d] %-22s rotation %6.1f deg  shadowed %5.1f%%  saturated %5.2f%%  %.2f s\n",
-                    static_cast<int>(std::to_string(total).size()), i + 1, total, e.id.c_str(), e.rotation_deg,
-                    100 * e.shadowed_fraction, 100 * e.saturated_fraction, e.seconds);
-      if (e.saturated_fraction > options.warn_saturated)
-        std::fprintf(stderr, "textile-synth: warning: %s: %.2f%% of pixels saturate; lower --albedo-scale "
-                     "or --specular\n", e.id.c_str(), 100 * e.saturated_fraction);
-      std::fflush(stdout);
-    });
+    const CatalogueSummary summary =
+        GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {
+          if (!quiet)
+            std::printf(
+                "[%*d/%d] %-22s rotation %6.1f deg  shadowed %5.1f%%  saturated %5.2f%%  %.2f s\n",
+                static_cast<int>(std::to_string(total).size()), i + 1, total, e.id.c_str(),
+                e.rotation_deg, 100 * e.shadowed_fraction, 100 * e.saturated_fraction, e.seconds);
+          if (e.saturated_fraction > options.warn_saturated)
+            std::fprintf(
+                stderr,
+                "textile-synth: warning: %s: %.2f%% of pixels saturate; lower --albedo-scale "
+                "or --specular\n",
+                e.id.c_str(), 100 * e.saturated_fraction);
+          std::fflush(stdout);
+        });
     const size_t n = summary.entries.size();
-    std::printf("textile-synth: wrote %zu sample%s (%d class%s, %dx%d, %zu light%s) to %s in %.2f s\n", n,
-                n == 1 ? "" : "s", summary.classes, summary.classes == 1 ? "" : "es", options.width,
-                options.height, options.lights.size(), options.lights.size() == 1 ? "" : "s", out.c_str(),
-                summary.seconds);
+    std::printf(
+        "textile-synth: wrote %zu sample%s (%d class%s, %dx%d, %zu light%s) to %s in %.2f s\n", n,
+        n == 1 ? "" : "s", summary.classes, summary.classes == 1 ? "" : "es", options.width,
+        options.height, options.lights.size(), options.lights.size() == 1 ? "" : "s", out.c_str(),
+        summary.seconds);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "textile-synth: error: %s\n", e.what());
     return 2;

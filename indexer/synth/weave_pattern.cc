@@ -26,7 +26,8 @@ WeavePattern Twill(int up, int down) {
 // An n x n block version of plain weave (basket / hopsack).
 WeavePattern Basket(int block) {
   const int n = 2 * block;
-  return FromPredicate(n, n, [=](int end, int pick) { return (end / block + pick / block) % 2 == 0; });
+  return FromPredicate(n, n,
+                       [=](int end, int pick) { return (end / block + pick / block) % 2 == 0; });
 }
 
 struct NamedWeave {
@@ -35,16 +36,21 @@ struct NamedWeave {
 };
 
 constexpr NamedWeave kNames[] = {
-    {"plain", Weave::kPlain},           {"twill_2_1", Weave::kTwill21},
-    {"twill_2_2", Weave::kTwill22},     {"twill_3_1", Weave::kTwill31},
-    {"satin_5", Weave::kSatin5},        {"basket", Weave::kBasket2},
-    {"hopsack", Weave::kHopsack3},      {"rib_warp", Weave::kRibWarp},
-    {"rib_weft", Weave::kRibWeft},      {"herringbone", Weave::kHerringbone},
+    {"plain", Weave::kPlain},
+    {"twill_2_1", Weave::kTwill21},
+    {"twill_2_2", Weave::kTwill22},
+    {"twill_3_1", Weave::kTwill31},
+    {"satin_5", Weave::kSatin5},
+    {"basket", Weave::kBasket2},
+    {"hopsack", Weave::kHopsack3},
+    {"rib_warp", Weave::kRibWarp},
+    {"rib_weft", Weave::kRibWeft},
+    {"herringbone", Weave::kHerringbone},
     {"houndstooth", Weave::kHoundstooth},
 };
 
 constexpr std::pair<const char*, Weave> kAliases[] = {
-    {"twill", Weave::kTwill22},    {"satin", Weave::kSatin5}, {"basket_2", Weave::kBasket2},
+    {"twill", Weave::kTwill22},      {"satin", Weave::kSatin5}, {"basket_2", Weave::kBasket2},
     {"hopsack_3", Weave::kHopsack3}, {"rib", Weave::kRibWarp},
 };
 
@@ -62,15 +68,21 @@ bool WeavePattern::WarpOnTop(int end, int pick) const {
 
 WeavePattern MakeWeavePattern(Weave weave) {
   switch (weave) {
-    case Weave::kPlain: return Twill(1, 1);
-    case Weave::kTwill21: return Twill(2, 1);
-    case Weave::kTwill22: return Twill(2, 2);
-    case Weave::kTwill31: return Twill(3, 1);
+    case Weave::kPlain:
+      return Twill(1, 1);
+    case Weave::kTwill21:
+      return Twill(2, 1);
+    case Weave::kTwill22:
+      return Twill(2, 2);
+    case Weave::kTwill31:
+      return Twill(3, 1);
     case Weave::kSatin5:
       // Warp-faced 5-end satin, move 2: one weft interlacing per end and per pick, never adjacent.
       return FromPredicate(5, 5, [](int end, int pick) { return end != Mod(2 * pick, 5); });
-    case Weave::kBasket2: return Basket(2);
-    case Weave::kHopsack3: return Basket(3);
+    case Weave::kBasket2:
+      return Basket(2);
+    case Weave::kHopsack3:
+      return Basket(3);
     case Weave::kRibWarp:
       return FromPredicate(2, 4, [](int end, int pick) { return (end + pick / 2) % 2 == 0; });
     case Weave::kRibWeft:
@@ -82,7 +94,8 @@ WeavePattern MakeWeavePattern(Weave weave) {
         const int e = end < 4 ? end : 7 - end;
         return Mod(e + pick, 4) < 2;
       });
-    case Weave::kHoundstooth: return Twill(2, 2);
+    case Weave::kHoundstooth:
+      return Twill(2, 2);
   }
   throw std::invalid_argument("unknown weave");
 }

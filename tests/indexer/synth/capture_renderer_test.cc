@@ -50,7 +50,8 @@ TEST(SynthRender, LambertOnPlanes) {
 
 TEST(SynthRender, ShadowFallsAwayFromTheLightWithLengthHTanSlant) {
   // Light from +x (tilt 0) at slant 45: a 4 px wall shadows 4 px of ground to its left.
-  const cv::Mat v = CastShadowVisibility(Ridge(32, 16, 4, true).height, LightFromTiltSlant(0, 45).direction, false);
+  const cv::Mat v = CastShadowVisibility(Ridge(32, 16, 4, true).height,
+                                         LightFromTiltSlant(0, 45).direction, false);
   int left = 0, right = 0;
   for (int c = 0; c < 32; ++c) {
     if (v.at<unsigned char>(10, c) == 0) (c < 16 ? left : right)++;
@@ -58,7 +59,8 @@ TEST(SynthRender, ShadowFallsAwayFromTheLightWithLengthHTanSlant) {
   EXPECT_NEAR(left, 4, 1);
   EXPECT_EQ(right, 0);
   // Light from +y (tilt 90, towards row 0): the shadow falls below the wall (larger rows).
-  const cv::Mat h = CastShadowVisibility(Ridge(32, 10, 3, false).height, LightFromTiltSlant(90, 60).direction, false);
+  const cv::Mat h = CastShadowVisibility(Ridge(32, 10, 3, false).height,
+                                         LightFromTiltSlant(90, 60).direction, false);
   int above = 0, below = 0;
   for (int r = 0; r < 32; ++r)
     if (h.at<unsigned char>(r, 5) == 0) (r < 10 ? above : below)++;
@@ -103,7 +105,8 @@ TEST(SynthRender, NoiseHasTheRequestedSigmaAndSeed) {
   options.noise_seed = 4;
   const GroundTruth gt = Plane(128, 0, 0, 0.5);
   const std::vector<Light> lights = {LightFromTiltSlant(0, 30)};
-  const cv::Mat a = RenderCaptures(gt, lights, options)[0], b = RenderCaptures(gt, lights, options)[0];
+  const cv::Mat a = RenderCaptures(gt, lights, options)[0],
+                b = RenderCaptures(gt, lights, options)[0];
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
   cv::Scalar mean, stddev;
   cv::meanStdDev(a.reshape(1), mean, stddev);
@@ -140,7 +143,8 @@ TEST(SynthRender, ReportsSaturation) {
   RenderOptions options;
   options.albedo_scale = 2.5;
   RenderStats stats;
-  const auto images = RenderCaptures(Plane(8, 0, 0, 0.5), {LightFromTiltSlant(0, 30)}, options, &stats);
+  const auto images =
+      RenderCaptures(Plane(8, 0, 0, 0.5), {LightFromTiltSlant(0, 30)}, options, &stats);
   EXPECT_DOUBLE_EQ(stats.max_saturated_fraction(), 1.0);
   EXPECT_EQ(images[0].at<cv::Vec3f>(1, 1)[0], 1.0f);  // clipped like a sensor
   options.albedo_scale = 1;

@@ -112,7 +112,8 @@ TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
 
 TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
   for (const CatalogueEntry& e : summary_.entries) {
-    const cv::Mat n = ReadNpy(dir_ / e.path / "normal_gt.npy"), h = ReadNpy(dir_ / e.path / "height_gt.npy");
+    const cv::Mat n = ReadNpy(dir_ / e.path / "normal_gt.npy"),
+                  h = ReadNpy(dir_ / e.path / "height_gt.npy");
     const cv::Mat a = ReadNpy(dir_ / e.path / "albedo_gt.npy");
     ASSERT_EQ(n.type(), CV_32FC3);
     ASSERT_EQ(h.type(), CV_32FC1);
@@ -137,14 +138,16 @@ TEST_F(SynthCatalogue, LambertianRerenderMatchesImagesWhereUnshadowed) {
   for (const CatalogueEntry& e : summary_.entries) {
     const fs::path d = dir_ / e.path;
     const PhotometricSample s = ReadPhotometricSample(d, e.id);
-    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"), h = ReadNpy(d / "height_gt.npy");
+    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"),
+                  h = ReadNpy(d / "height_gt.npy");
     const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
     int lit = 0, shadowed = 0;
     for (int i = 0; i < s.num_lights(); ++i) {
       const cv::Mat visible = CastShadowVisibility(h, s.light_directions[i], periodic);
       for (int r = 0; r < 48; ++r)
         for (int c = 0; c < 48; ++c) {
-          const double shade = std::max(0.0, cv::Vec3d(n.at<cv::Vec3f>(r, c)).dot(s.light_directions[i]));
+          const double shade =
+              std::max(0.0, cv::Vec3d(n.at<cv::Vec3f>(r, c)).dot(s.light_directions[i]));
           for (int ch = 0; ch < 3; ++ch) {
             const double expected = a.at<cv::Vec3f>(r, c)[ch] * s.light_intensities[i][ch] * shade;
             const double got = s.images[i].at<cv::Vec3f>(r, c)[ch];
@@ -171,7 +174,8 @@ TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
   for (const CatalogueEntry& e : summary_.entries) {
     const fs::path d = dir_ / e.path;
     const PhotometricSample s = ReadPhotometricSample(d, e.id);
-    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"), h = ReadNpy(d / "height_gt.npy");
+    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"),
+                  h = ReadNpy(d / "height_gt.npy");
     const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
     const int k = s.num_lights();
     cv::Mat lights(k, 3, CV_64F);
@@ -197,9 +201,11 @@ TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
           cv::solve(lights, obs, t, cv::DECOMP_SVD);
           const cv::Vec3d tv(t.at<double>(0), t.at<double>(1), t.at<double>(2));
           const double albedo = cv::norm(tv);
-          worst_albedo = std::max(worst_albedo, std::abs(albedo - a.at<cv::Vec3f>(r, c)[ch]) / albedo);
+          worst_albedo =
+              std::max(worst_albedo, std::abs(albedo - a.at<cv::Vec3f>(r, c)[ch]) / albedo);
           if (albedo > 0.02)  // dark channels carry little direction information at 16 bits
-            worst_deg = std::max(worst_deg, std::acos(std::min(1.0, tv.dot(gt_n) / albedo)) * 180 / CV_PI);
+            worst_deg =
+                std::max(worst_deg, std::acos(std::min(1.0, tv.dot(gt_n) / albedo)) * 180 / CV_PI);
         }
         ++solved;
       }

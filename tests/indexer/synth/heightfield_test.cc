@@ -69,16 +69,18 @@ TEST_P(SynthSurfaceWeaves, NormalsAreUnitAndMatchHeightDifferences) {
   EXPECT_LE(a_max, 1.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    WeavesAndRotations, SynthSurfaceWeaves,
-    ::testing::Combine(::testing::ValuesIn(AllWeaves()), ::testing::Values(0.0, 37.0)),
-    [](const auto& info) {
-      return ToString(std::get<0>(info.param)) + "_" + std::to_string(int(std::get<1>(info.param)));
-    });
+INSTANTIATE_TEST_SUITE_P(WeavesAndRotations, SynthSurfaceWeaves,
+                         ::testing::Combine(::testing::ValuesIn(AllWeaves()),
+                                            ::testing::Values(0.0, 37.0)),
+                         [](const auto& info) {
+                           return ToString(std::get<0>(info.param)) + "_" +
+                                  std::to_string(int(std::get<1>(info.param)));
+                         });
 
 TEST(SynthSurface, SameSpecGivesSameMaps) {
   const TextileSpec spec = RandomTextileSpec(Weave::kSatin5, 11);
-  const GroundTruth a = GenerateSurface(spec, 40, 40, 12.5), b = GenerateSurface(spec, 40, 40, 12.5);
+  const GroundTruth a = GenerateSurface(spec, 40, 40, 12.5),
+                    b = GenerateSurface(spec, 40, 40, 12.5);
   EXPECT_EQ(cv::norm(a.height, b.height, cv::NORM_INF), 0);
   EXPECT_EQ(cv::norm(a.albedo, b.albedo, cv::NORM_INF), 0);
   TextileSpec other = spec;
@@ -91,15 +93,19 @@ TEST(SynthSurface, TileIsPeriodicAtRotationZero) {
   const GroundTruth wide = GenerateSurface(spec, 128, 64, 0);
   EXPECT_TRUE(wide.periodic);
   // Shifting by one repeat gives the same maps.
-  EXPECT_LT(cv::norm(wide.height.colRange(0, 64), wide.height.colRange(64, 128), cv::NORM_INF), 1e-5);
-  EXPECT_LT(cv::norm(wide.albedo.colRange(0, 64), wide.albedo.colRange(64, 128), cv::NORM_INF), 1e-5);
+  EXPECT_LT(cv::norm(wide.height.colRange(0, 64), wide.height.colRange(64, 128), cv::NORM_INF),
+            1e-5);
+  EXPECT_LT(cv::norm(wide.albedo.colRange(0, 64), wide.albedo.colRange(64, 128), cv::NORM_INF),
+            1e-5);
   // The wrap-around seam is as smooth as the interior: the jump from the last column to the
   // first is a normal neighbour difference.
   const GroundTruth tile = GenerateSurface(spec, 64, 64, 0);
   EXPECT_TRUE(tile.periodic);
-  cv::Mat seam = tile.height.col(63) - tile.height.col(0), inner = tile.height.col(31) - tile.height.col(32);
+  cv::Mat seam = tile.height.col(63) - tile.height.col(0),
+          inner = tile.height.col(31) - tile.height.col(32);
   double max_step;
-  cv::minMaxLoc(cv::abs(tile.height.colRange(1, 64) - tile.height.colRange(0, 63)), nullptr, &max_step);
+  cv::minMaxLoc(cv::abs(tile.height.colRange(1, 64) - tile.height.colRange(0, 63)), nullptr,
+                &max_step);
   EXPECT_LE(cv::norm(seam, cv::NORM_INF), max_step + 1e-6);
   EXPECT_FALSE(GenerateSurface(spec, 60, 64, 0).periodic);
   EXPECT_FALSE(GenerateSurface(spec, 64, 64, 10).periodic);
@@ -132,7 +138,8 @@ TEST(SynthSurface, SupersamplingSmoothsRotatedEdges) {
   SurfaceOptions one, four;
   one.supersampling = 1;
   four.supersampling = 4;
-  const GroundTruth a = GenerateSurface(spec, 64, 64, 23, one), b = GenerateSurface(spec, 64, 64, 23, four);
+  const GroundTruth a = GenerateSurface(spec, 64, 64, 23, one),
+                    b = GenerateSurface(spec, 64, 64, 23, four);
   EXPECT_LT(Percentile(NormalVsHeightErrors(b.height, b.normal), 0.9),
             Percentile(NormalVsHeightErrors(a.height, a.normal), 0.9));
 }

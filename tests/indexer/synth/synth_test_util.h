@@ -34,8 +34,10 @@ inline std::vector<double> GradientResiduals(const cv::Mat& h, const cv::Mat& p,
     for (int c = 1; c + 1 < h.cols; ++c) {
       const double fd_p = 0.5 * (h.at<float>(r, c + 1) - h.at<float>(r, c - 1));
       const double fd_q = 0.5 * (h.at<float>(r - 1, c) - h.at<float>(r + 1, c));
-      const double s_p = (p.at<float>(r, c - 1) + 4 * p.at<float>(r, c) + p.at<float>(r, c + 1)) / 6;
-      const double s_q = (q.at<float>(r - 1, c) + 4 * q.at<float>(r, c) + q.at<float>(r + 1, c)) / 6;
+      const double s_p =
+          (p.at<float>(r, c - 1) + 4 * p.at<float>(r, c) + p.at<float>(r, c + 1)) / 6;
+      const double s_q =
+          (q.at<float>(r - 1, c) + 4 * q.at<float>(r, c) + q.at<float>(r + 1, c)) / 6;
       out.push_back(std::abs(fd_p - s_p));
       out.push_back(std::abs(fd_q - s_q));
     }

@@ -41,10 +41,10 @@ int CountLines(const fs::path& path) {
 TEST(SynthCli, HelpListsTheOptions) {
   const Result r = RunSynth("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char* option : {"--out", "--seed", "--size", "--weaves", "--classes", "--rotations",
-                             "--random-rotations", "--lights", "--tilt-slant", "--light-file", "--slant",
-                             "--noise", "--no-shadows", "--specular", "--random-intensities",
-                             "--default-catalogue", "herringbone"})
+  for (const char* option :
+       {"--out", "--seed", "--size", "--weaves", "--classes", "--rotations", "--random-rotations",
+        "--lights", "--tilt-slant", "--light-file", "--slant", "--noise", "--no-shadows",
+        "--specular", "--random-intensities", "--default-catalogue", "herringbone"})
     EXPECT_NE(r.output.find(option), std::string::npos) << option;
 }
 
@@ -66,19 +66,17 @@ TEST_P(SynthCliErrors, ExitNonZeroWithAClearMessage) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadArguments, SynthCliErrors,
-    ::testing::Values(BadCase{"--weaves plain,zigzag", "unknown weave 'zigzag'"},
-                      BadCase{"--size 4", "minimum size is 8"},
-                      BadCase{"--size 64x", "expected N or WxH"},
-                      BadCase{"--slant 95", "outside (0, 90)"},
-                      BadCase{"--slant 0", "outside (0, 90)"},
-                      BadCase{"--tilt-slant \"0,45;90,100\"", "outside (0, 90)"},
-                      BadCase{"--light-vectors \"0,0,1;0,0,0\"", "zero"},
-                      BadCase{"--light-file /nonexistent/light_directions.txt", "cannot open"},
-                      BadCase{"--lights 4 --tilt-slant \"0,45\"", "excludes"},
-                      BadCase{"--rotations 0,abc", "'abc' is not a number"},
-                      BadCase{"--noise -0.1", "--noise must be in [0, 1)"},
-                      BadCase{"--classes 0", "--classes"},
-                      BadCase{"--specular-model mirror", "unknown specular model"}));
+    ::testing::Values(
+        BadCase{"--weaves plain,zigzag", "unknown weave 'zigzag'"},
+        BadCase{"--size 4", "minimum size is 8"}, BadCase{"--size 64x", "expected N or WxH"},
+        BadCase{"--slant 95", "outside (0, 90)"}, BadCase{"--slant 0", "outside (0, 90)"},
+        BadCase{"--tilt-slant \"0,45;90,100\"", "outside (0, 90)"},
+        BadCase{"--light-vectors \"0,0,1;0,0,0\"", "zero"},
+        BadCase{"--light-file /nonexistent/light_directions.txt", "cannot open"},
+        BadCase{"--lights 4 --tilt-slant \"0,45\"", "excludes"},
+        BadCase{"--rotations 0,abc", "'abc' is not a number"},
+        BadCase{"--noise -0.1", "--noise must be in [0, 1)"}, BadCase{"--classes 0", "--classes"},
+        BadCase{"--specular-model mirror", "unknown specular model"}));
 
 TEST(SynthCli, MissingOutIsAnError) {
   const Result r = RunSynth("--size 16");
@@ -89,9 +87,10 @@ TEST(SynthCli, MissingOutIsAnError) {
 TEST(SynthCli, WritesTheRequestedCatalogue) {
   const fs::path out = fs::temp_directory_path() / "textile_synth_cli_small";
   fs::remove_all(out);
-  const Result r = RunSynth("--out " + out.string() +
-                       " --size 32x24 --weaves plain,rib_weft --classes 3 --rotations 0,45 --lights 5 "
-                       "--slant 30 --noise 0.001 --no-shadows --specular 0.05 --seed 9");
+  const Result r =
+      RunSynth("--out " + out.string() +
+               " --size 32x24 --weaves plain,rib_weft --classes 3 --rotations 0,45 --lights 5 "
+               "--slant 30 --noise 0.001 --no-shadows --specular 0.05 --seed 9");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(CountLines(out / "manifest.jsonl"), 6);
   EXPECT_NE(r.output.find("[6/6]"), std::string::npos) << r.output;  // a progress line per sample
@@ -108,13 +107,15 @@ TEST(SynthCli, DefaultCatalogueHas18Samples) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(CountLines(out / "manifest.jsonl"), 18);
   EXPECT_EQ(CountLines(out / "c00_plain/r00/filenames.txt"), 4);
-  EXPECT_NE(r.output.find("wrote 18 samples (6 classes, 128x128, 4 lights)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote 18 samples (6 classes, 128x128, 4 lights)"), std::string::npos)
+      << r.output;
   fs::remove_all(out);
 }
 
 TEST(SynthCli, WarnsWhenImagesSaturate) {
   const fs::path out = fs::temp_directory_path() / "textile_synth_cli_bright";
-  const Result r = RunSynth("--out " + out.string() + " --size 16 --weaves plain --classes 1 --albedo-scale 3");
+  const Result r =
+      RunSynth("--out " + out.string() + " --size 16 --weaves plain --classes 1 --albedo-scale 3");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("warning: c00_plain_r00"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--albedo-scale"), std::string::npos) << r.output;
@@ -126,11 +127,13 @@ TEST(SynthCli, TakesLightsFromADiligentFile) {
   const fs::path lights = "../shared/data/diligent/ballPNG/light_directions.txt";
   if (!fs::exists(lights)) GTEST_SKIP() << "no " << lights;
   const fs::path out = fs::temp_directory_path() / "textile_synth_cli_diligent";
-  const Result r = RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
-                            lights.string());
+  const Result r =
+      RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
+               lights.string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(CountLines(out / "c00_satin_5/r00/light_directions.txt"), 96);
-  std::ifstream written(out / "c00_satin_5/r00/light_intensities.txt"), source(lights.parent_path() / "light_intensities.txt");
+  std::ifstream written(out / "c00_satin_5/r00/light_intensities.txt"),
+      source(lights.parent_path() / "light_intensities.txt");
   double a, b;
   written >> a;
   source >> b;

@@ -50,8 +50,12 @@ TEST(SynthWeave, PlainAlternatesBothWays) {
 }
 
 TEST(SynthWeave, TwillFloatsAndDiagonal) {
-  struct Case { Weave weave; int up, n; };
-  for (const Case c : {Case{Weave::kTwill21, 2, 3}, Case{Weave::kTwill22, 2, 4}, Case{Weave::kTwill31, 3, 4}}) {
+  struct Case {
+    Weave weave;
+    int up, n;
+  };
+  for (const Case c :
+       {Case{Weave::kTwill21, 2, 3}, Case{Weave::kTwill22, 2, 4}, Case{Weave::kTwill31, 3, 4}}) {
     const WeavePattern w = MakeWeavePattern(c.weave);
     ASSERT_EQ(w.ends(), c.n);
     for (int e = 0; e < c.n; ++e) {
@@ -84,7 +88,8 @@ TEST(SynthWeave, SatinHasIsolatedInterlacings) {
 }
 
 TEST(SynthWeave, BasketIsPlainInBlocks) {
-  const WeavePattern basket = MakeWeavePattern(Weave::kBasket2), plain = MakeWeavePattern(Weave::kPlain);
+  const WeavePattern basket = MakeWeavePattern(Weave::kBasket2),
+                     plain = MakeWeavePattern(Weave::kPlain);
   for (int e = 0; e < 8; ++e)
     for (int p = 0; p < 8; ++p) EXPECT_EQ(basket.WarpOnTop(e, p), plain.WarpOnTop(e / 2, p / 2));
 }
