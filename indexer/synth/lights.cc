@@ -11,6 +11,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Shortest readable form of a number for messages ("90", "0.5").
+std::string Num(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 std::vector<std::string> Split(const std::string& text, char sep) {
   std::vector<std::string> parts;
   std::string part;
@@ -48,7 +55,7 @@ std::vector<double> Numbers(const std::string& entry, size_t n, const std::strin
 
 Light LightFromTiltSlant(double tilt_deg, double slant_deg) {
   if (!(slant_deg > 0 && slant_deg < 90))
-    throw std::invalid_argument("slant " + std::to_string(slant_deg) +
+    throw std::invalid_argument("slant " + Num(slant_deg) +
                                 " deg is outside (0, 90): the light must be above the surface "
                                 "and off the camera axis");
   if (!std::isfinite(tilt_deg)) throw std::invalid_argument("tilt is not finite");
@@ -61,12 +68,10 @@ Light LightFromTiltSlant(double tilt_deg, double slant_deg) {
 Light LightFromVector(const cv::Vec3d& v) {
   const double norm = cv::norm(v);
   if (!std::isfinite(norm) || !(norm > 1e-12))
-    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " +
-                                std::to_string(v[1]) + ", " + std::to_string(v[2]) +
+    throw std::invalid_argument("light vector (" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) +
                                 ") is zero or not finite");
   if (!(v[2] > 0))
-    throw std::invalid_argument("light vector (" + std::to_string(v[0]) + ", " +
-                                std::to_string(v[1]) + ", " + std::to_string(v[2]) +
+    throw std::invalid_argument("light vector (" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) +
                                 ") does not point above the surface (z <= 0)");
   Light light;
   light.direction = v / norm;
