@@ -61,8 +61,9 @@ CatalogueOptions DefaultCatalogueOptions() {
 
 TextileSpec CatalogueClassSpec(const CatalogueOptions& options, int index) {
   const std::vector<Weave>& weaves = options.weaves.empty() ? AllWeaves() : options.weaves;
-  return RandomTextileSpec(weaves[index % weaves.size()],
-                           HashCombine(HashCombine(options.seed, kClassSalt), index));
+  const TextileSpec spec = RandomTextileSpec(
+      weaves[index % weaves.size()], HashCombine(HashCombine(options.seed, kClassSalt), index));
+  return options.periodic ? FitToTile(spec, options.width, options.height) : spec;
 }
 
 std::string CatalogueClassName(const CatalogueOptions& options, int index) {

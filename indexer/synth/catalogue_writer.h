@@ -25,6 +25,7 @@ struct CatalogueOptions {
   std::vector<double> rotations = {0};  // degrees, counter-clockwise, for every class
   int random_rotations = 0;             // plus this many uniform in [0, 360) per class
   int repeats = 1;                      // noise realisations per rotation
+  bool periodic = false;                // FitToTile every textile: rotation-0 tiles repeat exactly
   std::vector<Light> lights = RingLights(3, 45);
   bool random_intensities = false;  // per sample, uniform in [0.8, 1.2] per channel
   RenderOptions render;
@@ -56,7 +57,8 @@ struct CatalogueSummary {
 // Progress callback: (index from 0, total, entry just written).
 using CatalogueProgress = std::function<void(int, int, const CatalogueEntry&)>;
 
-// The textile of class `index` under `options` (weave cycled, parameters from the seed).
+// The textile of class `index` under `options` (weave cycled, parameters from the seed; fitted
+// to the tile when options.periodic).
 TextileSpec CatalogueClassSpec(const CatalogueOptions& options, int index);
 // "c00_plain" for class 0 of weave plain.
 std::string CatalogueClassName(const CatalogueOptions& options, int index);

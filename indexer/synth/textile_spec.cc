@@ -1,5 +1,7 @@
 #include "indexer/synth/textile_spec.h"
 
+#include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -136,6 +138,25 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
     }
   }
   return spec;
+}
+
+TextileSpec FitToTile(const TextileSpec& spec, int width, int height) {
+  // Yarns across the tile: the multiple of the weave-and-colour repeat nearest to the present
+  // count; the irregularities then cycle with the gcd of both counts so they repeat too.
+  const WeavePattern pattern = MakeWeavePattern(spec.weave);
+  const int base_x = std::lcm(pattern.ends(), static_cast<int>(spec.warp_colours.size()));
+  const int base_y = std::lcm(pattern.picks(), static_cast<int>(spec.weft_colours.size()));
+  auto yarns = [](double size, double spacing, int base) {
+    return base * std::max(1, static_cast<int>(std::lround(size / spacing / base)));
+  };
+  const int nx = yarns(width, spec.warp_spacing, base_x);
+  const int ny = yarns(height, spec.weft_spacing, base_y);
+  TextileSpec out = spec;
+  out.warp_spacing = static_cast<double>(width) / nx;
+  out.weft_spacing = static_cast<double>(height) / ny;
+  out.jitter_cycle = std::gcd(nx, ny);
+  out.Validate();
+  return out;
 }
 
 nlohmann::json ToJson(const TextileSpec& spec) {

@@ -54,6 +54,11 @@ struct TextileSpec {
 // periodic and central differences resolve the yarns.
 TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed);
 
+// The same textile with its yarn spacings stretched (or shrunk, whichever is nearer) so that a
+// width x height tile holds a whole number of repeats: GenerateSurface at rotation 0 is then
+// exactly periodic (what FFT integration such as Frankot-Chellappa assumes).
+TextileSpec FitToTile(const TextileSpec& spec, int width, int height);
+
 nlohmann::json ToJson(const TextileSpec& spec);
 
 // Mixes integers into a well-spread 64-bit value (splitmix64 finaliser, Steele et al. 2014);

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   double slant = 45, noise = 0, full_well = 0, specular = 0, shininess = 40, roughness = 0.3;
   double albedo_scale = 1, psf = 0.7;
   bool shadows = true, random_intensities = false, default_catalogue = false, quiet = false;
+  bool periodic = false;
 
   app.add_option("--out", out, "Output catalogue directory (created)")
       ->required()
@@ -233,6 +234,7 @@ int main(int argc, char** argv) {
     if (given("--random-intensities")) options.random_intensities = random_intensities;
     options.surface.supersampling = supersampling;
     options.surface.psf_sigma = psf;
+    if (given("--periodic")) options.periodic = periodic;
 
     const CatalogueSummary summary =
         GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {

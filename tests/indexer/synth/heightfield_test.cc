@@ -111,6 +111,24 @@ TEST(SynthSurface, TileIsPeriodicAtRotationZero) {
   EXPECT_FALSE(GenerateSurface(spec, 64, 64, 10).periodic);
 }
 
+TEST(SynthSurface, FitToTileMakesAnyTextilePeriodic) {
+  for (Weave weave : AllWeaves()) {
+    const TextileSpec spec = RandomTextileSpec(weave, 21);
+    const TextileSpec fitted = FitToTile(spec, 128, 96);
+    const GroundTruth gt = GenerateSurface(fitted, 128, 96, 0);
+    EXPECT_TRUE(gt.periodic) << ToString(weave);
+    // The far border continues into the near one: the step across the seam is no larger than
+    // the steps inside.
+    double inner;
+    cv::minMaxLoc(cv::abs(gt.height.colRange(1, 128) - gt.height.colRange(0, 127)), nullptr,
+                  &inner);
+    EXPECT_LE(cv::norm(gt.height.col(127) - gt.height.col(0), cv::NORM_INF), inner + 1e-6);
+    // The yarns keep roughly their size.
+    EXPECT_NEAR(fitted.warp_spacing / spec.warp_spacing, 1.0, 0.35) << ToString(weave);
+    EXPECT_NEAR(fitted.weft_spacing / spec.weft_spacing, 1.0, 0.35) << ToString(weave);
+  }
+}
+
 TEST(SynthSurface, QuarterTurnEqualsRotatedImage) {
   const TextileSpec spec = PeriodicTwill();
   const GroundTruth g0 = GenerateSurface(spec, 64, 64, 0), g90 = GenerateSurface(spec, 64, 64, 90);
