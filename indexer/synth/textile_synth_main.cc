@@ -169,6 +169,9 @@ int main(int argc, char** argv) {
       ->type_name("SIGMA")
       ->check(CLI::Range(0.0, 4.0));
   app.add_flag(
+      "--periodic", periodic,
+      "Fit yarn spacings to the tile so that rotation-0 captures repeat exactly (FFT tests)");
+  app.add_flag(
       "--default-catalogue", default_catalogue,
       "The embedded default catalogue: 6 textiles x rotations 0, 30 and one random = 18 samples, "
       "128x128, 4 lights at slant 50, noise 0.002, shadows on; options given explicitly override "
