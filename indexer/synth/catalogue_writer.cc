@@ -56,6 +56,7 @@ CatalogueOptions DefaultCatalogueOptions() {
   o.lights = RingLights(4, 50);  // 50 deg: some cast shadows in the gaps, as in real captures
   o.render.noise_sigma = 0.002;
   o.render.cast_shadows = true;
+  o.periodic = true;  // rotation-0 captures tile exactly, for FFT integration
   return o;
 }
 

@@ -35,7 +35,7 @@ struct CatalogueOptions {
 
 // The small catalogue embedded as textile's default: 6 textiles of different weaves and colours
 // x 3 rotations (0, 30 deg, one random) = 18 samples of 128 x 128, 4 lights at slant 50 deg,
-// noise 0.002, cast shadows on.
+// noise 0.002, cast shadows on, yarn spacings fitted so the rotation-0 captures tile exactly.
 CatalogueOptions DefaultCatalogueOptions();
 
 struct CatalogueEntry {
