@@ -62,8 +62,12 @@ CatalogueOptions DefaultCatalogueOptions() {
 
 TextileSpec CatalogueClassSpec(const CatalogueOptions& options, int index) {
   const std::vector<Weave>& weaves = options.weaves.empty() ? AllWeaves() : options.weaves;
-  const TextileSpec spec = RandomTextileSpec(
-      weaves[index % weaves.size()], HashCombine(HashCombine(options.seed, kClassSalt), index));
+  // Dominant colours step through the palette by a stride coprime to its 12 entries, so up to
+  // 12 classes never share one; the offset follows the seed.
+  const int main_colour = static_cast<int>(HashCombine(options.seed, kClassSalt) % 12) + 5 * index;
+  const TextileSpec spec =
+      RandomTextileSpec(weaves[index % weaves.size()],
+                        HashCombine(HashCombine(options.seed, kClassSalt), index), main_colour);
   return options.periodic ? FitToTile(spec, options.width, options.height) : spec;
 }
 

@@ -82,7 +82,7 @@ void TextileSpec::Validate() const {
   require(!warp_colours.empty() && !weft_colours.empty(), "colour sequences must not be empty");
 }
 
-TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
+TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed, int main_colour) {
   cv::RNG rng(HashCombine(seed, 0x7e711e));
   TextileSpec spec;
   spec.weave = weave;
@@ -103,7 +103,8 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
 
   const auto& palette = Palette();
   const int n = static_cast<int>(palette.size());
-  const int a = rng.uniform(0, n);
+  const int drawn = rng.uniform(0, n);  // drawn either way, so other draws do not shift
+  const int a = main_colour >= 0 ? main_colour % n : drawn;
   const int b = (a + rng.uniform(1, n)) % n;  // different from a
   const cv::Vec3f ca = palette[a], cb = palette[b];
   if (weave == Weave::kHoundstooth) {

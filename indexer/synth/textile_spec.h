@@ -52,7 +52,9 @@ struct TextileSpec {
 // warp stripes, weft stripes or a check; 4-and-4 check for houndstooth) drawn from `seed`.
 // Spacings are integers from 8 to 12 px (ribs: +2 for the thick yarn), so tiles can be made
 // periodic and central differences resolve the yarns.
-TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed);
+// `main_colour` >= 0 picks the first colour from the palette (taken modulo its size) instead of
+// at random, so a catalogue can give every class a different dominant colour.
+TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed, int main_colour = -1);
 
 // The same textile with its yarn spacings stretched (or shrunk, whichever is nearer) so that a
 // width x height tile holds a whole number of repeats: GenerateSurface at rotation 0 is then

@@ -247,6 +247,13 @@ TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
   std::set<std::string> weaves;
   for (int k = 0; k < o.classes; ++k) weaves.insert(ToString(CatalogueClassSpec(o, k).weave));
   EXPECT_EQ(weaves.size(), 6u);
+  // Different textiles look different: no two classes share their first warp colour.
+  std::set<std::vector<float>> colours;
+  for (int k = 0; k < o.classes; ++k) {
+    const cv::Vec3f c = CatalogueClassSpec(o, k).warp_colours[0];
+    colours.insert({c[0], c[1], c[2]});
+  }
+  EXPECT_EQ(colours.size(), 6u);
   EXPECT_THROW(
       [] {
         CatalogueOptions bad = DefaultCatalogueOptions();
