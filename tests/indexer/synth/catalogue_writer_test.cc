@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -45,7 +47,8 @@ CatalogueOptions SmallOptions() {
 class SynthCatalogue : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / "textile_synth_catalogue_test";
+    // One directory per process: ctest runs each test of this suite in its own process, in parallel.
+    dir_ = fs::temp_directory_path() / ("textile_synth_catalogue_test_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     summary_ = GenerateCatalogue(dir_, SmallOptions());
   }
