@@ -23,6 +23,7 @@ constexpr float kLuma[3] = {0.299f, 0.587f, 0.114f};
 // residual exceeds kRejectSigmas robust standard deviations of the kept set (cast shadows,
 // highlights, interreflections) or whose predicted shading l.n is below kMinShading (attached
 // shadow and grazing light, where real BRDFs depart most from Lambert).
+constexpr int kMinLightsForOrderStatistics = 6;
 constexpr double kDropDarkest = 0.25;
 constexpr double kDropBrightest = 0.20;
 constexpr int kIterations = 5;
@@ -231,8 +232,11 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
       if (robust) {
         std::iota(order.begin(), order.end(), 0);
         std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
-        int drop_dark = static_cast<int>(kDropDarkest * n);
-        int drop_bright = static_cast<int>(kDropBrightest * n);
+        // Order statistics need spare observations; with 4 or 5 lights dropping any leaves an
+        // exact 3-light fit that cannot be checked, so only near-black ones go.
+        const bool spare = n >= kMinLightsForOrderStatistics;
+        int drop_dark = spare ? static_cast<int>(kDropDarkest * n) : 0;
+        int drop_bright = spare ? static_cast<int>(kDropBrightest * n) : 0;
         // Observations near black are shadowed whatever their share: drop them all.
         const float brightest_kept = y[order[n - 1 - drop_bright]];
         while (drop_dark < n && y[order[drop_dark]] < kShadowFloor * brightest_kept) ++drop_dark;
@@ -258,7 +262,8 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
           residual[i] = y[i] - rho * shading[i];
           if (use[i]) sum_sq += residual[i] * residual[i], ++kept;
         }
-        const double sigma = std::sqrt(sum_sq / std::max(kept, 1)) + 1e-6 * rho;
+        // Unbiased for a 3-parameter fit: kept - 3 degrees of freedom.
+        const double sigma = std::sqrt(sum_sq / std::max(kept - 3, 1)) + 1e-6 * rho;
         int next = 0;
         for (int i = 0; i < n; ++i) {
           use[i] = !saturated[i] && shading[i] > kMinShading &&
