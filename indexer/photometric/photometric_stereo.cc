@@ -31,6 +31,13 @@ constexpr double kRejectSigmas = 1.5;
 constexpr double kMinShading = 0.2;
 constexpr float kShadowFloor = 0.05f;  // of the brightest kept observation
 constexpr float kSaturation = 0.995f;  // of full scale: clipped, so not a measurement
+// Whole-image check (robust mode, N >= 8): an image is dropped when its median relative residual
+// is more than 5 robust sigmas and 10 % away from the other images'. Simulated on DiLiGenT cat with
+// 20 images given a wrong intensity (x 0.6): 7.96 -> 6.17 deg; the clean ball and cat captures
+// (largest image bias 5.5 %) lose no image.
+constexpr int kMinLightsForImageCheck = 8;
+constexpr double kImageOutlierSigmas = 5.0;
+constexpr double kImageOutlierBias = 0.10;
 
 // Observations of the masked pixels, pixel-major: luma[p * N + i], rgb[(p * N + i) * 3 + c].
 struct Observations {
@@ -143,7 +150,9 @@ double LightConditionNumber(const std::vector<cv::Vec3d>& lights) {
   return lo > 0 ? hi / lo : std::numeric_limits<double>::infinity();
 }
 
-PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options) {
+namespace {
+
+PsResult SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
   if (sample.albedo_only) throw SampleError(sample.id, "photometric stereo needs lights; this is an albedo-only image");
   const int n = sample.num_lights();
   if (n < 3) throw SampleError(sample.id, "photometric stereo needs at least 3 lights, got " + std::to_string(n));
@@ -311,6 +320,82 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
   result.rms_residual = total_used > 0 ? std::sqrt(total_sq / total_used) : 0;
   result.rejected_fraction = 1.0 - total_used / (static_cast<double>(result.pixels) * n);
   return result;
+}
+
+// Images whose lit, unsaturated pixels are all brighter or darker than the fit predicts carry a
+// wrong light direction or intensity (or a corrupt exposure), which no per-pixel rejection can
+// see: flag those whose median relative residual is a robust outlier among the images.
+std::vector<int> InconsistentImages(const PhotometricSample& sample, const PsResult& fit) {
+  const int n = sample.num_lights();
+  std::vector<double> bias(n, 0.0);
+  std::vector<int> pixels;
+  for (int idx = 0; idx < static_cast<int>(fit.mask.total()); idx += 1)
+    if (fit.mask.ptr<uchar>()[idx]) pixels.push_back(idx);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    std::vector<float> relative;
+    for (int i = range.start; i < range.end; ++i) {
+      relative.clear();
+      const cv::Vec3f* image = sample.images[i].ptr<cv::Vec3f>();
+      const cv::Vec3d e = sample.light_intensities[i];
+      const cv::Vec3f l(sample.light_directions[i]);
+      for (int idx : pixels) {
+        const cv::Vec3f v = image[idx];
+        if (std::max({v[0], v[1], v[2]}) >= kSaturation) continue;
+        const float shading = l.dot(fit.normal.ptr<cv::Vec3f>()[idx]);
+        if (shading <= kMinShading) continue;
+        const cv::Vec3f a = fit.albedo.ptr<cv::Vec3f>()[idx];
+        const float predicted = shading * (kLuma[0] * a[0] + kLuma[1] * a[1] + kLuma[2] * a[2]);
+        const float observed = kLuma[0] * v[0] / e[0] + kLuma[1] * v[1] / e[1] + kLuma[2] * v[2] / e[2];
+        if (predicted > 1e-6f) relative.push_back((observed - predicted) / predicted);
+      }
+      if (relative.size() < 16) continue;
+      std::nth_element(relative.begin(), relative.begin() + relative.size() / 2, relative.end());
+      bias[i] = relative[relative.size() / 2];
+    }
+  });
+  std::vector<double> sorted = bias;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double centre = sorted[n / 2];
+  for (double& d : sorted) d = std::abs(d - centre);
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double spread = 1.4826 * sorted[n / 2] + 1e-9;
+  std::vector<int> outliers;
+  for (int i = 0; i < n; ++i)
+    if (std::abs(bias[i] - centre) > kImageOutlierSigmas * spread &&
+        std::abs(bias[i] - centre) > kImageOutlierBias)
+      outliers.push_back(i);
+  // Never drop so many that the rest could be the inconsistent ones.
+  if (static_cast<int>(outliers.size()) > n / 2 - 3) outliers.clear();
+  return outliers;
+}
+
+}  // namespace
+
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options) {
+  PsResult result = SolveOnce(sample, options);
+  if (options.method != PsMethod::kRobust || sample.num_lights() < kMinLightsForImageCheck) return result;
+  const std::vector<int> dropped = InconsistentImages(sample, result);
+  if (dropped.empty()) return result;
+  std::vector<int> kept;
+  for (int i = 0, k = 0; i < sample.num_lights(); ++i) {
+    if (k < static_cast<int>(dropped.size()) && dropped[k] == i) {
+      ++k;
+      continue;
+    }
+    kept.push_back(i);
+  }
+  PhotometricSample subset;
+  subset.id = sample.id;
+  subset.mask = sample.mask;
+  for (int i : kept) {
+    subset.images.push_back(sample.images[i]);
+    subset.light_directions.push_back(sample.light_directions[i]);
+    subset.light_intensities.push_back(sample.light_intensities[i]);
+    subset.filenames.push_back(sample.filenames[i]);
+  }
+  PsResult refit = SolveOnce(subset, options);
+  refit.dropped_images = dropped;
+  return refit;
 }
 
 }  // namespace textile::photometric

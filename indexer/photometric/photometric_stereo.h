@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +32,9 @@ struct PsResult {
   double rms_residual = 0;      // over used observations, luminance, intensity units
   double rejected_fraction = 0; // observations rejected by the robust mode
   int pixels = 0;               // solved pixels
+  // Robust mode: images dropped whole as inconsistent with the rest (wrong light direction or
+  // intensity, corrupt exposure), by index into the sample's lights; the fit excludes them.
+  std::vector<int> dropped_images;
 };
 
 // Condition number (sigma_max / sigma_min) of the lights' N x 3 matrix.

@@ -67,6 +67,7 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
     report->condition_number = ps.condition_number;
     report->rms_residual = ps.rms_residual;
     report->rejected_fraction = ps.rejected_fraction;
+    report->dropped_images = ps.dropped_images;
     report->solve_ms = solve_ms;
     report->integrate_ms = MsSince(start);
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "indexer/core/photometric_sample.h"
 #include "indexer/core/surface.h"
@@ -20,6 +21,7 @@ struct ReconstructReport {
   double condition_number = 0;
   double rms_residual = 0;
   double rejected_fraction = 0;
+  std::vector<int> dropped_images;  // robust mode: whole images found inconsistent (0-based)
   double solve_ms = 0;
   double integrate_ms = 0;
 };

@@ -57,6 +57,12 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
                             {"ms", {{"read", read_ms}, {"solve", report.solve_ms},
                                     {"integrate", report.integrate_ms}, {"write", write_ms}}}};
   std::string accuracy;
+  if (!report.dropped_images.empty()) {
+    std::string names;
+    for (int i : report.dropped_images) names += (names.empty() ? "" : ",") + sample.filenames[i];
+    accuracy += "; dropped inconsistent images " + names;
+    summary["dropped_images"] = names;
+  }
   const fs::path gt = fs::is_directory(entry.path) ? entry.path / "normal_gt.npy" : fs::path();
   if (!gt.empty() && fs::exists(gt) && surface.has_geometry) {
     const cv::Mat reference = ReadNpy(gt);
@@ -65,7 +71,7 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
       summary["mean_angular_error_deg"] = error;
       char buffer[96];
       std::snprintf(buffer, sizeof buffer, ", mean angular error %.2f deg vs normal_gt.npy", error);
-      accuracy = buffer;
+      accuracy += buffer;
     }
   }
   if (print) {

@@ -152,6 +152,30 @@ TEST(PhotometricStereo, RobustIgnoresSaturatedObservations) {
   EXPECT_LT(robust, 0.25 * ls);
 }
 
+TEST(PhotometricStereo, RobustDropsImagesWithAWrongIntensity) {
+  Heightfield field;
+  CaptureOptions options;
+  options.noise_sigma = 0.002;
+  auto sample = Capture(field, RingOfLights(16, 45), options);
+  for (int i : {2, 9, 13}) sample.images[i] *= 0.6;  // miscalibrated: 40 % darker than recorded
+  PsOptions robust;
+  robust.method = PsMethod::kRobust;
+  const PsResult r = SolvePhotometricStereo(sample, robust);
+  EXPECT_EQ(r.dropped_images, (std::vector<int>{2, 9, 13}));
+  EXPECT_LT(MeanAngularErrorDeg(r.normal, field.NormalMap(), sample.mask), 0.5);
+  EXPECT_GT(ErrorDeg(sample, field, PsMethod::kLeastSquares), 1.0);
+}
+
+TEST(PhotometricStereo, RobustKeepsEveryConsistentImage) {
+  Heightfield field;
+  CaptureOptions options;
+  options.noise_sigma = 0.01;
+  PsOptions robust;
+  robust.method = PsMethod::kRobust;
+  EXPECT_TRUE(SolvePhotometricStereo(Capture(field, RingOfLights(16, 45), options), robust)
+                  .dropped_images.empty());
+}
+
 TEST(PhotometricStereo, RobustFallsBackToExactFitWithThreeLights) {
   Heightfield field;
   const auto sample = Capture(field, RingOfLights(3, 30), {});
