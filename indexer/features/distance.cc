@@ -1,0 +1,195 @@
+#include "indexer/features/distance.h"
+
+#include <cmath>
+#include <complex>
+#include <stdexcept>
+
+#include "indexer/features/spectrum.h"
+
+namespace textile::features {
+namespace {
+
+using Complex = std::complex<double>;
+
+void CheckCompatible(const FeatureVector& a, const FeatureVector& b) {
+  if (a.values.size() != b.values.size() || a.data != b.data || a.method != b.method ||
+      a.parts != b.parts) {
+    throw std::invalid_argument("feature vectors differ in data type, method or layout (" +
+                                ToString(a.data) + "/" + ToString(a.method) + " vs " +
+                                ToString(b.data) + "/" + ToString(b.method) + ")");
+  }
+}
+
+void CheckAxis(size_t size, const OrientationAxis& axis) {
+  const size_t period = size_t(axis.length) * axis.stride;
+  if (axis.length <= 0 || axis.stride <= 0 || size % period != 0) {
+    throw std::invalid_argument("part size is not a whole number of axis blocks");
+  }
+}
+
+// Calls fn(sequence start, stride) for every (block, lane) sequence along the axis.
+template <typename Fn>
+void ForEachSequence(size_t size, const OrientationAxis& axis, Fn fn) {
+  const size_t block = size_t(axis.length) * axis.stride;
+  for (size_t b = 0; b < size / block; ++b)
+    for (int j = 0; j < axis.stride; ++j) fn(b * block + j);
+}
+
+std::vector<Part> PartsOf(const FeatureVector& v) {
+  if (!v.parts.empty()) return v.parts;
+  return {{v.method, 0, int(v.values.size()), v.axis}};
+}
+
+}  // namespace
+
+double ShiftToDegrees(int shift_bins, const OrientationAxis& axis) {
+  const double period = axis.period_deg();
+  double deg = shift_bins * axis.degrees_per_bin;
+  deg = std::fmod(deg, period);
+  if (deg < 0) deg += period;
+  if (deg > period / 2) deg -= period;
+  return deg;
+}
+
+double EuclideanDistance(std::span<const float> a, std::span<const float> b) {
+  if (a.size() != b.size()) throw std::invalid_argument("vectors differ in length");
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = double(a[i]) - b[i];
+    sum += d * d;
+  }
+  return std::sqrt(sum);
+}
+
+double EuclideanDistance(const FeatureVector& a, const FeatureVector& b) {
+  CheckCompatible(a, b);
+  return EuclideanDistance(std::span<const float>(a.values), std::span<const float>(b.values));
+}
+
+PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
+                        const OrientationAxis& axis, ShiftSearch search) {
+  if (a.size() != b.size()) throw std::invalid_argument("parts differ in length");
+  CheckAxis(a.size(), axis);
+  const int n = axis.length, s = axis.stride;
+  int best_m = 0;
+  double best = 0;
+  if (search == ShiftSearch::kScan) {
+    best = INFINITY;
+    for (int m = 0; m < n; ++m) {
+      double sum = 0;
+      ForEachSequence(a.size(), axis, [&](size_t start) {
+        for (int k = 0; k < n; ++k) {
+          const double d = double(a[start + size_t(k) * s]) - b[start + size_t(((k - m) % n + n) % n) * s];
+          sum += d * d;
+        }
+      });
+      if (sum < best) {
+        best = sum;
+        best_m = m;
+      }
+    }
+  } else {
+    // c(m) = sum_k a(k) b(k - m) = IFFT(A conj(B))(m), summed over sequences in the frequency
+    // domain (linearity), then one inverse transform.
+    FftwBuffer<fftw_complex> x(n), fx(n), y(n), fy(n);
+    std::vector<Complex> acc(n, 0.0);
+    const fftw_plan forward = FftPlans::C2c1d(n, FFTW_FORWARD);
+    const fftw_plan inverse = FftPlans::C2c1d(n, FFTW_BACKWARD);
+    double norms = 0;
+    ForEachSequence(a.size(), axis, [&](size_t start) {
+      for (int k = 0; k < n; ++k) {
+        x[k][0] = a[start + size_t(k) * s];
+        y[k][0] = b[start + size_t(k) * s];
+        x[k][1] = y[k][1] = 0;
+        norms += x[k][0] * x[k][0] + y[k][0] * y[k][0];
+      }
+      fftw_execute_dft(forward, x.data(), fx.data());
+      fftw_execute_dft(forward, y.data(), fy.data());
+      for (int k = 0; k < n; ++k) {
+        acc[k] += Complex(fx[k][0], fx[k][1]) * std::conj(Complex(fy[k][0], fy[k][1]));
+      }
+    });
+    for (int k = 0; k < n; ++k) {
+      x[k][0] = acc[k].real();
+      x[k][1] = acc[k].imag();
+    }
+    fftw_execute_dft(inverse, x.data(), fx.data());
+    double best_c = -INFINITY;
+    for (int m = 0; m < n; ++m) {
+      const double c = fx[m][0] / n;
+      if (c > best_c) {
+        best_c = c;
+        best_m = m;
+      }
+    }
+    best = std::max(0.0, norms - 2 * best_c);
+  }
+  return {std::sqrt(best), best_m, ShiftToDegrees(best_m, axis)};
+}
+
+DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVector& b,
+                                       ShiftSearch search) {
+  CheckCompatible(a, b);
+  DistanceResult result;
+  double sum_sq = 0;
+  int lead = -1;
+  const std::vector<Part> parts = PartsOf(a);
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const Part& part = parts[p];
+    if (part.offset < 0 || size_t(part.offset) + part.size > a.values.size()) {
+      throw std::invalid_argument("part outside the vector");
+    }
+    const std::span<const float> pa(a.values.data() + part.offset, part.size);
+    const std::span<const float> pb(b.values.data() + part.offset, part.size);
+    PartMatch match;
+    if (part.axis) {
+      match = MinOverShifts(pa, pb, *part.axis, search);
+      if (lead < 0 && (a.method != Method::kCombined || part.method == Method::kWedge)) lead = int(p);
+    } else {
+      match.distance = EuclideanDistance(pa, pb);
+    }
+    sum_sq += match.distance * match.distance;
+    result.parts.push_back(match);
+  }
+  if (lead < 0) {  // combined without a wedge part: first directional part
+    for (size_t p = 0; p < parts.size() && lead < 0; ++p)
+      if (parts[p].axis) lead = int(p);
+  }
+  result.distance = std::sqrt(sum_sq);
+  if (lead >= 0) {
+    result.shift_bins = result.parts[lead].shift_bins;
+    result.rotation_deg = result.parts[lead].rotation_deg;
+  }
+  return result;
+}
+
+std::vector<float> InvariantEmbedding(const FeatureVector& v) {
+  std::vector<float> out = v.values;
+  for (const Part& part : PartsOf(v)) {
+    if (!part.axis) continue;
+    const OrientationAxis& axis = *part.axis;
+    CheckAxis(part.size, axis);
+    const int n = axis.length, s = axis.stride;
+    FftwBuffer<fftw_complex> x(n), fx(n);
+    const fftw_plan forward = FftPlans::C2c1d(n, FFTW_FORWARD);
+    ForEachSequence(part.size, axis, [&](size_t start) {
+      for (int k = 0; k < n; ++k) {
+        x[k][0] = v.values[part.offset + start + size_t(k) * s];
+        x[k][1] = 0;
+      }
+      fftw_execute_dft(forward, x.data(), fx.data());
+      for (int k = 0; k < n; ++k) {
+        out[part.offset + start + size_t(k) * s] = float(std::hypot(fx[k][0], fx[k][1]) / std::sqrt(n));
+      }
+    });
+  }
+  return out;
+}
+
+double RotationInvariantLowerBound(const FeatureVector& a, const FeatureVector& b) {
+  CheckCompatible(a, b);
+  const std::vector<float> ea = InvariantEmbedding(a), eb = InvariantEmbedding(b);
+  return EuclideanDistance(std::span<const float>(ea), std::span<const float>(eb));
+}
+
+}  // namespace textile::features

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "indexer/core/surface.h"
+#include "indexer/features/feature_vector.h"
+#include "indexer/features/histogram.h"
+
+namespace textile::features {
+
+// Spatial window applied before the Fourier transform (see PrepareChannels).
+enum class Window {
+  kNone,           // the thesis: the image as it is (periodic seams add axis-aligned energy)
+  kCircularTukey,  // default: flat inside half the inscribed circle, cosine taper to its edge
+};
+
+struct ExtractorOptions {
+  Window window = Window::kCircularTukey;
+  HistogramOptions histogram;
+};
+
+// Smallest image side the extractor accepts (smaller sizes throw SampleError).
+inline constexpr int kMinImageSide = 4;
+
+// Computes the ten methods on the data types of a surface (SPEC §3) by Parseval: one forward
+// real-to-complex FFT per channel (7 for a full surface), |F|^2 once, then one pass of the
+// precomputed sparse |H|^2 weights of every filter (FilterSet, cached per image size) over it.
+//
+// Thread-safe: Extract is const and keeps no per-call state in the object; the per-size caches
+// (filter sets, FFTW plans) are shared process-wide under mutexes. Construct one and share it
+// across threads and samples; the first sample of a new size pays the FFTW_MEASURE planning and
+// the filter precomputation (about a second at 512 x 512).
+class FeatureExtractor {
+ public:
+  explicit FeatureExtractor(ExtractorOptions options = {}) : options_(options) {}
+
+  // Every (data type, method) pair the surface has: albedo always; normal and gradient when
+  // has_geometry. Order: data type, then kAllMethods. Throws SampleError (naming surface.id) on
+  // unusable input (empty or tiny maps, no valid pixel).
+  std::vector<FeatureVector> Extract(const Surface& surface) const;
+  // A subset; data types the surface lacks are skipped.
+  std::vector<FeatureVector> Extract(const Surface& surface, std::span<const DataType> data_types,
+                                     std::span<const Method> methods) const;
+
+  // The thesis's path (§7.6.3): per filter FFT -> multiply by H -> inverse FFT -> sum of squares,
+  // in double precision on the full complex plane. Slow; the reference for tests and benchmarks.
+  std::vector<FeatureVector> ExtractReference(const Surface& surface,
+                                              std::span<const DataType> data_types,
+                                              std::span<const Method> methods) const;
+
+  // The data types present in a surface.
+  static std::vector<DataType> AvailableDataTypes(const Surface& surface);
+
+  const ExtractorOptions& options() const { return options_; }
+
+ private:
+  ExtractorOptions options_;
+};
+
+}  // namespace textile::features

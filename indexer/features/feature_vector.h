@@ -1,0 +1,90 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace textile::features {
+
+// The three data types of SPEC §3 (thesis §7.4): albedo (R, G, B), normal (3 channels) and
+// gradient (g = |(p, q)|, 1 channel).
+enum class DataType { kAlbedo, kNormal, kGradient };
+
+// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11).
+enum class Method {
+  kHistogram,
+  kRing,
+  kWedge,
+  kGabor,
+  kSchmid,
+  kLeungMalik,
+  kMr8,
+  kMr4,
+  kPolarogram,
+  kCombined,
+};
+
+inline constexpr std::array<DataType, 3> kAllDataTypes = {DataType::kAlbedo, DataType::kNormal,
+                                                           DataType::kGradient};
+inline constexpr std::array<Method, 10> kAllMethods = {
+    Method::kHistogram, Method::kRing,  Method::kWedge, Method::kGabor,      Method::kSchmid,
+    Method::kLeungMalik, Method::kMr8,  Method::kMr4,   Method::kPolarogram, Method::kCombined};
+
+// "albedo", "normal", "gradient"; "histogram", "ring", "wedge", "gabor", "schmid",
+// "leung_malik", "mr8", "mr4", "polarogram", "combined". Parse throws std::invalid_argument.
+std::string ToString(DataType data);
+std::string ToString(Method method);
+DataType ParseDataType(std::string_view text);
+Method ParseMethod(std::string_view text);
+
+int NumChannels(DataType data);
+
+// An orientation axis inside a part of a vector (thesis §7.7). The part is laid out as
+// blocks of length * stride values; element (block b, bin k, lane j) sits at
+//   offset + b * length * stride + k * stride + j.
+// A shift by m bins maps bin k to (k + m) mod length in every block at once.
+// Bin k covers orientation k * degrees_per_bin, counter-clockwise in the x-right / y-up frame.
+struct OrientationAxis {
+  int length = 0;
+  int stride = 1;
+  double degrees_per_bin = 0;
+
+  double period_deg() const { return length * degrees_per_bin; }
+  bool operator==(const OrientationAxis&) const = default;
+};
+
+// A contiguous range of a vector with its own offset rule (a method inside "combined", or the
+// oriented and isotropic halves of Leung-Malik).
+struct Part {
+  Method method = Method::kHistogram;
+  int offset = 0;
+  int size = 0;
+  std::optional<OrientationAxis> axis;  // nullopt: compared with the plain Euclidean distance
+
+  bool operator==(const Part&) const = default;
+};
+
+// One feature vector of one sample, data type and method.
+struct FeatureVector {
+  std::string id;
+  DataType data = DataType::kAlbedo;
+  Method method = Method::kHistogram;
+  // The compared values (float32, <= 8 KB, thesis §7.3): filter banks give the RMS response
+  // sqrt(O / N) with O = sum_xy e(x, y)^2 (thesis eq. 7.6.3.5) and N pixels; histograms give
+  // bin fractions; "combined" holds every part scaled to unit L2 norm.
+  std::vector<float> values;
+  // The axis when the vector is one part; nullopt for non-directional or multi-part vectors.
+  std::optional<OrientationAxis> axis;
+  // Always at least one part covering [0, values.size()).
+  std::vector<Part> parts;
+  // Unnormalised outputs in double: filter energies O = sum_xy e^2 (thesis eq. 7.6.3.5), or
+  // histogram counts; "combined" concatenates its parts' raw outputs.
+  std::vector<double> raw;
+};
+
+// The thesis's size limit per feature vector (§7.3).
+inline constexpr size_t kMaxVectorBytes = 8192;
+
+}  // namespace textile::features

@@ -1,0 +1,63 @@
+// All ten methods on all three data types of one 512 x 512 sample: the Parseval path against the
+// thesis's per-filter inverse-FFT reference, on one core. Prints the ratio after the runs.
+#include <map>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "indexer/features/feature_extractor.h"
+#include "indexer/features/procedural_texture.h"
+
+namespace textile::features {
+namespace {
+
+constexpr int kSize = 512;
+
+const Surface& Sample() {
+  static const Surface s = RenderTexture(RandomTexture(7), kSize, kSize, 0, "bench");
+  return s;
+}
+
+void BM_Parseval(benchmark::State& state) {
+  const FeatureExtractor extractor;
+  extractor.Extract(Sample());  // plans and filters for this size, outside the timing
+  for (auto _ : state) benchmark::DoNotOptimize(extractor.Extract(Sample()));
+  state.SetLabel("10 methods x 3 data types, 512x512");
+}
+BENCHMARK(BM_Parseval)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_Reference(benchmark::State& state) {
+  const FeatureExtractor extractor;
+  extractor.Extract(Sample());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(extractor.ExtractReference(Sample(), kAllDataTypes, kAllMethods));
+  state.SetLabel("per-filter FFT -> multiply -> IFFT -> sum of squares");
+}
+BENCHMARK(BM_Reference)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Records each run's time per iteration so main can print the ratio.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) ms_[r.benchmark_name()] = r.GetAdjustedRealTime();
+  }
+  std::map<std::string, double> ms_;
+};
+
+}  // namespace
+}  // namespace textile::features
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  textile::features::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto& ms = reporter.ms_;
+  if (ms.count("BM_Parseval") && ms.count("BM_Reference")) {
+    std::printf("Parseval %.2f ms, reference %.1f ms per sample: speed-up %.1fx\n",
+                ms.at("BM_Parseval"), ms.at("BM_Reference"),
+                ms.at("BM_Reference") / ms.at("BM_Parseval"));
+  }
+  benchmark::Shutdown();
+  return 0;
+}

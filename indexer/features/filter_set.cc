@@ -1,0 +1,248 @@
+#include "indexer/features/filter_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "indexer/features/gabor.h"
+#include "indexer/features/leung_malik.h"
+#include "indexer/features/mr8.h"
+#include "indexer/features/polarogram.h"
+#include "indexer/features/ring.h"
+#include "indexer/features/schmid.h"
+#include "indexer/features/wedge.h"
+
+namespace textile::features {
+namespace {
+
+constexpr Method kBankOrder[] = {Method::kRing,   Method::kWedge,      Method::kGabor,
+                                 Method::kSchmid, Method::kLeungMalik, Method::kMr8};
+
+std::vector<FilterSpec> BankFilters(Method m) {
+  switch (m) {
+    case Method::kRing: return RingFilters();
+    case Method::kWedge: return WedgeFilters();
+    case Method::kGabor: return GaborFilters();
+    case Method::kSchmid: return SchmidFilters();
+    case Method::kLeungMalik: return LeungMalikFilters();
+    case Method::kMr8: return Mr8Filters();
+    default: return {};
+  }
+}
+
+// Circular Tukey window: 1 inside half the inscribed radius, a raised-cosine taper to 0 at the
+// inscribed circle. Radially symmetric, so a rotated texture gives a rotated windowed image.
+std::vector<double> CircularWindow(int rows, int cols) {
+  std::vector<double> w(size_t(rows) * cols);
+  const double cy = (rows - 1) / 2.0, cx = (cols - 1) / 2.0;
+  const double radius = std::max(std::min(rows, cols) / 2.0, 1.0);
+  double sum_sq = 0;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const double rho = std::hypot(r - cy, c - cx) / radius;
+      double v = 0;
+      if (rho <= 0.5) {
+        v = 1;
+      } else if (rho < 1) {
+        v = 0.5 * (1 + std::cos(M_PI * (rho - 0.5) / 0.5));
+      }
+      w[size_t(r) * cols + c] = v;
+      sum_sq += v * v;
+    }
+  }
+  const double scale = sum_sq > 0 ? std::sqrt(double(rows) * cols / sum_sq) : 1.0;
+  for (double& v : w) v *= scale;
+  return w;
+}
+
+}  // namespace
+
+cv::Mat WrapKernel(const cv::Mat& kernel, int rows, int cols) {
+  cv::Mat out = cv::Mat::zeros(rows, cols, CV_64FC1);
+  const int hr = kernel.rows / 2, hc = kernel.cols / 2;
+  for (int r = 0; r < kernel.rows; ++r) {
+    const int y = ((r - hr) % rows + rows) % rows;
+    for (int c = 0; c < kernel.cols; ++c) {
+      const int x = ((c - hc) % cols + cols) % cols;
+      out.at<double>(y, x) += kernel.at<double>(r, c);
+    }
+  }
+  return out;
+}
+
+FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
+  const SpectrumGeometry& g = geometry_;
+  const int hc = g.half_cols();
+  first_run_.push_back(0);
+  std::vector<double> half(g.num_half_bins());
+  FftwBuffer<double> spatial(g.num_pixels());
+  FftwBuffer<fftw_complex> spectrum(g.num_half_bins());
+  const fftw_plan r2c = FftPlans::R2c(rows, cols);
+  for (Method m : kBankOrder) {
+    for (FilterSpec& spec : BankFilters(m)) {
+      if (spec.is_kernel()) {
+        const cv::Mat wrapped = WrapKernel(spec.kernel, rows, cols);
+        std::copy(wrapped.ptr<double>(), wrapped.ptr<double>() + g.num_pixels(), spatial.data());
+        fftw_execute_dft_r2c(r2c, spatial.data(), spectrum.data());
+        for (int row = 0; row < rows; ++row) {
+          for (int kx = 0; kx < hc; ++kx) {
+            const fftw_complex& h = spectrum[size_t(row) * hc + kx];
+            const double p = h[0] * h[0] + h[1] * h[1];
+            half[size_t(row) * hc + kx] = g.IsMirroredColumn(kx) ? 2 * p : p;
+          }
+        }
+      } else {
+        for (int row = 0; row < rows; ++row) {
+          for (int kx = 0; kx < hc; ++kx) {
+            const double h = spec.response(g.U(kx), g.V(row));
+            double w = h * h;
+            if (g.IsMirroredColumn(kx)) {
+              const double hm = spec.response(g.U(g.MirrorCol(kx)), g.V(g.MirrorRow(row)));
+              w += hm * hm;
+            }
+            half[size_t(row) * hc + kx] = w;
+          }
+        }
+      }
+      AddFilter(half);
+      filters_.push_back(std::move(spec));
+    }
+  }
+  polar_bin_.resize(g.num_half_bins());
+  polar_mirror_bin_.resize(g.num_half_bins());
+  for (int row = 0; row < rows; ++row) {
+    for (int kx = 0; kx < hc; ++kx) {
+      const size_t i = size_t(row) * hc + kx;
+      polar_bin_[i] = PolarogramBin(g.U(kx), g.V(row));
+      polar_mirror_bin_[i] =
+          g.IsMirroredColumn(kx) ? PolarogramBin(g.U(g.MirrorCol(kx)), g.V(g.MirrorRow(row))) : -1;
+    }
+  }
+  window_ = CircularWindow(rows, cols);
+}
+
+void FilterSet::AddFilter(const std::vector<double>& half) {
+  const double max_w = *std::max_element(half.begin(), half.end());
+  const double cutoff = max_w * kWeightCutoff;
+  const int n = int(half.size());
+  for (int i = 0; i < n;) {
+    if (!(half[i] > cutoff)) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j < n && half[j] > cutoff) ++j;
+    runs_.push_back({i, j - i, int(weights_.size())});
+    for (int k = i; k < j; ++k) weights_.push_back(float(half[k]));
+    i = j;
+  }
+  first_run_.push_back(int(runs_.size()));
+}
+
+int FilterSet::Offset(Method method) const {
+  int offset = 0;
+  for (Method m : kBankOrder) {
+    if (m == method) return offset;
+    offset += Count(m);
+  }
+  if (method == Method::kMr4) return Offset(Method::kMr8);
+  return -1;
+}
+
+int FilterSet::Count(Method method) const {
+  switch (method) {
+    case Method::kRing: return kRingFilters;
+    case Method::kWedge: return kWedgeFilters;
+    case Method::kGabor: return kGaborBands * kGaborOrientations;
+    case Method::kSchmid: return kSchmidFilters;
+    case Method::kLeungMalik: return kLmFilters;
+    case Method::kMr8:
+    case Method::kMr4: return kMr8Filters;
+    default: return 0;
+  }
+}
+
+void FilterSet::Energies(const float* power, double* energies) const {
+  // Products are summed in float over short chunks (bounded rounding: < 16 ulp-sized relative
+  // error per chunk) and the chunks in double, so the result agrees with the double-precision
+  // reference to ~1e-7 relative while the inner loop stays 8-wide float SIMD.
+  constexpr int kChunk = 16;
+  const double inv_n = 1.0 / geometry_.num_pixels();
+  for (int f = 0; f < num_filters(); ++f) {
+    double acc[kLanes] = {};
+    for (int r = first_run_[f]; r < first_run_[f + 1]; ++r) {
+      const Run& run = runs_[r];
+      const float* w = weights_.data() + run.weight;
+      const float* p = power + size_t(run.start) * kLanes;
+      for (int i0 = 0; i0 < run.length; i0 += kChunk) {
+        const int i1 = std::min(run.length, i0 + kChunk);
+        float a[kLanes] = {};
+        for (int i = i0; i < i1; ++i) {
+          const float wi = w[i];
+          const float* pi = p + size_t(i) * kLanes;
+          for (int c = 0; c < kLanes; ++c) a[c] += wi * pi[c];
+        }
+        for (int c = 0; c < kLanes; ++c) acc[c] += a[c];
+      }
+    }
+    for (int c = 0; c < kLanes; ++c) energies[size_t(f) * kLanes + c] = acc[c] * inv_n;
+  }
+}
+
+void FilterSet::Polarogram(const float* power, double* out) const {
+  std::fill(out, out + size_t(kPolarogramBins) * kLanes, 0.0);
+  const int n = geometry_.num_half_bins();
+  for (int i = 0; i < n; ++i) {
+    const float* p = power + size_t(i) * kLanes;
+    if (polar_bin_[i] >= 0) {
+      double* o = out + size_t(polar_bin_[i]) * kLanes;
+      for (int c = 0; c < kLanes; ++c) o[c] += p[c];
+    }
+    if (polar_mirror_bin_[i] >= 0) {
+      double* o = out + size_t(polar_mirror_bin_[i]) * kLanes;
+      for (int c = 0; c < kLanes; ++c) o[c] += p[c];
+    }
+  }
+  const double inv_n = 1.0 / geometry_.num_pixels();
+  for (int i = 0; i < kPolarogramBins * kLanes; ++i) out[i] *= inv_n;
+}
+
+cv::Mat FilterSet::FullResponse(int f) const {
+  const SpectrumGeometry& g = geometry_;
+  const FilterSpec& spec = filters_[f];
+  cv::Mat h(g.rows, g.cols, CV_64FC2);
+  if (spec.is_kernel()) {
+    const cv::Mat wrapped = WrapKernel(spec.kernel, g.rows, g.cols);
+    FftwBuffer<fftw_complex> in(g.num_pixels()), out(g.num_pixels());
+    for (int i = 0; i < g.num_pixels(); ++i) {
+      in[i][0] = wrapped.ptr<double>()[i];
+      in[i][1] = 0;
+    }
+    fftw_execute_dft(FftPlans::C2c(g.rows, g.cols, FFTW_FORWARD), in.data(), out.data());
+    std::copy(&out[0][0], &out[0][0] + 2 * size_t(g.num_pixels()), h.ptr<double>());
+  } else {
+    for (int row = 0; row < g.rows; ++row) {
+      for (int kx = 0; kx < g.cols; ++kx) {
+        h.at<cv::Vec2d>(row, kx) = {spec.response(g.U(kx), g.V(row)), 0.0};
+      }
+    }
+  }
+  return h;
+}
+
+std::shared_ptr<const FilterSet> GetFilterSet(int rows, int cols) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, std::shared_ptr<const FilterSet>> cache;
+  {
+    std::lock_guard lock(mutex);
+    auto it = cache.find({rows, cols});
+    if (it != cache.end()) return it->second;
+  }
+  // Built outside the lock (FFTW planning takes its own lock); a rare duplicate build is harmless.
+  auto set = std::make_shared<const FilterSet>(rows, cols);
+  std::lock_guard lock(mutex);
+  return cache.emplace(std::make_pair(rows, cols), std::move(set)).first->second;
+}
+
+}  // namespace textile::features

@@ -1,0 +1,54 @@
+#include "indexer/features/spectrum.h"
+
+#include <map>
+#include <mutex>
+#include <tuple>
+
+namespace textile::features {
+namespace {
+
+std::mutex& PlannerMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// Plans live for the process (FFTW plans are cheap to keep; sizes are few).
+std::map<std::tuple<int, int, int, int>, fftw_plan>& Cache() {
+  static std::map<std::tuple<int, int, int, int>, fftw_plan> cache;
+  return cache;
+}
+
+}  // namespace
+
+fftw_plan FftPlans::R2c(int rows, int cols) {
+  std::lock_guard lock(PlannerMutex());
+  auto& plan = Cache()[{0, rows, cols, 0}];
+  if (plan == nullptr) {
+    FftwBuffer<double> in(size_t(rows) * cols);
+    FftwBuffer<fftw_complex> out(size_t(rows) * (cols / 2 + 1));
+    plan = fftw_plan_dft_r2c_2d(rows, cols, in.data(), out.data(), FFTW_MEASURE);
+  }
+  return plan;
+}
+
+fftw_plan FftPlans::C2c(int rows, int cols, int sign) {
+  std::lock_guard lock(PlannerMutex());
+  auto& plan = Cache()[{1, rows, cols, sign}];
+  if (plan == nullptr) {
+    FftwBuffer<fftw_complex> in(size_t(rows) * cols), out(size_t(rows) * cols);
+    plan = fftw_plan_dft_2d(rows, cols, in.data(), out.data(), sign, FFTW_MEASURE);
+  }
+  return plan;
+}
+
+fftw_plan FftPlans::C2c1d(int n, int sign) {
+  std::lock_guard lock(PlannerMutex());
+  auto& plan = Cache()[{2, n, 0, sign}];
+  if (plan == nullptr) {
+    FftwBuffer<fftw_complex> in(n), out(n);
+    plan = fftw_plan_dft_1d(n, in.data(), out.data(), sign, FFTW_ESTIMATE);
+  }
+  return plan;
+}
+
+}  // namespace textile::features

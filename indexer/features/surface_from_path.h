@@ -1,0 +1,19 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "indexer/core/surface.h"
+
+namespace textile::features {
+
+// Reads one sample for textile-features; throws SampleError naming `id` on any bad input.
+//  - A plain image file: an albedo-only surface (ReadPhotometricSample's images[0]).
+//  - A directory holding reconstructed maps: albedo.npy (H x W x 3, required), normal.npy
+//    (H x W x 3) and gradient.npy (H x W; derived from the normals when absent), optional
+//    mask.png.
+//  - A DiLiGenT photometric directory: needs textile::photometric::Reconstruct, which this
+//    branch does not link yet (the lead wires it in here); until then a clear SampleError.
+Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id);
+
+}  // namespace textile::features

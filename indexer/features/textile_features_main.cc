@@ -1,0 +1,135 @@
+// textile-features: feature vectors of samples as JSON Lines (SPEC §3; README "Texture features").
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "indexer/core/sample_error.h"
+#include "indexer/features/feature_extractor.h"
+#include "indexer/features/feature_json.h"
+#include "indexer/features/filter_drawing.h"
+#include "indexer/features/surface_from_path.h"
+
+namespace fs = std::filesystem;
+using namespace textile;
+using namespace textile::features;
+
+namespace {
+
+struct Input {
+  std::string id;
+  fs::path path;
+};
+
+std::vector<Input> ReadManifest(const fs::path& manifest, std::vector<std::string>* errors) {
+  std::ifstream in(manifest);
+  if (!in) throw std::runtime_error("cannot open manifest " + manifest.string());
+  std::vector<Input> inputs;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      fs::path p = j.at("path").get<std::string>();
+      if (p.is_relative()) p = manifest.parent_path() / p;
+      inputs.push_back({j.at("id").get<std::string>(), p});
+    } catch (const std::exception& e) {
+      errors->push_back(manifest.string() + " line " + std::to_string(number) + ": " + e.what());
+    }
+  }
+  return inputs;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Texture feature vectors (ten methods x albedo/normal/gradient) as JSON Lines"};
+  std::vector<std::string> samples;
+  std::string manifest, out_path, draw_dir;
+  std::vector<std::string> data_names, method_names;
+  bool with_raw = false, no_window = false;
+  app.add_option("samples", samples, "sample directories or image files (id = file stem)");
+  app.add_option("--list", manifest, "manifest.jsonl of {\"id\",\"path\",\"class\"}");
+  app.add_option("--out", out_path, "output .jsonl (default: stdout)");
+  app.add_option("--data", data_names, "data types (albedo normal gradient; default all)");
+  app.add_option("--methods", method_names, "methods (default all ten)");
+  app.add_flag("--raw", with_raw, "also write the raw energies / counts");
+  app.add_flag("--no-window", no_window, "no circular window before the FFT (thesis)");
+  app.add_option("--draw-filters", draw_dir, "write one PNG per filter bank into DIR");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<DataType> data_types(kAllDataTypes.begin(), kAllDataTypes.end());
+  std::vector<Method> methods(kAllMethods.begin(), kAllMethods.end());
+  try {
+    if (!data_names.empty()) {
+      data_types.clear();
+      for (const auto& n : data_names) data_types.push_back(ParseDataType(n));
+    }
+    if (!method_names.empty()) {
+      methods.clear();
+      for (const auto& n : method_names) methods.push_back(ParseMethod(n));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "textile-features: " << e.what() << "\n";
+    return 2;
+  }
+  if (!draw_dir.empty()) {
+    for (const fs::path& p : DrawFilterBanks(draw_dir)) std::cerr << "wrote " << p.string() << "\n";
+  }
+
+  std::vector<std::string> errors;
+  std::vector<Input> inputs;
+  for (const std::string& s : samples) inputs.push_back({fs::path(s).stem().string(), s});
+  if (!manifest.empty()) {
+    try {
+      const std::vector<Input> listed = ReadManifest(manifest, &errors);
+      inputs.insert(inputs.end(), listed.begin(), listed.end());
+    } catch (const std::exception& e) {
+      errors.push_back(e.what());
+    }
+  }
+  if (inputs.empty() && draw_dir.empty() && errors.empty()) {
+    std::cerr << app.help();
+    return 2;
+  }
+
+  std::ofstream file;
+  if (!out_path.empty()) {
+    file.open(out_path);
+    if (!file) {
+      std::cerr << "textile-features: cannot write " << out_path << "\n";
+      return 2;
+    }
+  }
+  std::ostream& out = out_path.empty() ? std::cout : file;
+  ExtractorOptions options;
+  if (no_window) options.window = Window::kNone;
+  const FeatureExtractor extractor(options);
+  int written = 0;
+  for (const Input& input : inputs) {
+    try {
+      const Surface surface = SurfaceFromPath(input.path, input.id);
+      for (const FeatureVector& fv : extractor.Extract(surface, data_types, methods)) {
+        out << ToJson(fv, with_raw).dump() << "\n";
+        ++written;
+      }
+    } catch (const SampleError& e) {
+      errors.push_back(e.what());
+    } catch (const std::exception& e) {
+      errors.push_back("sample '" + input.id + "': " + e.what());
+    }
+    if (!errors.empty() && errors.back().find(input.id) != std::string::npos) {
+      std::cerr << "textile-features: error: " << errors.back() << "\n";
+    }
+  }
+  out.flush();
+  std::cerr << "textile-features: " << inputs.size() << " samples, " << written << " vectors, "
+            << errors.size() << " errors\n";
+  return errors.empty() ? 0 : 1;
+}
