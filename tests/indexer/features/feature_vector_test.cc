@@ -1,1 +1,100 @@
-int placeholder;
+#include "indexer/features/feature_vector.h"
+
+#include <gtest/gtest.h>
+
+#include "indexer/features/distance.h"
+#include "indexer/features/feature_extractor.h"
+#include "indexer/features/feature_json.h"
+#include "indexer/features/procedural_texture.h"
+
+namespace textile::features {
+namespace {
+
+TEST(FeatureVector, NamesRoundTrip) {
+  for (Method m : kAllMethods) EXPECT_EQ(ParseMethod(ToString(m)), m);
+  for (DataType d : kAllDataTypes) EXPECT_EQ(ParseDataType(ToString(d)), d);
+  EXPECT_EQ(ToString(Method::kLeungMalik), "leung_malik");
+  EXPECT_THROW(ParseMethod("gabbor"), std::invalid_argument);
+  EXPECT_THROW(ParseDataType("bump"), std::invalid_argument);
+}
+
+const std::vector<FeatureVector>& Full512() {
+  static const auto v = FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 512, 512, 0, "s"));
+  return v;
+}
+
+TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
+  const std::map<Method, int> per_channel = {
+      {Method::kHistogram, 0}, {Method::kRing, 20},       {Method::kWedge, 20},
+      {Method::kGabor, 30},    {Method::kSchmid, 13},     {Method::kLeungMalik, 48},
+      {Method::kMr8, 8},       {Method::kMr4, 4},         {Method::kPolarogram, 360}};
+  const auto& all = Full512();
+  ASSERT_EQ(all.size(), 30u);
+  for (const FeatureVector& fv : all) {
+    EXPECT_LE(fv.values.size() * sizeof(float), kMaxVectorBytes) << ToString(fv.method);
+    if (fv.method == Method::kCombined) {
+      int expected = 512;
+      for (const auto& [m, n] : per_channel) expected += n * NumChannels(fv.data);
+      EXPECT_EQ(int(fv.values.size()), expected);
+    } else if (fv.method == Method::kHistogram) {
+      EXPECT_EQ(fv.values.size(), 512u);
+    } else {
+      EXPECT_EQ(int(fv.values.size()), per_channel.at(fv.method) * NumChannels(fv.data));
+    }
+    EXPECT_EQ(fv.raw.size(), fv.values.size());
+    int covered = 0;
+    for (const Part& p : fv.parts) {
+      EXPECT_EQ(p.offset, covered);
+      covered += p.size;
+    }
+    EXPECT_EQ(covered, int(fv.values.size()));
+  }
+}
+
+TEST(FeatureVector, HistogramsSumToOne) {
+  for (const FeatureVector& fv : Full512()) {
+    if (fv.method != Method::kHistogram) continue;
+    double sum = 0;
+    for (float v : fv.values) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-5);
+  }
+}
+
+TEST(FeatureJson, RoundTripKeepsValuesAxesAndDistance) {
+  for (const FeatureVector& fv : Full512()) {
+    const nlohmann::json j = nlohmann::json::parse(ToJson(fv, true).dump());
+    const FeatureVector back = FromJson(j);
+    EXPECT_EQ(back.values, fv.values);
+    EXPECT_EQ(back.parts, fv.parts);
+    EXPECT_EQ(back.axis, fv.axis);
+    EXPECT_EQ(back.raw.size(), fv.raw.size());
+    EXPECT_EQ(j.contains("parts"), fv.parts.size() > 1);
+    EXPECT_EQ(EuclideanDistance(back, fv), 0);
+    EXPECT_LT(OffsetInvariantDistance(back, fv).distance, 1e-5);  // FFT form: rounding only
+  }
+}
+
+TEST(FeatureJson, DirectionalMethodsCarryTheirAxis) {
+  for (const FeatureVector& fv : Full512()) {
+    const nlohmann::json j = ToJson(fv);
+    if (fv.method == Method::kWedge) {
+      EXPECT_EQ(j["orientation_axis"]["length"], 20);
+      EXPECT_EQ(j["orientation_axis"]["degrees_per_bin"], 9.0);
+    } else if (fv.method == Method::kRing || fv.method == Method::kHistogram) {
+      EXPECT_TRUE(j["orientation_axis"].is_null());
+    } else if (fv.method == Method::kLeungMalik) {
+      EXPECT_EQ(j["parts"].size(), 2u);
+      EXPECT_EQ(j["parts"][0]["orientation_axis"]["length"], 6);
+      EXPECT_TRUE(j["parts"][1]["orientation_axis"].is_null());
+    }
+  }
+}
+
+TEST(FeatureJson, RejectsPartsOutsideTheVector) {
+  nlohmann::json j = ToJson(Full512()[0]);
+  j["parts"] = {{{"method", "ring"}, {"offset", 500}, {"size", 100}, {"orientation_axis", nullptr}}};
+  EXPECT_THROW(FromJson(j), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace textile::features
