@@ -1,1 +1,128 @@
-int placeholder;
+// Real data: 13 Brodatz textures x 7 rotations (0, 30, 60, 90, 120, 150, 200 deg), 512 x 512 grey
+// (../shared/data/brodatz-rotated/D*/NAME.ANGLE.tiff). Skipped when the data are absent.
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "indexer/core/photometric_sample.h"
+#include "indexer/features/distance.h"
+#include "indexer/features/feature_extractor.h"
+#include "indexer/features/filter_spec.h"
+
+namespace textile::features {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kRoot = "../shared/data/brodatz-rotated";
+
+struct Image {
+  std::string texture;
+  int angle;
+  std::vector<FeatureVector> features;
+};
+
+constexpr Method kMethods[] = {Method::kHistogram, Method::kRing,   Method::kWedge,
+                               Method::kGabor,     Method::kSchmid, Method::kMr8,
+                               Method::kPolarogram, Method::kCombined};
+
+const std::vector<Image>& Images() {
+  static const std::vector<Image> images = [] {
+    std::vector<Image> out;
+    if (!fs::is_directory(kRoot)) return out;
+    const FeatureExtractor extractor;
+    const std::regex name(R"((.+)\.(\d{3})\.tiff)");
+    for (const auto& dir : fs::directory_iterator(kRoot)) {
+      for (const auto& file : fs::directory_iterator(dir.path())) {
+        std::smatch m;
+        const std::string fname = file.path().filename().string();
+        if (!std::regex_match(fname, m, name)) continue;
+        const PhotometricSample sample = ReadPhotometricSample(file.path(), fname);
+        Surface s;
+        s.id = fname;
+        s.albedo = sample.images.at(0);
+        s.mask = sample.mask;
+        const DataType albedo[] = {DataType::kAlbedo};
+        out.push_back({dir.path().filename().string(), std::stoi(m[2]),
+                       extractor.Extract(s, albedo, kMethods)});
+      }
+    }
+    return out;
+  }();
+  return images;
+}
+
+const FeatureVector& Get(const Image& im, Method m) {
+  for (const FeatureVector& fv : im.features)
+    if (fv.method == m) return fv;
+  throw std::runtime_error("missing");
+}
+
+class BrodatzRetrieval : public ::testing::TestWithParam<std::pair<Method, double>> {};
+
+// Each rotated image's nearest unrotated image (offset-invariant distance) should be its own
+// texture. Measured hit rates over the 78 rotated images are asserted (see the printout).
+TEST_P(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
+  const auto [method, min_rate] = GetParam();
+  const auto& images = Images();
+  if (images.empty()) GTEST_SKIP() << kRoot << " absent";
+  int hits = 0, queries = 0;
+  for (const Image& q : images) {
+    if (q.angle == 0) continue;
+    double best = INFINITY;
+    std::string best_texture;
+    for (const Image& g : images) {
+      if (g.angle != 0) continue;
+      const double d = OffsetInvariantDistance(Get(q, method), Get(g, method)).distance;
+      if (d < best) {
+        best = d;
+        best_texture = g.texture;
+      }
+    }
+    ++queries;
+    hits += best_texture == q.texture;
+  }
+  const double rate = double(hits) / queries;
+  std::printf("brodatz %s: %d / %d rotated images nearest to their texture (%.2f)\n",
+              ToString(method).c_str(), hits, queries, rate);
+  EXPECT_GE(rate, min_rate);
+}
+
+INSTANTIATE_TEST_SUITE_P(Albedo, BrodatzRetrieval,
+                         // Measured: 78, 74, 77, 77, 77, 76, 63, 78 of 78.
+                         ::testing::Values(std::pair{Method::kHistogram, 0.95},
+                                           std::pair{Method::kRing, 0.90},
+                                           std::pair{Method::kWedge, 0.95},
+                                           std::pair{Method::kGabor, 0.95},
+                                           std::pair{Method::kSchmid, 0.95},
+                                           std::pair{Method::kMr8, 0.92},
+                                           std::pair{Method::kPolarogram, 0.75},
+                                           std::pair{Method::kCombined, 0.97}),
+                         [](const auto& info) { return ToString(info.param.first); });
+
+// The wedge axis recovers the rotation between an image and its own texture at 0 deg (modulo
+// 180 deg): measured share within one 9 deg bin is asserted.
+TEST(BrodatzRotation, WedgeEstimatesTheAngle) {
+  const auto& images = Images();
+  if (images.empty()) GTEST_SKIP() << kRoot << " absent";
+  std::map<std::string, const Image*> base;
+  for (const Image& im : images)
+    if (im.angle == 0) base[im.texture] = &im;
+  int within = 0, total = 0;
+  for (const Image& q : images) {
+    if (q.angle == 0) continue;
+    for (Method m : {Method::kWedge}) {
+      const DistanceResult r = OffsetInvariantDistance(Get(q, m), Get(*base.at(q.texture), m));
+      const double err = AngularDistanceDeg(r.rotation_deg, q.angle, 180);
+      ++total;
+      within += err <= 9;
+    }
+  }
+  std::printf("brodatz wedge: %d / %d rotations within one bin\n", within, total);
+  EXPECT_GE(double(within) / total, 0.92);  // measured 75 / 78
+}
+
+}  // namespace
+}  // namespace textile::features

@@ -1,1 +1,106 @@
-int placeholder;
+// textile-features end to end: images, a map directory and a manifest with a broken entry.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <gtest/gtest.h>
+
+#include "indexer/core/npy.h"
+#include "indexer/features/distance.h"
+#include "indexer/features/feature_json.h"
+#include "indexer/features/procedural_texture.h"
+
+namespace textile::features {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kTool = fs::path(TEXTILE_BINARY_DIR) / "bin" / "textile-features";
+
+class Tool : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("textile_features_tool_" + std::to_string(::getpid()));
+    fs::create_directories(dir_ / "maps");
+    const Surface s = RenderTexture(RandomTexture(4), 48, 40, 0, "maps");
+    WriteNpy(dir_ / "maps" / "albedo.npy", s.albedo);
+    WriteNpy(dir_ / "maps" / "normal.npy", s.normal);  // gradient.npy absent: derived
+    cv::Mat bgr;
+    s.albedo.convertTo(bgr, CV_8UC3, 255);
+    cv::imwrite((dir_ / "photo.png").string(), bgr);
+    std::ofstream(dir_ / "broken.png") << "not a png";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int Run(const std::string& args) {
+    return std::system((kTool.string() + " " + args + " 2> " + (dir_ / "err.txt").string()).c_str());
+  }
+  std::vector<nlohmann::json> Lines(const fs::path& p) {
+    std::vector<nlohmann::json> out;
+    std::ifstream in(p);
+    for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+    return out;
+  }
+  std::string Errors() {
+    std::ifstream in(dir_ / "err.txt");
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+  fs::path dir_;
+};
+
+TEST_F(Tool, ManifestWithBrokenSampleWritesTheRestAndFails) {
+  std::ofstream(dir_ / "list.jsonl")
+      << R"({"id": "a", "path": "maps", "class": "x"})" << "\n"
+      << R"({"id": "b", "path": "photo.png", "class": "y"})" << "\n"
+      << R"({"id": "c", "path": "broken.png"})" << "\n"
+      << R"({"id": "d", "path": "missing_dir"})" << "\n";
+  const int rc = Run("--list " + (dir_ / "list.jsonl").string() + " --out " + (dir_ / "out.jsonl").string());
+  EXPECT_NE(rc, 0);
+  const auto lines = Lines(dir_ / "out.jsonl");
+  EXPECT_EQ(lines.size(), 30u + 10u);  // a: 3 data types x 10; b: albedo only
+  int b_lines = 0;
+  for (const auto& j : lines) {
+    if (j["id"] == "b") {
+      ++b_lines;
+      EXPECT_EQ(j["data"], "albedo");
+    }
+    EXPECT_TRUE(j.contains("vector") && j.contains("orientation_axis"));
+  }
+  EXPECT_EQ(b_lines, 10);
+  const std::string err = Errors();
+  EXPECT_NE(err.find("'c'"), std::string::npos) << err;
+  EXPECT_NE(err.find("'d'"), std::string::npos) << err;
+}
+
+TEST_F(Tool, JsonAloneGivesTheOffsetInvariantDistance) {
+  ASSERT_EQ(Run((dir_ / "maps").string() + " " + (dir_ / "photo.png").string() +
+                " --methods wedge combined --data albedo --out " + (dir_ / "o.jsonl").string()),
+            0);
+  const auto lines = Lines(dir_ / "o.jsonl");
+  ASSERT_EQ(lines.size(), 4u);
+  for (const auto& j : lines) {
+    if (j["method"] == "combined") {
+      EXPECT_TRUE(j.contains("parts"));
+      EXPECT_LE(j["vector"].size() * 4, 8192u);
+    }
+  }
+  const FeatureVector a = FromJson(lines[0]), b = FromJson(lines[2]);  // maps vs photo, wedge
+  EXPECT_EQ(a.method, Method::kWedge);
+  EXPECT_GE(OffsetInvariantDistance(a, b).distance, 0);
+}
+
+TEST_F(Tool, DrawsFilterBanks) {
+  ASSERT_EQ(Run("--draw-filters " + (dir_ / "banks").string()), 0);
+  for (const char* name : {"ring", "wedge", "gabor", "schmid", "leung_malik", "mr8", "mr4", "polarogram"}) {
+    EXPECT_FALSE(cv::imread((dir_ / "banks" / (std::string(name) + ".png")).string()).empty()) << name;
+  }
+}
+
+TEST_F(Tool, UnknownMethodIsAUsageError) {
+  EXPECT_NE(Run("--methods gabbor " + (dir_ / "photo.png").string()), 0);
+  EXPECT_NE(Errors().find("gabbor"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace textile::features
