@@ -1,5 +1,6 @@
 #include "indexer/features/channels.h"
 
+#include <cfloat>
 #include <cmath>
 
 #include "indexer/core/sample_error.h"
@@ -20,9 +21,12 @@ bool HasData(const Surface& surface, DataType data) { return !SourceMap(surface,
 
 cv::Mat ValidMask(const Surface& surface, DataType data) {
   const cv::Mat& map = SourceMap(surface, data);
+  const bool has_mask = !surface.mask.empty() && surface.mask.size() == map.size();
+  if (cv::checkRange(map, true, nullptr, -FLT_MAX, FLT_MAX)) {  // common case: all finite
+    return has_mask ? (surface.mask != 0) : cv::Mat(map.size(), CV_8UC1, cv::Scalar(255));
+  }
   cv::Mat valid(map.rows, map.cols, CV_8UC1);
   const int nc = map.channels();
-  const bool has_mask = !surface.mask.empty() && surface.mask.size() == map.size();
   for (int r = 0; r < map.rows; ++r) {
     const float* p = map.ptr<float>(r);
     uchar* v = valid.ptr<uchar>(r);

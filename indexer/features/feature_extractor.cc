@@ -104,7 +104,9 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
         }
       }
     }
-    set->Energies(power.data(), energies.data());
+    std::vector<Method> banks(methods.begin(), methods.end());
+    if (std::find(banks.begin(), banks.end(), Method::kCombined) != banks.end()) banks.clear();
+    set->Energies(power.data(), energies.data(), banks);
     if (std::find(methods.begin(), methods.end(), Method::kPolarogram) != methods.end() ||
         std::find(methods.begin(), methods.end(), Method::kCombined) != methods.end()) {
       set->Polarogram(power.data(), polarogram.data());

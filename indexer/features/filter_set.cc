@@ -5,6 +5,10 @@
 #include <map>
 #include <mutex>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "indexer/features/gabor.h"
 #include "indexer/features/leung_malik.h"
 #include "indexer/features/mr8.h"
@@ -120,6 +124,7 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
     }
   }
   window_ = CircularWindow(rows, cols);
+  BuildBlocks();
 }
 
 void FilterSet::AddFilter(const std::vector<double>& half) {
@@ -163,30 +168,99 @@ int FilterSet::Count(Method method) const {
   }
 }
 
-void FilterSet::Energies(const float* power, double* energies) const {
-  // Products are summed in float over short chunks (bounded rounding: < 16 ulp-sized relative
-  // error per chunk) and the chunks in double, so the result agrees with the double-precision
-  // reference to ~1e-7 relative while the inner loop stays 8-wide float SIMD.
-  constexpr int kChunk = 16;
-  const double inv_n = 1.0 / geometry_.num_pixels();
+namespace {
+
+// One run's dot product with the 8 interleaved lanes: acc[c] += sum_i w[i] p[8 i + c]. Products
+// are summed in float over chunks of kChunk weights (bounded rounding, ~1e-7 relative) and the
+// chunks in double, so the result agrees with the double-precision reference to ~1e-7 while the
+// inner loop is one 8-wide float FMA per weight. AVX2 + FMA when the CPU has it (checked once),
+// portable C++ otherwise.
+constexpr int kChunk = 16;
+
+void AccumulateRunPortable(const float* __restrict w, const float* __restrict p, int length,
+                           double* __restrict acc) {
+  constexpr int kLanes = FilterSet::kLanes;
+  for (int i0 = 0; i0 < length; i0 += kChunk) {
+    const int i1 = std::min(length, i0 + kChunk);
+    float a[kLanes] = {};
+    for (int i = i0; i < i1; ++i) {
+      const float wi = w[i];
+      const float* pi = p + size_t(i) * kLanes;
+      for (int c = 0; c < kLanes; ++c) a[c] += wi * pi[c];
+    }
+    for (int c = 0; c < kLanes; ++c) acc[c] += a[c];
+  }
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2,fma"))) void AccumulateRunAvx2(const float* __restrict w,
+                                                           const float* __restrict p, int length,
+                                                           double* __restrict acc) {
+  __m256d acc_lo = _mm256_loadu_pd(acc), acc_hi = _mm256_loadu_pd(acc + 4);
+  for (int i0 = 0; i0 < length; i0 += kChunk) {
+    const int i1 = std::min(length, i0 + kChunk);
+    __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps();
+    int i = i0;
+    for (; i + 1 < i1; i += 2) {
+      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
+      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(p + size_t(i + 1) * 8), a1);
+    }
+    if (i < i1) a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
+    a0 = _mm256_add_ps(a0, a1);
+    acc_lo = _mm256_add_pd(acc_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(a0)));
+    acc_hi = _mm256_add_pd(acc_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(a0, 1)));
+  }
+  _mm256_storeu_pd(acc, acc_lo);
+  _mm256_storeu_pd(acc + 4, acc_hi);
+}
+#endif
+
+using AccumulateFn = void (*)(const float*, const float*, int, double*);
+
+AccumulateFn PickAccumulate() {
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return AccumulateRunAvx2;
+#endif
+  return AccumulateRunPortable;
+}
+
+}  // namespace
+
+void FilterSet::BuildBlocks() {
+  std::vector<std::vector<BlockRun>> per_block(
+      (geometry_.num_half_bins() + kBlockBins - 1) / kBlockBins);
   for (int f = 0; f < num_filters(); ++f) {
-    double acc[kLanes] = {};
     for (int r = first_run_[f]; r < first_run_[f + 1]; ++r) {
       const Run& run = runs_[r];
-      const float* w = weights_.data() + run.weight;
-      const float* p = power + size_t(run.start) * kLanes;
-      for (int i0 = 0; i0 < run.length; i0 += kChunk) {
-        const int i1 = std::min(run.length, i0 + kChunk);
-        float a[kLanes] = {};
-        for (int i = i0; i < i1; ++i) {
-          const float wi = w[i];
-          const float* pi = p + size_t(i) * kLanes;
-          for (int c = 0; c < kLanes; ++c) a[c] += wi * pi[c];
-        }
-        for (int c = 0; c < kLanes; ++c) acc[c] += a[c];
+      for (int s = run.start; s < run.start + run.length;) {
+        const int block = s / kBlockBins;
+        const int e = std::min(run.start + run.length, (block + 1) * kBlockBins);
+        per_block[block].push_back({f, s, e - s, run.weight + (s - run.start)});
+        s = e;
       }
     }
-    for (int c = 0; c < kLanes; ++c) energies[size_t(f) * kLanes + c] = acc[c] * inv_n;
+  }
+  for (const auto& b : per_block) block_runs_.insert(block_runs_.end(), b.begin(), b.end());
+}
+
+void FilterSet::Energies(const float* power, double* energies,
+                         std::span<const Method> methods) const {
+  std::vector<char> wanted(num_filters(), methods.empty() ? 1 : 0);
+  for (Method m : methods) {
+    const int off = Offset(m);
+    if (off >= 0) std::fill(wanted.begin() + off, wanted.begin() + off + Count(m), 1);
+  }
+  static const AccumulateFn accumulate = PickAccumulate();
+  std::vector<double> acc(size_t(num_filters()) * kLanes, 0.0);
+  for (const BlockRun& run : block_runs_) {
+    if (!wanted[run.filter]) continue;
+    accumulate(weights_.data() + run.weight, power + size_t(run.start) * kLanes, run.length,
+                  &acc[size_t(run.filter) * kLanes]);
+  }
+  const double inv_n = 1.0 / geometry_.num_pixels();
+  for (int f = 0; f < num_filters(); ++f) {
+    if (!wanted[f]) continue;
+    for (int c = 0; c < kLanes; ++c) energies[size_t(f) * kLanes + c] = acc[size_t(f) * kLanes + c] * inv_n;
   }
 }
 

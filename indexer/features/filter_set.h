@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -34,8 +35,9 @@ class FilterSet {
   int Count(Method method) const;
   size_t num_weights() const { return weights_.size(); }
 
-  // energies[f * kLanes + c] = (1/N) sum_half power[bin * kLanes + c] * w_f(bin).
-  void Energies(const float* power, double* energies) const;
+  // energies[f * kLanes + c] = (1/N) sum_half power[bin * kLanes + c] * w_f(bin), for the
+  // filters of the wanted methods (all when `methods` is empty); others are left untouched.
+  void Energies(const float* power, double* energies, std::span<const Method> methods = {}) const;
   // out[bin * kLanes + c] = (1/N) sum of power over the frequencies of polarogram bin `bin`.
   void Polarogram(const float* power, double* out) const;
 
@@ -53,6 +55,19 @@ class FilterSet {
     int weight;  // index of the first weight in weights_
   };
   void AddFilter(const std::vector<double>& half_weights);
+  void BuildBlocks();
+
+  // The runs again, cut at kBlockBins boundaries and ordered block by block, so one pass keeps
+  // a block of the power spectrum (kBlockBins * kLanes floats = 128 KB) in L2 while every
+  // filter's weights for it stream through.
+  static constexpr int kBlockBins = 4096;
+  struct BlockRun {
+    int filter;
+    int start;
+    int length;
+    int weight;
+  };
+  std::vector<BlockRun> block_runs_;
 
   SpectrumGeometry geometry_;
   std::vector<FilterSpec> filters_;

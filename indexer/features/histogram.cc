@@ -41,9 +41,15 @@ std::vector<double> HistogramCounts(const Surface& surface, DataType data,
   std::vector<double> counts(kHistogramBins, 0.0);
   switch (data) {
     case DataType::kAlbedo: {
+      // The percentile from at most kPercentileSamples evenly strided values (exact for
+      // smaller images): a normalisation constant needs no more, and a full selection over
+      // every R, G, B value would cost more than the histogram itself.
+      constexpr size_t kPercentileSamples = 1 << 16;
+      const size_t total = pixels.size() * 3;
+      const size_t step = std::max<size_t>(1, total / kPercentileSamples);
       std::vector<float> values;
-      values.reserve(pixels.size() * 3);
-      for (const float* p : pixels) values.insert(values.end(), p, p + 3);
+      values.reserve(total / step + 1);
+      for (size_t i = 0; i < total; i += step) values.push_back(pixels[i / 3][i % 3]);
       const size_t k = std::min(values.size() - 1,
                                 size_t(options.albedo_percentile / 100.0 * (values.size() - 1)));
       std::nth_element(values.begin(), values.begin() + k, values.end());
@@ -64,7 +70,10 @@ std::vector<double> HistogramCounts(const Surface& surface, DataType data,
         c = std::cos(alpha);
         s = std::sin(alpha);
         double m3 = 0;
-        for (const float* p : pixels) m3 += std::pow(c * p[0] + s * p[1], 3);
+        for (const float* p : pixels) {
+          const double x = c * p[0] + s * p[1];
+          m3 += x * x * x;
+        }
         if (m3 < 0) {
           c = -c;
           s = -s;
