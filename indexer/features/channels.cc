@@ -1,11 +1,28 @@
 #include "indexer/features/channels.h"
 
-#include <cfloat>
+#include <cstdint>
 #include <cmath>
 
 #include "indexer/core/sample_error.h"
 
 namespace textile::features {
+namespace {
+
+// True when no float of the map is NaN or Inf (exponent bits all set); branch-free, so it
+// vectorises (cv::checkRange is several times slower here).
+bool AllFinite(const cv::Mat& map) {
+  uint32_t bad = 0;
+  for (int r = 0; r < map.rows; ++r) {
+    const uint32_t* p = map.ptr<uint32_t>(r);
+    const int n = map.cols * map.channels();
+    uint32_t row_bad = 0;
+    for (int i = 0; i < n; ++i) row_bad |= uint32_t((p[i] & 0x7f800000u) == 0x7f800000u);
+    bad |= row_bad;
+  }
+  return bad == 0;
+}
+
+}  // namespace
 
 const cv::Mat& SourceMap(const Surface& surface, DataType data) {
   static const cv::Mat kEmpty;
@@ -22,7 +39,7 @@ bool HasData(const Surface& surface, DataType data) { return !SourceMap(surface,
 cv::Mat ValidMask(const Surface& surface, DataType data) {
   const cv::Mat& map = SourceMap(surface, data);
   const bool has_mask = !surface.mask.empty() && surface.mask.size() == map.size();
-  if (cv::checkRange(map, true, nullptr, -FLT_MAX, FLT_MAX)) {  // common case: all finite
+  if (AllFinite(map)) {  // the common case
     return has_mask ? (surface.mask != 0) : cv::Mat(map.size(), CV_8UC1, cv::Scalar(255));
   }
   cv::Mat valid(map.rows, map.cols, CV_8UC1);

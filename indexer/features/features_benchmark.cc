@@ -40,9 +40,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) ms_[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const Run& r : runs) {
+      wall_[r.run_name.function_name] = r.GetAdjustedRealTime();
+      cpu_[r.run_name.function_name] = r.GetAdjustedCPUTime();
+    }
   }
-  std::map<std::string, double> ms_;
+  std::map<std::string, double> wall_, cpu_;
 };
 
 }  // namespace
@@ -52,11 +55,12 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   textile::features::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  const auto& ms = reporter.ms_;
-  if (ms.count("BM_Parseval") && ms.count("BM_Reference")) {
-    std::printf("Parseval %.2f ms, reference %.1f ms per sample: speed-up %.1fx\n",
-                ms.at("BM_Parseval"), ms.at("BM_Reference"),
-                ms.at("BM_Reference") / ms.at("BM_Parseval"));
+  for (const auto* ms : {&reporter.wall_, &reporter.cpu_}) {
+    if (ms->count("BM_Parseval") && ms->count("BM_Reference")) {
+      std::printf("%s time: Parseval %.2f ms, reference %.1f ms per sample: speed-up %.1fx\n",
+                  ms == &reporter.wall_ ? "wall" : "CPU", ms->at("BM_Parseval"),
+                  ms->at("BM_Reference"), ms->at("BM_Reference") / ms->at("BM_Parseval"));
+    }
   }
   benchmark::Shutdown();
   return 0;

@@ -9,7 +9,8 @@
 namespace textile::features {
 namespace {
 
-int Bin(double v, int bins) { return std::clamp(int(std::floor(v * bins)), 0, bins - 1); }
+// Clamped to [0, 1] first (no int overflow for huge values); truncation is floor there.
+int Bin(double v, int bins) { return std::min(int(std::clamp(v, 0.0, 1.0) * bins), bins - 1); }
 
 int CubeBin(double a, double b, double c) {
   constexpr int k = kHistogramBinsPerAxis;
