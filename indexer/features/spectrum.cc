@@ -7,8 +7,16 @@
 namespace textile::features {
 namespace {
 
+// Our own planning calls serialise on this mutex. FFTW's planner is process-global, so we also
+// ask FFTW (>= 3.3.5, libfftw3_threads) to lock its planner for everyone else in the process
+// (e.g. another module planning its own transforms on another thread).
 std::mutex& PlannerMutex() {
   static std::mutex mutex;
+  static const bool made_safe = [] {
+    fftw_make_planner_thread_safe();
+    return true;
+  }();
+  (void)made_safe;
   return mutex;
 }
 
