@@ -1,7 +1,7 @@
 #include "indexer/features/channels.h"
 
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 
 #include "indexer/core/sample_error.h"
 
@@ -27,9 +27,12 @@ bool AllFinite(const cv::Mat& map) {
 const cv::Mat& SourceMap(const Surface& surface, DataType data) {
   static const cv::Mat kEmpty;
   switch (data) {
-    case DataType::kAlbedo: return surface.albedo;
-    case DataType::kNormal: return surface.has_geometry ? surface.normal : kEmpty;
-    case DataType::kGradient: return surface.has_geometry ? surface.gradient : kEmpty;
+    case DataType::kAlbedo:
+      return surface.albedo;
+    case DataType::kNormal:
+      return surface.has_geometry ? surface.normal : kEmpty;
+    case DataType::kGradient:
+      return surface.has_geometry ? surface.gradient : kEmpty;
   }
   return kEmpty;
 }
@@ -77,8 +80,8 @@ std::vector<std::vector<double>> PrepareChannels(const Surface& surface, DataTyp
     }
   }
   if (count == 0) {
-    throw SampleError(surface.id, "no valid " + ToString(data) +
-                                      " pixel (all masked out, NaN or Inf)");
+    throw SampleError(surface.id,
+                      "no valid " + ToString(data) + " pixel (all masked out, NaN or Inf)");
   }
   std::vector<std::vector<double>> channels(nc, std::vector<double>(size_t(rows) * cols));
   for (int k = 0; k < nc; ++k) {

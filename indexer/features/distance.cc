@@ -79,7 +79,8 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
       double sum = 0;
       ForEachSequence(a.size(), axis, [&](size_t start) {
         for (int k = 0; k < n; ++k) {
-          const double d = double(a[start + size_t(k) * s]) - b[start + size_t(((k - m) % n + n) % n) * s];
+          const double d =
+              double(a[start + size_t(k) * s]) - b[start + size_t(((k - m) % n + n) % n) * s];
           sum += d * d;
         }
       });
@@ -144,7 +145,8 @@ DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVect
     PartMatch match;
     if (part.axis) {
       match = MinOverShifts(pa, pb, *part.axis, search);
-      if (lead < 0 && (a.method != Method::kCombined || part.method == Method::kWedge)) lead = int(p);
+      if (lead < 0 && (a.method != Method::kCombined || part.method == Method::kWedge))
+        lead = int(p);
     } else {
       match.distance = EuclideanDistance(pa, pb);
     }
@@ -179,7 +181,8 @@ std::vector<float> InvariantEmbedding(const FeatureVector& v) {
       }
       fftw_execute_dft(forward, x.data(), fx.data());
       for (int k = 0; k < n; ++k) {
-        out[part.offset + start + size_t(k) * s] = float(std::hypot(fx[k][0], fx[k][1]) / std::sqrt(n));
+        out[part.offset + start + size_t(k) * s] =
+            float(std::hypot(fx[k][0], fx[k][1]) / std::sqrt(n));
       }
     });
   }

@@ -17,11 +17,10 @@ constexpr int kLanes = FilterSet::kLanes;
 void CheckSurface(const Surface& surface) {
   if (surface.albedo.empty()) throw SampleError(surface.id, "surface has no albedo map");
   if (surface.albedo.rows < kMinImageSide || surface.albedo.cols < kMinImageSide) {
-    throw SampleError(surface.id, "image " + std::to_string(surface.albedo.cols) + "x" +
-                                      std::to_string(surface.albedo.rows) +
-                                      " is smaller than the minimum " +
-                                      std::to_string(kMinImageSide) + "x" +
-                                      std::to_string(kMinImageSide));
+    throw SampleError(surface.id,
+                      "image " + std::to_string(surface.albedo.cols) + "x" +
+                          std::to_string(surface.albedo.rows) + " is smaller than the minimum " +
+                          std::to_string(kMinImageSide) + "x" + std::to_string(kMinImageSide));
   }
   for (DataType d : {DataType::kNormal, DataType::kGradient}) {
     const cv::Mat& m = SourceMap(surface, d);
@@ -91,7 +90,8 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
             float* p = &power[i * kLanes];
             p[Lane(d, 0)] = float(std::norm(fl));
             p[Lane(d, 1)] = float(std::norm(ft));
-            p[Lane(d, 2)] = float(spectra[2][i][0] * spectra[2][i][0] + spectra[2][i][1] * spectra[2][i][1]);
+            p[Lane(d, 2)] =
+                float(spectra[2][i][0] * spectra[2][i][0] + spectra[2][i][1] * spectra[2][i][1]);
           }
         }
       } else {

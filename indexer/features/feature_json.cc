@@ -6,7 +6,8 @@ namespace textile::features {
 
 nlohmann::json AxisToJson(const std::optional<OrientationAxis>& axis) {
   if (!axis) return nullptr;
-  return {{"length", axis->length}, {"stride", axis->stride},
+  return {{"length", axis->length},
+          {"stride", axis->stride},
           {"degrees_per_bin", axis->degrees_per_bin}};
 }
 
@@ -26,7 +27,9 @@ nlohmann::json ToJson(const FeatureVector& v, bool with_raw) {
   if (v.parts.size() > 1) {
     nlohmann::json parts = nlohmann::json::array();
     for (const Part& p : v.parts) {
-      parts.push_back({{"method", ToString(p.method)}, {"offset", p.offset}, {"size", p.size},
+      parts.push_back({{"method", ToString(p.method)},
+                       {"offset", p.offset},
+                       {"size", p.size},
                        {"orientation_axis", AxisToJson(p.axis)}});
     }
     j["parts"] = parts;

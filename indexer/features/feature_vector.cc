@@ -6,25 +6,38 @@ namespace textile::features {
 
 std::string ToString(DataType data) {
   switch (data) {
-    case DataType::kAlbedo: return "albedo";
-    case DataType::kNormal: return "normal";
-    case DataType::kGradient: return "gradient";
+    case DataType::kAlbedo:
+      return "albedo";
+    case DataType::kNormal:
+      return "normal";
+    case DataType::kGradient:
+      return "gradient";
   }
   return "unknown";
 }
 
 std::string ToString(Method method) {
   switch (method) {
-    case Method::kHistogram: return "histogram";
-    case Method::kRing: return "ring";
-    case Method::kWedge: return "wedge";
-    case Method::kGabor: return "gabor";
-    case Method::kSchmid: return "schmid";
-    case Method::kLeungMalik: return "leung_malik";
-    case Method::kMr8: return "mr8";
-    case Method::kMr4: return "mr4";
-    case Method::kPolarogram: return "polarogram";
-    case Method::kCombined: return "combined";
+    case Method::kHistogram:
+      return "histogram";
+    case Method::kRing:
+      return "ring";
+    case Method::kWedge:
+      return "wedge";
+    case Method::kGabor:
+      return "gabor";
+    case Method::kSchmid:
+      return "schmid";
+    case Method::kLeungMalik:
+      return "leung_malik";
+    case Method::kMr8:
+      return "mr8";
+    case Method::kMr4:
+      return "mr4";
+    case Method::kPolarogram:
+      return "polarogram";
+    case Method::kCombined:
+      return "combined";
   }
   return "unknown";
 }

@@ -27,9 +27,9 @@ enum class Method {
 };
 
 inline constexpr std::array<DataType, 3> kAllDataTypes = {DataType::kAlbedo, DataType::kNormal,
-                                                           DataType::kGradient};
+                                                          DataType::kGradient};
 inline constexpr std::array<Method, 10> kAllMethods = {
-    Method::kHistogram, Method::kRing,  Method::kWedge, Method::kGabor,      Method::kSchmid,
+    Method::kHistogram,  Method::kRing, Method::kWedge, Method::kGabor,      Method::kSchmid,
     Method::kLeungMalik, Method::kMr8,  Method::kMr4,   Method::kPolarogram, Method::kCombined};
 
 // "albedo", "normal", "gradient"; "histogram", "ring", "wedge", "gabor", "schmid",

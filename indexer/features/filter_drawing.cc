@@ -19,7 +19,8 @@ cv::Mat FilterBankImage(Method method, int size) {
   if (method == Method::kPolarogram) {
     for (int row = 0; row < size; ++row)
       for (int kx = 0; kx < size; ++kx)
-        plane.at<double>(row, kx) = (PolarogramBin(g.U(kx), g.V(row)) + 1) / double(kPolarogramBins);
+        plane.at<double>(row, kx) =
+            (PolarogramBin(g.U(kx), g.V(row)) + 1) / double(kPolarogramBins);
   } else {
     const int off = set->Offset(method), count = set->Count(method);
     if (off < 0) throw std::invalid_argument("no filter bank for " + ToString(method));
@@ -42,7 +43,8 @@ cv::Mat FilterBankImage(Method method, int size) {
     for (int kx = 0; kx < size; ++kx) {
       const int x = SpectrumGeometry::Signed(kx, size) + size / 2;
       const int y = size / 2 + SpectrumGeometry::Signed(row, size);  // v = -row: v up
-      if (x >= 0 && x < size && y >= 0 && y < size) centred.at<double>(y, x) = plane.at<double>(row, kx);
+      if (x >= 0 && x < size && y >= 0 && y < size)
+        centred.at<double>(y, x) = plane.at<double>(row, kx);
     }
   }
   double max_value = 0;
@@ -60,7 +62,8 @@ std::vector<std::filesystem::path> DrawFilterBanks(const std::filesystem::path& 
     img.convertTo(img8, CV_8U, 255.0);
     cv::applyColorMap(img8, colour, m == Method::kPolarogram ? cv::COLORMAP_HSV : cv::COLORMAP_JET);
     const std::filesystem::path path = dir / (ToString(m) + ".png");
-    if (!cv::imwrite(path.string(), colour)) throw std::runtime_error("cannot write " + path.string());
+    if (!cv::imwrite(path.string(), colour))
+      throw std::runtime_error("cannot write " + path.string());
     written.push_back(path);
   }
   return written;

@@ -17,6 +17,7 @@ cv::Mat FilterBankImage(Method method, int size);
 
 // Writes one colour-mapped PNG per filter bank (ring, wedge, gabor, schmid, leung_malik, mr8,
 // mr4, polarogram) into dir as <method>.png; returns the written paths.
-std::vector<std::filesystem::path> DrawFilterBanks(const std::filesystem::path& dir, int size = 256);
+std::vector<std::filesystem::path> DrawFilterBanks(const std::filesystem::path& dir,
+                                                   int size = 256);
 
 }  // namespace textile::features

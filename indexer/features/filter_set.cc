@@ -25,13 +25,20 @@ constexpr Method kBankOrder[] = {Method::kRing,   Method::kWedge,      Method::k
 
 std::vector<FilterSpec> BankFilters(Method m) {
   switch (m) {
-    case Method::kRing: return RingFilters();
-    case Method::kWedge: return WedgeFilters();
-    case Method::kGabor: return GaborFilters();
-    case Method::kSchmid: return SchmidFilters();
-    case Method::kLeungMalik: return LeungMalikFilters();
-    case Method::kMr8: return Mr8Filters();
-    default: return {};
+    case Method::kRing:
+      return RingFilters();
+    case Method::kWedge:
+      return WedgeFilters();
+    case Method::kGabor:
+      return GaborFilters();
+    case Method::kSchmid:
+      return SchmidFilters();
+    case Method::kLeungMalik:
+      return LeungMalikFilters();
+    case Method::kMr8:
+      return Mr8Filters();
+    default:
+      return {};
   }
 }
 
@@ -157,14 +164,21 @@ int FilterSet::Offset(Method method) const {
 
 int FilterSet::Count(Method method) const {
   switch (method) {
-    case Method::kRing: return kRingFilters;
-    case Method::kWedge: return kWedgeFilters;
-    case Method::kGabor: return kGaborBands * kGaborOrientations;
-    case Method::kSchmid: return kSchmidFilters;
-    case Method::kLeungMalik: return kLmFilters;
+    case Method::kRing:
+      return kRingFilters;
+    case Method::kWedge:
+      return kWedgeFilters;
+    case Method::kGabor:
+      return kGaborBands * kGaborOrientations;
+    case Method::kSchmid:
+      return kSchmidFilters;
+    case Method::kLeungMalik:
+      return kLmFilters;
     case Method::kMr8:
-    case Method::kMr4: return kMr8Filters;
-    default: return 0;
+    case Method::kMr4:
+      return kMr8Filters;
+    default:
+      return 0;
   }
 }
 
@@ -203,9 +217,11 @@ __attribute__((target("avx2,fma"))) void AccumulateRunAvx2(const float* __restri
     int i = i0;
     for (; i + 1 < i1; i += 2) {
       a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
-      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(p + size_t(i + 1) * 8), a1);
+      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(p + size_t(i + 1) * 8),
+                           a1);
     }
-    if (i < i1) a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
+    if (i < i1)
+      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
     a0 = _mm256_add_ps(a0, a1);
     acc_lo = _mm256_add_pd(acc_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(a0)));
     acc_hi = _mm256_add_pd(acc_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(a0, 1)));
@@ -227,8 +243,8 @@ AccumulateFn PickAccumulate() {
 }  // namespace
 
 void FilterSet::BuildBlocks() {
-  std::vector<std::vector<BlockRun>> per_block(
-      (geometry_.num_half_bins() + kBlockBins - 1) / kBlockBins);
+  std::vector<std::vector<BlockRun>> per_block((geometry_.num_half_bins() + kBlockBins - 1) /
+                                               kBlockBins);
   for (int f = 0; f < num_filters(); ++f) {
     for (int r = first_run_[f]; r < first_run_[f + 1]; ++r) {
       const Run& run = runs_[r];
@@ -255,12 +271,13 @@ void FilterSet::Energies(const float* power, double* energies,
   for (const BlockRun& run : block_runs_) {
     if (!wanted[run.filter]) continue;
     accumulate(weights_.data() + run.weight, power + size_t(run.start) * kLanes, run.length,
-                  &acc[size_t(run.filter) * kLanes]);
+               &acc[size_t(run.filter) * kLanes]);
   }
   const double inv_n = 1.0 / geometry_.num_pixels();
   for (int f = 0; f < num_filters(); ++f) {
     if (!wanted[f]) continue;
-    for (int c = 0; c < kLanes; ++c) energies[size_t(f) * kLanes + c] = acc[size_t(f) * kLanes + c] * inv_n;
+    for (int c = 0; c < kLanes; ++c)
+      energies[size_t(f) * kLanes + c] = acc[size_t(f) * kLanes + c] * inv_n;
   }
 }
 

@@ -39,9 +39,8 @@ cv::Mat Tabulate(int size, Fn fn) {
 
 cv::Mat GaussianEnvelope(int size, double sigma) {
   // fspecial: exp(-(x^2 + y^2) / (2 sigma^2)), entries below eps * max set to zero, sum to 1.
-  cv::Mat g = Tabulate(size, [&](double x, double y) {
-    return std::exp(-(x * x + y * y) / (2 * sigma * sigma));
-  });
+  cv::Mat g = Tabulate(
+      size, [&](double x, double y) { return std::exp(-(x * x + y * y) / (2 * sigma * sigma)); });
   double max_value = 0;
   cv::minMaxLoc(g, nullptr, &max_value);
   const double eps = std::numeric_limits<double>::epsilon();
@@ -68,7 +67,8 @@ cv::Mat GaussianKernel(int size, double sigma) { return GaussianEnvelope(size, s
 cv::Mat LogKernel(int size, double sigma) {
   const cv::Mat h = GaussianEnvelope(size, sigma);
   const double s2 = sigma * sigma;
-  cv::Mat h1 = Tabulate(size, [&](double x, double y) { return (x * x + y * y - 2 * s2) / (s2 * s2); });
+  cv::Mat h1 =
+      Tabulate(size, [&](double x, double y) { return (x * x + y * y - 2 * s2) / (s2 * s2); });
   h1 = h1.mul(h);
   return h1 - cv::sum(h1)[0] / double(size * size);  // fspecial: make the filter sum to zero
 }

@@ -17,10 +17,12 @@ std::vector<FilterSpec> GaborFilters() {
                          [rc, sr, st, centre](double u, double v) {
                            const double r = std::hypot(u, v);
                            if (r == 0) return 0.0;  // no angle at DC; the radial term is ~0 there
-                           const double d = AngularDistanceDeg(FrequencyAngleDeg(u, v), centre, 180);
+                           const double d =
+                               AngularDistanceDeg(FrequencyAngleDeg(u, v), centre, 180);
                            return std::exp(-(r - rc) * (r - rc) / (2 * sr * sr)) *
                                   std::exp(-d * d / (2 * st * st));
-                         }, {}});
+                         },
+                         {}});
     }
   }
   return filters;

@@ -12,11 +12,11 @@ std::vector<FilterSpec> Mr8Filters() {
     for (int s = 0; s < kMrScales; ++s) {
       const double scale = double(1 << s);  // sigma_x = 1, 2, 4; sigma_y = 3 sigma_x
       for (int o = 0; o < kMrOrientations; ++o) {
-        filters.push_back({std::string(order == 1 ? "edge" : "bar") + std::to_string(s) + "_" +
-                               std::to_string(o),
-                           {},
-                           NormaliseKernel(OrientedDerivativeKernel(
-                               kMrSupport, scale, order, M_PI * o / kMrOrientations))});
+        filters.push_back(
+            {std::string(order == 1 ? "edge" : "bar") + std::to_string(s) + "_" + std::to_string(o),
+             {},
+             NormaliseKernel(
+                 OrientedDerivativeKernel(kMrSupport, scale, order, M_PI * o / kMrOrientations))});
       }
     }
   }

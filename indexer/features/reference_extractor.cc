@@ -75,7 +75,8 @@ std::vector<FeatureVector> FeatureExtractor::ExtractReference(
       for (int row = 0; row < rows; ++row) {
         for (int kx = 0; kx < cols; ++kx) {
           const size_t i = size_t(row) * cols + kx;
-          LongitudinalTransverse(g.DirU(kx), g.DirV(row), spectra[0][i], spectra[1][i], &l[i], &t[i]);
+          LongitudinalTransverse(g.DirU(kx), g.DirV(row), spectra[0][i], spectra[1][i], &l[i],
+                                 &t[i]);
         }
       }
       spectra[0] = std::move(l);
@@ -105,7 +106,8 @@ std::vector<FeatureVector> FeatureExtractor::ExtractReference(
     // The lookup table of §7.6.10 as 360 indicator filters, each filtered on its own.
     std::vector<int> bin_of(n);
     for (int row = 0; row < rows; ++row)
-      for (int kx = 0; kx < cols; ++kx) bin_of[size_t(row) * cols + kx] = PolarogramBin(g.U(kx), g.V(row));
+      for (int kx = 0; kx < cols; ++kx)
+        bin_of[size_t(row) * cols + kx] = PolarogramBin(g.U(kx), g.V(row));
     cv::Mat h(rows, cols, CV_64FC2);
     for (int b = 0; b < kPolarogramBins; ++b) {
       for (size_t i = 0; i < n; ++i) h.ptr<cv::Vec2d>()[i] = {bin_of[i] == b ? 1.0 : 0.0, 0.0};

@@ -54,7 +54,8 @@ class FftPlans {
 template <typename T>
 class FftwBuffer {
  public:
-  explicit FftwBuffer(size_t n) : n_(n), data_(static_cast<T*>(fftw_malloc(sizeof(T) * (n ? n : 1)))) {
+  explicit FftwBuffer(size_t n)
+      : n_(n), data_(static_cast<T*>(fftw_malloc(sizeof(T) * (n ? n : 1)))) {
     if (data_ == nullptr) throw std::bad_alloc();
   }
   ~FftwBuffer() { fftw_free(data_); }

@@ -34,11 +34,13 @@ Surface FromMaps(const fs::path& dir, const std::string& id) {
   s.albedo = ReadMap(dir / "albedo.npy", id, 3);
   if (fs::exists(dir / "normal.npy")) {
     s.normal = ReadMap(dir / "normal.npy", id, 3);
-    if (s.normal.size() != s.albedo.size()) throw SampleError(id, "normal.npy size differs from albedo.npy");
+    if (s.normal.size() != s.albedo.size())
+      throw SampleError(id, "normal.npy size differs from albedo.npy");
     s.has_geometry = true;
     if (fs::exists(dir / "gradient.npy")) {
       s.gradient = ReadMap(dir / "gradient.npy", id, 1);
-      if (s.gradient.size() != s.albedo.size()) throw SampleError(id, "gradient.npy size differs from albedo.npy");
+      if (s.gradient.size() != s.albedo.size())
+        throw SampleError(id, "gradient.npy size differs from albedo.npy");
     } else {  // g = |(p, q)|, p = -n_x / n_z, q = -n_y / n_z (SPEC §1)
       s.gradient.create(s.normal.size(), CV_32FC1);
       for (int r = 0; r < s.normal.rows; ++r) {
@@ -65,8 +67,9 @@ Surface SurfaceFromPath(const fs::path& path, const std::string& id) {
   if (fs::is_directory(path) && fs::exists(path / "albedo.npy")) return FromMaps(path, id);
   PhotometricSample sample = ReadPhotometricSample(path, id);
   if (!sample.albedo_only) {
-    throw SampleError(id, "photometric directory needs reconstruction, which this build does not "
-                          "include yet (give a directory with albedo.npy/normal.npy or an image)");
+    throw SampleError(id,
+                      "photometric directory needs reconstruction, which this build does not "
+                      "include yet (give a directory with albedo.npy/normal.npy or an image)");
   }
   Surface s;
   s.id = id;

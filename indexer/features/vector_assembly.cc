@@ -18,10 +18,14 @@ constexpr int kLanes = FilterSet::kLanes;
 
 std::optional<OrientationAxis> AxisOf(Method m) {
   switch (m) {
-    case Method::kWedge: return kWedgeAxis;
-    case Method::kGabor: return kGaborAxis;
-    case Method::kPolarogram: return kPolarogramAxis;
-    default: return std::nullopt;
+    case Method::kWedge:
+      return kWedgeAxis;
+    case Method::kGabor:
+      return kGaborAxis;
+    case Method::kPolarogram:
+      return kPolarogramAxis;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -91,9 +95,12 @@ FeatureVector HistogramVector(const Surface& surface, DataType d, const Histogra
 
 int Lane(DataType data, int channel) {
   switch (data) {
-    case DataType::kAlbedo: return channel;
-    case DataType::kNormal: return 3 + channel;
-    case DataType::kGradient: return 6;
+    case DataType::kAlbedo:
+      return channel;
+    case DataType::kNormal:
+      return 3 + channel;
+    case DataType::kGradient:
+      return 6;
   }
   return 7;
 }

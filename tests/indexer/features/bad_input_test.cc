@@ -13,8 +13,10 @@ namespace {
 void ExpectAllFinite(const std::vector<FeatureVector>& vectors, size_t expected_count) {
   EXPECT_EQ(vectors.size(), expected_count);
   for (const FeatureVector& fv : vectors) {
-    for (float v : fv.values) ASSERT_TRUE(std::isfinite(v)) << ToString(fv.data) << "/" << ToString(fv.method);
-    for (double v : fv.raw) ASSERT_TRUE(std::isfinite(v)) << ToString(fv.data) << "/" << ToString(fv.method);
+    for (float v : fv.values)
+      ASSERT_TRUE(std::isfinite(v)) << ToString(fv.data) << "/" << ToString(fv.method);
+    for (double v : fv.raw)
+      ASSERT_TRUE(std::isfinite(v)) << ToString(fv.data) << "/" << ToString(fv.method);
   }
 }
 
@@ -36,7 +38,8 @@ INSTANTIATE_TEST_SUITE_P(NonPowerOfTwoAndTiny, OddSizes,
                          ::testing::Values(cv::Size(612, 512), cv::Size(200, 133), cv::Size(8, 8),
                                            cv::Size(4, 4), cv::Size(7, 5)),
                          [](const auto& info) {
-                           return std::to_string(info.param.width) + "x" + std::to_string(info.param.height);
+                           return std::to_string(info.param.width) + "x" +
+                                  std::to_string(info.param.height);
                          });
 
 TEST(BadInput, ConstantImageHasEnergyOnlyAtDc) {
@@ -109,7 +112,8 @@ TEST(BadInput, NoValidPixelIsASampleError) {
 }
 
 TEST(BadInput, TooSmallOrEmptyIsASampleError) {
-  EXPECT_THROW(FeatureExtractor().Extract(RenderTexture(RandomTexture(2), 3, 8, 0, "tiny")), SampleError);
+  EXPECT_THROW(FeatureExtractor().Extract(RenderTexture(RandomTexture(2), 3, 8, 0, "tiny")),
+               SampleError);
   EXPECT_THROW(FeatureExtractor().Extract(Surface{}), SampleError);
 }
 

@@ -24,8 +24,8 @@ struct Image {
   std::vector<FeatureVector> features;
 };
 
-constexpr Method kMethods[] = {Method::kHistogram, Method::kRing,   Method::kWedge,
-                               Method::kGabor,     Method::kSchmid, Method::kMr8,
+constexpr Method kMethods[] = {Method::kHistogram,  Method::kRing,    Method::kWedge,
+                               Method::kGabor,      Method::kSchmid,  Method::kMr8,
                                Method::kPolarogram, Method::kCombined};
 
 const std::vector<Image>& Images() {
@@ -90,17 +90,14 @@ TEST_P(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
   EXPECT_GE(rate, min_rate);
 }
 
-INSTANTIATE_TEST_SUITE_P(Albedo, BrodatzRetrieval,
-                         // Measured: 78, 74, 77, 77, 77, 76, 63, 78 of 78.
-                         ::testing::Values(std::pair{Method::kHistogram, 0.95},
-                                           std::pair{Method::kRing, 0.90},
-                                           std::pair{Method::kWedge, 0.95},
-                                           std::pair{Method::kGabor, 0.95},
-                                           std::pair{Method::kSchmid, 0.95},
-                                           std::pair{Method::kMr8, 0.92},
-                                           std::pair{Method::kPolarogram, 0.75},
-                                           std::pair{Method::kCombined, 0.97}),
-                         [](const auto& info) { return ToString(info.param.first); });
+INSTANTIATE_TEST_SUITE_P(
+    Albedo, BrodatzRetrieval,
+    // Measured: 78, 74, 77, 77, 77, 76, 63, 78 of 78.
+    ::testing::Values(std::pair{Method::kHistogram, 0.95}, std::pair{Method::kRing, 0.90},
+                      std::pair{Method::kWedge, 0.95}, std::pair{Method::kGabor, 0.95},
+                      std::pair{Method::kSchmid, 0.95}, std::pair{Method::kMr8, 0.92},
+                      std::pair{Method::kPolarogram, 0.75}, std::pair{Method::kCombined, 0.97}),
+    [](const auto& info) { return ToString(info.param.first); });
 
 // The wedge axis recovers the rotation between an image and its own texture at 0 deg (modulo
 // 180 deg): measured share within one 9 deg bin is asserted.

@@ -36,7 +36,8 @@ FeatureVector Shifted(const FeatureVector& v, int m) {
 
 TEST(OffsetInvariantDistance, ScanAndFftAgree) {
   std::mt19937 rng(1);
-  for (const OrientationAxis axis : {kWedgeAxis, kGaborAxis, kPolarogramAxis, OrientationAxis{6, 5, 30}}) {
+  for (const OrientationAxis axis :
+       {kWedgeAxis, kGaborAxis, kPolarogramAxis, OrientationAxis{6, 5, 30}}) {
     for (int trial = 0; trial < 20; ++trial) {
       const int size = axis.length * axis.stride * 3;
       const FeatureVector a = RandomVector(rng, size, axis), b = RandomVector(rng, size, axis);
@@ -62,7 +63,7 @@ TEST(OffsetInvariantDistance, RecoversShiftAndSignConvention) {
 }
 
 TEST(OffsetInvariantDistance, FoldsIntoHalfPeriod) {
-  EXPECT_DOUBLE_EQ(ShiftToDegrees(10, kWedgeAxis), 90);    // (-90, 90]
+  EXPECT_DOUBLE_EQ(ShiftToDegrees(10, kWedgeAxis), 90);  // (-90, 90]
   EXPECT_DOUBLE_EQ(ShiftToDegrees(11, kWedgeAxis), -81);
   EXPECT_DOUBLE_EQ(ShiftToDegrees(180, kPolarogramAxis), 180);  // (-180, 180]
   EXPECT_DOUBLE_EQ(ShiftToDegrees(181, kPolarogramAxis), -179);
@@ -90,7 +91,8 @@ TEST(OffsetInvariantDistance, PartsUseTheirOwnRules) {
 TEST(RotationInvariantLowerBound, NeverExceedsTheDistance) {
   std::mt19937 rng(4);
   for (int trial = 0; trial < 50; ++trial) {
-    const FeatureVector a = RandomVector(rng, 90, kGaborAxis), b = RandomVector(rng, 90, kGaborAxis);
+    const FeatureVector a = RandomVector(rng, 90, kGaborAxis),
+                        b = RandomVector(rng, 90, kGaborAxis);
     const double bound = RotationInvariantLowerBound(a, b);
     EXPECT_LE(bound, OffsetInvariantDistance(a, b).distance + 1e-6);
     EXPECT_GT(bound, 0);

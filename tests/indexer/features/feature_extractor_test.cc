@@ -12,7 +12,8 @@ namespace {
 TEST(FeatureExtractor, SharedAcrossThreadsGivesIdenticalVectors) {
   const FeatureExtractor extractor;
   std::vector<Surface> surfaces;
-  for (int i = 0; i < 4; ++i) surfaces.push_back(RenderTexture(RandomTexture(20 + i), 72, 56 + 2 * i, 0, "t"));
+  for (int i = 0; i < 4; ++i)
+    surfaces.push_back(RenderTexture(RandomTexture(20 + i), 72, 56 + 2 * i, 0, "t"));
   std::vector<std::vector<FeatureVector>> parallel(surfaces.size());
   {
     std::vector<std::thread> threads;  // new sizes: filter sets and plans built concurrently
@@ -48,7 +49,8 @@ TEST(FeatureExtractor, SubsetEqualsTheFullRun) {
   const auto one = FeatureExtractor().Extract(s, data, methods);
   ASSERT_EQ(one.size(), 1u);
   for (const FeatureVector& fv : all)
-    if (fv.data == DataType::kNormal && fv.method == Method::kMr4) EXPECT_EQ(fv.values, one[0].values);
+    if (fv.data == DataType::kNormal && fv.method == Method::kMr4)
+      EXPECT_EQ(fv.values, one[0].values);
 }
 
 TEST(FeatureExtractor, WindowOptionChangesOnlyFilterBanks) {

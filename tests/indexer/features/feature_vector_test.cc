@@ -19,15 +19,16 @@ TEST(FeatureVector, NamesRoundTrip) {
 }
 
 const std::vector<FeatureVector>& Full512() {
-  static const auto v = FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 512, 512, 0, "s"));
+  static const auto v =
+      FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 512, 512, 0, "s"));
   return v;
 }
 
 TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
   const std::map<Method, int> per_channel = {
-      {Method::kHistogram, 0}, {Method::kRing, 20},       {Method::kWedge, 20},
-      {Method::kGabor, 30},    {Method::kSchmid, 13},     {Method::kLeungMalik, 48},
-      {Method::kMr8, 8},       {Method::kMr4, 4},         {Method::kPolarogram, 360}};
+      {Method::kHistogram, 0}, {Method::kRing, 20},   {Method::kWedge, 20},
+      {Method::kGabor, 30},    {Method::kSchmid, 13}, {Method::kLeungMalik, 48},
+      {Method::kMr8, 8},       {Method::kMr4, 4},     {Method::kPolarogram, 360}};
   const auto& all = Full512();
   ASSERT_EQ(all.size(), 30u);
   for (const FeatureVector& fv : all) {
@@ -92,7 +93,8 @@ TEST(FeatureJson, DirectionalMethodsCarryTheirAxis) {
 
 TEST(FeatureJson, RejectsPartsOutsideTheVector) {
   nlohmann::json j = ToJson(Full512()[0]);
-  j["parts"] = {{{"method", "ring"}, {"offset", 500}, {"size", 100}, {"orientation_axis", nullptr}}};
+  j["parts"] = {
+      {{"method", "ring"}, {"offset", 500}, {"size", 100}, {"orientation_axis", nullptr}}};
   EXPECT_THROW(FromJson(j), std::invalid_argument);
 }
 

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "indexer/features/filter_drawing.h"
 #include "indexer/features/filter_set.h"
@@ -70,8 +70,14 @@ TEST(FilterBanks, LeungMalikOrientationsTurnCounterClockwise) {
       const double a0 = cv::norm(h0.at<cv::Vec2d>(r, k)), a1 = cv::norm(h1.at<cv::Vec2d>(r, k));
       const double ang = FrequencyAngleDeg(g.U(k), g.V(r));
       if (ang >= 180) continue;
-      if (a0 > best0) { best0 = a0; ang0 = ang; }
-      if (a1 > best1) { best1 = a1; ang1 = ang; }
+      if (a0 > best0) {
+        best0 = a0;
+        ang0 = ang;
+      }
+      if (a1 > best1) {
+        best1 = a1;
+        ang1 = ang;
+      }
     }
   EXPECT_NEAR(ang0, 90, 8);
   EXPECT_NEAR(ang1, 120, 8);
@@ -91,8 +97,8 @@ TEST(FilterSet, HalfSpectrumWeightsCountMirroredColumnsTwice) {
       double full = 0;
       for (int r = 0; r < g.rows; ++r)
         for (int k = 0; k < g.cols; ++k) full += std::pow(rings[f].response(g.U(k), g.V(r)), 2);
-      EXPECT_NEAR(e[size_t(set.Offset(Method::kRing) + f) * FilterSet::kLanes], full / g.num_pixels(),
-                  1e-6 * full / g.num_pixels() + 1e-12);
+      EXPECT_NEAR(e[size_t(set.Offset(Method::kRing) + f) * FilterSet::kLanes],
+                  full / g.num_pixels(), 1e-6 * full / g.num_pixels() + 1e-12);
     }
     // The polarogram partitions every non-DC frequency.
     std::vector<double> pol(size_t(kPolarogramBins) * FilterSet::kLanes);

@@ -48,11 +48,11 @@ std::string Name(const ::testing::TestParamInfo<Param>& info) {
   return ToString(m) + "_" + std::to_string(s.width) + "x" + std::to_string(s.height);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllMethods, ParsevalMatchesReference,
-    ::testing::Combine(::testing::ValuesIn(kAllMethods),
-                       ::testing::Values(cv::Size(64, 64), cv::Size(45, 38), cv::Size(50, 33))),
-    Name);
+INSTANTIATE_TEST_SUITE_P(AllMethods, ParsevalMatchesReference,
+                         ::testing::Combine(::testing::ValuesIn(kAllMethods),
+                                            ::testing::Values(cv::Size(64, 64), cv::Size(45, 38),
+                                                              cv::Size(50, 33))),
+                         Name);
 
 }  // namespace
 }  // namespace textile::features

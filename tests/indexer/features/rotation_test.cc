@@ -2,8 +2,8 @@
 #include <cmath>
 #include <map>
 
-#include <opencv2/core.hpp>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
@@ -31,7 +31,8 @@ const std::vector<std::vector<std::vector<FeatureVector>>>& Features() {
     for (int t = 0; t < kTextures; ++t) {
       const ProceduralTexture tex = RandomTexture(100 + t);
       out[t].push_back(extractor.Extract(RenderTexture(tex, kSize, kSize, 0, "t")));
-      for (double a : kAngles) out[t].push_back(extractor.Extract(RenderTexture(tex, kSize, kSize, a, "t")));
+      for (double a : kAngles)
+        out[t].push_back(extractor.Extract(RenderTexture(tex, kSize, kSize, a, "t")));
     }
     return out;
   }();
@@ -59,41 +60,38 @@ TEST_P(RotatedCopyIsNearest, AmongEightTextures) {
       double nearest_other = INFINITY;
       for (int o = 0; o < kTextures; ++o) {
         if (o == t) continue;
-        nearest_other = std::min(
-            nearest_other, OffsetInvariantDistance(query, Find(f[o][0], c.data, c.method)).distance);
+        nearest_other =
+            std::min(nearest_other,
+                     OffsetInvariantDistance(query, Find(f[o][0], c.data, c.method)).distance);
       }
-      EXPECT_LT(self.distance, nearest_other)
-          << "texture " << t << " at " << kAngles[a] << " deg";
+      EXPECT_LT(self.distance, nearest_other) << "texture " << t << " at " << kAngles[a] << " deg";
       worst_margin = std::min(worst_margin, nearest_other / std::max(self.distance, 1e-30));
       if (c.bin_deg > 0) {
         const double err = AngularDistanceDeg(self.rotation_deg, kAngles[a], 180);
-        EXPECT_LE(err, c.bin_deg) << "texture " << t << " at " << kAngles[a]
-                                  << " deg: estimated " << self.rotation_deg;
+        EXPECT_LE(err, c.bin_deg) << "texture " << t << " at " << kAngles[a] << " deg: estimated "
+                                  << self.rotation_deg;
         worst_angle_error = std::max(worst_angle_error, err);
       }
     }
   }
   RecordProperty("worst_margin", std::to_string(worst_margin));
   std::printf("%s/%s: nearest other / self >= %.2f, worst angle error %.1f deg\n",
-              ToString(c.data).c_str(), ToString(c.method).c_str(), worst_margin, worst_angle_error);
+              ToString(c.data).c_str(), ToString(c.method).c_str(), worst_margin,
+              worst_angle_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     TopThreePerDataType, RotatedCopyIsNearest,
-    ::testing::Values(Case{DataType::kAlbedo, Method::kHistogram, 0},
-                      Case{DataType::kAlbedo, Method::kRing, 0},
-                      Case{DataType::kAlbedo, Method::kCombined, 9},
-                      Case{DataType::kNormal, Method::kGabor, 30},
-                      Case{DataType::kNormal, Method::kRing, 0},
-                      Case{DataType::kNormal, Method::kCombined, 9},
-                      Case{DataType::kGradient, Method::kHistogram, 0},
-                      Case{DataType::kGradient, Method::kRing, 0},
-                      Case{DataType::kGradient, Method::kGabor, 30},
-                      // Beyond the top three: the other directional methods recover the angle.
-                      Case{DataType::kAlbedo, Method::kWedge, 9},
-                      Case{DataType::kNormal, Method::kWedge, 9},
-                      Case{DataType::kAlbedo, Method::kGabor, 30},
-                      Case{DataType::kNormal, Method::kLeungMalik, 30}),
+    ::testing::Values(
+        Case{DataType::kAlbedo, Method::kHistogram, 0}, Case{DataType::kAlbedo, Method::kRing, 0},
+        Case{DataType::kAlbedo, Method::kCombined, 9}, Case{DataType::kNormal, Method::kGabor, 30},
+        Case{DataType::kNormal, Method::kRing, 0}, Case{DataType::kNormal, Method::kCombined, 9},
+        Case{DataType::kGradient, Method::kHistogram, 0},
+        Case{DataType::kGradient, Method::kRing, 0}, Case{DataType::kGradient, Method::kGabor, 30},
+        // Beyond the top three: the other directional methods recover the angle.
+        Case{DataType::kAlbedo, Method::kWedge, 9}, Case{DataType::kNormal, Method::kWedge, 9},
+        Case{DataType::kAlbedo, Method::kGabor, 30},
+        Case{DataType::kNormal, Method::kLeungMalik, 30}),
     [](const auto& info) { return ToString(info.param.data) + "_" + ToString(info.param.method); });
 
 // Physical 90 deg turn (cv::rotate; normal values turned with it): the naturally invariant
@@ -132,7 +130,8 @@ TEST(InvariantMethods, ExactUnderNinetyDegreeTurn) {
   const auto b = extractor.Extract(Rotate90(s), kAllDataTypes, kInvariant);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_LT(RelativeChange(b[i], a[i]), 2e-6) << ToString(a[i].data) << "/" << ToString(a[i].method);
+    EXPECT_LT(RelativeChange(b[i], a[i]), 2e-6)
+        << ToString(a[i].data) << "/" << ToString(a[i].method);
   }
 }
 
@@ -143,8 +142,10 @@ TEST(InvariantMethods, ExactUnderNinetyDegreeTurn) {
 // few-wave textures the maximum energy scallops with the angle; the bounds assert the
 // measurements with headroom.
 TEST(InvariantMethods, NearlyUnchangedAtArbitraryAngles) {
-  const std::map<Method, double> kBound = {{Method::kHistogram, 0.15}, {Method::kRing, 0.12},
-                                           {Method::kSchmid, 0.08},    {Method::kMr8, 0.6},
+  const std::map<Method, double> kBound = {{Method::kHistogram, 0.15},
+                                           {Method::kRing, 0.12},
+                                           {Method::kSchmid, 0.08},
+                                           {Method::kMr8, 0.6},
                                            {Method::kMr4, 0.8}};
   const auto& f = Features();
   for (DataType d : kAllDataTypes) {
@@ -153,7 +154,8 @@ TEST(InvariantMethods, NearlyUnchangedAtArbitraryAngles) {
       for (int t = 0; t < kTextures; ++t)
         for (size_t a = 0; a < std::size(kAngles); ++a)
           worst = std::max(worst, RelativeChange(Find(f[t][a + 1], d, m), Find(f[t][0], d, m)));
-      std::printf("%s/%s: worst relative change %.4f\n", ToString(d).c_str(), ToString(m).c_str(), worst);
+      std::printf("%s/%s: worst relative change %.4f\n", ToString(d).c_str(), ToString(m).c_str(),
+                  worst);
       EXPECT_LT(worst, kBound.at(m)) << ToString(d) << "/" << ToString(m);
     }
   }

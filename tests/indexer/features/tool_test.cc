@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <gtest/gtest.h>
 
 #include "indexer/core/npy.h"
 #include "indexer/features/distance.h"
@@ -34,7 +34,8 @@ class Tool : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   int Run(const std::string& args) {
-    return std::system((kTool.string() + " " + args + " 2> " + (dir_ / "err.txt").string()).c_str());
+    return std::system(
+        (kTool.string() + " " + args + " 2> " + (dir_ / "err.txt").string()).c_str());
   }
   std::vector<nlohmann::json> Lines(const fs::path& p) {
     std::vector<nlohmann::json> out;
@@ -50,12 +51,16 @@ class Tool : public ::testing::Test {
 };
 
 TEST_F(Tool, ManifestWithBrokenSampleWritesTheRestAndFails) {
-  std::ofstream(dir_ / "list.jsonl")
-      << R"({"id": "a", "path": "maps", "class": "x"})" << "\n"
-      << R"({"id": "b", "path": "photo.png", "class": "y"})" << "\n"
-      << R"({"id": "c", "path": "broken.png"})" << "\n"
-      << R"({"id": "d", "path": "missing_dir"})" << "\n";
-  const int rc = Run("--list " + (dir_ / "list.jsonl").string() + " --out " + (dir_ / "out.jsonl").string());
+  std::ofstream(dir_ / "list.jsonl") << R"({"id": "a", "path": "maps", "class": "x"})"
+                                     << "\n"
+                                     << R"({"id": "b", "path": "photo.png", "class": "y"})"
+                                     << "\n"
+                                     << R"({"id": "c", "path": "broken.png"})"
+                                     << "\n"
+                                     << R"({"id": "d", "path": "missing_dir"})"
+                                     << "\n";
+  const int rc =
+      Run("--list " + (dir_ / "list.jsonl").string() + " --out " + (dir_ / "out.jsonl").string());
   EXPECT_NE(rc, 0);
   const auto lines = Lines(dir_ / "out.jsonl");
   EXPECT_EQ(lines.size(), 30u + 10u);  // a: 3 data types x 10; b: albedo only
@@ -92,8 +97,10 @@ TEST_F(Tool, JsonAloneGivesTheOffsetInvariantDistance) {
 
 TEST_F(Tool, DrawsFilterBanks) {
   ASSERT_EQ(Run("--draw-filters " + (dir_ / "banks").string()), 0);
-  for (const char* name : {"ring", "wedge", "gabor", "schmid", "leung_malik", "mr8", "mr4", "polarogram"}) {
-    EXPECT_FALSE(cv::imread((dir_ / "banks" / (std::string(name) + ".png")).string()).empty()) << name;
+  for (const char* name :
+       {"ring", "wedge", "gabor", "schmid", "leung_malik", "mr8", "mr4", "polarogram"}) {
+    EXPECT_FALSE(cv::imread((dir_ / "banks" / (std::string(name) + ".png")).string()).empty())
+        << name;
   }
 }
 
