@@ -22,6 +22,9 @@ void CheckSurface(const Surface& surface) {
                           std::to_string(surface.albedo.rows) + " is smaller than the minimum " +
                           std::to_string(kMinImageSide) + "x" + std::to_string(kMinImageSide));
   }
+  if (!surface.mask.empty() && surface.mask.size() != surface.albedo.size()) {
+    throw SampleError(surface.id, "mask size differs from the albedo's");
+  }
   for (DataType d : {DataType::kNormal, DataType::kGradient}) {
     const cv::Mat& m = SourceMap(surface, d);
     if (!m.empty() && m.size() != surface.albedo.size()) {

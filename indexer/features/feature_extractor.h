@@ -27,6 +27,13 @@ inline constexpr int kMinImageSide = 4;
 // real-to-complex FFT per channel (7 for a full surface), |F|^2 once, then one pass of the
 // precomputed sparse |H|^2 weights of every filter (FilterSet, cached per image size) over it.
 //
+// Precision: the forward FFTs run in double. A float FFT's error floor (~1e-7 of a channel's
+// total energy, spread over all frequencies) is larger than 1e-6 of the weak high-frequency
+// filter outputs of natural images, whose power falls by 1e4-1e8 from DC; with double FFTs every
+// output matches the reference within 1e-6 (measured ~5e-8 on Brodatz at 512 x 512). The
+// weights and |F|^2 are float (relative rounding 6e-8 per term) so the Parseval pass is 8-wide
+// float SIMD. At 512 x 512 the seven FFTs take ~5 ms of ~35 ms.
+//
 // Thread-safe: Extract is const and keeps no per-call state in the object; the per-size caches
 // (filter sets, FFTW plans) are shared process-wide under mutexes. Construct one and share it
 // across threads and samples; the first sample of a new size pays the FFTW_MEASURE planning and

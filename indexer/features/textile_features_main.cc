@@ -85,7 +85,11 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> errors;
   std::vector<Input> inputs;
-  for (const std::string& s : samples) inputs.push_back({fs::path(s).stem().string(), s});
+  for (const std::string& s : samples) {
+    fs::path p = fs::path(s).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();  // "dir/"
+    inputs.push_back({p.stem().string(), s});
+  }
   if (!manifest.empty()) {
     try {
       const std::vector<Input> listed = ReadManifest(manifest, &errors);
