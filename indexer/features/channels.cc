@@ -1,6 +1,7 @@
 #include "indexer/features/channels.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <cstdint>
 
 #include "indexer/core/sample_error.h"
@@ -59,50 +60,67 @@ cv::Mat ValidMask(const Surface& surface, DataType data) {
   return valid;
 }
 
-std::vector<std::vector<double>> PrepareChannels(const Surface& surface, DataType data,
-                                                 const std::vector<double>* window) {
+void PrepareChannels(const Surface& surface, DataType data, const std::vector<double>* window,
+                     std::span<double* const> out) {
   const cv::Mat& map = SourceMap(surface, data);
   if (map.empty() || map.depth() != CV_32F || map.channels() != NumChannels(data)) {
     throw SampleError(surface.id, ToString(data) + " map missing or not float with " +
                                       std::to_string(NumChannels(data)) + " channels");
   }
+  if (out.size() != size_t(map.channels())) {
+    throw std::invalid_argument("PrepareChannels: one output per channel");
+  }
   const cv::Mat valid = ValidMask(surface, data);
   const int nc = map.channels(), rows = map.rows, cols = map.cols;
-  std::vector<double> sum(nc, 0.0);
-  long count = 0;
-  for (int r = 0; r < rows; ++r) {
-    const float* p = map.ptr<float>(r);
-    const uchar* v = valid.ptr<uchar>(r);
-    for (int c = 0; c < cols; ++c) {
-      if (!v[c]) continue;
-      ++count;
-      for (int k = 0; k < nc; ++k) sum[k] += p[c * nc + k];
-    }
-  }
+  const long count = cv::countNonZero(valid);
   if (count == 0) {
     throw SampleError(surface.id,
                       "no valid " + ToString(data) + " pixel (all masked out, NaN or Inf)");
   }
-  std::vector<std::vector<double>> channels(nc, std::vector<double>(size_t(rows) * cols));
-  for (int k = 0; k < nc; ++k) {
-    const double mean = sum[k] / count;
-    std::vector<double>& out = channels[k];
+  double mean[3] = {0, 0, 0};
+  if (count == long(rows) * cols) {
+    const cv::Scalar sum = cv::sum(map);
+    for (int k = 0; k < nc; ++k) mean[k] = sum[k] / count;
+  } else {
     for (int r = 0; r < rows; ++r) {
       const float* p = map.ptr<float>(r);
       const uchar* v = valid.ptr<uchar>(r);
+      for (int c = 0; c < cols; ++c)
+        if (v[c])
+          for (int k = 0; k < nc; ++k) mean[k] += p[c * nc + k];
+    }
+    for (int k = 0; k < nc; ++k) mean[k] /= count;
+  }
+  // One pass: de-interleave, fill invalid pixels with the mean, window the deviation.
+  for (int r = 0; r < rows; ++r) {
+    const float* p = map.ptr<float>(r);
+    const uchar* v = valid.ptr<uchar>(r);
+    const double* w = window ? window->data() + size_t(r) * cols : nullptr;
+    for (int k = 0; k < nc; ++k) {
+      double* o = out[k] + size_t(r) * cols;
+      const double m = mean[k];
       for (int c = 0; c < cols; ++c) {
-        const size_t i = size_t(r) * cols + c;
-        const double x = v[c] ? double(p[c * nc + k]) : mean;
-        out[i] = window ? mean + (x - mean) * (*window)[i] : x;
+        const double x = v[c] ? double(p[c * nc + k]) - m : 0.0;
+        o[c] = w ? m + x * w[c] : m + x;
       }
     }
   }
+}
+
+std::vector<std::vector<double>> PrepareChannels(const Surface& surface, DataType data,
+                                                 const std::vector<double>* window) {
+  const cv::Mat& map = SourceMap(surface, data);
+  std::vector<std::vector<double>> channels(NumChannels(data),
+                                            std::vector<double>(map.total()));
+  std::vector<double*> out;
+  for (auto& ch : channels) out.push_back(ch.data());
+  PrepareChannels(surface, data, window, out);
   return channels;
 }
 
 void LongitudinalTransverse(double u, double v, std::complex<double> fx, std::complex<double> fy,
                             std::complex<double>* fl, std::complex<double>* ft) {
-  const double r = std::hypot(u, v);
+  const double r = std::sqrt(u * u + v * v);  // no overflow concern: |u|, |v| <= 1
   if (r == 0) {
     *fl = std::sqrt(std::norm(fx) + std::norm(fy));
     *ft = 0;

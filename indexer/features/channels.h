@@ -1,6 +1,7 @@
 #pragma once
 
 #include <complex>
+#include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,6 +27,9 @@ cv::Mat ValidMask(const Surface& surface, DataType data);
 // surface when no pixel is valid.
 std::vector<std::vector<double>> PrepareChannels(const Surface& surface, DataType data,
                                                  const std::vector<double>* window);
+// The same into caller buffers (one per channel, rows * cols doubles each).
+void PrepareChannels(const Surface& surface, DataType data, const std::vector<double>* window,
+                     std::span<double* const> out);
 
 // Normal data rotate in value as well as in position: turning the sample by theta turns
 // (n_x, n_y) by theta. So the normal channels are analysed as (n_l, n_t, n_z), where, at each

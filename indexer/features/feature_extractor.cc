@@ -70,17 +70,16 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
     const std::vector<double>* window =
         options_.window == Window::kCircularTukey ? &set->window() : nullptr;
     std::vector<float> power(size_t(bins) * kLanes, 0.f);
-    FftwBuffer<double> in(g.num_pixels());
+    FftwBuffer<double> in0(g.num_pixels()), in1(g.num_pixels()), in2(g.num_pixels());
+    double* const inputs[3] = {in0.data(), in1.data(), in2.data()};
     FftwBuffer<fftw_complex> spectra[3] = {FftwBuffer<fftw_complex>(bins),
                                            FftwBuffer<fftw_complex>(bins),
                                            FftwBuffer<fftw_complex>(bins)};
     const fftw_plan plan = FftPlans::R2c(rows, cols);
     for (DataType d : present) {
-      const std::vector<std::vector<double>> channels = PrepareChannels(surface, d, window);
-      for (size_t k = 0; k < channels.size(); ++k) {
-        std::copy(channels[k].begin(), channels[k].end(), in.data());
-        fftw_execute_dft_r2c(plan, in.data(), spectra[k].data());
-      }
+      const int nc = NumChannels(d);
+      PrepareChannels(surface, d, window, std::span<double* const>(inputs, nc));
+      for (int k = 0; k < nc; ++k) fftw_execute_dft_r2c(plan, inputs[k], spectra[k].data());
       if (d == DataType::kNormal) {
         for (int row = 0; row < rows; ++row) {
           const double v = g.DirV(row);
@@ -98,8 +97,8 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
           }
         }
       } else {
-        for (size_t k = 0; k < channels.size(); ++k) {
-          const int lane = Lane(d, int(k));
+        for (int k = 0; k < nc; ++k) {
+          const int lane = Lane(d, k);
           const fftw_complex* s = spectra[k].data();
           for (int i = 0; i < bins; ++i) {
             power[size_t(i) * kLanes + lane] = float(s[i][0] * s[i][0] + s[i][1] * s[i][1]);

@@ -27,67 +27,76 @@ std::vector<double> HistogramCounts(const Surface& surface, DataType data,
   }
   const cv::Mat valid = ValidMask(surface, data);
   const int nc = map.channels();
-  std::vector<const float*> pixels;
-  pixels.reserve(size_t(map.rows) * map.cols);
-  for (int r = 0; r < map.rows; ++r) {
-    const float* p = map.ptr<float>(r);
-    const uchar* v = valid.ptr<uchar>(r);
-    for (int c = 0; c < map.cols; ++c) {
-      if (v[c]) pixels.push_back(p + c * nc);
-    }
-  }
-  if (pixels.empty()) {
+  const long count = cv::countNonZero(valid);
+  if (count == 0) {
     throw SampleError(surface.id, "no valid " + ToString(data) + " pixel for the histogram");
   }
+  auto for_each_valid = [&](auto fn) {
+    for (int r = 0; r < map.rows; ++r) {
+      const float* p = map.ptr<float>(r);
+      const uchar* v = valid.ptr<uchar>(r);
+      for (int c = 0; c < map.cols; ++c)
+        if (v[c]) fn(p + c * nc);
+    }
+  };
   std::vector<double> counts(kHistogramBins, 0.0);
   switch (data) {
     case DataType::kAlbedo: {
       // The percentile from at most kPercentileSamples evenly strided values (exact for
       // smaller images): a normalisation constant needs no more, and a full selection over
       // every R, G, B value would cost more than the histogram itself.
-      constexpr size_t kPercentileSamples = 1 << 16;
-      const size_t total = pixels.size() * 3;
-      const size_t step = std::max<size_t>(1, total / kPercentileSamples);
+      constexpr long kPercentileSamples = 1 << 16;
+      const long step = std::max(1L, 3 * count / kPercentileSamples);
       std::vector<float> values;
-      values.reserve(total / step + 1);
-      for (size_t i = 0; i < total; i += step) values.push_back(pixels[i / 3][i % 3]);
+      values.reserve(3 * count / step + 3);
+      long until_next = 0;  // every step-th value, without a division per value
+      for_each_valid([&](const float* p) {
+        for (int k = 0; k < 3; ++k) {
+          if (until_next-- == 0) {
+            values.push_back(p[k]);
+            until_next = step - 1;
+          }
+        }
+      });
       const size_t k = std::min(values.size() - 1,
                                 size_t(options.albedo_percentile / 100.0 * (values.size() - 1)));
       std::nth_element(values.begin(), values.begin() + k, values.end());
       const double scale = values[k] > 0 ? 1.0 / values[k] : 1.0;
-      for (const float* p : pixels) counts[CubeBin(p[0] * scale, p[1] * scale, p[2] * scale)] += 1;
+      for_each_valid(
+          [&](const float* p) { counts[CubeBin(p[0] * scale, p[1] * scale, p[2] * scale)] += 1; });
       break;
     }
     case DataType::kNormal: {
       double c = 1, s = 0;
       if (options.canonical_normals) {
         double sxx = 0, syy = 0, sxy = 0;
-        for (const float* p : pixels) {
+        for_each_valid([&](const float* p) {
           sxx += double(p[0]) * p[0];
           syy += double(p[1]) * p[1];
           sxy += double(p[0]) * p[1];
-        }
+        });
         const double alpha = 0.5 * std::atan2(2 * sxy, sxx - syy);
         c = std::cos(alpha);
         s = std::sin(alpha);
         double m3 = 0;
-        for (const float* p : pixels) {
+        for_each_valid([&](const float* p) {
           const double x = c * p[0] + s * p[1];
           m3 += x * x * x;
-        }
+        });
         if (m3 < 0) {
           c = -c;
           s = -s;
         }
       }
-      for (const float* p : pixels) {
+      for_each_valid([&](const float* p) {
         const double nx = c * p[0] + s * p[1], ny = -s * p[0] + c * p[1];
         counts[CubeBin((nx + 1) / 2, (ny + 1) / 2, (p[2] + 1.0) / 2)] += 1;
-      }
+      });
       break;
     }
     case DataType::kGradient:
-      for (const float* p : pixels) counts[Bin(p[0] / options.gradient_max, kHistogramBins)] += 1;
+      for_each_valid(
+          [&](const float* p) { counts[Bin(p[0] / options.gradient_max, kHistogramBins)] += 1; });
       break;
   }
   return counts;

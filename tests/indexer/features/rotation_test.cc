@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
@@ -159,6 +160,37 @@ TEST(InvariantMethods, NearlyUnchangedAtArbitraryAngles) {
       EXPECT_LT(worst, kBound.at(m)) << ToString(d) << "/" << ToString(m);
     }
   }
+}
+
+}  // namespace
+}  // namespace textile::features
+
+namespace textile::features {
+namespace {
+
+// The sign convention agrees with OpenCV's: getRotationMatrix2D(+theta) turns an image
+// counter-clockwise on screen, which RenderTexture(+theta) reproduces exactly, and the wedge
+// estimate of the resampled image against the original is +theta.
+TEST(RotationConvention, MatchesOpenCvCounterClockwise) {
+  const ProceduralTexture tex = RandomTexture(42);
+  const Surface base = RenderTexture(tex, 192, 192, 0, "b");
+  cv::Mat warped;
+  const cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(95.5f, 95.5f), 23, 1.0);
+  cv::warpAffine(base.albedo, warped, m, base.albedo.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  const cv::Rect centre(48, 48, 96, 96);
+  const double plus = cv::norm(warped(centre), RenderTexture(tex, 192, 192, 23, "p").albedo(centre));
+  const double minus = cv::norm(warped(centre), RenderTexture(tex, 192, 192, -23, "m").albedo(centre));
+  EXPECT_LT(plus, 0.2 * minus);
+
+  Surface query = base;
+  query.albedo = warped;
+  query.has_geometry = false;
+  const Method wedge[] = {Method::kWedge};
+  const DataType albedo[] = {DataType::kAlbedo};
+  const FeatureExtractor extractor;
+  const DistanceResult r = OffsetInvariantDistance(extractor.Extract(query, albedo, wedge)[0],
+                                                   extractor.Extract(base, albedo, wedge)[0]);
+  EXPECT_NEAR(r.rotation_deg, 23, 9);
 }
 
 }  // namespace
