@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <list>
 #include <mutex>
 
 #if defined(__x86_64__)
@@ -324,16 +324,24 @@ cv::Mat FilterSet::FullResponse(int f) const {
 
 std::shared_ptr<const FilterSet> GetFilterSet(int rows, int cols) {
   static std::mutex mutex;
-  static std::map<std::pair<int, int>, std::shared_ptr<const FilterSet>> cache;
+  // Most recently used first; at most kMaxCachedSizes sets stay cached (a set is ~185 bytes per
+  // pixel: 48 MB at 512 x 512). Evicted sets live on while callers hold them.
+  static std::list<std::shared_ptr<const FilterSet>> cache;
   {
     std::lock_guard lock(mutex);
-    auto it = cache.find({rows, cols});
-    if (it != cache.end()) return it->second;
+    for (auto it = cache.begin(); it != cache.end(); ++it) {
+      if ((*it)->geometry().rows == rows && (*it)->geometry().cols == cols) {
+        cache.splice(cache.begin(), cache, it);
+        return cache.front();
+      }
+    }
   }
   // Built outside the lock (FFTW planning takes its own lock); a rare duplicate build is harmless.
   auto set = std::make_shared<const FilterSet>(rows, cols);
   std::lock_guard lock(mutex);
-  return cache.emplace(std::make_pair(rows, cols), std::move(set)).first->second;
+  cache.push_front(set);
+  if (cache.size() > kMaxCachedSizes) cache.pop_back();
+  return set;
 }
 
 }  // namespace textile::features

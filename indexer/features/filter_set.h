@@ -79,7 +79,9 @@ class FilterSet {
   std::vector<double> window_;
 };
 
-// The FilterSet for a size, built on first use and shared (thread-safe cache keyed by size).
+// The FilterSet for a size, built on first use and shared (thread-safe cache keyed by size,
+// least recently used sizes evicted beyond kMaxCachedSizes).
+inline constexpr size_t kMaxCachedSizes = 4;
 std::shared_ptr<const FilterSet> GetFilterSet(int rows, int cols);
 
 // Places a centred odd-sized kernel on a rows x cols grid with its centre at (0, 0), wrapping
