@@ -66,7 +66,13 @@ struct Part {
   bool operator==(const Part&) const = default;
 };
 
-// One feature vector of one sample, data type and method.
+// One feature vector of one sample, data type and method. Layouts (channel-major; channels
+// R, G, B for albedo, n_l, n_t, n_z for normal (see channels.h), g for gradient):
+//   histogram [512] ((b0 * 8 + b1) * 8 + b2; gradient: g bin) | ring [c][20] | wedge [c][20]
+//   (axis 20 x 9 deg) | gabor [c][band 5][orient 6] (axis 6 x 30 deg) | schmid [c][13] |
+//   leung_malik part 1 [c][edge|bar][scale 3][orient 6] (axis 6 x 30 deg), part 2 [c][12] |
+//   mr8 [c][G, LoG, edge x3, bar x3] | mr4 [c][G, LoG, edge, bar] | polarogram [c][360]
+//   (axis 360 x 1 deg) | combined: the nine above in that order, each scaled to unit norm.
 struct FeatureVector {
   std::string id;
   DataType data = DataType::kAlbedo;
