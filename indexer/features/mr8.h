@@ -9,7 +9,9 @@ namespace textile::features {
 
 // MR8 (thesis §7.6.9, Varma & Zisserman 2005, makeRFSfilters), 49 x 49: edge and bar filters at
 // (sigma_x, sigma_y) = (1, 3), (2, 6), (4, 12) x 6 orientations, a Gaussian and a LoG of sigma 10
-// (both through Varma's normalise(), as in makeRFSfilters). Filter order: edge[scale][orient],
+// (both through Varma's normalise(), as in makeRFSfilters: zero mean and unit L1, so the 49 x 49
+// Gaussian of sigma 10 loses its DC and acts as a low band-pass; the mean level is left to the
+// ring and histogram methods). Filter order: edge[scale][orient],
 // bar[scale][orient], Gaussian, LoG (38).
 //
 // Reading of "keep the maximum response over orientation": Varma takes the per-pixel maximum of
