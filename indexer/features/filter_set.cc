@@ -213,16 +213,21 @@ __attribute__((target("avx2,fma"))) void AccumulateRunAvx2(const float* __restri
   __m256d acc_lo = _mm256_loadu_pd(acc), acc_hi = _mm256_loadu_pd(acc + 4);
   for (int i0 = 0; i0 < length; i0 += kChunk) {
     const int i1 = std::min(length, i0 + kChunk);
+    // Four independent accumulators hide the FMA latency (one chain would stall on it).
     __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps();
+    __m256 a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
     int i = i0;
-    for (; i + 1 < i1; i += 2) {
-      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
-      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(p + size_t(i + 1) * 8),
-                           a1);
+    for (; i + 3 < i1; i += 4) {
+      const float* pi = p + size_t(i) * 8;
+      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(pi), a0);
+      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(pi + 8), a1);
+      a2 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 2), _mm256_loadu_ps(pi + 16), a2);
+      a3 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 3), _mm256_loadu_ps(pi + 24), a3);
     }
-    if (i < i1)
+    for (; i < i1; ++i) {
       a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
-    a0 = _mm256_add_ps(a0, a1);
+    }
+    a0 = _mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3));
     acc_lo = _mm256_add_pd(acc_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(a0)));
     acc_hi = _mm256_add_pd(acc_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(a0, 1)));
   }
