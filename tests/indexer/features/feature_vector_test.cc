@@ -1,5 +1,7 @@
 #include "indexer/features/feature_vector.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "indexer/features/distance.h"
@@ -96,6 +98,75 @@ TEST(FeatureJson, RejectsPartsOutsideTheVector) {
   j["parts"] = {
       {{"method", "ring"}, {"offset", 500}, {"size", 100}, {"orientation_axis", nullptr}}};
   EXPECT_THROW(FromJson(j), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace textile::features
+
+namespace textile::features {
+namespace {
+
+// The README's recipe, written against the JSON alone (no library types): parts, the element
+// index offset + b*n*s + k*s + j, and a shift m taking bin k to (k + m) mod n in every block.
+double ReadmeDistance(const nlohmann::json& a, const nlohmann::json& b, double* rotation) {
+  nlohmann::json parts = a.contains("parts")
+                             ? a["parts"]
+                             : nlohmann::json::array({{{"offset", 0},
+                                                       {"size", a["vector"].size()},
+                                                       {"orientation_axis", a["orientation_axis"]}}});
+  double total = 0;
+  *rotation = 0;
+  bool have_rotation = false;
+  for (const auto& part : parts) {
+    const int offset = part["offset"], size = part["size"];
+    const auto& axis = part["orientation_axis"];
+    auto at = [](const nlohmann::json& v, int i) { return v["vector"][i].get<double>(); };
+    if (axis.is_null()) {
+      for (int i = offset; i < offset + size; ++i) total += std::pow(at(a, i) - at(b, i), 2);
+      continue;
+    }
+    const int n = axis["length"], s = axis["stride"];
+    const double d = axis["degrees_per_bin"];
+    double best = INFINITY;
+    int best_m = 0;
+    for (int m = 0; m < n; ++m) {
+      double sum = 0;
+      for (int blk = 0; blk < size / (n * s); ++blk)
+        for (int k = 0; k < n; ++k)
+          for (int j = 0; j < s; ++j)
+            sum += std::pow(at(a, offset + blk * n * s + k * s + j) -
+                                at(b, offset + blk * n * s + ((k - m + n) % n) * s + j),
+                            2);
+      if (sum < best) {
+        best = sum;
+        best_m = m;
+      }
+    }
+    total += best;
+    const bool lead = a["method"] != "combined" || part["method"] == "wedge";
+    if (lead && !have_rotation) {
+      double deg = best_m * d;
+      if (deg > n * d / 2) deg -= n * d;
+      *rotation = deg;
+      have_rotation = true;
+    }
+  }
+  return std::sqrt(total);
+}
+
+TEST(FeatureJson, ReadmeRecipeReproducesTheLibraryDistance) {
+  const FeatureExtractor extractor;
+  const ProceduralTexture tex = RandomTexture(8);
+  const auto a = extractor.Extract(RenderTexture(tex, 96, 96, 41, "a"));
+  const auto b = extractor.Extract(RenderTexture(tex, 96, 96, 0, "b"));
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    double rotation = 0;
+    const double d = ReadmeDistance(ToJson(a[i]), ToJson(b[i]), &rotation);
+    const DistanceResult r = OffsetInvariantDistance(a[i], b[i]);
+    EXPECT_NEAR(d, r.distance, 1e-5 * (1 + d)) << ToString(a[i].data) << "/" << ToString(a[i].method);
+    EXPECT_DOUBLE_EQ(rotation, r.rotation_deg) << ToString(a[i].data) << "/" << ToString(a[i].method);
+  }
 }
 
 }  // namespace
