@@ -9,7 +9,11 @@
 
 namespace textile::features {
 
-// Spatial window applied before the Fourier transform (see PrepareChannels).
+// Spatial window applied before the Fourier transform (see PrepareChannels). Measured on the 78
+// rotated Brodatz images (albedo, nearest unrotated texture; rotation within one bin), none vs
+// circular: wedge retrieval 72 vs 77, wedge angle 70 vs 75, combined angle 70 vs 75; ring,
+// Gabor, Leung-Malik, polarogram within one image of each other. The circle is also the region
+// that a rotated capture has in common with the original.
 enum class Window {
   kNone,           // the thesis: the image as it is (periodic seams add axis-aligned energy)
   kCircularTukey,  // default: flat inside half the inscribed circle, cosine taper to its edge
