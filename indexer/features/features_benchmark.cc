@@ -26,6 +26,17 @@ void BM_Parseval(benchmark::State& state) {
 }
 BENCHMARK(BM_Parseval)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// One method at a time on all data types (the shared FFTs are paid by each).
+void BM_Method(benchmark::State& state) {
+  const FeatureExtractor extractor;
+  extractor.Extract(Sample());
+  const Method methods[] = {kAllMethods[state.range(0)]};
+  for (auto _ : state)
+    benchmark::DoNotOptimize(extractor.Extract(Sample(), kAllDataTypes, methods));
+  state.SetLabel(ToString(methods[0]));
+}
+BENCHMARK(BM_Method)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.3);
+
 void BM_Reference(benchmark::State& state) {
   const FeatureExtractor extractor;
   extractor.Extract(Sample());
