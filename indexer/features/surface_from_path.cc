@@ -7,6 +7,9 @@
 #include "indexer/core/npy.h"
 #include "indexer/core/photometric_sample.h"
 #include "indexer/core/sample_error.h"
+#if defined(TEXTILE_HAVE_PHOTOMETRIC)
+#include "indexer/photometric/reconstruct.h"
+#endif
 
 namespace textile::features {
 namespace fs = std::filesystem;

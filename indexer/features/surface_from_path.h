@@ -12,8 +12,9 @@ namespace textile::features {
 //  - A directory holding reconstructed maps: albedo.npy (H x W x 3, required), normal.npy
 //    (H x W x 3) and gradient.npy (H x W; derived from the normals when absent), optional
 //    mask.png.
-//  - A DiLiGenT photometric directory: needs textile::photometric::Reconstruct, which this
-//    branch does not link yet (the lead wires it in here); until then a clear SampleError.
+//  - A DiLiGenT photometric directory: textile::photometric::Reconstruct with default options
+//    when the build has that library (CMake target textile::photometric); otherwise a clear
+//    SampleError.
 Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id);
 
 }  // namespace textile::features
