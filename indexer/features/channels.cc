@@ -1,8 +1,8 @@
 #include "indexer/features/channels.h"
 
 #include <cmath>
-#include <stdexcept>
 #include <cstdint>
+#include <stdexcept>
 
 #include "indexer/core/sample_error.h"
 
@@ -110,8 +110,7 @@ void PrepareChannels(const Surface& surface, DataType data, const std::vector<do
 std::vector<std::vector<double>> PrepareChannels(const Surface& surface, DataType data,
                                                  const std::vector<double>* window) {
   const cv::Mat& map = SourceMap(surface, data);
-  std::vector<std::vector<double>> channels(NumChannels(data),
-                                            std::vector<double>(map.total()));
+  std::vector<std::vector<double>> channels(NumChannels(data), std::vector<double>(map.total()));
   std::vector<double*> out;
   for (auto& ch : channels) out.push_back(ch.data());
   PrepareChannels(surface, data, window, out);

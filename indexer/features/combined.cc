@@ -19,8 +19,9 @@ namespace {
 // The longest combined vector (3 channels) must fit the thesis's 8 KB (§7.3):
 // 512 + 3 * (20 + 20 + 30 + 13 + 48 + 8 + 4 + 360) = 2021 floats = 8084 bytes.
 constexpr size_t kCombinedFloats3 =
-    kHistogramBins + 3 * (kRingFilters + kWedgeFilters + kGaborBands * kGaborOrientations +
-                          kSchmidFilters + kLmFilters + kMr8Outputs + kMr4Outputs + kPolarogramBins);
+    kHistogramBins +
+    3 * (kRingFilters + kWedgeFilters + kGaborBands * kGaborOrientations + kSchmidFilters +
+         kLmFilters + kMr8Outputs + kMr4Outputs + kPolarogramBins);
 static_assert(kCombinedFloats3 * sizeof(float) <= kMaxVectorBytes, "combined exceeds 8 KB");
 
 }  // namespace

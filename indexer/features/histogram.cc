@@ -42,26 +42,35 @@ std::vector<double> HistogramCounts(const Surface& surface, DataType data,
   std::vector<double> counts(kHistogramBins, 0.0);
   switch (data) {
     case DataType::kAlbedo: {
-      // The percentile from at most kPercentileSamples evenly strided values (exact for
-      // smaller images): a normalisation constant needs no more, and a full selection over
-      // every R, G, B value would cost more than the histogram itself.
-      constexpr long kPercentileSamples = 1 << 16;
-      const long step = std::max(1L, 3 * count / kPercentileSamples);
-      std::vector<float> values;
-      values.reserve(3 * count / step + 3);
-      long until_next = 0;  // every step-th value, without a division per value
-      for_each_valid([&](const float* p) {
-        for (int k = 0; k < 3; ++k) {
-          if (until_next-- == 0) {
-            values.push_back(p[k]);
-            until_next = step - 1;
-          }
-        }
-      });
-      const size_t k = std::min(values.size() - 1,
-                                size_t(options.albedo_percentile / 100.0 * (values.size() - 1)));
-      std::nth_element(values.begin(), values.begin() + k, values.end());
-      const double scale = values[k] > 0 ? 1.0 / values[k] : 1.0;
+      // The exact percentile in two linear passes (a full sort or selection over every R, G, B
+      // value costs more than the histogram): count the values into kCoarse bins over
+      // [0, max], then select within the one bin that holds the k-th value.
+      constexpr int kCoarse = 4096;
+      float max_value = 0;
+      for_each_valid([&](const float* p) { max_value = std::max({max_value, p[0], p[1], p[2]}); });
+      const long total = 3 * count;
+      const long k = std::min(total - 1, long(options.albedo_percentile / 100.0 * (total - 1)));
+      double percentile = 0;
+      if (max_value > 0) {
+        const double to_bin = (kCoarse - 1e-3) / max_value;
+        auto coarse = [&](float v) { return std::clamp(int(v * to_bin), 0, kCoarse - 1); };
+        std::vector<long> hist(kCoarse, 0);
+        for_each_valid([&](const float* p) {
+          for (int c = 0; c < 3; ++c) ++hist[coarse(p[c])];
+        });
+        int bin = 0;
+        long below = 0;
+        while (below + hist[bin] <= k) below += hist[bin++];
+        std::vector<float> values;
+        values.reserve(hist[bin]);
+        for_each_valid([&](const float* p) {
+          for (int c = 0; c < 3; ++c)
+            if (coarse(p[c]) == bin) values.push_back(p[c]);
+        });
+        std::nth_element(values.begin(), values.begin() + (k - below), values.end());
+        percentile = values[k - below];
+      }
+      const double scale = percentile > 0 ? 1.0 / percentile : 1.0;
       for_each_valid(
           [&](const float* p) { counts[CubeBin(p[0] * scale, p[1] * scale, p[2] * scale)] += 1; });
       break;

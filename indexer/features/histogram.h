@@ -10,8 +10,8 @@ namespace textile::features {
 // Colour histogram (thesis §7.6.2, Swain & Ballard 1991): 8 x 8 x 8 bins over [0, 1]^3 of the
 // valid pixels (inside the mask, finite), index (b0 * 8 + b1) * 8 + b2, normalised to sum 1.
 //  - albedo: divided by the 99.5th percentile of all valid R, G, B values (robust to specular
-//    outliers; a sample's exposure or albedo scale does not move its histogram; estimated from
-//    at most 65536 evenly strided values), clamped to
+//    outliers; a sample's exposure or albedo scale does not move its histogram; exact, by a
+//    coarse count and a selection within one bin), clamped to
 //    [0, 1]. A non-positive percentile (black image) leaves the values as they are.
 //  - normal: n mapped from [-1, 1] to [0, 1]. By default the normals are first turned about z by
 //    the principal azimuth of (n_x, n_y) (second moments; the sign fixed by a positive third

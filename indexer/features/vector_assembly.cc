@@ -64,9 +64,8 @@ FeatureVector BankVector(const Surface& surface, Method m, DataType d, const Fil
       for (int c = 0; c < nc; ++c)
         for (int f = 0; f < count; ++f) fv.raw.push_back(energy(f, c));
   }
-  // RMS response sqrt(O / N): independent of the image size, in the data's units.
   const double n = set.geometry().num_pixels();
-  for (double o : fv.raw) fv.values.push_back(float(std::sqrt(std::max(o, 0.0) / n)));
+  for (double o : fv.raw) fv.values.push_back(LogEnergy(o, n));
   const int size = int(fv.values.size());
   if (m == Method::kLeungMalik) {
     fv.parts = {{m, 0, kLmOriented * nc, kLmAxis},
@@ -103,6 +102,10 @@ int Lane(DataType data, int channel) {
       return 6;
   }
   return 7;
+}
+
+float LogEnergy(double o, double num_pixels) {
+  return float(std::log(kLogEnergyFloor + std::max(o, 0.0) / num_pixels));
 }
 
 bool NeedsSpectrum(Method method) { return method != Method::kHistogram; }

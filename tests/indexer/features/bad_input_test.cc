@@ -50,13 +50,15 @@ TEST(BadInput, ConstantImageHasEnergyOnlyAtDc) {
   const auto v = FeatureExtractor().Extract(s);
   ExpectAllFinite(v, 30);
   // The rings see only the mean, through their Gaussian response at r = 0:
-  // sqrt(O / N) = 0.5 |H_i(0)| = 0.5 exp(-r_i^2 / (2 sigma^2)).
+  // O / N = 0.25 |H_i(0)|^2 = 0.25 exp(-r_i^2 / sigma^2).
   const FeatureVector& ring = Find(v, DataType::kAlbedo, Method::kRing);
   for (int i = 0; i < 20; ++i) {
     const double rc = 0.05 * i;
-    EXPECT_NEAR(ring.values[i], 0.5 * std::exp(-rc * rc / (2 * 0.0125 * 0.0125)), 1e-6) << i;
+    EXPECT_NEAR(ring.raw[i] / (64 * 64), 0.25 * std::exp(-rc * rc / (0.0125 * 0.0125)), 1e-9) << i;
   }
-  for (float x : Find(v, DataType::kAlbedo, Method::kWedge).values) EXPECT_NEAR(x, 0, 1e-6);
+  EXPECT_NEAR(ring.values[0], std::log(0.25 + kLogEnergyFloor), 1e-6);
+  EXPECT_NEAR(ring.values[19], std::log(kLogEnergyFloor), 1e-6);
+  for (double x : Find(v, DataType::kAlbedo, Method::kWedge).raw) EXPECT_NEAR(x, 0, 1e-9);
   // All pixels in one histogram bin.
   const FeatureVector& hist = Find(v, DataType::kAlbedo, Method::kHistogram);
   EXPECT_FLOAT_EQ(*std::max_element(hist.values.begin(), hist.values.end()), 1.f);

@@ -109,11 +109,11 @@ namespace {
 // The README's recipe, written against the JSON alone (no library types): parts, the element
 // index offset + b*n*s + k*s + j, and a shift m taking bin k to (k + m) mod n in every block.
 double ReadmeDistance(const nlohmann::json& a, const nlohmann::json& b, double* rotation) {
-  nlohmann::json parts = a.contains("parts")
-                             ? a["parts"]
-                             : nlohmann::json::array({{{"offset", 0},
-                                                       {"size", a["vector"].size()},
-                                                       {"orientation_axis", a["orientation_axis"]}}});
+  nlohmann::json parts =
+      a.contains("parts") ? a["parts"]
+                          : nlohmann::json::array({{{"offset", 0},
+                                                    {"size", a["vector"].size()},
+                                                    {"orientation_axis", a["orientation_axis"]}}});
   double total = 0;
   *rotation = 0;
   bool have_rotation = false;
@@ -164,8 +164,10 @@ TEST(FeatureJson, ReadmeRecipeReproducesTheLibraryDistance) {
     double rotation = 0;
     const double d = ReadmeDistance(ToJson(a[i]), ToJson(b[i]), &rotation);
     const DistanceResult r = OffsetInvariantDistance(a[i], b[i]);
-    EXPECT_NEAR(d, r.distance, 1e-5 * (1 + d)) << ToString(a[i].data) << "/" << ToString(a[i].method);
-    EXPECT_DOUBLE_EQ(rotation, r.rotation_deg) << ToString(a[i].data) << "/" << ToString(a[i].method);
+    EXPECT_NEAR(d, r.distance, 1e-5 * (1 + d))
+        << ToString(a[i].data) << "/" << ToString(a[i].method);
+    EXPECT_DOUBLE_EQ(rotation, r.rotation_deg)
+        << ToString(a[i].data) << "/" << ToString(a[i].method);
   }
 }
 

@@ -37,8 +37,10 @@ TEST_P(ParsevalMatchesReference, WithinOnePpmPerElement) {
       worst = std::max(worst, rel);
     }
     EXPECT_LT(worst, 1e-6) << ToString(fast[i].data) << "/" << ToString(method);
+    // Compared values: log energies (1e-6 relative in O is 1e-6 absolute in log O, plus two
+    // float ulps), histogram fractions.
     for (size_t k = 0; k < fast[i].values.size(); ++k) {
-      EXPECT_NEAR(fast[i].values[k], ref[i].values[k], 1e-6 * std::fabs(ref[i].values[k]) + 1e-9);
+      EXPECT_NEAR(fast[i].values[k], ref[i].values[k], 1e-6 + 2.5e-7 * std::fabs(ref[i].values[k]));
     }
   }
 }

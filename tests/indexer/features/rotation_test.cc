@@ -136,18 +136,18 @@ TEST(InvariantMethods, ExactUnderNinetyDegreeTurn) {
   }
 }
 
-// Arbitrary angles: worst relative change ||a - b|| / ||b|| over 8 textures x 7-77 deg at
-// 128 x 128, measured (all data types): histogram 0.11 (pixel-sampling noise: ~32 pixels per
-// bin), ring 0.08 (gradient; 0.007 albedo), Schmid 0.05, MR8 0.46, MR4 0.65. The MR banks'
-// 6 orientations are 30 deg apart and their 3:1 filters are narrow in angle, so on these
-// few-wave textures the maximum energy scallops with the angle; the bounds assert the
-// measurements with headroom.
+// Arbitrary angles: worst relative change ||a - b|| / ||b|| of the compared values (log energies,
+// histogram fractions) over 8 textures x 7-77 deg at 128 x 128, measured over all data types:
+// histogram 0.11 (pixel-sampling noise: ~32 pixels per bin), ring 0.066, Schmid 0.020,
+// MR8 0.127, MR4 0.141. The MR banks' 6 orientations are 30 deg apart and their 3:1 filters are
+// narrow in angle, so on these few-wave textures the maximum energy scallops with the angle; the
+// bounds assert the measurements with headroom.
 TEST(InvariantMethods, NearlyUnchangedAtArbitraryAngles) {
   const std::map<Method, double> kBound = {{Method::kHistogram, 0.15},
-                                           {Method::kRing, 0.12},
-                                           {Method::kSchmid, 0.08},
-                                           {Method::kMr8, 0.6},
-                                           {Method::kMr4, 0.8}};
+                                           {Method::kRing, 0.10},
+                                           {Method::kSchmid, 0.04},
+                                           {Method::kMr8, 0.2},
+                                           {Method::kMr4, 0.2}};
   const auto& f = Features();
   for (DataType d : kAllDataTypes) {
     for (Method m : kInvariant) {
@@ -178,8 +178,10 @@ TEST(RotationConvention, MatchesOpenCvCounterClockwise) {
   const cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(95.5f, 95.5f), 23, 1.0);
   cv::warpAffine(base.albedo, warped, m, base.albedo.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   const cv::Rect centre(48, 48, 96, 96);
-  const double plus = cv::norm(warped(centre), RenderTexture(tex, 192, 192, 23, "p").albedo(centre));
-  const double minus = cv::norm(warped(centre), RenderTexture(tex, 192, 192, -23, "m").albedo(centre));
+  const double plus =
+      cv::norm(warped(centre), RenderTexture(tex, 192, 192, 23, "p").albedo(centre));
+  const double minus =
+      cv::norm(warped(centre), RenderTexture(tex, 192, 192, -23, "m").albedo(centre));
   EXPECT_LT(plus, 0.2 * minus);
 
   Surface query = base;
