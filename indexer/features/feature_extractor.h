@@ -11,9 +11,9 @@ namespace textile::features {
 
 // Spatial window applied before the Fourier transform (see PrepareChannels). Measured on the 78
 // rotated Brodatz images (albedo, nearest unrotated texture; rotation within one bin), none vs
-// circular: wedge retrieval 72 vs 77, wedge angle 70 vs 75, combined angle 70 vs 75; ring,
-// Gabor, Leung-Malik, polarogram within one image of each other. The circle is also the region
-// that a rotated capture has in common with the original.
+// circular: wedge retrieval 75 vs 78, polarogram 66 vs 71, ring 77 vs 78; wedge and combined
+// angle 69 vs 75; Gabor and Leung-Malik 78 either way. The circle is also the region that a
+// rotated capture has in common with the original.
 enum class Window {
   kNone,           // the thesis: the image as it is (periodic seams add axis-aligned energy)
   kCircularTukey,  // default: flat inside half the inscribed circle, cosine taper to its edge
