@@ -1,6 +1,7 @@
 #pragma once
 
 #include <complex>
+#include <new>
 #include <vector>
 
 #include <fftw3.h>

@@ -60,48 +60,44 @@ const FeatureVector& Get(const Image& im, Method m) {
   throw std::runtime_error("missing");
 }
 
-class BrodatzRetrieval : public ::testing::TestWithParam<std::pair<Method, double>> {};
-
 // Each rotated image's nearest unrotated image (offset-invariant distance) should be its own
-// texture. Measured hit rates over the 78 rotated images are asserted (see the printout).
-TEST_P(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
-  const auto [method, min_rate] = GetParam();
+// texture; measured hit rates over the 78 rotated images are asserted per method. One test
+// (ctest runs each test in its own process, and the 91 images take seconds to load).
+TEST(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
   const auto& images = Images();
   if (images.empty()) GTEST_SKIP() << kRoot << " absent";
-  int hits = 0, queries = 0;
-  for (const Image& q : images) {
-    if (q.angle == 0) continue;
-    double best = INFINITY;
-    std::string best_texture;
-    for (const Image& g : images) {
-      if (g.angle != 0) continue;
-      const double d = OffsetInvariantDistance(Get(q, method), Get(g, method)).distance;
-      if (d < best) {
-        best = d;
-        best_texture = g.texture;
+  // Measured: 78, 78, 78, 78, 78, 76, 71, 78 of 78.
+  const std::pair<Method, double> kMinRate[] = {
+      {Method::kHistogram, 0.97},  {Method::kRing, 0.97},    {Method::kWedge, 0.97},
+      {Method::kGabor, 0.97},      {Method::kSchmid, 0.97},  {Method::kMr8, 0.95},
+      {Method::kPolarogram, 0.85}, {Method::kCombined, 0.97}};
+  for (const auto& [method, min_rate] : kMinRate) {
+    int hits = 0, queries = 0;
+    for (const Image& q : images) {
+      if (q.angle == 0) continue;
+      double best = INFINITY;
+      std::string best_texture;
+      for (const Image& g : images) {
+        if (g.angle != 0) continue;
+        const double d = OffsetInvariantDistance(Get(q, method), Get(g, method)).distance;
+        if (d < best) {
+          best = d;
+          best_texture = g.texture;
+        }
       }
+      ++queries;
+      hits += best_texture == q.texture;
     }
-    ++queries;
-    hits += best_texture == q.texture;
+    const double rate = double(hits) / queries;
+    std::printf("brodatz %s: %d / %d rotated images nearest to their texture (%.2f)\n",
+                ToString(method).c_str(), hits, queries, rate);
+    EXPECT_GE(rate, min_rate) << ToString(method);
   }
-  const double rate = double(hits) / queries;
-  std::printf("brodatz %s: %d / %d rotated images nearest to their texture (%.2f)\n",
-              ToString(method).c_str(), hits, queries, rate);
-  EXPECT_GE(rate, min_rate);
 }
-
-INSTANTIATE_TEST_SUITE_P(
-    Albedo, BrodatzRetrieval,
-    // Measured: 78, 74, 77, 77, 77, 76, 63, 78 of 78.
-    ::testing::Values(std::pair{Method::kHistogram, 0.95}, std::pair{Method::kRing, 0.90},
-                      std::pair{Method::kWedge, 0.95}, std::pair{Method::kGabor, 0.95},
-                      std::pair{Method::kSchmid, 0.95}, std::pair{Method::kMr8, 0.92},
-                      std::pair{Method::kPolarogram, 0.75}, std::pair{Method::kCombined, 0.97}),
-    [](const auto& info) { return ToString(info.param.first); });
 
 // The wedge axis recovers the rotation between an image and its own texture at 0 deg (modulo
 // 180 deg): measured share within one 9 deg bin is asserted.
-TEST(BrodatzRotation, WedgeEstimatesTheAngle) {
+TEST(BrodatzRetrieval, WedgeEstimatesTheAngle) {
   const auto& images = Images();
   if (images.empty()) GTEST_SKIP() << kRoot << " absent";
   std::map<std::string, const Image*> base;

@@ -20,7 +20,7 @@ TEST(FeatureVector, NamesRoundTrip) {
   EXPECT_THROW(ParseDataType("bump"), std::invalid_argument);
 }
 
-const std::vector<FeatureVector>& Full512() {
+const std::vector<FeatureVector>& Full() {
   static const auto v =
       FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 512, 512, 0, "s"));
   return v;
@@ -31,7 +31,7 @@ TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
       {Method::kHistogram, 0}, {Method::kRing, 20},   {Method::kWedge, 20},
       {Method::kGabor, 30},    {Method::kSchmid, 13}, {Method::kLeungMalik, 48},
       {Method::kMr8, 8},       {Method::kMr4, 4},     {Method::kPolarogram, 360}};
-  const auto& all = Full512();
+  const auto& all = Full();
   ASSERT_EQ(all.size(), 30u);
   for (const FeatureVector& fv : all) {
     EXPECT_LE(fv.values.size() * sizeof(float), kMaxVectorBytes) << ToString(fv.method);
@@ -55,7 +55,7 @@ TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
 }
 
 TEST(FeatureVector, HistogramsSumToOne) {
-  for (const FeatureVector& fv : Full512()) {
+  for (const FeatureVector& fv : Full()) {
     if (fv.method != Method::kHistogram) continue;
     double sum = 0;
     for (float v : fv.values) sum += v;
@@ -64,7 +64,7 @@ TEST(FeatureVector, HistogramsSumToOne) {
 }
 
 TEST(FeatureJson, RoundTripKeepsValuesAxesAndDistance) {
-  for (const FeatureVector& fv : Full512()) {
+  for (const FeatureVector& fv : Full()) {
     const nlohmann::json j = nlohmann::json::parse(ToJson(fv, true).dump());
     const FeatureVector back = FromJson(j);
     EXPECT_EQ(back.values, fv.values);
@@ -78,7 +78,7 @@ TEST(FeatureJson, RoundTripKeepsValuesAxesAndDistance) {
 }
 
 TEST(FeatureJson, DirectionalMethodsCarryTheirAxis) {
-  for (const FeatureVector& fv : Full512()) {
+  for (const FeatureVector& fv : Full()) {
     const nlohmann::json j = ToJson(fv);
     if (fv.method == Method::kWedge) {
       EXPECT_EQ(j["orientation_axis"]["length"], 20);
@@ -94,7 +94,7 @@ TEST(FeatureJson, DirectionalMethodsCarryTheirAxis) {
 }
 
 TEST(FeatureJson, RejectsPartsOutsideTheVector) {
-  nlohmann::json j = ToJson(Full512()[0]);
+  nlohmann::json j = ToJson(Full()[0]);
   j["parts"] = {
       {{"method", "ring"}, {"offset", 500}, {"size", 100}, {"orientation_axis", nullptr}}};
   EXPECT_THROW(FromJson(j), std::invalid_argument);
