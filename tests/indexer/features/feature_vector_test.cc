@@ -20,9 +20,9 @@ TEST(FeatureVector, NamesRoundTrip) {
   EXPECT_THROW(ParseDataType("bump"), std::invalid_argument);
 }
 
+// Vector lengths do not depend on the image size; 96 x 96 keeps each test process short.
 const std::vector<FeatureVector>& Full() {
-  static const auto v =
-      FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 512, 512, 0, "s"));
+  static const auto v = FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 96, 96, 0, "s"));
   return v;
 }
 
