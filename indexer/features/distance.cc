@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <complex>
+#include <map>
+#include <memory>
 #include <stdexcept>
 
 #include "indexer/features/spectrum.h"
@@ -33,6 +35,14 @@ void ForEachSequence(size_t size, const OrientationAxis& axis, Fn fn) {
   const size_t block = size_t(axis.length) * axis.stride;
   for (size_t b = 0; b < size / block; ++b)
     for (int j = 0; j < axis.stride; ++j) fn(b * block + j);
+}
+
+// The process-wide plan, remembered per thread so a search loop takes no lock per comparison.
+fftw_plan Plan1d(int n, int sign) {
+  thread_local std::map<std::pair<int, int>, fftw_plan> local;
+  fftw_plan& plan = local[{n, sign}];
+  if (plan == nullptr) plan = FftPlans::C2c1d(n, sign);
+  return plan;
 }
 
 std::vector<Part> PartsOf(const FeatureVector& v) {
@@ -73,14 +83,16 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
   const int n = axis.length, s = axis.stride;
   int best_m = 0;
   double best = 0;
+  if (search == ShiftSearch::kAuto)
+    search = n <= kScanMaxBins ? ShiftSearch::kScan : ShiftSearch::kFft;
   if (search == ShiftSearch::kScan) {
     best = INFINITY;
     for (int m = 0; m < n; ++m) {
       double sum = 0;
       ForEachSequence(a.size(), axis, [&](size_t start) {
         for (int k = 0; k < n; ++k) {
-          const double d =
-              double(a[start + size_t(k) * s]) - b[start + size_t(((k - m) % n + n) % n) * s];
+          const int src = k >= m ? k - m : k - m + n;  // (k - m) mod n, 0 <= m < n
+          const double d = double(a[start + size_t(k) * s]) - b[start + size_t(src) * s];
           sum += d * d;
         }
       });
@@ -92,10 +104,17 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
   } else {
     // c(m) = sum_k a(k) b(k - m) = IFFT(A conj(B))(m), summed over sequences in the frequency
     // domain (linearity), then one inverse transform.
-    FftwBuffer<fftw_complex> x(n), fx(n), y(n), fy(n);
+    // Per-thread scratch (no allocation per comparison in a search loop).
+    thread_local std::vector<std::unique_ptr<FftwBuffer<fftw_complex>>> scratch;
+    if (scratch.empty() || scratch[0]->size() < size_t(n)) {
+      scratch.clear();
+      for (int i = 0; i < 4; ++i) scratch.push_back(std::make_unique<FftwBuffer<fftw_complex>>(n));
+    }
+    FftwBuffer<fftw_complex>&x = *scratch[0], &fx = *scratch[1], &y = *scratch[2],
+    &fy = *scratch[3];
     std::vector<Complex> acc(n, 0.0);
-    const fftw_plan forward = FftPlans::C2c1d(n, FFTW_FORWARD);
-    const fftw_plan inverse = FftPlans::C2c1d(n, FFTW_BACKWARD);
+    const fftw_plan forward = Plan1d(n, FFTW_FORWARD);
+    const fftw_plan inverse = Plan1d(n, FFTW_BACKWARD);
     double norms = 0;
     ForEachSequence(a.size(), axis, [&](size_t start) {
       for (int k = 0; k < n; ++k) {
@@ -173,7 +192,7 @@ std::vector<float> InvariantEmbedding(const FeatureVector& v) {
     CheckAxis(part.size, axis);
     const int n = axis.length, s = axis.stride;
     FftwBuffer<fftw_complex> x(n), fx(n);
-    const fftw_plan forward = FftPlans::C2c1d(n, FFTW_FORWARD);
+    const fftw_plan forward = Plan1d(n, FFTW_FORWARD);
     ForEachSequence(part.size, axis, [&](size_t start) {
       for (int k = 0; k < n; ++k) {
         x[k][0] = v.values[part.offset + start + size_t(k) * s];

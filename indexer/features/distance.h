@@ -23,7 +23,9 @@ namespace textile::features {
 enum class ShiftSearch {
   kScan,  // direct: every shift, O(n^2) per block
   kFft,   // cross-correlation: min = |a|^2 + |b|^2 - 2 max_m IFFT(sum_blocks A conj(B))(m)
+  kAuto,  // the scan for short axes (n <= kScanMaxBins: wedge, Gabor, LM), the FFT otherwise
 };
+inline constexpr int kScanMaxBins = 32;
 
 struct PartMatch {
   double distance = 0;  // of this part
@@ -46,12 +48,12 @@ double EuclideanDistance(const FeatureVector& a, const FeatureVector& b);
 
 // Minimum over circular shifts of one part (a and b are the part's values).
 PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
-                        const OrientationAxis& axis, ShiftSearch search = ShiftSearch::kFft);
+                        const OrientationAxis& axis, ShiftSearch search = ShiftSearch::kAuto);
 
 // The offset-invariant distance of two vectors of the same data type and method (a = query,
 // b = match). Throws std::invalid_argument on mismatched vectors or layouts.
 DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVector& b,
-                                       ShiftSearch search = ShiftSearch::kFft);
+                                       ShiftSearch search = ShiftSearch::kAuto);
 
 // Shift m in bins as a signed rotation in (-P/2, P/2] degrees.
 double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);

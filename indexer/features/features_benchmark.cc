@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/procedural_texture.h"
 
@@ -36,6 +37,19 @@ void BM_Method(benchmark::State& state) {
   state.SetLabel(ToString(methods[0]));
 }
 BENCHMARK(BM_Method)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.3);
+
+// One offset-invariant comparison of two vectors of a method (albedo), default search.
+void BM_Distance(benchmark::State& state) {
+  const FeatureExtractor extractor;
+  const Method m[] = {kAllMethods[state.range(0)]};
+  const DataType d[] = {DataType::kAlbedo};
+  const FeatureVector a = extractor.Extract(Sample(), d, m)[0];
+  const FeatureVector b =
+      extractor.Extract(RenderTexture(RandomTexture(8), kSize, kSize, 0, "b"), d, m)[0];
+  for (auto _ : state) benchmark::DoNotOptimize(OffsetInvariantDistance(a, b));
+  state.SetLabel(ToString(m[0]));
+}
+BENCHMARK(BM_Distance)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Unit(benchmark::kMicrosecond);
 
 void BM_Reference(benchmark::State& state) {
   const FeatureExtractor extractor;
