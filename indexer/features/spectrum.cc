@@ -2,6 +2,8 @@
 
 #include <map>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 namespace textile::features {
@@ -26,6 +28,8 @@ std::map<std::tuple<int, int, int, int>, fftw_plan>& Cache() {
   return cache;
 }
 
+std::string Size(int rows, int cols) { return std::to_string(cols) + "x" + std::to_string(rows); }
+
 }  // namespace
 
 fftw_plan FftPlans::R2c(int rows, int cols) {
@@ -35,6 +39,8 @@ fftw_plan FftPlans::R2c(int rows, int cols) {
     FftwBuffer<double> in(size_t(rows) * cols);
     FftwBuffer<fftw_complex> out(size_t(rows) * (cols / 2 + 1));
     plan = fftw_plan_dft_r2c_2d(rows, cols, in.data(), out.data(), FFTW_MEASURE);
+    if (plan == nullptr)
+      throw std::runtime_error("FFTW could not plan a " + Size(rows, cols) + " transform");
   }
   return plan;
 }
@@ -45,6 +51,8 @@ fftw_plan FftPlans::C2c(int rows, int cols, int sign) {
   if (plan == nullptr) {
     FftwBuffer<fftw_complex> in(size_t(rows) * cols), out(size_t(rows) * cols);
     plan = fftw_plan_dft_2d(rows, cols, in.data(), out.data(), sign, FFTW_MEASURE);
+    if (plan == nullptr)
+      throw std::runtime_error("FFTW could not plan a " + Size(rows, cols) + " transform");
   }
   return plan;
 }
@@ -55,6 +63,8 @@ fftw_plan FftPlans::C2c1d(int n, int sign) {
   if (plan == nullptr) {
     FftwBuffer<fftw_complex> in(n), out(n);
     plan = fftw_plan_dft_1d(n, in.data(), out.data(), sign, FFTW_ESTIMATE);
+    if (plan == nullptr)
+      throw std::runtime_error("FFTW could not plan a length-" + std::to_string(n) + " transform");
   }
   return plan;
 }
