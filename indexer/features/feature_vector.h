@@ -45,7 +45,9 @@ int NumChannels(DataType data);
 // blocks of length * stride values; element (block b, bin k, lane j) sits at
 //   offset + b * length * stride + k * stride + j.
 // A shift by m bins maps bin k to (k + m) mod length in every block at once.
-// Bin k covers orientation k * degrees_per_bin, counter-clockwise in the x-right / y-up frame.
+// Bin k + 1 is bin k turned counter-clockwise (x right, y up) by degrees_per_bin; bin 0 is the
+// method's reference direction (wedge, Gabor, polarogram: frequency angle 0, the +u axis;
+// Leung-Malik: its unrotated filters, whose frequency lobes lie on the v axis).
 struct OrientationAxis {
   int length = 0;
   int stride = 1;
