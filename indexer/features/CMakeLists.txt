@@ -8,13 +8,7 @@ textile_add_library(NAME features
 
 textile_add_executable(NAME textile-features
   SRCS textile_features_main.cc surface_from_path.cc
-  DEPS textile::features CLI11::CLI11)
-# Photometric directories go through textile::photometric::Reconstruct once that library is in
-# the tree (it is configured before this module); without it they are a clear per-sample error.
-if(TARGET textile::photometric)
-  target_link_libraries(textile-features PRIVATE textile::photometric)
-  target_compile_definitions(textile-features PRIVATE TEXTILE_HAVE_PHOTOMETRIC=1)
-endif()
+  DEPS textile::features textile::photometric CLI11::CLI11)
 
 textile_add_benchmark(NAME features_benchmark
   SRCS features_benchmark.cc

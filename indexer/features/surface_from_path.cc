@@ -7,15 +7,13 @@
 #include "indexer/core/npy.h"
 #include "indexer/core/photometric_sample.h"
 #include "indexer/core/sample_error.h"
-#if defined(TEXTILE_HAVE_PHOTOMETRIC)
 #include "indexer/photometric/reconstruct.h"
-#endif
 
 namespace textile::features {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr float kMaxSlope = 20.f;  // as textile::photometric::kMaxSlope
+using photometric::kMaxSlope;
 
 cv::Mat ReadMap(const fs::path& path, const std::string& id, int channels) {
   cv::Mat m;
@@ -66,14 +64,11 @@ Surface FromMaps(const fs::path& dir, const std::string& id) {
 
 }  // namespace
 
-Surface SurfaceFromPath(const fs::path& path, const std::string& id) {
+Surface SurfaceFromPath(const fs::path& path, const std::string& id,
+                        const photometric::ReconstructOptions& options) {
   if (fs::is_directory(path) && fs::exists(path / "albedo.npy")) return FromMaps(path, id);
   PhotometricSample sample = ReadPhotometricSample(path, id);
-  if (!sample.albedo_only) {
-    throw SampleError(id,
-                      "photometric directory needs reconstruction, which this build does not "
-                      "include yet (give a directory with albedo.npy/normal.npy or an image)");
-  }
+  if (!sample.albedo_only) return photometric::Reconstruct(sample, options);
   Surface s;
   s.id = id;
   s.albedo = sample.images.at(0);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "indexer/core/surface.h"
+#include "indexer/photometric/reconstruct.h"
 
 namespace textile::features {
 
@@ -12,9 +13,8 @@ namespace textile::features {
 //  - A directory holding reconstructed maps: albedo.npy (H x W x 3, required), normal.npy
 //    (H x W x 3) and gradient.npy (H x W; derived from the normals when absent), optional
 //    mask.png.
-//  - A DiLiGenT photometric directory: textile::photometric::Reconstruct with default options
-//    when the build has that library (CMake target textile::photometric); otherwise a clear
-//    SampleError.
-Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id);
+//  - A DiLiGenT photometric directory: textile::photometric::Reconstruct with `options`.
+Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id,
+                        const photometric::ReconstructOptions& options = {});
 
 }  // namespace textile::features

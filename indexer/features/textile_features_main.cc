@@ -62,6 +62,13 @@ int main(int argc, char** argv) {
   app.add_flag("--raw", with_raw, "also write the raw energies / counts");
   app.add_flag("--no-window", no_window, "no circular window before the FFT (thesis)");
   app.add_option("--draw-filters", draw_dir, "write one PNG per filter bank into DIR");
+  std::string ps_method = "robust", integrate = "fc";
+  app.add_option("--method", ps_method, "photometric stereo for photometric directories")
+      ->check(CLI::IsMember({"ls", "robust"}))
+      ->capture_default_str();
+  app.add_option("--integrate", integrate, "integration for photometric directories")
+      ->check(CLI::IsMember({"fc", "dct"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::vector<DataType> data_types(kAllDataTypes.begin(), kAllDataTypes.end());
@@ -115,10 +122,13 @@ int main(int argc, char** argv) {
   ExtractorOptions options;
   if (no_window) options.window = Window::kNone;
   const FeatureExtractor extractor(options);
+  photometric::ReconstructOptions reconstruct;
+  reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
+  reconstruct.integrator = photometric::ParseIntegrator(integrate);
   int written = 0;
   for (const Input& input : inputs) {
     try {
-      const Surface surface = SurfaceFromPath(input.path, input.id);
+      const Surface surface = SurfaceFromPath(input.path, input.id, reconstruct);
       for (const FeatureVector& fv : extractor.Extract(surface, data_types, methods)) {
         out << ToJson(fv, with_raw).dump() << "\n";
         ++written;
