@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/photometric/light_subset.h"
 
 namespace textile::photometric {
 namespace {
@@ -384,16 +385,7 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
     }
     kept.push_back(i);
   }
-  PhotometricSample subset;
-  subset.id = sample.id;
-  subset.mask = sample.mask;
-  for (int i : kept) {
-    subset.images.push_back(sample.images[i]);
-    subset.light_directions.push_back(sample.light_directions[i]);
-    subset.light_intensities.push_back(sample.light_intensities[i]);
-    subset.filenames.push_back(sample.filenames[i]);
-  }
-  PsResult refit = SolveOnce(subset, options);
+  PsResult refit = SolveOnce(SelectLights(sample, kept), options);
   refit.dropped_images = dropped;
   return refit;
 }
