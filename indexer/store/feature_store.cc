@@ -1,0 +1,305 @@
+#include "indexer/store/feature_store.h"
+
+#include <chrono>
+#include <set>
+
+#include <nlohmann/json.hpp>
+#include <rocksdb/db.h>
+#include <rocksdb/options.h>
+#include <rocksdb/write_batch.h>
+
+#include "indexer/store/schema.h"
+
+namespace textile::store {
+namespace fs = std::filesystem;
+namespace {
+
+void Check(const rocksdb::Status& status, const fs::path& dir, const std::string& what) {
+  if (!status.ok())
+    throw StoreError("feature store " + dir.string() + ": " + what + ": " + status.ToString());
+}
+
+std::string SchemaValue() {
+  return nlohmann::json{{"format", kSchemaFormat}, {"version", kSchemaVersion}}.dump();
+}
+
+bool StartsWith(const rocksdb::Slice& key, const std::string& prefix) {
+  return key.starts_with(rocksdb::Slice(prefix));
+}
+
+}  // namespace
+
+std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const StoreOptions& options) {
+  std::unique_ptr<FeatureStore> store(new FeatureStore());
+  store->dir_ = dir;
+  store->options_ = options;
+
+  rocksdb::Options db_options;
+  db_options.create_if_missing = options.create_if_missing;
+  db_options.create_missing_column_families = !options.read_only;
+  db_options.compression = rocksdb::kLZ4Compression;  // features compress ~2x; maps are PNG already
+  db_options.info_log_level = rocksdb::WARN_LEVEL;
+  db_options.keep_log_file_num = 3;
+
+  // Open every column family that exists (RocksDB requires it) plus any of ours that is missing.
+  std::vector<std::string> existing;
+  const bool exists =
+      rocksdb::DB::ListColumnFamilies(db_options, dir.string(), &existing).ok();
+  if (!exists && (options.read_only || !options.create_if_missing))
+    throw StoreError("feature store " + dir.string() + ": no database here");
+  std::set<std::string> names(existing.begin(), existing.end());
+  names.insert(rocksdb::kDefaultColumnFamilyName);
+  if (!options.read_only)
+    for (auto cf : kColumnFamilies) names.emplace(cf);
+  std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
+  for (const auto& name : names) {
+    rocksdb::ColumnFamilyOptions cf_options(db_options);
+    descriptors.emplace_back(name, cf_options);
+  }
+
+  rocksdb::DB* raw = nullptr;
+  rocksdb::Status status =
+      options.read_only
+          ? rocksdb::DB::OpenForReadOnly(db_options, dir.string(), descriptors, &store->handles_, &raw)
+          : rocksdb::DB::Open(db_options, dir.string(), descriptors, &store->handles_, &raw);
+  if (status.IsIOError() && status.ToString().find("lock") != std::string::npos)
+    throw StoreError("feature store " + dir.string() +
+                     ": locked by another process (RocksDB allows one writer; in an MPI job only "
+                     "rank 0 opens the store): " + status.ToString());
+  Check(status, dir, "open");
+  store->db_.reset(raw);
+  for (auto* handle : store->handles_) store->cfs_[handle->GetName()] = handle;
+
+  // Schema check: a new database gets ours; an existing one must carry a version we read.
+  std::string schema;
+  status = store->db_->Get(rocksdb::ReadOptions(), std::string(kSchemaKey), &schema);
+  if (status.IsNotFound()) {
+    if (exists && existing.size() > 1)
+      throw StoreError("feature store " + dir.string() +
+                       ": database has column families but no 'schema' key; not a textile store");
+    if (options.read_only) throw StoreError("feature store " + dir.string() + ": no 'schema' key");
+    Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
+          "write schema");
+  } else {
+    Check(status, dir, "read schema");
+    int version = -1;
+    std::string format;
+    try {
+      const auto j = nlohmann::json::parse(schema);
+      format = j.at("format").get<std::string>();
+      version = j.at("version").get<int>();
+    } catch (const std::exception&) {
+      throw StoreError("feature store " + dir.string() + ": unreadable schema key '" + schema + "'");
+    }
+    if (format != kSchemaFormat || version != kSchemaVersion)
+      throw StoreError("feature store " + dir.string() + ": schema " + format + " version " +
+                       std::to_string(version) + " is not supported (this build reads " +
+                       std::string(kSchemaFormat) + " version " + std::to_string(kSchemaVersion) +
+                       "); re-index into a new directory or use a matching build");
+  }
+  for (auto cf : kColumnFamilies)
+    if (!store->cfs_.count(cf))
+      throw StoreError("feature store " + dir.string() + ": column family '" + std::string(cf) +
+                       "' missing");
+  return store;
+}
+
+FeatureStore::~FeatureStore() {
+  if (!db_) return;
+  for (auto* handle : handles_) db_->DestroyColumnFamilyHandle(handle);
+  db_->Close();
+}
+
+rocksdb::ColumnFamilyHandle* FeatureStore::Cf(std::string_view name) const {
+  auto it = cfs_.find(name);
+  if (it == cfs_.end()) throw StoreError("feature store: no column family " + std::string(name));
+  return it->second;
+}
+
+void FeatureStore::Commit(SampleRecords records) {
+  proto::SampleMeta& meta = records.meta;
+  const std::string& id = meta.id();
+  if (id.empty()) throw StoreError("feature store: Commit without a sample id");
+  meta.clear_map_keys();
+  meta.clear_feature_keys();
+  rocksdb::WriteBatch batch;
+  std::set<std::string> map_keys, feature_keys;
+  for (const auto& map : records.maps) {
+    const std::string key = MapKey(id, map.kind());
+    map_keys.insert(key);
+    meta.add_map_keys(key);
+    Check(batch.Put(Cf(kMapsCf), key, map.SerializeAsString()), dir_, "batch");
+  }
+  for (const auto& f : records.features) {
+    const std::string key = FeatureKey(f.method(), f.data(), id);
+    feature_keys.insert(key);
+    meta.add_feature_keys(key);
+    Check(batch.Put(Cf(kFeaturesCf), key, f.SerializeAsString()), dir_, "batch");
+  }
+  if (auto old = GetSample(id)) {
+    for (const auto& key : old->map_keys())
+      if (!map_keys.count(key)) Check(batch.Delete(Cf(kMapsCf), key), dir_, "batch");
+    for (const auto& key : old->feature_keys())
+      if (!feature_keys.count(key)) Check(batch.Delete(Cf(kFeaturesCf), key), dir_, "batch");
+  }
+  Check(batch.Put(Cf(kSamplesCf), id, meta.SerializeAsString()), dir_, "batch");
+  Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
+  rocksdb::WriteOptions write;
+  write.sync = options_.sync;
+  Check(db_->Write(write, &batch), dir_, "commit sample " + id);
+}
+
+void FeatureStore::DeleteSample(const std::string& id) {
+  rocksdb::WriteBatch batch;
+  if (auto old = GetSample(id)) {
+    for (const auto& key : old->map_keys()) Check(batch.Delete(Cf(kMapsCf), key), dir_, "batch");
+    for (const auto& key : old->feature_keys())
+      Check(batch.Delete(Cf(kFeaturesCf), key), dir_, "batch");
+  }
+  Check(batch.Delete(Cf(kSamplesCf), id), dir_, "batch");
+  Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
+  rocksdb::WriteOptions write;
+  write.sync = options_.sync;
+  Check(db_->Write(write, &batch), dir_, "delete sample " + id);
+}
+
+std::optional<proto::SampleMeta> FeatureStore::GetSample(const std::string& id) const {
+  std::string value;
+  const auto status = db_->Get(rocksdb::ReadOptions(), Cf(kSamplesCf), id, &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get sample " + id);
+  proto::SampleMeta meta;
+  if (!meta.ParseFromString(value)) throw StoreError("feature store: corrupt SampleMeta " + id);
+  return meta;
+}
+
+std::vector<proto::SampleMeta> FeatureStore::ListSamples() const {
+  std::vector<proto::SampleMeta> out;
+  for (const auto& [key, value] : Scan(kSamplesCf)) {
+    proto::SampleMeta meta;
+    if (!meta.ParseFromString(value)) throw StoreError("feature store: corrupt SampleMeta " + key);
+    out.push_back(std::move(meta));
+  }
+  return out;
+}
+
+std::map<std::string, std::string> FeatureStore::SampleHashes() const {
+  std::map<std::string, std::string> out;
+  for (const auto& meta : ListSamples()) out[meta.id()] = meta.content_hash();
+  return out;
+}
+
+std::optional<proto::Map> FeatureStore::GetMap(const std::string& id, const std::string& kind) const {
+  std::string value;
+  const auto status = db_->Get(rocksdb::ReadOptions(), Cf(kMapsCf), MapKey(id, kind), &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get map");
+  proto::Map map;
+  if (!map.ParseFromString(value)) throw StoreError("feature store: corrupt Map " + id);
+  return map;
+}
+
+std::vector<proto::FeatureVector> FeatureStore::LoadFeatures(const std::string& method,
+                                                             const std::string& data) const {
+  const std::string prefix = FeaturePrefix(method, data);
+  std::vector<proto::FeatureVector> out;
+  rocksdb::ReadOptions read;
+  std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read, Cf(kFeaturesCf)));
+  for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next()) {
+    proto::FeatureVector f;
+    if (!f.ParseFromArray(it->value().data(), static_cast<int>(it->value().size())))
+      throw StoreError("feature store: corrupt FeatureVector " + it->key().ToString());
+    out.push_back(std::move(f));
+  }
+  Check(it->status(), dir_, "scan features");
+  return out;
+}
+
+std::optional<proto::FeatureVector> FeatureStore::GetFeature(const std::string& method,
+                                                             const std::string& data,
+                                                             const std::string& id) const {
+  std::string value;
+  const auto status =
+      db_->Get(rocksdb::ReadOptions(), Cf(kFeaturesCf), FeatureKey(method, data, id), &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get feature");
+  proto::FeatureVector f;
+  if (!f.ParseFromString(value)) throw StoreError("feature store: corrupt FeatureVector");
+  return f;
+}
+
+void FeatureStore::PutError(const ErrorRecord& e) {
+  nlohmann::json j{{"sample", e.sample}, {"stage", e.stage}, {"cause", e.cause},
+                   {"unix_ms", e.unix_ms}, {"job", e.job}};
+  rocksdb::WriteOptions write;
+  write.sync = options_.sync;
+  Check(db_->Put(write, Cf(kErrorsCf), e.key, j.dump()), dir_, "put error");
+}
+
+void FeatureStore::DeleteErrorsWithPrefix(const std::string& prefix) {
+  rocksdb::WriteBatch batch;
+  std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(kErrorsCf)));
+  for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next())
+    Check(batch.Delete(Cf(kErrorsCf), it->key()), dir_, "batch");
+  Check(it->status(), dir_, "scan errors");
+  Check(db_->Write(rocksdb::WriteOptions(), &batch), dir_, "delete errors");
+}
+
+std::vector<ErrorRecord> FeatureStore::ListErrors() const {
+  std::vector<ErrorRecord> out;
+  for (const auto& [key, value] : Scan(kErrorsCf)) {
+    ErrorRecord e;
+    e.key = key;
+    try {
+      const auto j = nlohmann::json::parse(value);
+      e.sample = j.value("sample", "");
+      e.stage = j.value("stage", "");
+      e.cause = j.value("cause", "");
+      e.unix_ms = j.value("unix_ms", int64_t{0});
+      e.job = j.value("job", "");
+    } catch (const std::exception&) {
+      e.cause = value;
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+void FeatureStore::PutJob(const std::string& id, const std::string& json) {
+  rocksdb::WriteOptions write;
+  write.sync = options_.sync;
+  Check(db_->Put(write, Cf(kJobsCf), id, json), dir_, "put job");
+}
+
+std::optional<std::string> FeatureStore::GetJob(const std::string& id) const {
+  std::string value;
+  const auto status = db_->Get(rocksdb::ReadOptions(), Cf(kJobsCf), id, &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get job");
+  return value;
+}
+
+std::vector<std::pair<std::string, std::string>> FeatureStore::Scan(std::string_view cf) const {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(cf)));
+  for (it->SeekToFirst(); it->Valid(); it->Next())
+    out.emplace_back(it->key().ToString(), it->value().ToString());
+  Check(it->status(), dir_, "scan " + std::string(cf));
+  return out;
+}
+
+uint64_t FeatureStore::DiskBytes() const {
+  uint64_t total = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_, ec))
+    if (entry.is_regular_file(ec)) total += entry.file_size(ec);
+  return total;
+}
+
+void FeatureStore::Flush() {
+  if (options_.read_only) return;
+  rocksdb::FlushOptions flush;
+  Check(db_->Flush(flush, handles_), dir_, "flush");
+}
+
+}  // namespace textile::store

@@ -1,0 +1,104 @@
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "indexer/store/sample_records.h"
+#include "proto/textile.pb.h"
+
+namespace rocksdb {
+class DB;
+class ColumnFamilyHandle;
+}  // namespace rocksdb
+
+namespace textile::store {
+
+// Anything the store refuses: an unknown schema version, a locked or corrupt database, an I/O
+// error. what() names the directory and the cause.
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct StoreOptions {
+  bool create_if_missing = true;
+  // No LOCK taken, so a query or render service can read while an indexer writes (it sees the
+  // state at open time). Writes throw.
+  bool read_only = false;
+  // fsync the WAL on each commit. Off: a killed process loses nothing (the WAL is in the page
+  // cache); only a power cut can drop the last commits, which a rerun then redoes.
+  bool sync = false;
+};
+
+// A per-sample error as recorded in the errors column family (JSON value).
+struct ErrorRecord {
+  std::string key;    // SampleErrorKey(id) or ManifestErrorKey(line)
+  std::string sample; // may be empty for a manifest line without an id
+  std::string stage;  // "manifest" | "read" | "solve" | "integrate" | "features" | "store"
+  std::string cause;
+  int64_t unix_ms = 0;
+  std::string job;
+};
+
+// The feature store (schema.h): one RocksDB database shared by the indexer, the query service and
+// the render service. RocksDB lets one process open a database for writing at a time, so in an
+// MPI job only the writer rank holds a FeatureStore.
+class FeatureStore {
+ public:
+  static std::unique_ptr<FeatureStore> Open(const std::filesystem::path& dir,
+                                            const StoreOptions& options = {});
+  ~FeatureStore();
+  FeatureStore(const FeatureStore&) = delete;
+  FeatureStore& operator=(const FeatureStore&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+
+  // Writes every record of one sample atomically (one WriteBatch): removes the keys its previous
+  // version owned and the new one does not, and clears its error record. Fills meta.map_keys and
+  // meta.feature_keys from the records.
+  void Commit(SampleRecords records);
+
+  // Removes a sample's records from every column family (also atomically).
+  void DeleteSample(const std::string& id);
+
+  std::optional<proto::SampleMeta> GetSample(const std::string& id) const;
+  std::vector<proto::SampleMeta> ListSamples() const;
+  // id -> content hash of every indexed sample (what a resumed job compares against).
+  std::map<std::string, std::string> SampleHashes() const;
+  std::optional<proto::Map> GetMap(const std::string& id, const std::string& kind) const;
+  // One (method, data) table by a prefix scan, in sample id order.
+  std::vector<proto::FeatureVector> LoadFeatures(const std::string& method,
+                                                 const std::string& data) const;
+  std::optional<proto::FeatureVector> GetFeature(const std::string& method, const std::string& data,
+                                                 const std::string& id) const;
+
+  void PutError(const ErrorRecord& error);
+  void DeleteErrorsWithPrefix(const std::string& prefix);
+  std::vector<ErrorRecord> ListErrors() const;
+
+  void PutJob(const std::string& id, const std::string& json);
+  std::optional<std::string> GetJob(const std::string& id) const;
+
+  // Raw key/value pairs of one column family, in key order (tests, tools).
+  std::vector<std::pair<std::string, std::string>> Scan(std::string_view cf) const;
+  // Total size of the database's files on disk.
+  uint64_t DiskBytes() const;
+  void Flush();
+
+ private:
+  FeatureStore() = default;
+  rocksdb::ColumnFamilyHandle* Cf(std::string_view name) const;
+
+  std::filesystem::path dir_;
+  StoreOptions options_;
+  std::unique_ptr<rocksdb::DB> db_;
+  std::map<std::string, rocksdb::ColumnFamilyHandle*, std::less<>> cfs_;
+  std::vector<rocksdb::ColumnFamilyHandle*> handles_;
+};
+
+}  // namespace textile::store

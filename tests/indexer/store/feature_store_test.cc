@@ -1,0 +1,145 @@
+#include "indexer/store/feature_store.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <rocksdb/db.h>
+
+#include "indexer/store/map_codec.h"
+#include "indexer/store/schema.h"
+
+namespace textile::store {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path TempStore(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("textile_store_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+SampleRecords MakeRecords(const std::string& id, float value, bool with_ring = true) {
+  SampleRecords r;
+  r.meta.set_id(id);
+  r.meta.set_content_hash("hash-" + id);
+  r.meta.set_width(4);
+  r.meta.set_height(2);
+  cv::Mat rgba(2, 4, CV_8UC4, cv::Scalar(10, 20, 30, 255));
+  r.maps.push_back(EncodeMap(rgba, "albedo", MapEncoding::kPng));
+  r.maps.push_back(EncodeMap(rgba, "normalmap", MapEncoding::kRaw));
+  for (const char* method : {"histogram", "ring"}) {
+    if (!with_ring && std::string(method) == "ring") continue;
+    proto::FeatureVector f;
+    f.set_sample_id(id);
+    f.set_method(method);
+    f.set_data("albedo");
+    f.add_values(value);
+    f.add_values(value * 2);
+    r.features.push_back(f);
+  }
+  return r;
+}
+
+TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
+  const fs::path dir = TempStore("roundtrip");
+  {
+    auto store = FeatureStore::Open(dir);
+    store->Commit(MakeRecords("a", 1));
+    store->Commit(MakeRecords("b", 3));
+  }
+  auto store = FeatureStore::Open(dir);
+  const auto meta = store->GetSample("a");
+  ASSERT_TRUE(meta);
+  EXPECT_EQ(meta->content_hash(), "hash-a");
+  EXPECT_EQ(meta->feature_keys_size(), 2);
+  const auto ring = store->LoadFeatures("ring", "albedo");
+  ASSERT_EQ(ring.size(), 2u);
+  EXPECT_EQ(ring[0].sample_id(), "a");
+  EXPECT_FLOAT_EQ(ring[1].values(1), 6.f);
+  EXPECT_TRUE(store->LoadFeatures("ring", "normal").empty());
+  const auto albedo = store->GetMap("b", "albedo");
+  ASSERT_TRUE(albedo);
+  EXPECT_EQ(albedo->encoding(), proto::Map::PNG);
+  const cv::Mat rgba = DecodeMap(*albedo);
+  EXPECT_EQ(rgba.at<cv::Vec4b>(1, 3), cv::Vec4b(10, 20, 30, 255));
+  EXPECT_EQ(DecodeMap(*store->GetMap("b", "normalmap")).at<cv::Vec4b>(0, 0)[2], 30);
+  EXPECT_EQ(store->SampleHashes().size(), 2u);
+}
+
+TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
+  auto store = FeatureStore::Open(TempStore("recommit"));
+  store->Commit(MakeRecords("a", 1));
+  store->PutError({SampleErrorKey("a"), "a", "read", "old failure", 1, "j"});
+  store->Commit(MakeRecords("a", 5, /*with_ring=*/false));
+  EXPECT_TRUE(store->LoadFeatures("ring", "albedo").empty());
+  ASSERT_EQ(store->LoadFeatures("histogram", "albedo").size(), 1u);
+  EXPECT_FLOAT_EQ(store->LoadFeatures("histogram", "albedo")[0].values(0), 5.f);
+  EXPECT_TRUE(store->ListErrors().empty());  // success clears the sample's error
+}
+
+TEST(FeatureStore, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
+  auto store = FeatureStore::Open(TempStore("delete"));
+  store->Commit(MakeRecords("a", 1));
+  store->Commit(MakeRecords("b", 1));
+  store->DeleteSample("a");
+  EXPECT_FALSE(store->GetSample("a"));
+  for (auto cf : {kMapsCf, kFeaturesCf, kSamplesCf})
+    for (const auto& [key, value] : store->Scan(cf))
+      EXPECT_FALSE(key.starts_with("a/") || key.ends_with("/a") || key == "a") << cf << " " << key;
+  EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
+}
+
+TEST(FeatureStore, RefusesUnknownSchemaVersion) {
+  const fs::path dir = TempStore("schema");
+  FeatureStore::Open(dir).reset();
+  {
+    rocksdb::DB* db = nullptr;
+    rocksdb::Options options;
+    std::vector<std::string> cfs;
+    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
+    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
+    for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
+    std::vector<rocksdb::ColumnFamilyHandle*> handles;
+    ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
+    ASSERT_TRUE(db->Put({}, "schema", R"({"format":"textile-store","version":99})").ok());
+    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
+    delete db;
+  }
+  try {
+    FeatureStore::Open(dir);
+    FAIL() << "opened a version-99 store";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(FeatureStore, SecondWriterIsRefusedWithAClearMessage) {
+  const fs::path dir = TempStore("lock");
+  auto first = FeatureStore::Open(dir);
+  try {
+    FeatureStore::Open(dir);
+    FAIL() << "two writers";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("locked"), std::string::npos) << e.what();
+  }
+  first->Commit(MakeRecords("a", 1));
+  first->Flush();
+  StoreOptions read_only;
+  read_only.read_only = true;
+  auto reader = FeatureStore::Open(dir, read_only);  // readers need no lock
+  EXPECT_TRUE(reader->GetSample("a"));
+}
+
+TEST(SampleRecords, SerializeRoundTrips) {
+  const SampleRecords r = MakeRecords("x", 7);
+  const SampleRecords back = SampleRecords::Parse(r.Serialize());
+  EXPECT_EQ(back.meta.id(), "x");
+  ASSERT_EQ(back.features.size(), 2u);
+  EXPECT_FLOAT_EQ(back.features[1].values(1), 14.f);
+  EXPECT_EQ(back.maps[0].data(), r.maps[0].data());
+  EXPECT_THROW(SampleRecords::Parse(r.Serialize().substr(0, 20)), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace textile::store
