@@ -1,0 +1,35 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <mpi.h>
+
+#include "indexer/index/sample_indexer.h"
+
+namespace textile::index {
+
+struct JobOptions {
+  std::filesystem::path manifest;
+  std::filesystem::path db;
+  std::filesystem::path root;       // empty: the manifest's directory
+  std::filesystem::path summary;    // empty: stdout only
+  bool allow_outside_root = false;
+  bool prune = false;
+  bool sync = false;
+  std::string coordinator_works = "auto";  // auto: rank 0 also indexes when there are <= 4 ranks
+  int prefetch = 2;
+  double progress_interval_s = 1.0;
+  IndexOptions index;
+};
+
+// Exit codes of textile-index.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitSampleFailures = 1;  // the job finished; some samples failed
+inline constexpr int kExitFatal = 2;           // bad arguments, unreadable manifest, store refused
+
+// The whole batch job, collective over comm: rank 0 coordinates, writes the store, prints
+// progress and the summary; every rank indexes. Returns the exit code (the same on every rank).
+int RunIndexJob(const JobOptions& options, MPI_Comm comm);
+
+}  // namespace textile::index

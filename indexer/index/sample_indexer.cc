@@ -1,0 +1,143 @@
+#include "indexer/index/sample_indexer.h"
+
+#include <chrono>
+
+#include "indexer/core/gpu_maps.h"
+#include "indexer/core/sample_error.h"
+#include "indexer/index/content_hash.h"
+#include "indexer/index/featurise.h"
+#include "indexer/store/schema.h"
+
+namespace textile::index {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+int64_t UnixMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+std::string OptionsFingerprint(const IndexOptions& options) {
+  const auto& r = options.reconstruct;
+  return "schema=" + std::to_string(store::kSchemaVersion) +
+         ";ps=" + photometric::ToString(r.ps.method) +
+         ";max_condition=" + std::to_string(r.ps.max_condition_number) +
+         ";integrator=" + photometric::ToString(r.integrator) +
+         ";maps=" + (options.map_encoding == store::MapEncoding::kPng ? "png" : "raw") +
+         ";features=" + FeaturiseFingerprint();
+}
+
+store::SampleRecords BuildRecords(const CatalogueEntry& entry, const PhotometricSample& sample,
+                                  const Surface& surface,
+                                  const photometric::ReconstructReport& report,
+                                  const std::string& content_hash, const IndexOptions& options,
+                                  StageTimes* times) {
+  store::SampleRecords records;
+  auto start = Clock::now();
+  records.features = Featurise(surface);
+  for (auto& f : records.features) f.set_sample_id(entry.id);
+  times->features_ms += MsSince(start);
+
+  start = Clock::now();
+  const GpuMaps gpu = EncodeGpuMaps(surface);
+  proto::Map albedo = store::EncodeMap(gpu.albedo_rgba, "albedo", options.map_encoding);
+  proto::Map normalmap = store::EncodeMap(gpu.normalmap_rgba, "normalmap", options.map_encoding);
+  normalmap.set_height_scale(gpu.height_scale);
+  normalmap.set_height_offset(gpu.height_offset);
+  records.maps.push_back(std::move(albedo));
+  records.maps.push_back(std::move(normalmap));
+
+  proto::SampleMeta& meta = records.meta;
+  meta.set_id(entry.id);
+  meta.set_class_name(entry.class_name);
+  meta.set_source_path(entry.path.string());
+  meta.set_content_hash(content_hash);
+  meta.set_width(surface.width());
+  meta.set_height(surface.height_px());
+  meta.set_has_geometry(surface.has_geometry);
+  for (int i = 0; i < sample.num_lights(); ++i) {
+    proto::Light* light = meta.add_lights();
+    const cv::Vec3d& d = sample.light_directions[i];
+    light->set_x(static_cast<float>(d[0]));
+    light->set_y(static_cast<float>(d[1]));
+    light->set_z(static_cast<float>(d[2]));
+    const cv::Vec3d e = i < static_cast<int>(sample.light_intensities.size())
+                            ? sample.light_intensities[i]
+                            : cv::Vec3d(1, 1, 1);
+    light->set_r(static_cast<float>(e[0]));
+    light->set_g(static_cast<float>(e[1]));
+    light->set_b(static_cast<float>(e[2]));
+  }
+  proto::ReconstructionQuality* q = meta.mutable_quality();
+  q->set_condition_number(report.condition_number);
+  q->set_rms_residual(report.rms_residual);
+  q->set_shadow_fraction(report.rejected_fraction);
+  q->set_pixels(report.pixels);
+  q->set_method(photometric::ToString(options.reconstruct.ps.method));
+  q->set_integration(photometric::ToString(options.reconstruct.integrator));
+  meta.set_indexed_unix_ms(UnixMs());
+  meta.set_job_id(options.job_id);
+  times->store_ms += MsSince(start);
+  return records;
+}
+
+WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOptions& options,
+                       const std::map<std::string, std::string>& known_hashes) {
+  WorkResult result;
+  result.index = index;
+  std::string stage = "read";
+  try {
+    auto start = Clock::now();
+    result.content_hash = SampleContentHash(entry.path, entry.id, OptionsFingerprint(options));
+    result.times.hash_ms = MsSince(start);
+    if (!options.force) {
+      auto it = known_hashes.find(entry.id);
+      if (it != known_hashes.end() && it->second == result.content_hash) {
+        result.status = WorkStatus::kSkipped;
+        return result;
+      }
+    }
+    start = Clock::now();
+    const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
+    result.times.read_ms = MsSince(start);
+    result.pixels = static_cast<int64_t>(sample.width()) * sample.height();
+    if (options.mpi_fft_threshold > 0 && result.pixels > options.mpi_fft_threshold &&
+        !sample.albedo_only) {
+      result.status = WorkStatus::kDeferred;
+      return result;
+    }
+    stage = "reconstruct";
+    photometric::ReconstructReport report;
+    start = Clock::now();
+    const Surface surface = photometric::Reconstruct(sample, options.reconstruct, &report);
+    const double reconstruct_ms = MsSince(start);
+    result.times.solve_ms = report.solve_ms;
+    result.times.integrate_ms = std::max(0.0, reconstruct_ms - report.solve_ms);
+    stage = "features";
+    store::SampleRecords records = BuildRecords(entry, sample, surface, report,
+                                                result.content_hash, options, &result.times);
+    stage = "store";
+    start = Clock::now();
+    result.records = records.Serialize();
+    result.times.store_ms += MsSince(start);
+    result.status = WorkStatus::kIndexed;
+  } catch (const SampleError& e) {
+    result.status = WorkStatus::kFailed;
+    result.stage = stage;
+    result.cause = e.cause();
+  } catch (const std::exception& e) {
+    result.status = WorkStatus::kFailed;
+    result.stage = stage;
+    result.cause = e.what();
+  }
+  return result;
+}
+
+}  // namespace textile::index

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "indexer/core/photometric_sample.h"
+#include "indexer/core/surface.h"
+#include "indexer/index/catalogue.h"
+#include "indexer/index/work_result.h"
+#include "indexer/photometric/reconstruct.h"
+#include "indexer/store/map_codec.h"
+#include "indexer/store/sample_records.h"
+
+namespace textile::index {
+
+struct IndexOptions {
+  photometric::ReconstructOptions reconstruct;
+  store::MapEncoding map_encoding = store::MapEncoding::kPng;
+  // Samples with more pixels are reconstructed by all ranks together (FFTW-MPI); 0: never.
+  int64_t mpi_fft_threshold = 0;
+  bool force = false;  // re-index even when the content hash is already stored
+  std::string job_id;
+};
+
+// The options that change what is stored, as text: part of every content hash.
+std::string OptionsFingerprint(const IndexOptions& options);
+
+// Hash, resume check, read, reconstruct, featurise and pack one catalogue entry. Never throws for a
+// bad sample: the result says which stage failed and why. `known_hashes` (id -> stored hash) makes
+// an unchanged sample come back kSkipped; a sample above the MPI threshold comes back kDeferred.
+WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOptions& options,
+                       const std::map<std::string, std::string>& known_hashes);
+
+// Features, GPU maps and metadata of a reconstructed surface as one sample's records (shared by the
+// serial and the distributed path). Adds features_ms and store_ms to `times`.
+store::SampleRecords BuildRecords(const CatalogueEntry& entry, const PhotometricSample& sample,
+                                  const Surface& surface,
+                                  const photometric::ReconstructReport& report,
+                                  const std::string& content_hash, const IndexOptions& options,
+                                  StageTimes* times);
+
+}  // namespace textile::index

@@ -1,0 +1,137 @@
+#include "indexer/index/work_queue.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace textile::index {
+namespace {
+
+constexpr int kTagAssign = 101;  // rank 0 -> worker: int64 index, or -1: no more work
+constexpr int kTagResult = 102;  // worker -> rank 0: result bytes (and a request for more)
+
+void SleepUs(int us) { std::this_thread::sleep_for(std::chrono::microseconds(us)); }
+
+}  // namespace
+
+void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
+                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  std::mutex mutex;
+  int64_t next = 0;
+  auto take = [&]() -> int64_t {
+    std::lock_guard<std::mutex> lock(mutex);
+    return next < num_tasks ? next++ : -1;
+  };
+
+  std::vector<int> outstanding(size, 0);
+  std::vector<bool> stopped(size, false);
+  auto assign = [&](int rank) {
+    int64_t index = take();
+    if (index < 0) {
+      if (!stopped[rank]) {
+        MPI_Send(&index, 1, MPI_INT64_T, rank, kTagAssign, comm);
+        stopped[rank] = true;
+      }
+      return;
+    }
+    MPI_Send(&index, 1, MPI_INT64_T, rank, kTagAssign, comm);
+    ++outstanding[rank];
+  };
+  for (int rank = 1; rank < size; ++rank)
+    for (int k = 0; k < options.prefetch && !stopped[rank]; ++k) assign(rank);
+
+  // Rank 0's own share, on a thread that never calls MPI.
+  std::deque<std::string> local_results;
+  bool local_done = !options.coordinator_works && size > 1;
+  std::thread local;
+  if (!local_done) {
+    local = std::thread([&] {
+      for (int64_t index = take(); index >= 0; index = take()) {
+        std::string result = process(index);
+        std::lock_guard<std::mutex> lock(mutex);
+        local_results.push_back(std::move(result));
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      local_done = true;
+    });
+  }
+
+  std::string buffer;
+  while (true) {
+    bool busy = false;
+    for (;;) {
+      std::string result;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (local_results.empty()) break;
+        result = std::move(local_results.front());
+        local_results.pop_front();
+      }
+      on_result(std::move(result));
+      busy = true;
+    }
+    for (;;) {
+      int flag = 0;
+      MPI_Status status;
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, comm, &flag, &status);
+      if (!flag) break;
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      buffer.resize(count);
+      MPI_Recv(buffer.data(), count, MPI_BYTE, status.MPI_SOURCE, kTagResult, comm,
+               MPI_STATUS_IGNORE);
+      --outstanding[status.MPI_SOURCE];
+      assign(status.MPI_SOURCE);  // next index first, so the worker's queue stays full
+      on_result(buffer);
+      busy = true;
+    }
+    tick();
+    bool finished;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      finished = local_done && local_results.empty();
+    }
+    for (int rank = 1; rank < size && finished; ++rank)
+      finished = stopped[rank] && outstanding[rank] == 0;
+    if (finished) break;
+    if (!busy) SleepUs(options.poll_us);
+  }
+  if (local.joinable()) local.join();
+}
+
+void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process) {
+  std::deque<int64_t> pending;
+  bool stopped = false;
+  int64_t incoming = 0;
+  MPI_Request request;
+  MPI_Irecv(&incoming, 1, MPI_INT64_T, 0, kTagAssign, comm, &request);
+  while (true) {
+    while (!stopped) {
+      int flag = 0;
+      MPI_Test(&request, &flag, MPI_STATUS_IGNORE);
+      if (!flag) {
+        if (!pending.empty()) break;
+        SleepUs(options.poll_us);
+        continue;
+      }
+      if (incoming < 0) {
+        stopped = true;
+      } else {
+        pending.push_back(incoming);
+        MPI_Irecv(&incoming, 1, MPI_INT64_T, 0, kTagAssign, comm, &request);
+      }
+    }
+    if (pending.empty()) break;
+    const int64_t index = pending.front();
+    pending.pop_front();
+    const std::string result = process(index);
+    MPI_Send(result.data(), static_cast<int>(result.size()), MPI_BYTE, 0, kTagResult, comm);
+  }
+}
+
+}  // namespace textile::index

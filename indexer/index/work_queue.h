@@ -1,0 +1,37 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <mpi.h>
+
+namespace textile::index {
+
+// Dynamic work distribution over MPI: rank 0 is the coordinator and hands out task indices on
+// request; every result a worker sends is its request for the next index. Chosen over a shared
+// MPI_Fetch_and_op counter because results must reach rank 0 anyway (it is the only rank that may
+// open the RocksDB store), so the counter rides on those messages for free, and because passive-
+// target one-sided progress is not guaranteed over TCP in Open MPI while rank 0 computes.
+// Each worker keeps `prefetch` indices queued so it never waits for rank 0 between samples.
+// With few ranks rank 0 also works, on a second thread that takes indices from the same counter;
+// only rank 0's main thread calls MPI (MPI_THREAD_FUNNELED).
+struct WorkQueueOptions {
+  int prefetch = 2;
+  bool coordinator_works = true;
+  // Idle polling interval; sleeping rather than spinning keeps oversubscribed ranks cheap.
+  int poll_us = 200;
+};
+
+using ProcessFn = std::function<std::string(int64_t index)>;   // runs one task, returns its result
+using ResultFn = std::function<void(std::string result)>;      // rank 0, main thread only
+using TickFn = std::function<void()>;                          // rank 0, between messages
+
+// Rank 0. Returns when every task's result has been handed to on_result.
+void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
+                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick);
+
+// Every other rank. Returns when rank 0 has no more work for it.
+void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process);
+
+}  // namespace textile::index
