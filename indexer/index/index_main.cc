@@ -1,0 +1,104 @@
+// textile-index: reconstructs and featurises a catalogue into the feature store across MPI ranks.
+//   mpirun -np N textile-index --catalogue manifest.jsonl --db DIR
+#include <cstdlib>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fftw3-mpi.h>
+#include <mpi.h>
+#include <opencv2/core.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "indexer/index/index_job.h"
+
+int main(int argc, char** argv) {
+  using namespace textile;
+  index::JobOptions options;
+  std::string ps_method = "ls", integrator = "fc", map_encoding = "png", log_level = "info";
+  int threads = 1;
+  CLI::App app{
+      "textile-index: photometric reconstruction and texture features of a whole catalogue into "
+      "a RocksDB feature store, across MPI ranks.\n"
+      "  mpirun -np N textile-index --catalogue manifest.jsonl --db DIR\n"
+      "Resumable (samples whose content hash is stored are skipped), crash-safe (one atomic "
+      "commit per sample). Exit status: 0 all indexed, 1 some samples or manifest lines failed "
+      "(see the summary and the store's errors column family), 2 fatal."};
+  app.add_option("--catalogue,--manifest", options.manifest,
+                 "JSON Lines manifest: {\"id\", \"path\", \"class\"} per line")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--db", options.db, "feature store directory (created if missing)")->required();
+  app.add_option("--root", options.root,
+                 "catalogue root that sample paths must stay inside (default: the manifest's dir)");
+  app.add_flag("--allow-outside-root", options.allow_outside_root,
+               "accept sample paths that resolve outside the catalogue root");
+  app.add_flag("--force", options.index.force, "re-index samples even if their hash is stored");
+  app.add_flag("--prune", options.prune,
+               "delete samples (all their records) that the manifest no longer names");
+  app.add_option("--mpi-fft-threshold", options.index.mpi_fft_threshold,
+                 "samples with more pixels are solved and integrated by all ranks together "
+                 "(FFTW-MPI slabs); 0 = never")
+      ->default_val(2048 * 2048);
+  app.add_option("--ps-method", ps_method, "photometric stereo: ls | robust")
+      ->default_val("ls")
+      ->check(CLI::IsMember({"ls", "robust"}));
+  app.add_option("--integrator", integrator, "height integration: fc | dct")
+      ->default_val("fc")
+      ->check(CLI::IsMember({"fc", "dct"}));
+  app.add_option("--max-condition", options.index.reconstruct.ps.max_condition_number,
+                 "refuse light sets with a larger condition number")
+      ->default_val(1e3);
+  app.add_option("--maps", map_encoding, "GPU map encoding in the store: png | raw")
+      ->default_val("png")
+      ->check(CLI::IsMember({"png", "raw"}));
+  app.add_option("--summary", options.summary, "also write the JSON summary to this file");
+  app.add_option("--coordinator-works", options.coordinator_works,
+                 "rank 0 indexes too: auto (when <= 4 ranks) | yes | no")
+      ->default_val("auto")
+      ->check(CLI::IsMember({"auto", "yes", "no"}));
+  app.add_option("--prefetch", options.prefetch, "sample indices queued per worker rank")
+      ->default_val(2)
+      ->check(CLI::Range(1, 64));
+  app.add_option("--threads", threads, "OpenCV threads per rank (1: one core per rank)")
+      ->default_val(1);
+  app.add_option("--progress-interval", options.progress_interval_s,
+                 "seconds between progress lines on stderr")
+      ->default_val(1.0);
+  app.add_flag("--sync", options.sync, "fsync the write-ahead log on every commit");
+  app.add_option("--log-level", log_level, "trace | debug | info | warn | error")
+      ->default_val("info");
+
+  // Parse before MPI_Init so --help works without mpirun; every rank parses the same argv.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : index::kExitFatal;
+  }
+
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  fftw_mpi_init();
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  auto logger = spdlog::stderr_color_mt("textile-index");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%H:%M:%S.%e] [rank " + std::to_string(rank) + "] [%l] %v");
+  spdlog::set_level(rank == 0 ? spdlog::level::from_str(log_level) : spdlog::level::warn);
+  cv::setNumThreads(threads);
+  options.index.reconstruct.ps.num_threads = threads;
+
+  int code = index::kExitFatal;
+  try {
+    options.index.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
+    options.index.reconstruct.integrator = photometric::ParseIntegrator(integrator);
+    options.index.map_encoding = store::ParseMapEncoding(map_encoding);
+    code = index::RunIndexJob(options, MPI_COMM_WORLD);
+  } catch (const std::exception& e) {
+    spdlog::error("fatal: {}", e.what());
+    MPI_Abort(MPI_COMM_WORLD, index::kExitFatal);
+  }
+  fftw_mpi_cleanup();
+  MPI_Finalize();
+  return code;
+}
