@@ -1,0 +1,47 @@
+#include "indexer/index/content_hash.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "indexer/core/sample_error.h"
+#include "tests/indexer/index/test_catalogue.h"
+
+namespace textile::index {
+namespace {
+namespace fs = std::filesystem;
+
+// Published FNV-1a 64 test vectors (Noll's fnv test suite).
+TEST(Fnv1a64, MatchesReferenceVectors) {
+  EXPECT_EQ(Fnv1a64().hex(), "cbf29ce484222325");
+  Fnv1a64 a;
+  a.Update("a");
+  EXPECT_EQ(a.hex(), "af63dc4c8601ec8c");
+  Fnv1a64 foobar;
+  foobar.Update("foo");
+  foobar.Update("bar");  // incremental = one shot
+  EXPECT_EQ(foobar.hex(), "85944171f73967e8");
+}
+
+TEST(SampleContentHash, ChangesWithAnyInputByteAndWithTheOptions) {
+  const fs::path dir = fs::temp_directory_path() / "textile_hash_sample";
+  fs::remove_all(dir);
+  testing::WriteSample(dir, 16, 16, 1);
+  const std::string h = SampleContentHash(dir, "s", "opts");
+  EXPECT_EQ(h.rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(h, SampleContentHash(dir, "s", "opts"));
+  EXPECT_NE(h, SampleContentHash(dir, "s", "other-opts"));
+  {
+    std::fstream f(dir / "img2.png", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x5a');
+  }
+  EXPECT_NE(h, SampleContentHash(dir, "s", "opts"));
+}
+
+TEST(SampleContentHash, MissingPathIsASampleError) {
+  EXPECT_THROW(SampleContentHash("/nonexistent/sample", "s", ""), SampleError);
+}
+
+}  // namespace
+}  // namespace textile::index
