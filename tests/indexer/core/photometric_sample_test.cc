@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "indexer/core/photometric_sample_writer.h"
 #include "indexer/core/sample_error.h"
 
 namespace textile {
@@ -120,6 +121,75 @@ TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
   EXPECT_EQ(s.height(), 512);
   EXPECT_GT(cv::countNonZero(s.mask), 10000);
 }
+
+}  // namespace
+}  // namespace textile
+
+namespace textile {
+namespace {
+
+TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
+  PhotometricSample s;
+  s.id = "rt";
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat image(5, 6, CV_32FC3, cv::Scalar(0.1 * (i + 1), 0.2, 0.3));
+    s.images.push_back(image);
+    s.filenames.push_back("i" + std::to_string(i) + ".png");
+    s.light_directions.push_back(cv::normalize(cv::Vec3d(i == 0, i == 1, 1)));
+    s.light_intensities.push_back({1.0, 1.5, 2.0});
+  }
+  s.mask = cv::Mat(5, 6, CV_8UC1, cv::Scalar(255));
+  s.mask.at<uchar>(0, 0) = 0;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "textile_writer_rt";
+  std::filesystem::remove_all(dir);
+  WritePhotometricSample(dir, s);
+  const PhotometricSample back = ReadPhotometricSample(dir, "rt");
+  ASSERT_EQ(back.num_lights(), 3);
+  EXPECT_NEAR(back.images[2].at<cv::Vec3f>(1, 1)[0], 0.3, 1.0 / 65535);
+  EXPECT_NEAR(back.light_intensities[1][2], 2.0, 1e-9);
+  EXPECT_NEAR(cv::norm(back.light_directions[1] - s.light_directions[1]), 0.0, 1e-8);
+  EXPECT_EQ(cv::countNonZero(back.mask), 29);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace textile
+
+namespace textile {
+namespace {
+
+// TIFF and PNG, 8 and 16 bits, grey and RGB all read as linear RGB in [0, 1].
+struct Format {
+  const char* extension;
+  int type;
+  double full_scale;
+};
+class ImageFormats : public ::testing::TestWithParam<Format> {};
+
+TEST_P(ImageFormats, ReadsAsLinearRgb) {
+  const Format f = GetParam();
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("textile_format" + std::to_string(f.type) + f.extension);
+  cv::Mat image(4, 5, f.type, cv::Scalar::all(0.25 * f.full_scale));
+  if (image.channels() == 3) image.setTo(cv::Scalar(0.1 * f.full_scale, 0.2 * f.full_scale, 0.3 * f.full_scale));
+  ASSERT_TRUE(cv::imwrite(path.string(), image));
+  const cv::Mat rgb = ReadLinearImage(path, "fmt");
+  ASSERT_EQ(rgb.type(), CV_32FC3);
+  const cv::Vec3f v = rgb.at<cv::Vec3f>(2, 3);
+  if (image.channels() == 1) {
+    EXPECT_NEAR(v[0], 0.25, 2.0 / f.full_scale);
+    EXPECT_EQ(v[0], v[2]);
+  } else {
+    EXPECT_NEAR(v[0], 0.3, 2.0 / f.full_scale);  // BGR on disk's third channel is red
+    EXPECT_NEAR(v[2], 0.1, 2.0 / f.full_scale);
+  }
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(PngAndTiff, ImageFormats,
+                         ::testing::Values(Format{".png", CV_8UC1, 255}, Format{".png", CV_16UC3, 65535},
+                                           Format{".tiff", CV_16UC1, 65535}, Format{".tif", CV_8UC3, 255},
+                                           Format{".tiff", CV_16UC3, 65535}));
 
 }  // namespace
 }  // namespace textile
