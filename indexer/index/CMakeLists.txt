@@ -2,7 +2,8 @@
 textile_add_library(NAME index
   SRCS catalogue.cc content_hash.cc featurise.cc work_result.cc sample_indexer.cc work_queue.cc
        distributed_integration.cc progress.cc index_job.cc
-  DEPS textile::store textile::photometric textile::core textile::fftw_mpi MPI::MPI_CXX
+  DEPS textile::store textile::photometric textile::features textile::core textile::fftw_mpi
+       MPI::MPI_CXX
   PRIVATE_DEPS nlohmann_json::nlohmann_json spdlog::spdlog)
 
 textile_add_executable(NAME textile-index SRCS index_main.cc

@@ -1,34 +1,52 @@
 #include "indexer/index/featurise.h"
 
-#include <algorithm>
+#include "indexer/features/feature_extractor.h"
 
 namespace textile::index {
+namespace {
 
-// Interim until textile::features lands: the SPEC §3 colour histogram of the albedo (8 x 8 x 8
-// bins over [0,1]^3 of the linear albedo, masked pixels, normalised to sum 1; Swain & Ballard).
-std::vector<proto::FeatureVector> Featurise(const Surface& surface) {
-  constexpr int kBins = 8;
-  proto::FeatureVector f;
-  f.set_sample_id(surface.id);
-  f.set_data("albedo");
-  f.set_method("histogram");
-  std::vector<double> hist(kBins * kBins * kBins, 0.0);
-  double total = 0;
-  for (int y = 0; y < surface.albedo.rows; ++y) {
-    const cv::Vec3f* a = surface.albedo.ptr<cv::Vec3f>(y);
-    const uchar* m = surface.mask.empty() ? nullptr : surface.mask.ptr<uchar>(y);
-    for (int x = 0; x < surface.albedo.cols; ++x) {
-      if (m && !m[x]) continue;
-      int b[3];
-      for (int c = 0; c < 3; ++c) b[c] = std::clamp(static_cast<int>(a[x][c] * kBins), 0, kBins - 1);
-      hist[(b[0] * kBins + b[1]) * kBins + b[2]] += 1;
-      total += 1;
-    }
-  }
-  for (double h : hist) f.add_values(static_cast<float>(total > 0 ? h / total : 0));
-  return {f};
+void SetAxis(const features::OrientationAxis& axis, proto::OrientationAxis* out) {
+  out->set_length(axis.length);
+  out->set_stride(axis.stride);
+  out->set_degrees_per_bin(axis.degrees_per_bin);
 }
 
-std::string FeaturiseFingerprint() { return "interim-histogram-albedo-8x8x8"; }
+// One extractor per process: its filter sets and FFTW plans are cached per image size.
+const features::FeatureExtractor& Extractor() {
+  static const features::FeatureExtractor extractor;
+  return extractor;
+}
+
+}  // namespace
+
+// Every SPEC §3 method on every data type the surface has (textile::features, Parseval path).
+std::vector<proto::FeatureVector> Featurise(const Surface& surface) {
+  std::vector<proto::FeatureVector> out;
+  for (const features::FeatureVector& f : Extractor().Extract(surface)) {
+    proto::FeatureVector& p = out.emplace_back();
+    p.set_sample_id(surface.id);
+    p.set_data(features::ToString(f.data));
+    p.set_method(features::ToString(f.method));
+    p.mutable_values()->Assign(f.values.begin(), f.values.end());
+    if (f.axis) SetAxis(*f.axis, p.mutable_axis());
+    for (const features::Part& part : f.parts) {
+      proto::FeaturePart* q = p.add_parts();
+      q->set_method(features::ToString(part.method));
+      q->set_offset(part.offset);
+      q->set_size(part.size);
+      if (part.axis) SetAxis(*part.axis, q->mutable_axis());
+    }
+  }
+  return out;
+}
+
+// Names the extractor configuration; bump when textile::features changes its output.
+std::string FeaturiseFingerprint() {
+  const auto& o = Extractor().options();
+  return "textile-features/1;window=" + std::to_string(static_cast<int>(o.window)) +
+         ";albedo_percentile=" + std::to_string(o.histogram.albedo_percentile) +
+         ";canonical_normals=" + std::to_string(o.histogram.canonical_normals) +
+         ";gradient_max=" + std::to_string(o.histogram.gradient_max);
+}
 
 }  // namespace textile::index

@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
   app.add_option("--progress-interval", options.progress_interval_s,
                  "seconds between progress lines on stderr")
       ->default_val(1.0);
+  bool fftw_measure = false;
+  app.add_flag("--fftw-measure", fftw_measure,
+               "let FFTW time its candidate plans (FFTW_MEASURE): faster transforms, but the plan "
+               "and so the last bit of some features can differ between processes and reruns");
   app.add_flag("--sync", options.sync, "fsync the write-ahead log on every commit");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error")
       ->default_val("info");
@@ -79,6 +83,10 @@ int main(int argc, char** argv) {
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   fftw_mpi_init();
+  // Byte-identical features across ranks and reruns: textile::features plans with FFTW_MEASURE,
+  // whose choice depends on timings. A zero time limit makes the planner stop after its
+  // deterministic FFTW_ESTIMATE pass (FFTW manual, fftw_set_timelimit).
+  if (!fftw_measure) fftw_set_timelimit(0.0);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   auto logger = spdlog::stderr_color_mt("textile-index");
