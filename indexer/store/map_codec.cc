@@ -8,6 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 namespace textile::store {
+namespace {
+constexpr int kPngLevel = 1;
+}  // namespace
 
 MapEncoding ParseMapEncoding(const std::string& name) {
   if (name == "png") return MapEncoding::kPng;
@@ -26,8 +29,11 @@ proto::Map EncodeMap(const cv::Mat& rgba, const std::string& kind, MapEncoding e
     cv::Mat bgra;
     cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
     std::vector<uchar> png;
-    // Level 3: near level 9's size on smooth maps at a fraction of the time.
-    cv::imencode(".png", bgra, png, {cv::IMWRITE_PNG_COMPRESSION, 3});
+    // Huffman-only after PNG's row filters: on 256 x 256 synthetic maps both smaller (-5..-12%)
+    // and faster (4.1 vs 6.4 ms) than zlib level 1's default strategy (README, Speed).
+    cv::imencode(".png", bgra, png,
+                 {cv::IMWRITE_PNG_COMPRESSION, kPngLevel, cv::IMWRITE_PNG_STRATEGY,
+                  cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
     map.set_encoding(proto::Map::PNG);
     map.set_data(png.data(), png.size());
   } else {

@@ -39,6 +39,19 @@ TEST(SampleContentHash, ChangesWithAnyInputByteAndWithTheOptions) {
   EXPECT_NE(h, SampleContentHash(dir, "s", "opts"));
 }
 
+TEST(SampleContentHash, IgnoresFilesTheReaderDoesNotRead) {
+  const fs::path dir = fs::temp_directory_path() / "textile_hash_side_files";
+  fs::remove_all(dir);
+  testing::WriteSample(dir, 16, 16, 2);
+  const std::string h = SampleContentHash(dir, "s", "");
+  std::ofstream(dir / "normal_gt.npy") << "ground truth";
+  std::ofstream(dir / "notes.txt") << "notes";
+  EXPECT_EQ(h, SampleContentHash(dir, "s", ""));
+  std::ofstream(dir / "light_intensities.txt") << "1 1 1\n1 1 1\n1 1 1\n1 1 1\n";
+  EXPECT_NE(h, SampleContentHash(dir, "s", ""));  // an input the reader does read
+  EXPECT_EQ(SampleInputFiles(dir, "s").size(), 3u + 4u);
+}
+
 TEST(SampleContentHash, MissingPathIsASampleError) {
   EXPECT_THROW(SampleContentHash("/nonexistent/sample", "s", ""), SampleError);
 }
