@@ -53,7 +53,7 @@ Catalogue ReadCatalogue(const fs::path& manifest, const CatalogueOptions& option
       catalogue.issues.push_back({line, entry.id, "line needs a non-empty string \"path\"", false});
       continue;
     }
-    if (j.contains("class")) {
+    if (j.contains("class") && !j["class"].is_null()) {
       if (!j["class"].is_string()) {
         catalogue.issues.push_back({line, entry.id, "\"class\" must be a string", false});
         continue;

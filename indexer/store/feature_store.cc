@@ -215,6 +215,25 @@ std::vector<proto::FeatureVector> FeatureStore::LoadFeatures(const std::string& 
   return out;
 }
 
+std::vector<std::pair<std::string, std::string>> FeatureStore::ListFeatureTables() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(kFeaturesCf)));
+  for (it->SeekToFirst(); it->Valid();) {
+    const std::string key = it->key().ToString();
+    const auto first = key.find('/');
+    const auto second = first == std::string::npos ? first : key.find('/', first + 1);
+    if (second == std::string::npos) {  // not a method/data/id key: step over it
+      it->Next();
+      continue;
+    }
+    out.emplace_back(key.substr(0, first), key.substr(first + 1, second - first - 1));
+    // '/' + 1 == '0': the first key after every "method/data/..." key.
+    it->Seek(key.substr(0, second) + "0");
+  }
+  Check(it->status(), dir_, "scan features");
+  return out;
+}
+
 std::optional<proto::FeatureVector> FeatureStore::GetFeature(const std::string& method,
                                                              const std::string& data,
                                                              const std::string& id) const {

@@ -74,6 +74,8 @@ class FeatureStore {
   // One (method, data) table by a prefix scan, in sample id order.
   std::vector<proto::FeatureVector> LoadFeatures(const std::string& method,
                                                  const std::string& data) const;
+  // The (method, data) tables present, in key order; one Seek per table, not a full scan.
+  std::vector<std::pair<std::string, std::string>> ListFeatureTables() const;
   std::optional<proto::FeatureVector> GetFeature(const std::string& method, const std::string& data,
                                                  const std::string& id) const;
 

@@ -64,6 +64,10 @@ TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
   EXPECT_EQ(rgba.at<cv::Vec4b>(1, 3), cv::Vec4b(10, 20, 30, 255));
   EXPECT_EQ(DecodeMap(*store->GetMap("b", "normalmap")).at<cv::Vec4b>(0, 0)[2], 30);
   EXPECT_EQ(store->SampleHashes().size(), 2u);
+  const auto tables = store->ListFeatureTables();
+  ASSERT_EQ(tables.size(), 2u);
+  EXPECT_EQ(tables[0], std::make_pair(std::string("histogram"), std::string("albedo")));
+  EXPECT_EQ(tables[1], std::make_pair(std::string("ring"), std::string("albedo")));
 }
 
 TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
