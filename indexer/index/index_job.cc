@@ -6,6 +6,7 @@
 #include <iostream>
 #include <set>
 #include <sstream>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -324,12 +325,21 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     }
   }
 
+  // CPU seconds of every rank (user + system), to tell a slow job from a starved one.
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  double cpu_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+                 usage.ru_stime.tv_usec * 1e-6;
+  double total_cpu_s = 0;
+  MPI_Reduce(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
+
   int exit_code = kExitOk;
   if (rank == 0) {
     writer->progress().PrintNow();
     store->Flush();
     const double wall_s = MsSince(job_start) / 1000.0;
     json summary = writer->Summary(catalogue, size, pruned, wall_s);
+    summary["cpu_s"] = total_cpu_s;
     summary["store_bytes"] = store->DiskBytes();
     summary["store_samples"] = store->SampleHashes().size();
     const bool any_failed = writer->failed() > 0 || !catalogue.issues.empty();
