@@ -1,5 +1,7 @@
 #include "indexer/synth/textile_spec.h"
 
+#include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -58,8 +60,10 @@ int TextileSpec::WeftCycle() const {
 
 cv::Size2d TextileSpec::RepeatPixels() const {
   const WeavePattern pattern = MakeWeavePattern(weave);
-  const int ends = std::lcm(std::lcm(pattern.ends(), static_cast<int>(warp_colours.size())), WarpCycle());
-  const int picks = std::lcm(std::lcm(pattern.picks(), static_cast<int>(weft_colours.size())), WeftCycle());
+  const int ends =
+      std::lcm(std::lcm(pattern.ends(), static_cast<int>(warp_colours.size())), WarpCycle());
+  const int picks =
+      std::lcm(std::lcm(pattern.picks(), static_cast<int>(weft_colours.size())), WeftCycle());
   return {ends * warp_spacing, picks * weft_spacing};
 }
 
@@ -78,18 +82,18 @@ void TextileSpec::Validate() const {
   require(!warp_colours.empty() && !weft_colours.empty(), "colour sequences must not be empty");
 }
 
-TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
+TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed, int main_colour) {
   cv::RNG rng(HashCombine(seed, 0x7e711e));
   TextileSpec spec;
   spec.weave = weave;
   spec.seed = seed;
-  spec.warp_spacing = rng.uniform(6, 11);
-  spec.weft_spacing = rng.uniform(0.0, 1.0) < 0.6 ? spec.warp_spacing : rng.uniform(6, 11);
+  spec.warp_spacing = rng.uniform(8, 13);
+  spec.weft_spacing = rng.uniform(0.0, 1.0) < 0.6 ? spec.warp_spacing : rng.uniform(8, 13);
   if (weave == Weave::kRibWarp) spec.weft_spacing = spec.warp_spacing + 2;  // ribs: thicker picks
   if (weave == Weave::kRibWeft) spec.warp_spacing = spec.weft_spacing + 2;
   spec.warp_width = rng.uniform(0.78, 0.95);
   spec.weft_width = rng.uniform(0.78, 0.95);
-  spec.thickness = rng.uniform(0.22, 0.36);
+  spec.thickness = rng.uniform(0.14, 0.24);
   spec.crimp = rng.uniform(0.25, 0.45);
   spec.profile_exponent = rng.uniform(1.2, 2.0);
   spec.twist_amplitude = rng.uniform(0.03, 0.08);
@@ -99,7 +103,8 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
 
   const auto& palette = Palette();
   const int n = static_cast<int>(palette.size());
-  const int a = rng.uniform(0, n);
+  const int drawn = rng.uniform(0, n);  // drawn either way, so other draws do not shift
+  const int a = main_colour >= 0 ? main_colour % n : drawn;
   const int b = (a + rng.uniform(1, n)) % n;  // different from a
   const cv::Vec3f ca = palette[a], cb = palette[b];
   if (weave == Weave::kHoundstooth) {
@@ -134,6 +139,25 @@ TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed) {
     }
   }
   return spec;
+}
+
+TextileSpec FitToTile(const TextileSpec& spec, int width, int height) {
+  // Yarns across the tile: the multiple of the weave-and-colour repeat nearest to the present
+  // count; the irregularities then cycle with the gcd of both counts so they repeat too.
+  const WeavePattern pattern = MakeWeavePattern(spec.weave);
+  const int base_x = std::lcm(pattern.ends(), static_cast<int>(spec.warp_colours.size()));
+  const int base_y = std::lcm(pattern.picks(), static_cast<int>(spec.weft_colours.size()));
+  auto yarns = [](double size, double spacing, int base) {
+    return base * std::max(1, static_cast<int>(std::lround(size / spacing / base)));
+  };
+  const int nx = yarns(width, spec.warp_spacing, base_x);
+  const int ny = yarns(height, spec.weft_spacing, base_y);
+  TextileSpec out = spec;
+  out.warp_spacing = static_cast<double>(width) / nx;
+  out.weft_spacing = static_cast<double>(height) / ny;
+  out.jitter_cycle = std::gcd(nx, ny);
+  out.Validate();
+  return out;
 }
 
 nlohmann::json ToJson(const TextileSpec& spec) {

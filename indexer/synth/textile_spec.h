@@ -21,8 +21,8 @@ struct TextileSpec {
   double weft_spacing = 8.0;  // distance between neighbouring picks (px)
   double warp_width = 0.85;   // yarn width as a fraction of its spacing (< 1 leaves gaps)
   double weft_width = 0.85;
-  double thickness = 0.30;    // yarn tube height as a fraction of the mean spacing
-  double crimp = 0.35;        // over/under undulation amplitude as a fraction of the thickness
+  double thickness = 0.18;        // yarn tube height as a fraction of the mean spacing
+  double crimp = 0.35;            // over/under undulation amplitude as a fraction of the thickness
   double profile_exponent = 1.5;  // cross-section cos(pi a / 2)^e, |a| <= 1; e > 1 meets the
                                   // floor with zero slope, so heights stay C1
   double twist_amplitude = 0.06;  // fibre-twist ripple height as a fraction of the thickness
@@ -50,8 +50,16 @@ struct TextileSpec {
 
 // A plausible random textile of the given weave: spacing, yarn shape and a colour scheme (solid,
 // warp stripes, weft stripes or a check; 4-and-4 check for houndstooth) drawn from `seed`.
-// Spacings are integers from 6 to 10 px so that tiles can be made periodic.
-TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed);
+// Spacings are integers from 8 to 12 px (ribs: +2 for the thick yarn), so tiles can be made
+// periodic and central differences resolve the yarns.
+// `main_colour` >= 0 picks the first colour from the palette (taken modulo its size) instead of
+// at random, so a catalogue can give every class a different dominant colour.
+TextileSpec RandomTextileSpec(Weave weave, std::uint64_t seed, int main_colour = -1);
+
+// The same textile with its yarn spacings stretched (or shrunk, whichever is nearer) so that a
+// width x height tile holds a whole number of repeats: GenerateSurface at rotation 0 is then
+// exactly periodic (what FFT integration such as Frankot-Chellappa assumes).
+TextileSpec FitToTile(const TextileSpec& spec, int width, int height);
 
 nlohmann::json ToJson(const TextileSpec& spec);
 
