@@ -17,11 +17,13 @@ constexpr int kLanes = FilterSet::kLanes;
 void CheckSurface(const Surface& surface) {
   if (surface.albedo.empty()) throw SampleError(surface.id, "surface has no albedo map");
   if (surface.albedo.rows < kMinImageSide || surface.albedo.cols < kMinImageSide) {
-    throw SampleError(surface.id, "image " + std::to_string(surface.albedo.cols) + "x" +
-                                      std::to_string(surface.albedo.rows) +
-                                      " is smaller than the minimum " +
-                                      std::to_string(kMinImageSide) + "x" +
-                                      std::to_string(kMinImageSide));
+    throw SampleError(surface.id,
+                      "image " + std::to_string(surface.albedo.cols) + "x" +
+                          std::to_string(surface.albedo.rows) + " is smaller than the minimum " +
+                          std::to_string(kMinImageSide) + "x" + std::to_string(kMinImageSide));
+  }
+  if (!surface.mask.empty() && surface.mask.size() != surface.albedo.size()) {
+    throw SampleError(surface.id, "mask size differs from the albedo's");
   }
   for (DataType d : {DataType::kNormal, DataType::kGradient}) {
     const cv::Mat& m = SourceMap(surface, d);
@@ -68,17 +70,16 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
     const std::vector<double>* window =
         options_.window == Window::kCircularTukey ? &set->window() : nullptr;
     std::vector<float> power(size_t(bins) * kLanes, 0.f);
-    FftwBuffer<double> in(g.num_pixels());
+    FftwBuffer<double> in0(g.num_pixels()), in1(g.num_pixels()), in2(g.num_pixels());
+    double* const inputs[3] = {in0.data(), in1.data(), in2.data()};
     FftwBuffer<fftw_complex> spectra[3] = {FftwBuffer<fftw_complex>(bins),
                                            FftwBuffer<fftw_complex>(bins),
                                            FftwBuffer<fftw_complex>(bins)};
     const fftw_plan plan = FftPlans::R2c(rows, cols);
     for (DataType d : present) {
-      const std::vector<std::vector<double>> channels = PrepareChannels(surface, d, window);
-      for (size_t k = 0; k < channels.size(); ++k) {
-        std::copy(channels[k].begin(), channels[k].end(), in.data());
-        fftw_execute_dft_r2c(plan, in.data(), spectra[k].data());
-      }
+      const int nc = NumChannels(d);
+      PrepareChannels(surface, d, window, std::span<double* const>(inputs, nc));
+      for (int k = 0; k < nc; ++k) fftw_execute_dft_r2c(plan, inputs[k], spectra[k].data());
       if (d == DataType::kNormal) {
         for (int row = 0; row < rows; ++row) {
           const double v = g.DirV(row);
@@ -91,12 +92,13 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
             float* p = &power[i * kLanes];
             p[Lane(d, 0)] = float(std::norm(fl));
             p[Lane(d, 1)] = float(std::norm(ft));
-            p[Lane(d, 2)] = float(spectra[2][i][0] * spectra[2][i][0] + spectra[2][i][1] * spectra[2][i][1]);
+            p[Lane(d, 2)] =
+                float(spectra[2][i][0] * spectra[2][i][0] + spectra[2][i][1] * spectra[2][i][1]);
           }
         }
       } else {
-        for (size_t k = 0; k < channels.size(); ++k) {
-          const int lane = Lane(d, int(k));
+        for (int k = 0; k < nc; ++k) {
+          const int lane = Lane(d, k);
           const fftw_complex* s = spectra[k].data();
           for (int i = 0; i < bins; ++i) {
             power[size_t(i) * kLanes + lane] = float(s[i][0] * s[i][0] + s[i][1] * s[i][1]);
@@ -104,7 +106,9 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
         }
       }
     }
-    set->Energies(power.data(), energies.data());
+    std::vector<Method> banks(methods.begin(), methods.end());
+    if (std::find(banks.begin(), banks.end(), Method::kCombined) != banks.end()) banks.clear();
+    set->Energies(power.data(), energies.data(), banks);
     if (std::find(methods.begin(), methods.end(), Method::kPolarogram) != methods.end() ||
         std::find(methods.begin(), methods.end(), Method::kCombined) != methods.end()) {
       set->Polarogram(power.data(), polarogram.data());

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <list>
 #include <mutex>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "indexer/features/gabor.h"
 #include "indexer/features/leung_malik.h"
@@ -21,13 +25,20 @@ constexpr Method kBankOrder[] = {Method::kRing,   Method::kWedge,      Method::k
 
 std::vector<FilterSpec> BankFilters(Method m) {
   switch (m) {
-    case Method::kRing: return RingFilters();
-    case Method::kWedge: return WedgeFilters();
-    case Method::kGabor: return GaborFilters();
-    case Method::kSchmid: return SchmidFilters();
-    case Method::kLeungMalik: return LeungMalikFilters();
-    case Method::kMr8: return Mr8Filters();
-    default: return {};
+    case Method::kRing:
+      return RingFilters();
+    case Method::kWedge:
+      return WedgeFilters();
+    case Method::kGabor:
+      return GaborFilters();
+    case Method::kSchmid:
+      return SchmidFilters();
+    case Method::kLeungMalik:
+      return LeungMalikFilters();
+    case Method::kMr8:
+      return Mr8Filters();
+    default:
+      return {};
   }
 }
 
@@ -120,6 +131,7 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
     }
   }
   window_ = CircularWindow(rows, cols);
+  BuildBlocks();
 }
 
 void FilterSet::AddFilter(const std::vector<double>& half) {
@@ -152,41 +164,125 @@ int FilterSet::Offset(Method method) const {
 
 int FilterSet::Count(Method method) const {
   switch (method) {
-    case Method::kRing: return kRingFilters;
-    case Method::kWedge: return kWedgeFilters;
-    case Method::kGabor: return kGaborBands * kGaborOrientations;
-    case Method::kSchmid: return kSchmidFilters;
-    case Method::kLeungMalik: return kLmFilters;
+    case Method::kRing:
+      return kRingFilters;
+    case Method::kWedge:
+      return kWedgeFilters;
+    case Method::kGabor:
+      return kGaborBands * kGaborOrientations;
+    case Method::kSchmid:
+      return kSchmidFilters;
+    case Method::kLeungMalik:
+      return kLmFilters;
     case Method::kMr8:
-    case Method::kMr4: return kMr8Filters;
-    default: return 0;
+    case Method::kMr4:
+      return kMr8Filters;
+    default:
+      return 0;
   }
 }
 
-void FilterSet::Energies(const float* power, double* energies) const {
-  // Products are summed in float over short chunks (bounded rounding: < 16 ulp-sized relative
-  // error per chunk) and the chunks in double, so the result agrees with the double-precision
-  // reference to ~1e-7 relative while the inner loop stays 8-wide float SIMD.
-  constexpr int kChunk = 16;
-  const double inv_n = 1.0 / geometry_.num_pixels();
+namespace {
+
+// One run's dot product with the 8 interleaved lanes: acc[c] += sum_i w[i] p[8 i + c]. Products
+// are summed in float over chunks of kChunk weights (bounded rounding, ~1e-7 relative) and the
+// chunks in double, so the result agrees with the double-precision reference to ~1e-7 while the
+// inner loop is one 8-wide float FMA per weight. AVX2 + FMA when the CPU has it (checked once),
+// portable C++ otherwise.
+constexpr int kChunk = 16;
+
+void AccumulateRunPortable(const float* __restrict w, const float* __restrict p, int length,
+                           double* __restrict acc) {
+  constexpr int kLanes = FilterSet::kLanes;
+  for (int i0 = 0; i0 < length; i0 += kChunk) {
+    const int i1 = std::min(length, i0 + kChunk);
+    float a[kLanes] = {};
+    for (int i = i0; i < i1; ++i) {
+      const float wi = w[i];
+      const float* pi = p + size_t(i) * kLanes;
+      for (int c = 0; c < kLanes; ++c) a[c] += wi * pi[c];
+    }
+    for (int c = 0; c < kLanes; ++c) acc[c] += a[c];
+  }
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2,fma"))) void AccumulateRunAvx2(const float* __restrict w,
+                                                           const float* __restrict p, int length,
+                                                           double* __restrict acc) {
+  __m256d acc_lo = _mm256_loadu_pd(acc), acc_hi = _mm256_loadu_pd(acc + 4);
+  for (int i0 = 0; i0 < length; i0 += kChunk) {
+    const int i1 = std::min(length, i0 + kChunk);
+    // Four independent accumulators hide the FMA latency (one chain would stall on it).
+    __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps();
+    __m256 a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
+    int i = i0;
+    for (; i + 3 < i1; i += 4) {
+      const float* pi = p + size_t(i) * 8;
+      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(pi), a0);
+      a1 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 1), _mm256_loadu_ps(pi + 8), a1);
+      a2 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 2), _mm256_loadu_ps(pi + 16), a2);
+      a3 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i + 3), _mm256_loadu_ps(pi + 24), a3);
+    }
+    for (; i < i1; ++i) {
+      a0 = _mm256_fmadd_ps(_mm256_broadcast_ss(w + i), _mm256_loadu_ps(p + size_t(i) * 8), a0);
+    }
+    a0 = _mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3));
+    acc_lo = _mm256_add_pd(acc_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(a0)));
+    acc_hi = _mm256_add_pd(acc_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(a0, 1)));
+  }
+  _mm256_storeu_pd(acc, acc_lo);
+  _mm256_storeu_pd(acc + 4, acc_hi);
+}
+#endif
+
+using AccumulateFn = void (*)(const float*, const float*, int, double*);
+
+AccumulateFn PickAccumulate() {
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return AccumulateRunAvx2;
+#endif
+  return AccumulateRunPortable;
+}
+
+}  // namespace
+
+void FilterSet::BuildBlocks() {
+  std::vector<std::vector<BlockRun>> per_block((geometry_.num_half_bins() + kBlockBins - 1) /
+                                               kBlockBins);
   for (int f = 0; f < num_filters(); ++f) {
-    double acc[kLanes] = {};
     for (int r = first_run_[f]; r < first_run_[f + 1]; ++r) {
       const Run& run = runs_[r];
-      const float* w = weights_.data() + run.weight;
-      const float* p = power + size_t(run.start) * kLanes;
-      for (int i0 = 0; i0 < run.length; i0 += kChunk) {
-        const int i1 = std::min(run.length, i0 + kChunk);
-        float a[kLanes] = {};
-        for (int i = i0; i < i1; ++i) {
-          const float wi = w[i];
-          const float* pi = p + size_t(i) * kLanes;
-          for (int c = 0; c < kLanes; ++c) a[c] += wi * pi[c];
-        }
-        for (int c = 0; c < kLanes; ++c) acc[c] += a[c];
+      for (int s = run.start; s < run.start + run.length;) {
+        const int block = s / kBlockBins;
+        const int e = std::min(run.start + run.length, (block + 1) * kBlockBins);
+        per_block[block].push_back({f, s, e - s, run.weight + (s - run.start)});
+        s = e;
       }
     }
-    for (int c = 0; c < kLanes; ++c) energies[size_t(f) * kLanes + c] = acc[c] * inv_n;
+  }
+  for (const auto& b : per_block) block_runs_.insert(block_runs_.end(), b.begin(), b.end());
+}
+
+void FilterSet::Energies(const float* power, double* energies,
+                         std::span<const Method> methods) const {
+  std::vector<char> wanted(num_filters(), methods.empty() ? 1 : 0);
+  for (Method m : methods) {
+    const int off = Offset(m);
+    if (off >= 0) std::fill(wanted.begin() + off, wanted.begin() + off + Count(m), 1);
+  }
+  static const AccumulateFn accumulate = PickAccumulate();
+  std::vector<double> acc(size_t(num_filters()) * kLanes, 0.0);
+  for (const BlockRun& run : block_runs_) {
+    if (!wanted[run.filter]) continue;
+    accumulate(weights_.data() + run.weight, power + size_t(run.start) * kLanes, run.length,
+               &acc[size_t(run.filter) * kLanes]);
+  }
+  const double inv_n = 1.0 / geometry_.num_pixels();
+  for (int f = 0; f < num_filters(); ++f) {
+    if (!wanted[f]) continue;
+    for (int c = 0; c < kLanes; ++c)
+      energies[size_t(f) * kLanes + c] = acc[size_t(f) * kLanes + c] * inv_n;
   }
 }
 
@@ -233,16 +329,24 @@ cv::Mat FilterSet::FullResponse(int f) const {
 
 std::shared_ptr<const FilterSet> GetFilterSet(int rows, int cols) {
   static std::mutex mutex;
-  static std::map<std::pair<int, int>, std::shared_ptr<const FilterSet>> cache;
+  // Most recently used first; at most kMaxCachedSizes sets stay cached (a set is ~185 bytes per
+  // pixel: 48 MB at 512 x 512). Evicted sets live on while callers hold them.
+  static std::list<std::shared_ptr<const FilterSet>> cache;
   {
     std::lock_guard lock(mutex);
-    auto it = cache.find({rows, cols});
-    if (it != cache.end()) return it->second;
+    for (auto it = cache.begin(); it != cache.end(); ++it) {
+      if ((*it)->geometry().rows == rows && (*it)->geometry().cols == cols) {
+        cache.splice(cache.begin(), cache, it);
+        return cache.front();
+      }
+    }
   }
   // Built outside the lock (FFTW planning takes its own lock); a rare duplicate build is harmless.
   auto set = std::make_shared<const FilterSet>(rows, cols);
   std::lock_guard lock(mutex);
-  return cache.emplace(std::make_pair(rows, cols), std::move(set)).first->second;
+  cache.push_front(set);
+  if (cache.size() > kMaxCachedSizes) cache.pop_back();
+  return set;
 }
 
 }  // namespace textile::features
