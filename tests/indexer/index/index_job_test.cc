@@ -327,7 +327,11 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   const IndexRun clean_run = RunIndex(2, cat.manifest, clean);
   ASSERT_EQ(clean_run.exit_code, 0);
 
-  std::mt19937 rng(20261212);
+  // Fresh kill points every run; the seed is printed so a failure can be replayed.
+  const unsigned seed = std::random_device{}();
+  std::printf("kill schedule seed %u\n", seed);
+  ::testing::Test::RecordProperty("kill_seed", std::to_string(seed));
+  std::mt19937 rng(seed);
   int killed_mid_run = 0;
   size_t stored_before = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
