@@ -112,13 +112,13 @@ class Writer {
         break;
       case WorkStatus::kDeferred:
         deferred_.push_back(r);
-        times_ += r.times;
-        return;  // counted when the collective pass finishes it
+        return;  // timed and counted when the collective pass finishes it
     }
     times_ += r.times;
     progress_.Add(failed, skipped);
   }
 
+  // A deferred sample after the collective pass; its times include the hash and first read.
   void Finish(const WorkResult& deferred, bool failed) {
     times_ += deferred.times;
     progress_.Add(failed, false);
@@ -143,7 +143,7 @@ class Writer {
         {"failed", failed},
         {"manifest_errors", issues.size()},
         {"pruned", pruned},
-        {"deferred_to_mpi_fft", deferred_count_},
+        {"deferred_to_mpi_fft", deferred_.size()},
         {"wall_s", wall_s},
         {"indexed_per_s", wall_s > 0 ? indexed_ / wall_s : 0.0},
         {"processed_per_s", wall_s > 0 ? (indexed_ + failed) / wall_s : 0.0},
@@ -155,7 +155,6 @@ class Writer {
   }
 
   int64_t failed() const { return static_cast<int64_t>(failures_.size()); }
-  int64_t deferred_count_ = 0;
 
  private:
   store::FeatureStore* store_;
@@ -293,7 +292,6 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   MPI_Bcast(&num_big, 1, MPI_UINT64_T, 0, comm);
   big.resize(num_big);
   MPI_Bcast(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm);
-  if (rank == 0) writer->deferred_count_ = static_cast<int64_t>(num_big);
   for (uint64_t k = 0; k < num_big; ++k) {
     const CatalogueEntry& entry = catalogue.entries[big[k]];
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};

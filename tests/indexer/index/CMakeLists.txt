@@ -1,5 +1,7 @@
 include(${PROJECT_SOURCE_DIR}/tests/indexer/store/prefixed_test.cmake)
 textile_add_prefixed_test(NAME catalogue_test PREFIX index SRCS catalogue_test.cc DEPS textile::index LABELS index)
+textile_add_prefixed_test(NAME progress_test PREFIX index SRCS progress_test.cc
+  DEPS textile::index LABELS index)
 textile_add_prefixed_test(NAME content_hash_test PREFIX index SRCS content_hash_test.cc
   DEPS textile::index opencv_imgcodecs LABELS index)
 
