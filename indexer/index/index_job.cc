@@ -215,9 +215,12 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   if (rank == 0) {
     if (auto last = store->GetJob("last")) {
       if (auto previous = store->GetJob(*last)) {
-        const auto j = json::parse(*previous, nullptr, false);
-        if (!j.is_discarded() && j.value("state", "") == "running")
+        auto j = json::parse(*previous, nullptr, false);
+        if (!j.is_discarded() && j.value("state", "") == "running") {
           spdlog::warn("job {} did not finish (killed?); resuming from what it committed", *last);
+          j["state"] = "interrupted";
+          store->PutJob(*last, j.dump());
+        }
       }
     }
     json job{{"state", "running"}, {"started_unix_ms", UnixMs()}, {"ranks", size},

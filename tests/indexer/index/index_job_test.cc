@@ -389,6 +389,15 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   ASSERT_EQ(rerun.exit_code, 0) << rerun.log;
   EXPECT_EQ(rerun.summary["indexed"].get<int>() + rerun.summary["skipped"].get<int>(), kCrashSamples);
   EXPECT_GT(rerun.summary["skipped"].get<int>(), 0) << "the killed runs committed nothing?";
+  // The killed jobs are marked interrupted, the last one complete.
+  {
+    auto s = OpenStore(crashed);
+    int interrupted = 0;
+    for (const auto& [key, value] : s->Scan(store::kJobsCf))
+      if (key != "last") interrupted += json::parse(value)["state"] == "interrupted";
+    EXPECT_EQ(interrupted, 3);
+    EXPECT_EQ(json::parse(*s->GetJob(*s->GetJob("last")))["state"], "complete");
+  }
   // Sample for sample and byte for byte: the same store as the clean run.
   const auto a = Snapshot(clean), b = Snapshot(crashed);
   ASSERT_EQ(a.size(), b.size());
