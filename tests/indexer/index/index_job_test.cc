@@ -25,10 +25,27 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Temp dirs are per process (ctest -j runs tests in parallel) and removed when every test of the
+// process passed; a failure leaves them for inspection.
+class TempDirs : public ::testing::Environment {
+ public:
+  static std::vector<fs::path>& dirs() {
+    static std::vector<fs::path> dirs;
+    return dirs;
+  }
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed())
+      for (const auto& dir : dirs()) fs::remove_all(dir);
+  }
+};
+const auto* const kTempDirs = ::testing::AddGlobalTestEnvironment(new TempDirs);
+
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("textile_index_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("textile_index_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  TempDirs::dirs().push_back(dir);
   return dir;
 }
 
@@ -71,10 +88,14 @@ std::map<std::string, std::string> Snapshot(const fs::path& db) {
 class IndexJob : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    catalogue_ = new testing::TestCatalogue(
-        testing::WriteCatalogue(fs::temp_directory_path() / "textile_index_catalogue", 12));
+    // Per process: ctest -j runs the tests of this suite in parallel processes.
+    catalogue_ = new testing::TestCatalogue(testing::WriteCatalogue(
+        fs::temp_directory_path() / ("textile_index_catalogue_" + std::to_string(getpid())), 12));
   }
-  static void TearDownTestSuite() { delete catalogue_; }
+  static void TearDownTestSuite() {
+    fs::remove_all(catalogue_->root);
+    delete catalogue_;
+  }
   static testing::TestCatalogue* catalogue_;
 };
 testing::TestCatalogue* IndexJob::catalogue_ = nullptr;
