@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job end to end on the embedded default catalogue (README, "Two commands"):
-# installs missing packages, builds, generates the synthetic catalogue, reconstructs every
-# sample (maps + summary). Output in ${OUT_DIR:-out/quickstart}.
+# installs missing packages, builds, generates the synthetic catalogue and indexes it with
+# `mpirun -np 2 textile-index` into a RocksDB feature store (photometric stereo, integration,
+# every feature method on every data type). Output in ${OUT_DIR:-out/quickstart}.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
@@ -10,9 +11,17 @@ OUT_DIR=${OUT_DIR:-$ROOT/out/quickstart}
 BUILD_DIR=$BUILD_DIR "$ROOT/deploy/build.sh"
 BIN=$BUILD_DIR/bin
 
+MPI_FLAGS=(--oversubscribe)
+if [[ $(id -u) -eq 0 ]]; then MPI_FLAGS+=(--allow-run-as-root); fi
+
 rm -rf "$OUT_DIR"
 mkdir -p "$OUT_DIR"
 "$BIN/textile-synth" --default-catalogue --out "$OUT_DIR/catalogue" --quiet
+mpirun "${MPI_FLAGS[@]}" -np 2 "$BIN/textile-index" --catalogue "$OUT_DIR/catalogue/manifest.jsonl" \
+  --db "$OUT_DIR/store" --ps-method robust --summary "$OUT_DIR/index_summary.json" > /dev/null
+# The surfaces as files people can open (npy + PNG maps), and the store's contents.
 "$BIN/textile-reconstruct" --list "$OUT_DIR/catalogue/manifest.jsonl" --out "$OUT_DIR/surfaces" \
-  --method robust
-echo "quickstart: catalogue in $OUT_DIR/catalogue, surfaces and summary.json in $OUT_DIR/surfaces"
+  --method robust > /dev/null 2>&1
+echo "quickstart: catalogue  $OUT_DIR/catalogue ($(wc -l < "$OUT_DIR/catalogue/manifest.jsonl") samples)"
+echo "quickstart: store      $OUT_DIR/store (summary $OUT_DIR/index_summary.json)"
+echo "quickstart: surfaces   $OUT_DIR/surfaces (normal/albedo/height .npy, albedo.png, normalmap.png)"
