@@ -27,19 +27,29 @@ function(textile_add_executable)
 endfunction()
 
 # Tests run from the source tree's root so they can find ../shared (real data; tests skip without).
+# Discovered test names and labels carry the module (the test folder's name, e.g. "photometric"),
+# so `ctest -R photometric` or `ctest -L photometric` selects one module.
 function(textile_add_test)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT;PREFIX" "SRCS;DEPS;LABELS" ${ARGN})
+  get_filename_component(module ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  if(NOT ARG_PREFIX)
+    set(ARG_PREFIX ${module})
+  endif()
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS ${module})
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${ARG_NAME} PRIVATE
     TEXTILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TEXTILE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_options(${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
   include(GoogleTest)
-  if(NOT ARG_TIMEOUT)
-    set(ARG_TIMEOUT 600)
-  endif()
-  gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${ARG_PREFIX}."
     DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 

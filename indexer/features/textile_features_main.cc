@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/catalogue.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
@@ -24,27 +25,6 @@ struct Input {
   std::string id;
   fs::path path;
 };
-
-std::vector<Input> ReadManifest(const fs::path& manifest, std::vector<std::string>* errors) {
-  std::ifstream in(manifest);
-  if (!in) throw std::runtime_error("cannot open manifest " + manifest.string());
-  std::vector<Input> inputs;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    try {
-      const nlohmann::json j = nlohmann::json::parse(line);
-      fs::path p = j.at("path").get<std::string>();
-      if (p.is_relative()) p = manifest.parent_path() / p;
-      inputs.push_back({j.at("id").get<std::string>(), p});
-    } catch (const std::exception& e) {
-      errors->push_back(manifest.string() + " line " + std::to_string(number) + ": " + e.what());
-    }
-  }
-  return inputs;
-}
 
 }  // namespace
 
@@ -99,8 +79,11 @@ int main(int argc, char** argv) {
   }
   if (!manifest.empty()) {
     try {
-      const std::vector<Input> listed = ReadManifest(manifest, &errors);
-      inputs.insert(inputs.end(), listed.begin(), listed.end());
+      const Catalogue catalogue = ReadCatalogue(manifest);
+      for (const CatalogueEntry& entry : catalogue.entries) inputs.push_back({entry.id, entry.path});
+      for (const CatalogueIssue& issue : catalogue.issues)
+        errors.push_back(manifest + " line " + std::to_string(issue.line) + ": " +
+                         (issue.sample.empty() ? "" : "sample '" + issue.sample + "': ") + issue.cause);
     } catch (const std::exception& e) {
       errors.push_back(e.what());
     }

@@ -13,7 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "indexer/core/sample_error.h"
-#include "indexer/index/catalogue.h"
+#include "indexer/core/catalogue.h"
 #include "indexer/index/distributed_integration.h"
 #include "indexer/index/progress.h"
 #include "indexer/index/work_queue.h"

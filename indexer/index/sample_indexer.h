@@ -6,7 +6,7 @@
 
 #include "indexer/core/photometric_sample.h"
 #include "indexer/core/surface.h"
-#include "indexer/index/catalogue.h"
+#include "indexer/core/catalogue.h"
 #include "indexer/index/work_result.h"
 #include "indexer/photometric/reconstruct.h"
 #include "indexer/store/map_codec.h"

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/catalogue.h"
 #include "indexer/core/npy.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
@@ -87,25 +88,6 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
   return summary;
 }
 
-std::vector<Entry> ReadManifest(const fs::path& manifest, nlohmann::json* failures) {
-  std::ifstream in(manifest);
-  if (!in) throw std::runtime_error("cannot open manifest " + manifest.string());
-  std::vector<Entry> entries;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    try {
-      const nlohmann::json j = nlohmann::json::parse(line);
-      fs::path path = j.at("path").get<std::string>();
-      if (path.is_relative()) path = manifest.parent_path() / path;
-      entries.push_back({j.at("id").get<std::string>(), path});
-    } catch (const std::exception& e) {
-      failures->push_back({{"line", number}, {"cause", std::string("malformed manifest line: ") + e.what()}});
-    }
-  }
-  return entries;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -158,7 +140,13 @@ int main(int argc, char** argv) {
   nlohmann::json failures = nlohmann::json::array(), samples = nlohmann::json::array();
   std::vector<Entry> entries;
   try {
-    entries = ReadManifest(list, &failures);
+    const Catalogue catalogue = ReadCatalogue(list);
+    for (const CatalogueEntry& entry : catalogue.entries) entries.push_back({entry.id, entry.path});
+    for (const CatalogueIssue& issue : catalogue.issues) {
+      failures.push_back({{"line", issue.line}, {"id", issue.sample}, {"cause", issue.cause}});
+      std::fprintf(stderr, "textile-reconstruct: %s line %d: %s\n", list.c_str(), issue.line,
+                   issue.cause.c_str());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "textile-reconstruct: error: %s\n", e.what());
     return 1;

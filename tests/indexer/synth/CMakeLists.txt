@@ -1,7 +1,6 @@
-# One binary for the synth module; every suite is named Synth* and labelled synth
-# (ctest -L synth, or ctest -R Synth).
+# One binary for the synth module; tests are named synth.Synth* and labelled synth
+# (ctest -L synth, or ctest -R synth).
 textile_add_test(NAME synth_test
   SRCS weave_pattern_test.cc heightfield_test.cc lights_test.cc capture_renderer_test.cc
        catalogue_writer_test.cc textile_synth_cli_test.cc
-  DEPS textile::synth
-  LABELS synth)
+  DEPS textile::synth)

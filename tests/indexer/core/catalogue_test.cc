@@ -1,10 +1,10 @@
-#include "indexer/index/catalogue.h"
+#include "indexer/core/catalogue.h"
 
 #include <fstream>
 
 #include <gtest/gtest.h>
 
-namespace textile::index {
+namespace textile {
 namespace {
 namespace fs = std::filesystem;
 
@@ -75,4 +75,4 @@ TEST(Catalogue, UnreadableManifestThrows) {
 }
 
 }  // namespace
-}  // namespace textile::index
+}  // namespace textile
