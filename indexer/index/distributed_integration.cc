@@ -1,4 +1,6 @@
 #include "indexer/index/distributed_integration.h"
+#include "indexer/core/timing.h"
+#include "indexer/photometric/integration.h"
 
 #include <chrono>
 #include <cmath>
@@ -11,10 +13,6 @@
 namespace textile::index {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Agrees on failure across ranks: if any rank's `cause` is non-empty, every rank throws the
 // lowest failing rank's cause.
@@ -79,23 +77,8 @@ cv::Mat DistributedFrankotChellappa(const cv::Mat& p_slab, const cv::Mat& q_slab
   for (int y = 0; y < local_n0; ++y)
     for (int x = 0; x < cols; ++x) in[y * stride + x] = -q_slab.at<float>(y, x);  // dh/drow
   fftw_execute(forward_r);
-  for (int i = 0; i < local_n0; ++i) {
-    const int v = static_cast<int>(local_0_start) + i;
-    const double wr = 2 * M_PI * (v <= rows / 2 ? v : v - rows) / rows;
-    for (int u = 0; u < half; ++u) {
-      const double wx = 2 * M_PI * u / cols;
-      const size_t k = static_cast<size_t>(i) * half + u;
-      const double denom = wx * wx + wr * wr;
-      if (denom == 0) {
-        gx[k][0] = gx[k][1] = 0;
-        continue;
-      }
-      const double re = wx * gx[k][0] + wr * gr[k][0];
-      const double im = wx * gx[k][1] + wr * gr[k][1];
-      gx[k][0] = im / denom;  // -j (wx Gx + wr Gr) / denom
-      gx[k][1] = -re / denom;
-    }
-  }
+  photometric::FrankotChellappaProjection(gx, gr, rows, cols, static_cast<int>(local_0_start),
+                                          static_cast<int>(local_n0));
   fftw_execute(backward);
   cv::Mat height(static_cast<int>(local_n0), cols, CV_32FC1);
   const double norm = 1.0 / (static_cast<double>(rows) * cols);
@@ -127,7 +110,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   }
   AgreeOrThrow(id, cause, comm);
 
-  auto start = Clock::now();
+  auto start = SteadyClock::now();
   const Slab slab = LocalSlab(sample.height(), sample.width(), comm);
   // This rank's rows of the sample: a view, no copy.
   PhotometricSample rows = sample;
@@ -162,7 +145,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
     throw SampleError(id, "no pixel could be solved (all observations dark or inconsistent)");
   const double solve_ms = MsSince(start);
 
-  start = Clock::now();
+  start = SteadyClock::now();
   cv::Mat p, q, g;
   photometric::NormalsToGradients(ps.normal, ps.mask, &p, &q, &g);
   cv::Mat height_rows;

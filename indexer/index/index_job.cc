@@ -1,4 +1,5 @@
 #include "indexer/index/index_job.h"
+#include "indexer/core/timing.h"
 
 #include <chrono>
 #include <ctime>
@@ -25,15 +26,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-int64_t UnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string MakeJobId() {
   const std::time_t now = std::time(nullptr);
@@ -81,7 +73,7 @@ class Writer {
   }
 
   void Commit(const CatalogueEntry& entry, store::SampleRecords records, StageTimes* times) {
-    const auto start = Clock::now();
+    const auto start = SteadyClock::now();
     store_->Commit(std::move(records));
     const double ms = MsSince(start);
     times->store_ms += ms;
@@ -175,7 +167,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
-  const auto job_start = Clock::now();
+  const auto job_start = SteadyClock::now();
 
   // Every rank reads the manifest itself (it lives on the shared file system with the samples).
   Catalogue catalogue;
@@ -303,7 +295,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     try {
       photometric::ReconstructReport report;
       PhotometricSample sample;
-      const auto start = Clock::now();
+      const auto start = SteadyClock::now();
       Surface surface = DistributedReconstruct(entry.path, entry.id, index_options.reconstruct,
                                                comm, &report, &sample);
       if (rank == 0) {

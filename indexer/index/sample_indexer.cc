@@ -1,4 +1,5 @@
 #include "indexer/index/sample_indexer.h"
+#include "indexer/core/timing.h"
 
 #include <chrono>
 
@@ -11,16 +12,7 @@
 namespace textile::index {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
-int64_t UnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 }  // namespace
 
@@ -40,12 +32,12 @@ store::SampleRecords BuildRecords(const CatalogueEntry& entry, const Photometric
                                   const std::string& content_hash, const IndexOptions& options,
                                   StageTimes* times) {
   store::SampleRecords records;
-  auto start = Clock::now();
+  auto start = SteadyClock::now();
   records.features = Featurise(surface);
   for (auto& f : records.features) f.set_sample_id(entry.id);
   times->features_ms += MsSince(start);
 
-  start = Clock::now();
+  start = SteadyClock::now();
   const GpuMaps gpu = EncodeGpuMaps(surface);
   proto::Map albedo = store::EncodeMap(gpu.albedo_rgba, "albedo", options.map_encoding);
   proto::Map normalmap = store::EncodeMap(gpu.normalmap_rgba, "normalmap", options.map_encoding);
@@ -94,7 +86,7 @@ WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOp
   result.index = index;
   std::string stage = "read";
   try {
-    auto start = Clock::now();
+    auto start = SteadyClock::now();
     result.content_hash = SampleContentHash(entry.path, entry.id, OptionsFingerprint(options));
     result.times.hash_ms = MsSince(start);
     if (!options.force) {
@@ -104,7 +96,7 @@ WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOp
         return result;
       }
     }
-    start = Clock::now();
+    start = SteadyClock::now();
     const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
     result.times.read_ms = MsSince(start);
     result.pixels = static_cast<int64_t>(sample.width()) * sample.height();
@@ -115,7 +107,7 @@ WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOp
     }
     stage = "reconstruct";
     photometric::ReconstructReport report;
-    start = Clock::now();
+    start = SteadyClock::now();
     const Surface surface = photometric::Reconstruct(sample, options.reconstruct, &report);
     const double reconstruct_ms = MsSince(start);
     result.times.solve_ms = report.solve_ms;
@@ -124,7 +116,7 @@ WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOp
     store::SampleRecords records = BuildRecords(entry, sample, surface, report,
                                                 result.content_hash, options, &result.times);
     stage = "store";
-    start = Clock::now();
+    start = SteadyClock::now();
     result.records = records.Serialize();
     result.times.store_ms += MsSince(start);
     result.status = WorkStatus::kIndexed;

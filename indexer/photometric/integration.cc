@@ -44,23 +44,7 @@ cv::Mat FrankotChellappa(const cv::Mat& p, const cv::Mat& q) {
     for (int x = 0; x < cols; ++x) in[static_cast<size_t>(y) * cols + x] = -q.at<float>(y, x);
   fftw_execute(forward_r);
 
-  for (int v = 0; v < rows; ++v) {
-    const double wr = 2 * M_PI * (v <= rows / 2 ? v : v - rows) / rows;
-    for (int u = 0; u < half; ++u) {
-      const double wx = 2 * M_PI * u / cols;
-      const size_t k = static_cast<size_t>(v) * half + u;
-      const double denom = wx * wx + wr * wr;
-      if (denom == 0) {
-        gx[k][0] = gx[k][1] = 0;
-        continue;
-      }
-      // -j (wx Gx + wr Gr) / denom
-      const double re = wx * gx[k][0] + wr * gr[k][0];
-      const double im = wx * gx[k][1] + wr * gr[k][1];
-      gx[k][0] = im / denom;
-      gx[k][1] = -re / denom;
-    }
-  }
+  FrankotChellappaProjection(gx, gr, rows, cols, 0, rows);
   fftw_execute(backward);
   cv::Mat height(rows, cols, CV_32FC1);
   const double norm = 1.0 / (static_cast<double>(rows) * cols);
@@ -131,6 +115,28 @@ cv::Mat DctPoisson(const cv::Mat& p, const cv::Mat& q) {
 }
 
 }  // namespace
+
+void FrankotChellappaProjection(double (*gx)[2], const double (*gr)[2], int rows, int cols,
+                                int first_row, int count) {
+  const int half = cols / 2 + 1;
+  for (int i = 0; i < count; ++i) {
+    const int v = first_row + i;
+    const double wr = 2 * M_PI * (v <= rows / 2 ? v : v - rows) / rows;
+    for (int u = 0; u < half; ++u) {
+      const double wx = 2 * M_PI * u / cols;
+      const size_t k = static_cast<size_t>(i) * half + u;
+      const double denom = wx * wx + wr * wr;
+      if (denom == 0) {
+        gx[k][0] = gx[k][1] = 0;
+        continue;
+      }
+      const double re = wx * gx[k][0] + wr * gr[k][0];
+      const double im = wx * gx[k][1] + wr * gr[k][1];
+      gx[k][0] = im / denom;
+      gx[k][1] = -re / denom;
+    }
+  }
+}
 
 Integrator ParseIntegrator(const std::string& name) {
   if (name == "fc") return Integrator::kFrankotChellappa;

@@ -19,4 +19,11 @@ std::string ToString(Integrator integrator);
 cv::Mat IntegrateGradients(const cv::Mat& p, const cv::Mat& q, const cv::Mat& mask,
                            Integrator integrator);
 
+// The Frankot-Chellappa projection in the Fourier domain, on `count` rows starting at spectrum
+// row `first_row` of the r2c half spectra (cols / 2 + 1 complex values per row) of a rows x cols
+// image: gx <- -j (w_x Gx + w_r Gr) / (w_x^2 + w_r^2), 0 at DC, where gx holds FFT(dh/dx) and gr
+// FFT(dh/drow). Shared by the serial integrator and the FFTW-MPI slab integrator (same rows).
+void FrankotChellappaProjection(double (*gx)[2], const double (*gr)[2], int rows, int cols,
+                                int first_row, int count);
+
 }  // namespace textile::photometric

@@ -13,6 +13,7 @@
 
 #include "indexer/core/line_chart.h"
 #include "indexer/core/npy.h"
+#include "indexer/core/timing.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/light_subset.h"
 #include "indexer/photometric/normal_error.h"
@@ -59,10 +60,10 @@ int main(int argc, char** argv) {
           double best_ms = 1e300;
           photometric::PsResult result;
           for (int r = 0; r < std::max(repeats, 1); ++r) {
-            const auto start = std::chrono::steady_clock::now();
+            const auto start = SteadyClock::now();
             result = photometric::SolvePhotometricStereo(subset, options);
             best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(
-                                            std::chrono::steady_clock::now() - start).count());
+                                            SteadyClock::now() - start).count());
           }
           const double error_deg = photometric::MeanAngularErrorDeg(result.normal, gt, sample.mask);
           csv << id << "," << photometric::ToString(method) << "," << count << "," << result.condition_number

@@ -1,4 +1,5 @@
 #include "indexer/photometric/reconstruct.h"
+#include "indexer/core/timing.h"
 
 #include <chrono>
 #include <cmath>
@@ -6,9 +7,6 @@
 namespace textile::photometric {
 namespace {
 
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 
@@ -50,11 +48,11 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
     }
     return surface;
   }
-  auto start = std::chrono::steady_clock::now();
+  auto start = SteadyClock::now();
   PsResult ps = SolvePhotometricStereo(sample, options.ps);
   const double solve_ms = MsSince(start);
 
-  start = std::chrono::steady_clock::now();
+  start = SteadyClock::now();
   surface.albedo = std::move(ps.albedo);
   surface.normal = std::move(ps.normal);
   surface.mask = std::move(ps.mask);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "indexer/core/catalogue.h"
+#include "indexer/core/timing.h"
 #include "indexer/core/npy.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
@@ -20,13 +21,9 @@
 
 namespace fs = std::filesystem;
 using namespace textile;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 struct Entry {
   std::string id;
@@ -36,12 +33,12 @@ struct Entry {
 // Reconstructs one sample into out_dir; returns its summary (throws on failure).
 nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
                               const photometric::ReconstructOptions& options, bool print) {
-  auto start = Clock::now();
+  auto start = SteadyClock::now();
   const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
   const double read_ms = MsSince(start);
   photometric::ReconstructReport report;
   const Surface surface = photometric::Reconstruct(sample, options, &report);
-  start = Clock::now();
+  start = SteadyClock::now();
   fs::create_directories(out_dir);
   photometric::WriteSurface(surface, out_dir);
   const double write_ms = MsSince(start);
@@ -151,7 +148,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "textile-reconstruct: error: %s\n", e.what());
     return 1;
   }
-  const auto start = Clock::now();
+  const auto start = SteadyClock::now();
   for (size_t i = 0; i < entries.size(); ++i) {
     try {
       std::printf("[%zu/%zu] ", i + 1, entries.size());
