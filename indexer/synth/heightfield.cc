@@ -110,50 +110,29 @@ double WovenSurface::Crimp(int yarn, int cross_floor, double frac, bool warp) co
   return crimp_px_ * (s0 + (s1 - s0) * 0.5 * (1 - std::cos(kPi * frac)));
 }
 
-WovenSurface::Layer WovenSurface::WarpLayer(double u, double v) const {
-  // Warp ends: spaced along u, running along v.
-  const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
-  const int i0 = static_cast<int>(std::floor(u / sx));
+WovenSurface::Layer WovenSurface::YarnLayer(double across, double along, bool warp) const {
+  // Warp ends are spaced along u and run along v (across = u); weft picks the other way round.
+  const double spacing_across = warp ? spec_.warp_spacing : spec_.weft_spacing;
+  const double spacing_along = warp ? spec_.weft_spacing : spec_.warp_spacing;
+  const std::vector<Yarn>& yarns = warp ? warps_ : wefts_;
+  const int k0 = static_cast<int>(std::floor(across / spacing_across));
   // Between tubes the layer is the ground itself, so it is continuous where a tube begins.
-  Layer best{floor_height_, 1, i0};
-  const double t = v / sy - 0.5;
-  const int j = static_cast<int>(std::floor(t));
-  for (int i = i0 - 1; i <= i0 + 1; ++i) {
-    const Yarn& y = warps_[Mod(i, static_cast<int>(warps_.size()))];
-    const double d = u - ((i + 0.5) * sx + y.offset);
+  Layer best{floor_height_, 1, k0};
+  const double t = along / spacing_along - 0.5;
+  const int crossing = static_cast<int>(std::floor(t));
+  for (int k = k0 - 1; k <= k0 + 1; ++k) {
+    const Yarn& y = yarns[Mod(k, static_cast<int>(yarns.size()))];
+    const double d = across - ((k + 0.5) * spacing_across + y.offset);
     const double a = d / y.half_width;
     if (std::abs(a) >= 1) continue;
     const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
     const double ripple =
         spec_.twist_amplitude * y.thickness * profile *
-        std::cos(2 * kPi * spec_.twists_per_crossing * (v + d * twist_tan_) / sy + y.phase);
+        std::cos(2 * kPi * spec_.twists_per_crossing * (along + d * twist_tan_) / spacing_along + y.phase);
     // The tube rises from the ground at its edges to its crest, so heights stay continuous.
-    const double crest = Crimp(i, j, t - j, true) + y.thickness;
+    const double crest = Crimp(k, crossing, t - crossing, warp) + y.thickness;
     const double h = floor_height_ + (crest - floor_height_) * profile + ripple;
-    if (h > best.height) best = {h, a, i};
-  }
-  return best;
-}
-
-WovenSurface::Layer WovenSurface::WeftLayer(double u, double v) const {
-  // Weft picks: spaced along v, running along u.
-  const double sx = spec_.warp_spacing, sy = spec_.weft_spacing;
-  const int j0 = static_cast<int>(std::floor(v / sy));
-  Layer best{floor_height_, 1, j0};
-  const double t = u / sx - 0.5;
-  const int i = static_cast<int>(std::floor(t));
-  for (int j = j0 - 1; j <= j0 + 1; ++j) {
-    const Yarn& y = wefts_[Mod(j, static_cast<int>(wefts_.size()))];
-    const double d = v - ((j + 0.5) * sy + y.offset);
-    const double a = d / y.half_width;
-    if (std::abs(a) >= 1) continue;
-    const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
-    const double ripple =
-        spec_.twist_amplitude * y.thickness * profile *
-        std::cos(2 * kPi * spec_.twists_per_crossing * (u + d * twist_tan_) / sx + y.phase);
-    const double crest = Crimp(j, i, t - i, false) + y.thickness;
-    const double h = floor_height_ + (crest - floor_height_) * profile + ripple;
-    if (h > best.height) best = {h, a, j};
+    if (h > best.height) best = {h, a, k};
   }
   return best;
 }
@@ -171,11 +150,11 @@ double WovenSurface::Streak(int yarn, double across, double along, bool warp) co
 
 double WovenSurface::Height(double u, double v) const {
   double w;
-  return SmoothMax(WarpLayer(u, v).height, WeftLayer(u, v).height, blend_px_, &w);
+  return SmoothMax(YarnLayer(u, v, true).height, YarnLayer(v, u, false).height, blend_px_, &w);
 }
 
 double WovenSurface::Evaluate(double u, double v, cv::Vec3d* albedo) const {
-  const Layer warp = WarpLayer(u, v), weft = WeftLayer(u, v);
+  const Layer warp = YarnLayer(u, v, true), weft = YarnLayer(v, u, false);
   double w_warp;
   const double h = SmoothMax(warp.height, weft.height, blend_px_, &w_warp);
   if (albedo) {

@@ -53,8 +53,9 @@ class WovenSurface {
   };
   // The highest warp (or weft) tube at a point; `along` is the coordinate along the yarns,
   // `across` the one across them.
-  Layer WarpLayer(double u, double v) const;
-  Layer WeftLayer(double u, double v) const;
+  // The topmost tube of one yarn family at a point: warp (across = u, along = v) or weft
+  // (across = v, along = u).
+  Layer YarnLayer(double across, double along, bool warp) const;
   double Crimp(int end, int pick_coord_floor, double frac, bool warp) const;
   double Streak(int yarn, double across, double along, bool warp) const;
 
