@@ -49,8 +49,9 @@ TEST(FeatureExtractor, SubsetEqualsTheFullRun) {
   const auto one = FeatureExtractor().Extract(s, data, methods);
   ASSERT_EQ(one.size(), 1u);
   for (const FeatureVector& fv : all)
-    if (fv.data == DataType::kNormal && fv.method == Method::kMr4)
+    if (fv.data == DataType::kNormal && fv.method == Method::kMr4) {
       EXPECT_EQ(fv.values, one[0].values);
+    }
 }
 
 TEST(FeatureExtractor, WindowOptionChangesOnlyFilterBanks) {

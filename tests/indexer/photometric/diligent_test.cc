@@ -44,9 +44,12 @@ TEST(Diligent, EveryObjectMatchesBaselineAndRobustBeatsIt) {
     const Errors e = Measure(entry.path());
     std::string object = entry.path().filename().string();
     object = object.substr(0, object.size() - (object.ends_with("PNG") ? 3 : 0));
-    if (kLeastSquaresBaseline.count(object))
+    if (kLeastSquaresBaseline.count(object)) {
       EXPECT_NEAR(e.ls, kLeastSquaresBaseline.at(object), 0.15) << object;
-    if (kRobustPeer.count(object)) EXPECT_LT(e.robust, kRobustPeer.at(object)) << object;
+    }
+    if (kRobustPeer.count(object)) {
+      EXPECT_LT(e.robust, kRobustPeer.at(object)) << object;
+    }
     EXPECT_LT(e.robust, e.ls) << object;
     ++objects;
   }

@@ -64,7 +64,7 @@ TEST(Integration, ZeroLevelIsTheMaskedMean) {
   for (Integrator integrator : {Integrator::kFrankotChellappa, Integrator::kDctPoisson}) {
     const cv::Mat h = IntegrateGradients(p, q, mask, integrator);
     EXPECT_NEAR(cv::mean(h, mask)[0], 0.0, 1e-5);
-    EXPECT_EQ(cv::countNonZero(h != 0 & mask == 0), 0);
+    EXPECT_EQ(cv::countNonZero((h != 0) & (mask == 0)), 0);
   }
 }
 

@@ -53,8 +53,9 @@ TEST_P(SyntheticTextile, NoiseFreeUnshadowedIsUnderHalfADegree) {
     for (Integrator integrator : {Integrator::kFrankotChellappa, Integrator::kDctPoisson}) {
       options.integrator = integrator;
       const Surface surface = Reconstruct(sample, options);
-      if (integrator == Integrator::kFrankotChellappa)
+      if (integrator == Integrator::kFrankotChellappa) {
         EXPECT_LT(MeanAngularErrorDeg(surface.normal, truth.normal, sample.mask), 0.5) << ToString(method);
+      }
       rmse[integrator == Integrator::kDctPoisson] = HeightRmse(surface.height, truth.height);
     }
     // The floor set by integration itself: the ground-truth gradients, integrated the same way.

@@ -90,7 +90,9 @@ TEST(SynthRender, CastShadowsOnlyDarkenAndGrowWithSlant) {
     double worst_brightening;
     cv::minMaxLoc(diff.reshape(1), nullptr, &worst_brightening);
     EXPECT_LE(worst_brightening, 0.0) << slant;
-    if (!fractions.empty()) EXPECT_GE(stats.shadowed_fraction[0], fractions.back()) << slant;
+    if (!fractions.empty()) {
+      EXPECT_GE(stats.shadowed_fraction[0], fractions.back()) << slant;
+    }
     fractions.push_back(stats.shadowed_fraction[0]);
   }
   // Measured for this twill: none up to 50 deg, then 5%, 23%, 48%.

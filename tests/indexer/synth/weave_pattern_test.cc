@@ -81,7 +81,9 @@ TEST(SynthWeave, SatinHasIsolatedInterlacings) {
       if (!w.WarpOnTop(e, p))
         for (int de = -1; de <= 1; ++de)
           for (int dp = -1; dp <= 1; ++dp)
-            if (de || dp) EXPECT_TRUE(w.WarpOnTop(e + de, p + dp));
+            if (de || dp) {
+              EXPECT_TRUE(w.WarpOnTop(e + de, p + dp));
+            }
     }
     EXPECT_EQ(under, 1);
   }
