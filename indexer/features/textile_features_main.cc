@@ -1,4 +1,6 @@
 // textile-features: feature vectors of samples as JSON Lines (SPEC §3; README "Texture features").
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -10,6 +12,7 @@
 
 #include "indexer/core/catalogue.h"
 #include "indexer/core/sample_error.h"
+#include "indexer/core/timing.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
 #include "indexer/features/filter_drawing.h"
@@ -109,7 +112,10 @@ int main(int argc, char** argv) {
   reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
   reconstruct.integrator = photometric::ParseIntegrator(integrate);
   int written = 0;
-  for (const Input& input : inputs) {
+  const auto start = SteadyClock::now();
+  auto last_progress = start;
+  for (size_t done = 0; done < inputs.size(); ++done) {
+    const Input& input = inputs[done];
     try {
       const Surface surface = SurfaceFromPath(input.path, input.id, reconstruct);
       for (const FeatureVector& fv : extractor.Extract(surface, data_types, methods)) {
@@ -123,6 +129,15 @@ int main(int argc, char** argv) {
     }
     if (!errors.empty() && errors.back().find(input.id) != std::string::npos) {
       std::cerr << "textile-features: error: " << errors.back() << "\n";
+    }
+    // Progress at most once a second on long lists: samples done, rate, ETA, errors.
+    if (MsSince(last_progress) > 1000 || (done + 1 == inputs.size() && inputs.size() > 1)) {
+      last_progress = SteadyClock::now();
+      const double rate = (done + 1) / std::max(MsSince(start) / 1000, 1e-9);
+      char line[160];
+      std::snprintf(line, sizeof line, "textile-features: %zu/%zu samples, %.1f samples/s, ETA %.0f s, %zu errors\n",
+                    done + 1, inputs.size(), rate, (inputs.size() - done - 1) / rate, errors.size());
+      std::cerr << line;
     }
   }
   out.flush();
