@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fc", "dct"}));
   app.add_option("--max-condition", options.index.reconstruct.ps.max_condition_number,
                  "refuse light sets with a larger condition number")
-      ->default_val(1e3);
+      ->capture_default_str();
   app.add_option("--maps", map_encoding, "GPU map encoding in the store: png | raw")
       ->default_val("png")
       ->check(CLI::IsMember({"png", "raw"}));

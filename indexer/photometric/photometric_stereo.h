@@ -20,7 +20,9 @@ std::string ToString(PsMethod method);
 struct PsOptions {
   PsMethod method = PsMethod::kLeastSquares;
   // Refuse light sets whose N x 3 matrix has a larger 2-norm condition number (near coplanar).
-  double max_condition_number = 1e3;
+  // Noise is amplified about in proportion (measured: 0.5 % noise costs ~0.23 deg per unit of
+  // condition number), so 50 refuses light sets where such noise would cost over ~10 deg.
+  double max_condition_number = 50;
   int num_threads = 0;  // 0: OpenCV's default
 };
 

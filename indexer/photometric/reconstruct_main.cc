@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Reconstruct albedo, normals, gradients and height from photometric samples "
                "(DiLiGenT-format directories, or plain images as albedo-only samples)."};
   std::string sample_path, list, out_dir, method = "ls", integrate = "fc", id;
-  double max_condition = 1e3;
+  double max_condition = photometric::PsOptions{}.max_condition_number;
   auto* sample_option = app.add_option("SAMPLE", sample_path, "sample directory or image file");
   app.add_option("--list", list, "a catalogue manifest.jsonl: reconstruct every entry into OUT/<id>/")
       ->excludes(sample_option);

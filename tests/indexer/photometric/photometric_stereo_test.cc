@@ -103,6 +103,13 @@ TEST(PhotometricStereo, RefusesNearCoplanarLights) {
   }
 }
 
+TEST(PhotometricStereo, DefaultRefusesWhereNoiseWouldDominate) {
+  Heightfield field;
+  // Slant 1 deg: condition ~81, where 0.5 % noise already costs ~18 deg; slant 5 deg (~16) passes.
+  EXPECT_THROW(SolvePhotometricStereo(Capture(field, RingOfLights(4, 1.0), {}), {}), SampleError);
+  EXPECT_NO_THROW(SolvePhotometricStereo(Capture(field, RingOfLights(4, 5.0), {}), {}));
+}
+
 TEST(PhotometricStereo, RefusesLightsInOnePlane) {
   Heightfield field;
   // Three distinct directions in the plane y = 0: exactly coplanar through the origin.
