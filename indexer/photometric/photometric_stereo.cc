@@ -386,10 +386,10 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
     kept.push_back(i);
   }
   // Keep the full fit when the remaining lights are too ill-conditioned to solve on their own.
-  if (!(LightConditionNumber(SelectLights(sample, kept).light_directions) <=
-        options.max_condition_number))
+  const PhotometricSample consistent = SelectLights(sample, kept);
+  if (!(LightConditionNumber(consistent.light_directions) <= options.max_condition_number))
     return result;
-  PsResult refit = SolveOnce(SelectLights(sample, kept), options);
+  PsResult refit = SolveOnce(consistent, options);
   refit.dropped_images = dropped;
   return refit;
 }

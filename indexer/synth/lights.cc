@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "indexer/core/parse_number.h"
+
 namespace textile::synth {
 namespace fs = std::filesystem;
 namespace {
@@ -34,16 +36,9 @@ std::vector<std::string> Split(const std::string& text, char sep) {
 std::vector<double> Numbers(const std::string& entry, size_t n, const std::string& what) {
   std::vector<double> values;
   for (const std::string& field : Split(entry, ',')) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(field, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != field.size() || !std::isfinite(v))
-      throw std::invalid_argument(what + " '" + entry + "': '" + field + "' is not a number");
-    values.push_back(v);
+    const std::optional<double> v = ParseFiniteDouble(field);
+    if (!v) throw std::invalid_argument(what + " '" + entry + "': '" + field + "' is not a number");
+    values.push_back(*v);
   }
   if (values.size() != n)
     throw std::invalid_argument(what + " '" + entry + "': expected " + std::to_string(n) +

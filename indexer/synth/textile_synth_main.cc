@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "indexer/core/parse_number.h"
 #include "indexer/synth/catalogue_writer.h"
 #include "indexer/synth/lights.h"
 #include "indexer/synth/weave_pattern.h"
@@ -34,16 +35,9 @@ std::vector<std::string> SplitList(const std::string& text) {
 void ParseSize(const std::string& text, int* width, int* height) {
   const auto x = text.find_first_of("xX");
   auto number = [&](const std::string& s) {
-    size_t used = 0;
-    int v = 0;
-    try {
-      v = std::stoi(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (s.empty() || used != s.size())
-      throw std::invalid_argument("--size '" + text + "': expected N or WxH (e.g. 256 or 320x240)");
-    return v;
+    const std::optional<int> v = textile::ParseInt(s);
+    if (!v) throw std::invalid_argument("--size '" + text + "': expected N or WxH (e.g. 256 or 320x240)");
+    return *v;
   };
   if (x == std::string::npos) {
     *width = *height = number(text);
@@ -58,16 +52,9 @@ void ParseSize(const std::string& text, int* width, int* height) {
 std::vector<double> ParseRotations(const std::string& text) {
   std::vector<double> out;
   for (const std::string& item : SplitList(text)) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument("--rotations: '" + item + "' is not a number of degrees");
-    out.push_back(v);
+    const std::optional<double> v = textile::ParseFiniteDouble(item);
+    if (!v) throw std::invalid_argument("--rotations: '" + item + "' is not a number of degrees");
+    out.push_back(*v);
   }
   if (out.empty()) throw std::invalid_argument("--rotations: empty list");
   return out;

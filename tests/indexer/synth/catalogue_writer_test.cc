@@ -27,6 +27,20 @@ std::string Slurp(const fs::path& path) {
   return s.str();
 }
 
+// A written sample read back with its ground truth (normal, albedo, height) and synth.json's
+// periodic flag.
+struct WrittenSample {
+  PhotometricSample sample;
+  cv::Mat normal, albedo, height;
+  bool periodic;
+};
+
+WrittenSample ReadWritten(const fs::path& d, const std::string& id) {
+  return {ReadPhotometricSample(d, id), ReadNpy(d / "normal_gt.npy"), ReadNpy(d / "albedo_gt.npy"),
+          ReadNpy(d / "height_gt.npy"),
+          nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>()};
+}
+
 // A small noise-free catalogue: 2 textiles x (0, 90 deg and one random rotation), 48 x 48,
 // 4 lights at slant 50, cast shadows on, one noise realisation.
 CatalogueOptions SmallOptions() {
@@ -139,11 +153,8 @@ TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
 
 TEST_F(SynthCatalogue, LambertianRerenderMatchesImagesWhereUnshadowed) {
   for (const CatalogueEntry& e : summary_.entries) {
-    const fs::path d = dir_ / e.path;
-    const PhotometricSample s = ReadPhotometricSample(d, e.id);
-    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"),
-                  h = ReadNpy(d / "height_gt.npy");
-    const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
+    const WrittenSample written = ReadWritten(dir_ / e.path, e.id);
+    const auto& [s, n, a, h, periodic] = written;
     int lit = 0, shadowed = 0;
     for (int i = 0; i < s.num_lights(); ++i) {
       const cv::Mat visible = CastShadowVisibility(h, s.light_directions[i], periodic);
@@ -175,11 +186,8 @@ TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
   // SPEC §2: at pixels lit by every light, I_c / E_c = k_d,c (L n) is solved exactly by least
   // squares (Woodham 1980), so the captures and normal_gt / albedo_gt tell one story.
   for (const CatalogueEntry& e : summary_.entries) {
-    const fs::path d = dir_ / e.path;
-    const PhotometricSample s = ReadPhotometricSample(d, e.id);
-    const cv::Mat n = ReadNpy(d / "normal_gt.npy"), a = ReadNpy(d / "albedo_gt.npy"),
-                  h = ReadNpy(d / "height_gt.npy");
-    const bool periodic = nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>();
+    const WrittenSample written = ReadWritten(dir_ / e.path, e.id);
+    const auto& [s, n, a, h, periodic] = written;
     const int k = s.num_lights();
     cv::Mat lights(k, 3, CV_64F);
     std::vector<cv::Mat> visible;
