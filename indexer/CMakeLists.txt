@@ -1,6 +1,9 @@
-# Modules in dependency order; each module's folder owns its library, tools and benchmarks.
-foreach(module core photometric synth features store index)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+# Modules in dependency order; each folder owns one library (textile::<module>), and every
+# program of the indexer (tools, benchmarks) lives in tools/.
+#   core   types (Surface, PhotometricSample), errors, numbers, timing
+#   store  the RocksDB feature store, its record codecs and the GPU maps it stores
+#   io     file formats: npy, DiLiGenT directories, manifests, surface directories
+#   photometric, synth, features, index   the methods and the MPI job
+foreach(module core store io photometric synth features index tools)
+  add_subdirectory(${module})
 endforeach()

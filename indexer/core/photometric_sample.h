@@ -28,14 +28,4 @@ struct PhotometricSample {
   int num_lights() const { return static_cast<int>(light_directions.size()); }
 };
 
-// Reads a sample; throws textile::SampleError naming the sample and the cause on any bad input
-// (missing or corrupt files, mismatched sizes, wrong light counts, zero or NaN lights, empty mask).
-PhotometricSample ReadPhotometricSample(const std::filesystem::path& path, const std::string& id);
-
-// Reads one image file into CV_32FC3 RGB in [0, 1]; throws SampleError on failure.
-cv::Mat ReadLinearImage(const std::filesystem::path& path, const std::string& id);
-
-// True when a path names a file that OpenCV reads as an image (by extension).
-bool IsImageFile(const std::filesystem::path& path);
-
 }  // namespace textile

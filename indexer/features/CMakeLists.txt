@@ -2,14 +2,6 @@ textile_add_library(NAME features
   SRCS feature_vector.cc filter_spec.cc spectrum.cc channels.cc histogram.cc ring.cc wedge.cc
        gabor.cc schmid.cc leung_malik.cc mr8.cc mr4.cc polarogram.cc combined.cc filter_set.cc
        vector_assembly.cc feature_extractor.cc reference_extractor.cc distance.cc
-       feature_json.cc filter_drawing.cc procedural_texture.cc
+       feature_json.cc filter_drawing.cc
   DEPS textile::core textile::fftw nlohmann_json::nlohmann_json opencv_core opencv_imgproc
        opencv_imgcodecs)
-
-textile_add_executable(NAME textile-features
-  SRCS textile_features_main.cc surface_from_path.cc
-  DEPS textile::features textile::photometric CLI11::CLI11)
-
-textile_add_benchmark(NAME features_benchmark
-  SRCS features_benchmark.cc
-  DEPS textile::features)

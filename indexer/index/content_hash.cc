@@ -5,7 +5,7 @@
 #include <fstream>
 #include <vector>
 
-#include "indexer/core/photometric_sample.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/core/sample_error.h"
 
 namespace textile::index {
@@ -64,7 +64,7 @@ std::vector<fs::path> SampleInputFiles(const fs::path& dir, const std::string& i
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && IsImageFile(entry.path()) && name.rfind("mask", 0) != 0 &&
+      if (entry.is_regular_file() && io::IsImageFile(entry.path()) && name.rfind("mask", 0) != 0 &&
           name.find("_gt") == std::string::npos)
         images.push_back(entry.path());
     }

@@ -1,3 +1,4 @@
+#include "indexer/io/diligent_format.h"
 #pragma once
 
 #include <cstdint>
@@ -21,7 +22,7 @@ class Fnv1a64 {
   uint64_t state_ = 0xcbf29ce484222325ull;
 };
 
-// The files ReadPhotometricSample reads from a DiLiGenT directory: filenames.txt, the light files,
+// The files io::ReadPhotometricSample reads from a DiLiGenT directory: filenames.txt, the light files,
 // mask.png, then the images (as listed, or by the reader's rule without a list). Ground-truth and
 // other side files are not inputs and are left out.
 std::vector<std::filesystem::path> SampleInputFiles(const std::filesystem::path& dir,

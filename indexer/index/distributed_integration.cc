@@ -9,6 +9,7 @@
 #include <fftw3-mpi.h>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/io/diligent_format.h"
 
 namespace textile::index {
 namespace {
@@ -103,7 +104,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   PhotometricSample sample;
   std::string cause;
   try {
-    sample = ReadPhotometricSample(path, id);
+    sample = io::ReadPhotometricSample(path, id);
     if (sample.albedo_only) cause = "albedo-only sample has no geometry to integrate";
   } catch (const SampleError& e) {
     cause = e.cause();

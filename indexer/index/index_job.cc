@@ -14,7 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "indexer/core/sample_error.h"
-#include "indexer/core/catalogue.h"
+#include "indexer/io/catalogue.h"
 #include "indexer/index/distributed_integration.h"
 #include "indexer/index/progress.h"
 #include "indexer/index/work_queue.h"
@@ -60,19 +60,19 @@ json StagesJson(const StageTimes& t, int64_t samples) {
 // Rank 0's side of the job: the store and all bookkeeping.
 class Writer {
  public:
-  Writer(store::FeatureStore* store, const Catalogue* catalogue, const JobOptions* options,
+  Writer(store::FeatureStore* store, const io::Catalogue* catalogue, const JobOptions* options,
          const std::string& job_id)
       : store_(store), catalogue_(catalogue), options_(options), job_id_(job_id),
         progress_(static_cast<int64_t>(catalogue->entries.size()), stderr,
                   std::chrono::milliseconds(static_cast<int>(options->progress_interval_s * 1000))) {}
 
-  void Fail(const CatalogueEntry& entry, const std::string& stage, const std::string& cause) {
+  void Fail(const io::CatalogueEntry& entry, const std::string& stage, const std::string& cause) {
     store_->PutError({store::SampleErrorKey(entry.id), entry.id, stage, cause, UnixMs(), job_id_});
     failures_.push_back({{"id", entry.id}, {"line", entry.line}, {"stage", stage}, {"cause", cause}});
     spdlog::warn("sample '{}' failed at {}: {}", entry.id, stage, cause);
   }
 
-  void Commit(const CatalogueEntry& entry, store::SampleRecords records, StageTimes* times) {
+  void Commit(const io::CatalogueEntry& entry, store::SampleRecords records, StageTimes* times) {
     const auto start = SteadyClock::now();
     store_->Commit(std::move(records));
     const double ms = MsSince(start);
@@ -83,7 +83,7 @@ class Writer {
 
   void OnResult(const std::string& bytes) {
     WorkResult r = WorkResult::Parse(bytes);
-    const CatalogueEntry& entry = catalogue_->entries.at(r.index);
+    const io::CatalogueEntry& entry = catalogue_->entries.at(r.index);
     bool failed = false, skipped = false;
     switch (r.status) {
       case WorkStatus::kIndexed:
@@ -119,7 +119,7 @@ class Writer {
   Progress& progress() { return progress_; }
   std::vector<WorkResult>& deferred() { return deferred_; }
 
-  json Summary(const Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
+  json Summary(const io::Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
     const int64_t failed = static_cast<int64_t>(failures_.size());
     json issues = json::array();
     for (const auto& issue : catalogue.issues)
@@ -150,7 +150,7 @@ class Writer {
 
  private:
   store::FeatureStore* store_;
-  const Catalogue* catalogue_;
+  const io::Catalogue* catalogue_;
   const JobOptions* options_;
   std::string job_id_;
   Progress progress_;
@@ -170,10 +170,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   const auto job_start = SteadyClock::now();
 
   // Every rank reads the manifest itself (it lives on the shared file system with the samples).
-  Catalogue catalogue;
+  io::Catalogue catalogue;
   std::string fatal;
   try {
-    catalogue = ReadCatalogue(options.manifest, {options.root, options.allow_outside_root});
+    catalogue = io::ReadCatalogue(options.manifest, {options.root, options.allow_outside_root});
   } catch (const std::exception& e) {
     fatal = e.what();
   }
@@ -288,7 +288,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   big.resize(num_big);
   MPI_Bcast(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm);
   for (uint64_t k = 0; k < num_big; ++k) {
-    const CatalogueEntry& entry = catalogue.entries[big[k]];
+    const io::CatalogueEntry& entry = catalogue.entries[big[k]];
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
     std::string stage = "reconstruct";
     bool failed = false;

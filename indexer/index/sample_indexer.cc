@@ -3,11 +3,12 @@
 
 #include <chrono>
 
-#include "indexer/core/gpu_maps.h"
+#include "indexer/store/gpu_maps.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/index/content_hash.h"
 #include "indexer/index/featurise.h"
 #include "indexer/store/schema.h"
+#include "indexer/io/diligent_format.h"
 
 namespace textile::index {
 namespace {
@@ -26,7 +27,7 @@ std::string OptionsFingerprint(const IndexOptions& options) {
          ";features=" + FeaturiseFingerprint();
 }
 
-store::SampleRecords BuildRecords(const CatalogueEntry& entry, const PhotometricSample& sample,
+store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const PhotometricSample& sample,
                                   const Surface& surface,
                                   const photometric::ReconstructReport& report,
                                   const std::string& content_hash, const IndexOptions& options,
@@ -38,7 +39,7 @@ store::SampleRecords BuildRecords(const CatalogueEntry& entry, const Photometric
   times->features_ms += MsSince(start);
 
   start = SteadyClock::now();
-  const GpuMaps gpu = EncodeGpuMaps(surface);
+  const store::GpuMaps gpu = store::EncodeGpuMaps(surface);
   proto::Map albedo = store::EncodeMap(gpu.albedo_rgba, "albedo", options.map_encoding);
   proto::Map normalmap = store::EncodeMap(gpu.normalmap_rgba, "normalmap", options.map_encoding);
   normalmap.set_height_scale(gpu.height_scale);
@@ -80,7 +81,7 @@ store::SampleRecords BuildRecords(const CatalogueEntry& entry, const Photometric
   return records;
 }
 
-WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOptions& options,
+WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const IndexOptions& options,
                        const std::map<std::string, std::string>& known_hashes) {
   WorkResult result;
   result.index = index;
@@ -97,7 +98,7 @@ WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOp
       }
     }
     start = SteadyClock::now();
-    const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
+    const PhotometricSample sample = io::ReadPhotometricSample(entry.path, entry.id);
     result.times.read_ms = MsSince(start);
     result.pixels = static_cast<int64_t>(sample.width()) * sample.height();
     if (options.mpi_fft_threshold > 0 && result.pixels > options.mpi_fft_threshold &&

@@ -6,7 +6,7 @@
 
 #include "indexer/core/photometric_sample.h"
 #include "indexer/core/surface.h"
-#include "indexer/core/catalogue.h"
+#include "indexer/io/catalogue.h"
 #include "indexer/index/work_result.h"
 #include "indexer/photometric/reconstruct.h"
 #include "indexer/store/map_codec.h"
@@ -29,12 +29,12 @@ std::string OptionsFingerprint(const IndexOptions& options);
 // Hash, resume check, read, reconstruct, featurise and pack one catalogue entry. Never throws for a
 // bad sample: the result says which stage failed and why. `known_hashes` (id -> stored hash) makes
 // an unchanged sample come back kSkipped; a sample above the MPI threshold comes back kDeferred.
-WorkResult IndexSample(const CatalogueEntry& entry, int64_t index, const IndexOptions& options,
+WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const IndexOptions& options,
                        const std::map<std::string, std::string>& known_hashes);
 
 // Features, GPU maps and metadata of a reconstructed surface as one sample's records (shared by the
 // serial and the distributed path). Adds features_ms and store_ms to `times`.
-store::SampleRecords BuildRecords(const CatalogueEntry& entry, const PhotometricSample& sample,
+store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const PhotometricSample& sample,
                                   const Surface& surface,
                                   const photometric::ReconstructReport& report,
                                   const std::string& content_hash, const IndexOptions& options,

@@ -31,7 +31,7 @@ enum class WorkStatus : int32_t {
 
 // What a rank returns for one catalogue entry; travels to rank 0 as bytes over MPI.
 struct WorkResult {
-  int64_t index = -1;  // into Catalogue::entries
+  int64_t index = -1;  // into io::Catalogue::entries
   WorkStatus status = WorkStatus::kFailed;
   std::string stage;
   std::string cause;

@@ -11,7 +11,7 @@ namespace textile::store {
 enum class MapEncoding { kPng, kRaw };
 MapEncoding ParseMapEncoding(const std::string& name);  // "png" | "raw"
 
-// Packs an RGBA8 image (R, G, B, A order, row 0 at the top; the GpuMaps layout) as a Map: PNG
+// Packs an RGBA8 image (R, G, B, A order, row 0 at the top; the store::GpuMaps layout) as a Map: PNG
 // (lossless, what a renderer decodes straight into a texture upload) or raw width*height*4 bytes.
 proto::Map EncodeMap(const cv::Mat& rgba, const std::string& kind, MapEncoding encoding);
 

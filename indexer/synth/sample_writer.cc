@@ -8,7 +8,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/npy.h"
+#include "indexer/io/npy.h"
 
 namespace textile::synth {
 namespace fs = std::filesystem;
@@ -82,10 +82,10 @@ void WriteSample(const fs::path& dir, const GroundTruth& truth, const std::vecto
   WriteText(dir / "light_directions.txt", directions);
   WriteText(dir / "light_intensities.txt", intensities);
   WriteImage(dir / "mask.png", cv::Mat(images[0].size(), CV_8UC1, cv::Scalar(255)));
-  WriteNpy(dir / "normal_gt.npy", truth.normal);
+  io::WriteNpy(dir / "normal_gt.npy", truth.normal);
   cv::Mat albedo = truth.albedo * options.albedo_scale;
-  WriteNpy(dir / "albedo_gt.npy", albedo);
-  WriteNpy(dir / "height_gt.npy", truth.height);
+  io::WriteNpy(dir / "albedo_gt.npy", albedo);
+  io::WriteNpy(dir / "height_gt.npy", truth.height);
 
   nlohmann::json meta = parameters;
   meta["lights"] = ToJson(lights);

@@ -1,5 +1,3 @@
-foreach(module core photometric synth features store index)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+foreach(module io photometric synth features store index)
+  add_subdirectory(${module})
 endforeach()

@@ -2,7 +2,7 @@
 # (`ctest -L features` runs this module's tests).
 foreach(name feature_vector feature_extractor reference distance rotation bad_input filter_bank brodatz tool)
   textile_add_test(NAME features_${name}_test SRCS ${name}_test.cc
-    DEPS textile::features nlohmann_json::nlohmann_json)
+    DEPS textile::features textile::photometric textile::testing nlohmann_json::nlohmann_json)
 endforeach()
 # The tool test runs the executable.
 add_dependencies(features_tool_test textile-features)

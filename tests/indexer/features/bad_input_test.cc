@@ -5,7 +5,7 @@
 
 #include "indexer/core/sample_error.h"
 #include "indexer/features/feature_extractor.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -30,7 +30,7 @@ class OddSizes : public ::testing::TestWithParam<cv::Size> {};
 
 TEST_P(OddSizes, AllVectorsFinite) {
   const cv::Size size = GetParam();
-  const Surface s = RenderTexture(RandomTexture(9), size.height, size.width, 0, "odd");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(9), size.height, size.width, 0, "odd");
   ExpectAllFinite(FeatureExtractor().Extract(s), 30);
 }
 
@@ -43,7 +43,7 @@ INSTANTIATE_TEST_SUITE_P(NonPowerOfTwoAndTiny, OddSizes,
                          });
 
 TEST(BadInput, ConstantImageHasEnergyOnlyAtDc) {
-  Surface s = RenderTexture(RandomTexture(1), 64, 64, 0, "const");
+  Surface s = testing::RenderTexture(testing::RandomTexture(1), 64, 64, 0, "const");
   s.albedo.setTo(cv::Scalar(0.5, 0.5, 0.5));
   s.normal.setTo(cv::Scalar(0, 0, 1));
   s.gradient.setTo(0);
@@ -66,7 +66,7 @@ TEST(BadInput, ConstantImageHasEnergyOnlyAtDc) {
 }
 
 TEST(BadInput, BlackImageIsDefined) {
-  Surface s = RenderTexture(RandomTexture(1), 32, 32, 0, "black");
+  Surface s = testing::RenderTexture(testing::RandomTexture(1), 32, 32, 0, "black");
   s.albedo.setTo(0);
   const auto v = FeatureExtractor().Extract(s);
   ExpectAllFinite(v, 30);
@@ -74,7 +74,7 @@ TEST(BadInput, BlackImageIsDefined) {
 }
 
 TEST(BadInput, NanAndInfPixelsAreTreatedAsMasked) {
-  const Surface clean = RenderTexture(RandomTexture(2), 64, 64, 0, "nan");
+  const Surface clean = testing::RenderTexture(testing::RandomTexture(2), 64, 64, 0, "nan");
   Surface s = clean;
   s.albedo = clean.albedo.clone();
   s.normal = clean.normal.clone();
@@ -92,7 +92,7 @@ TEST(BadInput, NanAndInfPixelsAreTreatedAsMasked) {
 }
 
 TEST(BadInput, MaskLimitsTheHistogram) {
-  Surface s = RenderTexture(RandomTexture(2), 32, 32, 0, "mask");
+  Surface s = testing::RenderTexture(testing::RandomTexture(2), 32, 32, 0, "mask");
   s.mask = cv::Mat::zeros(32, 32, CV_8UC1);
   s.mask(cv::Rect(0, 0, 10, 10)).setTo(255);
   const auto v = FeatureExtractor().Extract(s);
@@ -103,7 +103,7 @@ TEST(BadInput, MaskLimitsTheHistogram) {
 }
 
 TEST(BadInput, NoValidPixelIsASampleError) {
-  Surface s = RenderTexture(RandomTexture(2), 16, 16, 0, "allnan");
+  Surface s = testing::RenderTexture(testing::RandomTexture(2), 16, 16, 0, "allnan");
   s.albedo.setTo(cv::Scalar(NAN, NAN, NAN));
   try {
     FeatureExtractor().Extract(s);
@@ -114,13 +114,13 @@ TEST(BadInput, NoValidPixelIsASampleError) {
 }
 
 TEST(BadInput, TooSmallOrEmptyIsASampleError) {
-  EXPECT_THROW(FeatureExtractor().Extract(RenderTexture(RandomTexture(2), 3, 8, 0, "tiny")),
+  EXPECT_THROW(FeatureExtractor().Extract(testing::RenderTexture(testing::RandomTexture(2), 3, 8, 0, "tiny")),
                SampleError);
   EXPECT_THROW(FeatureExtractor().Extract(Surface{}), SampleError);
 }
 
 TEST(BadInput, AlbedoOnlySurfaceGivesAlbedoOnly) {
-  Surface s = RenderTexture(RandomTexture(2), 32, 32, 0, "photo");
+  Surface s = testing::RenderTexture(testing::RandomTexture(2), 32, 32, 0, "photo");
   s.has_geometry = false;
   const auto v = FeatureExtractor().Extract(s);
   ExpectAllFinite(v, 10);

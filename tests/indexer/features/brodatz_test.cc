@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "indexer/core/photometric_sample.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/filter_spec.h"
@@ -39,7 +39,7 @@ const std::vector<Image>& Images() {
         std::smatch m;
         const std::string fname = file.path().filename().string();
         if (!std::regex_match(fname, m, name)) continue;
-        const PhotometricSample sample = ReadPhotometricSample(file.path(), fname);
+        const PhotometricSample sample = io::ReadPhotometricSample(file.path(), fname);
         Surface s;
         s.id = fname;
         s.albedo = sample.images.at(0);

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -13,7 +13,7 @@ TEST(FeatureExtractor, SharedAcrossThreadsGivesIdenticalVectors) {
   const FeatureExtractor extractor;
   std::vector<Surface> surfaces;
   for (int i = 0; i < 4; ++i)
-    surfaces.push_back(RenderTexture(RandomTexture(20 + i), 72, 56 + 2 * i, 0, "t"));
+    surfaces.push_back(testing::RenderTexture(testing::RandomTexture(20 + i), 72, 56 + 2 * i, 0, "t"));
   std::vector<std::vector<FeatureVector>> parallel(surfaces.size());
   {
     std::vector<std::thread> threads;  // new sizes: filter sets and plans built concurrently
@@ -29,7 +29,7 @@ TEST(FeatureExtractor, SharedAcrossThreadsGivesIdenticalVectors) {
 }
 
 TEST(FeatureExtractor, SubsetKeepsTheRequestedOrderAndSkipsMissingData) {
-  Surface s = RenderTexture(RandomTexture(1), 32, 32, 0, "t");
+  Surface s = testing::RenderTexture(testing::RandomTexture(1), 32, 32, 0, "t");
   s.has_geometry = false;
   EXPECT_EQ(FeatureExtractor::AvailableDataTypes(s), std::vector<DataType>{DataType::kAlbedo});
   const DataType data[] = {DataType::kGradient, DataType::kAlbedo};
@@ -42,7 +42,7 @@ TEST(FeatureExtractor, SubsetKeepsTheRequestedOrderAndSkipsMissingData) {
 }
 
 TEST(FeatureExtractor, SubsetEqualsTheFullRun) {
-  const Surface s = RenderTexture(RandomTexture(2), 40, 40, 0, "t");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(2), 40, 40, 0, "t");
   const auto all = FeatureExtractor().Extract(s);
   const Method methods[] = {Method::kMr4};
   const DataType data[] = {DataType::kNormal};
@@ -55,7 +55,7 @@ TEST(FeatureExtractor, SubsetEqualsTheFullRun) {
 }
 
 TEST(FeatureExtractor, WindowOptionChangesOnlyFilterBanks) {
-  const Surface s = RenderTexture(RandomTexture(3), 48, 48, 0, "t");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(3), 48, 48, 0, "t");
   ExtractorOptions thesis;
   thesis.window = Window::kNone;
   const auto a = FeatureExtractor().Extract(s), b = FeatureExtractor(thesis).Extract(s);
@@ -72,7 +72,7 @@ TEST(FeatureExtractor, WindowOptionChangesOnlyFilterBanks) {
 TEST(FeatureExtractor, NormalChannelsOfAHeightFieldAreLongitudinal) {
   // n_x, n_y of a height field form a gradient (curl-free) field: its energy lies along the wave
   // vectors, so n_t carries almost nothing.
-  const Surface s = RenderTexture(RandomTexture(4), 64, 64, 0, "t");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(4), 64, 64, 0, "t");
   const Method methods[] = {Method::kRing};
   const DataType data[] = {DataType::kNormal};
   const auto v = FeatureExtractor().Extract(s, data, methods);

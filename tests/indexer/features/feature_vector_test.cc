@@ -7,7 +7,7 @@
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -22,7 +22,7 @@ TEST(FeatureVector, NamesRoundTrip) {
 
 // Vector lengths do not depend on the image size; 96 x 96 keeps each test process short.
 const std::vector<FeatureVector>& Full() {
-  static const auto v = FeatureExtractor().Extract(RenderTexture(RandomTexture(3), 96, 96, 0, "s"));
+  static const auto v = FeatureExtractor().Extract(testing::RenderTexture(testing::RandomTexture(3), 96, 96, 0, "s"));
   return v;
 }
 
@@ -156,9 +156,9 @@ double ReadmeDistance(const nlohmann::json& a, const nlohmann::json& b, double* 
 
 TEST(FeatureJson, ReadmeRecipeReproducesTheLibraryDistance) {
   const FeatureExtractor extractor;
-  const ProceduralTexture tex = RandomTexture(8);
-  const auto a = extractor.Extract(RenderTexture(tex, 96, 96, 41, "a"));
-  const auto b = extractor.Extract(RenderTexture(tex, 96, 96, 0, "b"));
+  const testing::ProceduralTexture tex = testing::RandomTexture(8);
+  const auto a = extractor.Extract(testing::RenderTexture(tex, 96, 96, 41, "a"));
+  const auto b = extractor.Extract(testing::RenderTexture(tex, 96, 96, 0, "b"));
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     double rotation = 0;

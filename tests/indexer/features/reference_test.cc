@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "indexer/features/feature_extractor.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -17,7 +17,7 @@ class ParsevalMatchesReference : public ::testing::TestWithParam<Param> {};
 
 TEST_P(ParsevalMatchesReference, WithinOnePpmPerElement) {
   const auto [method, size] = GetParam();
-  const Surface s = RenderTexture(RandomTexture(11), size.height, size.width, 13, "ref");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(11), size.height, size.width, 13, "ref");
   const FeatureExtractor extractor;
   const Method methods[] = {method};
   const auto fast = extractor.Extract(s, kAllDataTypes, methods);

@@ -9,7 +9,7 @@
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/filter_spec.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -30,10 +30,10 @@ const std::vector<std::vector<std::vector<FeatureVector>>>& Features() {
     const FeatureExtractor extractor;
     std::vector<std::vector<std::vector<FeatureVector>>> out(kTextures);
     for (int t = 0; t < kTextures; ++t) {
-      const ProceduralTexture tex = RandomTexture(100 + t);
-      out[t].push_back(extractor.Extract(RenderTexture(tex, kSize, kSize, 0, "t")));
+      const testing::ProceduralTexture tex = testing::RandomTexture(100 + t);
+      out[t].push_back(extractor.Extract(testing::RenderTexture(tex, kSize, kSize, 0, "t")));
       for (double a : kAngles)
-        out[t].push_back(extractor.Extract(RenderTexture(tex, kSize, kSize, a, "t")));
+        out[t].push_back(extractor.Extract(testing::RenderTexture(tex, kSize, kSize, a, "t")));
     }
     return out;
   }();
@@ -126,7 +126,7 @@ constexpr Method kInvariant[] = {Method::kHistogram, Method::kRing, Method::kSch
 
 TEST(InvariantMethods, ExactUnderNinetyDegreeTurn) {
   const FeatureExtractor extractor;
-  const Surface s = RenderTexture(RandomTexture(5), 96, 96, 0, "s");
+  const Surface s = testing::RenderTexture(testing::RandomTexture(5), 96, 96, 0, "s");
   const auto a = extractor.Extract(s, kAllDataTypes, kInvariant);
   const auto b = extractor.Extract(Rotate90(s), kAllDataTypes, kInvariant);
   ASSERT_EQ(a.size(), b.size());
@@ -169,19 +169,19 @@ namespace textile::features {
 namespace {
 
 // The sign convention agrees with OpenCV's: getRotationMatrix2D(+theta) turns an image
-// counter-clockwise on screen, which RenderTexture(+theta) reproduces exactly, and the wedge
+// counter-clockwise on screen, which testing::RenderTexture(+theta) reproduces exactly, and the wedge
 // estimate of the resampled image against the original is +theta.
 TEST(RotationConvention, MatchesOpenCvCounterClockwise) {
-  const ProceduralTexture tex = RandomTexture(42);
-  const Surface base = RenderTexture(tex, 192, 192, 0, "b");
+  const testing::ProceduralTexture tex = testing::RandomTexture(42);
+  const Surface base = testing::RenderTexture(tex, 192, 192, 0, "b");
   cv::Mat warped;
   const cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(95.5f, 95.5f), 23, 1.0);
   cv::warpAffine(base.albedo, warped, m, base.albedo.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   const cv::Rect centre(48, 48, 96, 96);
   const double plus =
-      cv::norm(warped(centre), RenderTexture(tex, 192, 192, 23, "p").albedo(centre));
+      cv::norm(warped(centre), testing::RenderTexture(tex, 192, 192, 23, "p").albedo(centre));
   const double minus =
-      cv::norm(warped(centre), RenderTexture(tex, 192, 192, -23, "m").albedo(centre));
+      cv::norm(warped(centre), testing::RenderTexture(tex, 192, 192, -23, "m").albedo(centre));
   EXPECT_LT(plus, 0.2 * minus);
 
   Surface query = base;

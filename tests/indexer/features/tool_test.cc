@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/npy.h"
+#include "indexer/io/npy.h"
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_json.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -23,9 +23,9 @@ class Tool : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("textile_features_tool_" + std::to_string(::getpid()));
     fs::create_directories(dir_ / "maps");
-    const Surface s = RenderTexture(RandomTexture(4), 48, 40, 0, "maps");
-    WriteNpy(dir_ / "maps" / "albedo.npy", s.albedo);
-    WriteNpy(dir_ / "maps" / "normal.npy", s.normal);  // gradient.npy absent: derived
+    const Surface s = testing::RenderTexture(testing::RandomTexture(4), 48, 40, 0, "maps");
+    io::WriteNpy(dir_ / "maps" / "albedo.npy", s.albedo);
+    io::WriteNpy(dir_ / "maps" / "normal.npy", s.normal);  // gradient.npy absent: derived
     cv::Mat bgr;
     s.albedo.convertTo(bgr, CV_8UC3, 255);
     cv::imwrite((dir_ / "photo.png").string(), bgr);

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "indexer/core/sample_error.h"
-#include "tests/indexer/index/test_catalogue.h"
+#include "tests/testing/test_catalogue.h"
 
 namespace textile::index {
 namespace {

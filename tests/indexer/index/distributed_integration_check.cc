@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "indexer/index/distributed_integration.h"
+#include "indexer/io/diligent_format.h"
 
 int main(int argc, char** argv) {
   int provided = 0;
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
     const textile::Surface dist = textile::index::DistributedReconstruct(
         argv[1], "check", options, MPI_COMM_WORLD, &dist_report);
     if (rank == 0) {
-      const auto sample = textile::ReadPhotometricSample(argv[1], "check");
+      const auto sample = textile::io::ReadPhotometricSample(argv[1], "check");
       const textile::Surface serial = textile::photometric::Reconstruct(sample, options, &serial_report);
       double lo, hi;
       cv::minMaxLoc(serial.height, &lo, &hi);

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/indexer/index/mpi_test_util.h"
-#include "tests/indexer/index/test_catalogue.h"
+#include "tests/testing/mpi_test_util.h"
+#include "tests/testing/test_catalogue.h"
 
 namespace textile::index {
 namespace {

@@ -17,8 +17,8 @@
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
-#include "tests/indexer/index/mpi_test_util.h"
-#include "tests/indexer/index/test_catalogue.h"
+#include "tests/testing/mpi_test_util.h"
+#include "tests/testing/test_catalogue.h"
 
 namespace textile::index {
 namespace {

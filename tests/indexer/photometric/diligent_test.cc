@@ -4,7 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "indexer/core/npy.h"
+#include "indexer/io/npy.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/photometric_stereo.h"
 
@@ -25,8 +26,8 @@ struct Errors {
 
 Errors Measure(const fs::path& dir) {
   const std::string name = dir.filename().string();
-  const PhotometricSample sample = ReadPhotometricSample(dir, name);
-  const cv::Mat gt = ReadNpy(dir / "normal_gt.npy");
+  const PhotometricSample sample = io::ReadPhotometricSample(dir, name);
+  const cv::Mat gt = io::ReadNpy(dir / "normal_gt.npy");
   PsOptions options;
   const double ls = MeanAngularErrorDeg(SolvePhotometricStereo(sample, options).normal, gt, sample.mask);
   options.method = PsMethod::kRobust;

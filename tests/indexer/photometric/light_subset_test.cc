@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "indexer/photometric/photometric_stereo.h"
-#include "tests/indexer/photometric/synthetic_capture.h"
+#include "tests/testing/synthetic_capture.h"
 
 namespace textile::photometric {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
-#include "tests/indexer/photometric/synthetic_capture.h"
+#include "tests/testing/synthetic_capture.h"
 
 namespace textile::photometric {
 namespace {

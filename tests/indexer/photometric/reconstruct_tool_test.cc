@@ -8,9 +8,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "indexer/core/npy.h"
-#include "indexer/core/photometric_sample_writer.h"
-#include "tests/indexer/photometric/synthetic_capture.h"
+#include "indexer/io/npy.h"
+#include "indexer/io/diligent_format.h"
+#include "tests/testing/synthetic_capture.h"
 
 namespace textile {
 namespace {
@@ -41,7 +41,7 @@ class ReconstructTool : public ::testing::Test {
     fs::create_directories(sample_);
     textile::testing::Heightfield field;
     const auto capture = textile::testing::Capture(field, textile::testing::RingOfLights(4, 40), {});
-    WritePhotometricSample(sample_, capture);
+    io::WritePhotometricSample(sample_, capture);
     out_ = root_ / "out";
   }
   void TearDown() override { fs::remove_all(root_); }
@@ -57,7 +57,7 @@ TEST_F(ReconstructTool, WritesEveryMapAndASummary) {
     EXPECT_TRUE(fs::exists(out_ / name)) << name;
   EXPECT_NE(run.output.find("4 lights"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("condition"), std::string::npos);
-  const cv::Mat normal = ReadNpy(out_ / "normal.npy");
+  const cv::Mat normal = io::ReadNpy(out_ / "normal.npy");
   EXPECT_EQ(normal.channels(), 3);
   EXPECT_NEAR(cv::norm(normal.at<cv::Vec3f>(10, 10)), 1.0, 1e-5);
   const cv::Mat normalmap = cv::imread((out_ / "normalmap.png").string(), cv::IMREAD_UNCHANGED);

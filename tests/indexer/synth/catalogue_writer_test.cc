@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "indexer/core/npy.h"
-#include "indexer/core/photometric_sample.h"
-#include "tests/indexer/synth/synth_test_util.h"
+#include "indexer/io/npy.h"
+#include "indexer/io/diligent_format.h"
+#include "tests/testing/synth_test_util.h"
 
 namespace textile::synth {
 namespace {
@@ -36,8 +36,8 @@ struct WrittenSample {
 };
 
 WrittenSample ReadWritten(const fs::path& d, const std::string& id) {
-  return {ReadPhotometricSample(d, id), ReadNpy(d / "normal_gt.npy"), ReadNpy(d / "albedo_gt.npy"),
-          ReadNpy(d / "height_gt.npy"),
+  return {io::ReadPhotometricSample(d, id), io::ReadNpy(d / "normal_gt.npy"), io::ReadNpy(d / "albedo_gt.npy"),
+          io::ReadNpy(d / "height_gt.npy"),
           nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>()};
 }
 
@@ -101,7 +101,7 @@ TEST_F(SynthCatalogue, ManifestListsEverySampleWithItsClass) {
 
 TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
   for (const CatalogueEntry& e : summary_.entries) {
-    const PhotometricSample s = ReadPhotometricSample(dir_ / e.path, e.id);
+    const PhotometricSample s = io::ReadPhotometricSample(dir_ / e.path, e.id);
     ASSERT_EQ(s.num_lights(), 4) << e.id;
     EXPECT_EQ(s.width(), 48);
     EXPECT_EQ(s.height(), 48);
@@ -129,9 +129,9 @@ TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
 
 TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
   for (const CatalogueEntry& e : summary_.entries) {
-    const cv::Mat n = ReadNpy(dir_ / e.path / "normal_gt.npy"),
-                  h = ReadNpy(dir_ / e.path / "height_gt.npy");
-    const cv::Mat a = ReadNpy(dir_ / e.path / "albedo_gt.npy");
+    const cv::Mat n = io::ReadNpy(dir_ / e.path / "normal_gt.npy"),
+                  h = io::ReadNpy(dir_ / e.path / "height_gt.npy");
+    const cv::Mat a = io::ReadNpy(dir_ / e.path / "albedo_gt.npy");
     ASSERT_EQ(n.type(), CV_32FC3);
     ASSERT_EQ(h.type(), CV_32FC1);
     ASSERT_EQ(a.type(), CV_32FC3);

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/indexer/synth/synth_test_util.h"
+#include "tests/testing/synth_test_util.h"
 
 namespace textile::synth {
 namespace {

@@ -1,4 +1,4 @@
-#include "indexer/core/catalogue.h"
+#include "indexer/io/catalogue.h"
 
 #include <fstream>
 #include <set>
@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace textile {
+namespace textile::io {
 namespace fs = std::filesystem;
 
 bool IsInsideRoot(const fs::path& path, const fs::path& root) {
@@ -79,4 +79,4 @@ Catalogue ReadCatalogue(const fs::path& manifest, const CatalogueOptions& option
   return catalogue;
 }
 
-}  // namespace textile
+}  // namespace textile::io

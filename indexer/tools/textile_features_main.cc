@@ -10,13 +10,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "indexer/core/catalogue.h"
+#include "indexer/io/catalogue.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/core/timing.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
 #include "indexer/features/filter_drawing.h"
-#include "indexer/features/surface_from_path.h"
+#include "indexer/photometric/surface_from_path.h"
 
 namespace fs = std::filesystem;
 using namespace textile;
@@ -82,9 +82,9 @@ int main(int argc, char** argv) {
   }
   if (!manifest.empty()) {
     try {
-      const Catalogue catalogue = ReadCatalogue(manifest);
-      for (const CatalogueEntry& entry : catalogue.entries) inputs.push_back({entry.id, entry.path});
-      for (const CatalogueIssue& issue : catalogue.issues)
+      const io::Catalogue catalogue = io::ReadCatalogue(manifest);
+      for (const io::CatalogueEntry& entry : catalogue.entries) inputs.push_back({entry.id, entry.path});
+      for (const io::CatalogueIssue& issue : catalogue.issues)
         errors.push_back(manifest + " line " + std::to_string(issue.line) + ": " +
                          (issue.sample.empty() ? "" : "sample '" + issue.sample + "': ") + issue.cause);
     } catch (const std::exception& e) {
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   for (size_t done = 0; done < inputs.size(); ++done) {
     const Input& input = inputs[done];
     try {
-      const Surface surface = SurfaceFromPath(input.path, input.id, reconstruct);
+      const Surface surface = photometric::SurfaceFromPath(input.path, input.id, reconstruct);
       for (const FeatureVector& fv : extractor.Extract(surface, data_types, methods)) {
         out << ToJson(fv, with_raw).dump() << "\n";
         ++written;

@@ -1,4 +1,4 @@
-#include "indexer/core/npy.h"
+#include "indexer/io/npy.h"
 
 #include <fstream>
 #include <regex>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace textile {
+namespace textile::io {
 namespace {
 
 std::runtime_error NpyError(const std::filesystem::path& path, const std::string& cause) {
@@ -103,4 +103,4 @@ cv::Mat ReadNpy(const std::filesystem::path& path) {
   return out;
 }
 
-}  // namespace textile
+}  // namespace textile::io

@@ -4,7 +4,7 @@
 
 #include "indexer/core/surface.h"
 
-namespace textile {
+namespace textile::store {
 
 // The GPU form of a surface (SPEC §1), RGBA8 in R, G, B, A order, row 0 at the top.
 struct GpuMaps {
@@ -20,4 +20,4 @@ GpuMaps EncodeGpuMaps(const Surface& surface);
 // Converts an RGBA Mat (R, G, B, A order) to OpenCV's BGRA for cv::imwrite, and back.
 cv::Mat RgbaToBgra(const cv::Mat& rgba);
 
-}  // namespace textile
+}  // namespace textile::store

@@ -1,11 +1,11 @@
-#include "indexer/core/gpu_maps.h"
+#include "indexer/store/gpu_maps.h"
 
 #include <algorithm>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
-namespace textile {
+namespace textile::store {
 namespace {
 
 float Percentile(const cv::Mat& values, const cv::Mat& mask, double fraction) {
@@ -64,4 +64,4 @@ cv::Mat RgbaToBgra(const cv::Mat& rgba) {
   return bgra;
 }
 
-}  // namespace textile
+}  // namespace textile::store

@@ -4,7 +4,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace textile {
+namespace textile::io {
 
 // NumPy .npy (format 1.0) for float maps: float32, row-major H x W x C (DESIGN.md, Formats).
 // A single-channel Mat is written as H x W, a multi-channel one as H x W x C.
@@ -14,4 +14,4 @@ void WriteNpy(const std::filesystem::path& path, const cv::Mat& mat);
 // Throws std::runtime_error naming the file on anything else.
 cv::Mat ReadNpy(const std::filesystem::path& path);
 
-}  // namespace textile
+}  // namespace textile::io

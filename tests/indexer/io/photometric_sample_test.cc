@@ -1,4 +1,4 @@
-#include "indexer/core/photometric_sample.h"
+#include "indexer/io/diligent_format.h"
 
 #include <filesystem>
 #include <fstream>
@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/photometric_sample_writer.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/core/sample_error.h"
 
 namespace textile {
@@ -34,7 +34,7 @@ class SampleDir : public ::testing::Test {
 
   void ExpectErrorContaining(const std::string& text) {
     try {
-      ReadPhotometricSample(dir_, "s1");
+      io::ReadPhotometricSample(dir_, "s1");
       FAIL() << "expected SampleError containing '" << text << "'";
     } catch (const SampleError& e) {
       EXPECT_EQ(e.sample(), "s1");
@@ -46,7 +46,7 @@ class SampleDir : public ::testing::Test {
 };
 
 TEST_F(SampleDir, ReadsSixteenBitGreyAsLinearRgb) {
-  const PhotometricSample s = ReadPhotometricSample(dir_, "s1");
+  const PhotometricSample s = io::ReadPhotometricSample(dir_, "s1");
   ASSERT_EQ(s.num_lights(), 3);
   EXPECT_EQ(s.width(), 8);
   EXPECT_EQ(s.height(), 6);
@@ -100,7 +100,7 @@ TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
   const fs::path path = fs::temp_directory_path() / "textile_plain.png";
   cv::Mat bgr(4, 5, CV_8UC3, cv::Scalar(10, 20, 30));
   cv::imwrite(path.string(), bgr);
-  const PhotometricSample s = ReadPhotometricSample(path, "plain");
+  const PhotometricSample s = io::ReadPhotometricSample(path, "plain");
   EXPECT_TRUE(s.albedo_only);
   ASSERT_EQ(s.images.size(), 1u);
   // R, G, B order: the red channel is the BGR image's third.
@@ -109,13 +109,13 @@ TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
 }
 
 TEST(PhotometricSample, MissingPathIsAnError) {
-  EXPECT_THROW(ReadPhotometricSample("/nonexistent/textile", "x"), SampleError);
+  EXPECT_THROW(io::ReadPhotometricSample("/nonexistent/textile", "x"), SampleError);
 }
 
 TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
   const fs::path ball = "../shared/data/diligent/ballPNG";
   if (!fs::exists(ball)) GTEST_SKIP() << "../shared data absent";
-  const PhotometricSample s = ReadPhotometricSample(ball, "ball");
+  const PhotometricSample s = io::ReadPhotometricSample(ball, "ball");
   EXPECT_EQ(s.num_lights(), 96);
   EXPECT_EQ(s.width(), 612);
   EXPECT_EQ(s.height(), 512);
@@ -142,8 +142,8 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
   s.mask.at<uchar>(0, 0) = 0;
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "textile_writer_rt";
   std::filesystem::remove_all(dir);
-  WritePhotometricSample(dir, s);
-  const PhotometricSample back = ReadPhotometricSample(dir, "rt");
+  io::WritePhotometricSample(dir, s);
+  const PhotometricSample back = io::ReadPhotometricSample(dir, "rt");
   ASSERT_EQ(back.num_lights(), 3);
   EXPECT_NEAR(back.images[2].at<cv::Vec3f>(1, 1)[0], 0.3, 1.0 / 65535);
   EXPECT_NEAR(back.light_intensities[1][2], 2.0, 1e-9);
@@ -173,7 +173,7 @@ TEST_P(ImageFormats, ReadsAsLinearRgb) {
   cv::Mat image(4, 5, f.type, cv::Scalar::all(0.25 * f.full_scale));
   if (image.channels() == 3) image.setTo(cv::Scalar(0.1 * f.full_scale, 0.2 * f.full_scale, 0.3 * f.full_scale));
   ASSERT_TRUE(cv::imwrite(path.string(), image));
-  const cv::Mat rgb = ReadLinearImage(path, "fmt");
+  const cv::Mat rgb = io::ReadLinearImage(path, "fmt");
   ASSERT_EQ(rgb.type(), CV_32FC3);
   const cv::Vec3f v = rgb.at<cv::Vec3f>(2, 3);
   if (image.channels() == 1) {

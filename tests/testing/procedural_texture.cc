@@ -1,9 +1,9 @@
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 #include <cmath>
 #include <random>
 
-namespace textile::features {
+namespace textile::testing {
 
 ProceduralTexture RandomTexture(uint32_t seed, int waves) {
   std::mt19937 rng(seed);
@@ -83,4 +83,4 @@ Surface RenderTexture(const ProceduralTexture& t, int rows, int cols, double rot
   return s;
 }
 
-}  // namespace textile::features
+}  // namespace textile::testing

@@ -1,4 +1,4 @@
-#include "indexer/core/npy.h"
+#include "indexer/io/npy.h"
 
 #include <filesystem>
 
@@ -11,8 +11,8 @@ TEST(Npy, RoundTripsThreeChannels) {
   cv::Mat m(5, 7, CV_32FC3);
   cv::randu(m, -3.0, 3.0);
   const auto path = std::filesystem::temp_directory_path() / "textile_npy_test.npy";
-  WriteNpy(path, m);
-  const cv::Mat back = ReadNpy(path);
+  io::WriteNpy(path, m);
+  const cv::Mat back = io::ReadNpy(path);
   ASSERT_EQ(back.rows, 5);
   ASSERT_EQ(back.cols, 7);
   ASSERT_EQ(back.channels(), 3);
@@ -23,7 +23,7 @@ TEST(Npy, RoundTripsThreeChannels) {
 TEST(Npy, HeaderIsAlignedTo64Bytes) {
   cv::Mat m = cv::Mat::ones(3, 4, CV_32FC1);
   const auto path = std::filesystem::temp_directory_path() / "textile_npy_align.npy";
-  WriteNpy(path, m);
+  io::WriteNpy(path, m);
   EXPECT_EQ((std::filesystem::file_size(path) - 3 * 4 * 4) % 64, 0u);
   std::filesystem::remove(path);
 }
@@ -31,16 +31,16 @@ TEST(Npy, HeaderIsAlignedTo64Bytes) {
 TEST(Npy, RejectsTruncatedFile) {
   cv::Mat m = cv::Mat::ones(30, 40, CV_32FC1);
   const auto path = std::filesystem::temp_directory_path() / "textile_npy_trunc.npy";
-  WriteNpy(path, m);
+  io::WriteNpy(path, m);
   std::filesystem::resize_file(path, 200);
-  EXPECT_THROW(ReadNpy(path), std::runtime_error);
+  EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
   std::filesystem::remove(path);
 }
 
 TEST(Npy, ReadsDiligentGroundTruthWhenPresent) {
   const std::filesystem::path gt = "../shared/data/diligent/ballPNG/normal_gt.npy";
   if (!std::filesystem::exists(gt)) GTEST_SKIP() << "../shared data absent";
-  const cv::Mat n = ReadNpy(gt);
+  const cv::Mat n = io::ReadNpy(gt);
   EXPECT_EQ(n.rows, 512);
   EXPECT_EQ(n.cols, 612);
   EXPECT_EQ(n.channels(), 3);

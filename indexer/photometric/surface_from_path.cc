@@ -1,24 +1,23 @@
-#include "indexer/features/surface_from_path.h"
+#include "indexer/photometric/surface_from_path.h"
 
 #include <cmath>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/npy.h"
-#include "indexer/core/photometric_sample.h"
+#include "indexer/io/npy.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/reconstruct.h"
 
-namespace textile::features {
+namespace textile::photometric {
 namespace fs = std::filesystem;
 namespace {
 
-using photometric::kMaxSlope;
 
 cv::Mat ReadMap(const fs::path& path, const std::string& id, int channels) {
   cv::Mat m;
   try {
-    m = ReadNpy(path);
+    m = io::ReadNpy(path);
   } catch (const std::exception& e) {
     throw SampleError(id, e.what());
   }
@@ -67,7 +66,7 @@ Surface FromMaps(const fs::path& dir, const std::string& id) {
 Surface SurfaceFromPath(const fs::path& path, const std::string& id,
                         const photometric::ReconstructOptions& options) {
   if (fs::is_directory(path) && fs::exists(path / "albedo.npy")) return FromMaps(path, id);
-  PhotometricSample sample = ReadPhotometricSample(path, id);
+  PhotometricSample sample = io::ReadPhotometricSample(path, id);
   if (!sample.albedo_only) return photometric::Reconstruct(sample, options);
   Surface s;
   s.id = id;
@@ -77,4 +76,4 @@ Surface SurfaceFromPath(const fs::path& path, const std::string& id,
   return s;
 }
 
-}  // namespace textile::features
+}  // namespace textile::photometric

@@ -6,7 +6,7 @@
 
 #include "indexer/core/surface.h"
 
-namespace textile::features {
+namespace textile::testing {
 
 // Exact synthetic textures for tests and benchmarks: sums of oriented sinusoids with random wave
 // vectors, for the height and for the albedo. Rotating one by theta is exact (the wave vectors
@@ -34,4 +34,4 @@ ProceduralTexture RandomTexture(uint32_t seed, int waves = 5);
 Surface RenderTexture(const ProceduralTexture& texture, int rows, int cols, double rotation_deg,
                       const std::string& id);
 
-}  // namespace textile::features
+}  // namespace textile::testing

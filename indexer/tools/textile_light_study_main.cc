@@ -12,7 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/line_chart.h"
-#include "indexer/core/npy.h"
+#include "indexer/io/diligent_format.h"
+#include "indexer/io/npy.h"
 #include "indexer/core/timing.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/light_subset.h"
@@ -44,8 +45,8 @@ int main(int argc, char** argv) {
     const std::string id = fs::path(path).filename().empty() ? fs::path(path).parent_path().filename().string()
                                                              : fs::path(path).filename().string();
     try {
-      const PhotometricSample sample = ReadPhotometricSample(path, id);
-      const cv::Mat gt = ReadNpy(fs::path(path) / "normal_gt.npy");
+      const PhotometricSample sample = io::ReadPhotometricSample(path, id);
+      const cv::Mat gt = io::ReadNpy(fs::path(path) / "normal_gt.npy");
       for (photometric::PsMethod method : {photometric::PsMethod::kLeastSquares, photometric::PsMethod::kRobust}) {
         ChartSeries error{id + " " + photometric::ToString(method), {}, {}, ChartColour(colour)};
         ChartSeries speed = error;

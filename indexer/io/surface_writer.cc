@@ -1,4 +1,4 @@
-#include "indexer/photometric/surface_writer.h"
+#include "indexer/io/surface_writer.h"
 
 #include <stdexcept>
 
@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/gpu_maps.h"
-#include "indexer/core/npy.h"
+#include "indexer/store/gpu_maps.h"
+#include "indexer/io/npy.h"
 
-namespace textile::photometric {
+namespace textile::io {
 namespace fs = std::filesystem;
 
 void WriteSurface(const Surface& surface, const fs::path& dir) {
@@ -27,9 +27,9 @@ void WriteSurface(const Surface& surface, const fs::path& dir) {
     WriteNpy(staging / "height.npy", surface.height);
     names.insert(names.end(), {"normal.npy", "p.npy", "q.npy", "gradient.npy", "height.npy"});
   }
-  const GpuMaps maps = EncodeGpuMaps(surface);
-  if (!cv::imwrite((staging / "albedo.png").string(), RgbaToBgra(maps.albedo_rgba)) ||
-      !cv::imwrite((staging / "normalmap.png").string(), RgbaToBgra(maps.normalmap_rgba)))
+  const store::GpuMaps maps = store::EncodeGpuMaps(surface);
+  if (!cv::imwrite((staging / "albedo.png").string(), store::RgbaToBgra(maps.albedo_rgba)) ||
+      !cv::imwrite((staging / "normalmap.png").string(), store::RgbaToBgra(maps.normalmap_rgba)))
     throw std::runtime_error("cannot write PNG maps in " + staging.string());
   // How to read the 8-bit maps back into physical units.
   std::ofstream(staging / "maps.json")
@@ -47,4 +47,4 @@ void WriteSurface(const Surface& surface, const fs::path& dir) {
   fs::remove_all(staging);
 }
 
-}  // namespace textile::photometric
+}  // namespace textile::io

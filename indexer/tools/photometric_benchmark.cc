@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "indexer/core/photometric_sample_writer.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/photometric/reconstruct.h"
 
 namespace textile::photometric {
@@ -46,8 +46,8 @@ void BM_Read(benchmark::State& state) {
   cv::setNumThreads(1);
   const PhotometricSample s = MakeSample(static_cast<int>(state.range(0)));
   const fs::path dir = fs::temp_directory_path() / ("textile_bench_read_" + std::to_string(state.range(0)));
-  WritePhotometricSample(dir, s);
-  for (auto _ : state) benchmark::DoNotOptimize(ReadPhotometricSample(dir, "bench"));
+  io::WritePhotometricSample(dir, s);
+  for (auto _ : state) benchmark::DoNotOptimize(io::ReadPhotometricSample(dir, "bench"));
   fs::remove_all(dir);
 }
 

@@ -7,7 +7,7 @@
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
-#include "indexer/features/procedural_texture.h"
+#include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
 namespace {
@@ -15,7 +15,7 @@ namespace {
 constexpr int kSize = 512;
 
 const Surface& Sample() {
-  static const Surface s = RenderTexture(RandomTexture(7), kSize, kSize, 0, "bench");
+  static const Surface s = testing::RenderTexture(testing::RandomTexture(7), kSize, kSize, 0, "bench");
   return s;
 }
 
@@ -45,7 +45,7 @@ void BM_Distance(benchmark::State& state) {
   const DataType d[] = {DataType::kAlbedo};
   const FeatureVector a = extractor.Extract(Sample(), d, m)[0];
   const FeatureVector b =
-      extractor.Extract(RenderTexture(RandomTexture(8), kSize, kSize, 0, "b"), d, m)[0];
+      extractor.Extract(testing::RenderTexture(testing::RandomTexture(8), kSize, kSize, 0, "b"), d, m)[0];
   for (auto _ : state) benchmark::DoNotOptimize(OffsetInvariantDistance(a, b));
   state.SetLabel(ToString(m[0]));
 }

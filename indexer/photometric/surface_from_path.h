@@ -3,13 +3,14 @@
 #include <filesystem>
 #include <string>
 
+#include "indexer/io/diligent_format.h"
 #include "indexer/core/surface.h"
 #include "indexer/photometric/reconstruct.h"
 
-namespace textile::features {
+namespace textile::photometric {
 
 // Reads one sample for textile-features; throws SampleError naming `id` on any bad input.
-//  - A plain image file: an albedo-only surface (ReadPhotometricSample's images[0]).
+//  - A plain image file: an albedo-only surface (io::ReadPhotometricSample's images[0]).
 //  - A directory holding reconstructed maps: albedo.npy (H x W x 3, required), normal.npy
 //    (H x W x 3) and gradient.npy (H x W; derived from the normals when absent), optional
 //    mask.png.
@@ -17,4 +18,4 @@ namespace textile::features {
 Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id,
                         const photometric::ReconstructOptions& options = {});
 
-}  // namespace textile::features
+}  // namespace textile::photometric

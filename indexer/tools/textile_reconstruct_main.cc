@@ -11,13 +11,14 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "indexer/core/catalogue.h"
+#include "indexer/io/catalogue.h"
 #include "indexer/core/timing.h"
-#include "indexer/core/npy.h"
+#include "indexer/io/diligent_format.h"
+#include "indexer/io/npy.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/reconstruct.h"
-#include "indexer/photometric/surface_writer.h"
+#include "indexer/io/surface_writer.h"
 
 namespace fs = std::filesystem;
 using namespace textile;
@@ -34,13 +35,13 @@ struct Entry {
 nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
                               const photometric::ReconstructOptions& options, bool print) {
   auto start = SteadyClock::now();
-  const PhotometricSample sample = ReadPhotometricSample(entry.path, entry.id);
+  const PhotometricSample sample = io::ReadPhotometricSample(entry.path, entry.id);
   const double read_ms = MsSince(start);
   photometric::ReconstructReport report;
   const Surface surface = photometric::Reconstruct(sample, options, &report);
   start = SteadyClock::now();
   fs::create_directories(out_dir);
-  photometric::WriteSurface(surface, out_dir);
+  io::WriteSurface(surface, out_dir);
   const double write_ms = MsSince(start);
 
   nlohmann::json summary = {{"id", entry.id},
@@ -63,7 +64,7 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
   }
   const fs::path gt = fs::is_directory(entry.path) ? entry.path / "normal_gt.npy" : fs::path();
   if (!gt.empty() && fs::exists(gt) && surface.has_geometry) {
-    const cv::Mat reference = ReadNpy(gt);
+    const cv::Mat reference = io::ReadNpy(gt);
     if (reference.size() == surface.normal.size() && reference.channels() == 3) {
       const double error = photometric::MeanAngularErrorDeg(surface.normal, reference, sample.mask);
       summary["mean_angular_error_deg"] = error;
@@ -137,9 +138,9 @@ int main(int argc, char** argv) {
   nlohmann::json failures = nlohmann::json::array(), samples = nlohmann::json::array();
   std::vector<Entry> entries;
   try {
-    const Catalogue catalogue = ReadCatalogue(list);
-    for (const CatalogueEntry& entry : catalogue.entries) entries.push_back({entry.id, entry.path});
-    for (const CatalogueIssue& issue : catalogue.issues) {
+    const io::Catalogue catalogue = io::ReadCatalogue(list);
+    for (const io::CatalogueEntry& entry : catalogue.entries) entries.push_back({entry.id, entry.path});
+    for (const io::CatalogueIssue& issue : catalogue.issues) {
       failures.push_back({{"line", issue.line}, {"id", issue.sample}, {"cause", issue.cause}});
       std::fprintf(stderr, "textile-reconstruct: %s line %d: %s\n", list.c_str(), issue.line,
                    issue.cause.c_str());

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace textile {
+namespace textile::io {
 
 // One sample of a catalogue (DESIGN.md, Formats): a line {"id", "path", "class"} of manifest.jsonl.
 struct CatalogueEntry {
@@ -45,4 +45,4 @@ Catalogue ReadCatalogue(const std::filesystem::path& manifest, const CatalogueOp
 // when they exist, so a link out of the catalogue counts as outside.
 bool IsInsideRoot(const std::filesystem::path& path, const std::filesystem::path& root);
 
-}  // namespace textile
+}  // namespace textile::io

@@ -4,7 +4,7 @@
 
 #include "indexer/core/surface.h"
 
-namespace textile::photometric {
+namespace textile::io {
 
 // Writes a reconstructed surface as textile-reconstruct does (README, "textile-reconstruct"):
 // normal.npy, albedo.npy, p.npy, q.npy, gradient.npy, height.npy, albedo.png, normalmap.png and
@@ -13,4 +13,4 @@ namespace textile::photometric {
 // interrupted or failed run never leaves output that looks complete.
 void WriteSurface(const Surface& surface, const std::filesystem::path& dir);
 
-}  // namespace textile::photometric
+}  // namespace textile::io

@@ -1,0 +1,23 @@
+# The indexer's programs (build/bin/): one *_main.cc per tool, one *_benchmark.cc per benchmark.
+textile_add_executable(NAME textile-reconstruct SRCS textile_reconstruct_main.cc
+  DEPS textile::photometric textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+textile_add_executable(NAME textile-light-study SRCS textile_light_study_main.cc
+  DEPS textile::photometric textile::io CLI11::CLI11)
+textile_add_executable(NAME textile-synth SRCS textile_synth_main.cc
+  DEPS textile::synth CLI11::CLI11)
+textile_add_executable(NAME textile-features SRCS textile_features_main.cc
+  DEPS textile::features textile::photometric textile::io CLI11::CLI11)
+textile_add_executable(NAME textile-index SRCS textile_index_main.cc
+  DEPS textile::index CLI11::CLI11 spdlog::spdlog)
+
+textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
+  DEPS textile::photometric textile::io)
+textile_add_benchmark(NAME synth_benchmark SRCS synth_benchmark.cc DEPS textile::synth)
+textile_add_benchmark(NAME features_benchmark SRCS features_benchmark.cc
+  DEPS textile::features textile::testing)
+
+# build/bin/textile-index-bench: samples/s for 1 and 2 ranks, overhead with 8 ranks (README).
+set(TEXTILE_BIN_DIR ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+configure_file(textile_index_bench.sh.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/textile-index-bench
+  @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+  WORLD_READ WORLD_EXECUTE)
