@@ -150,21 +150,29 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
 DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVector& b,
                                        ShiftSearch search) {
   CheckCompatible(a, b);
+  const std::vector<Part> parts = PartsOf(a);
+  return OffsetInvariantDistance(a.values, b.values, parts, a.method, search);
+}
+
+DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const float> b,
+                                       std::span<const Part> parts, Method method,
+                                       ShiftSearch search) {
+  if (a.size() != b.size()) throw std::invalid_argument("vectors differ in length");
   DistanceResult result;
   double sum_sq = 0;
   int lead = -1;
-  const std::vector<Part> parts = PartsOf(a);
+  result.parts.reserve(parts.size());
   for (size_t p = 0; p < parts.size(); ++p) {
     const Part& part = parts[p];
-    if (part.offset < 0 || size_t(part.offset) + part.size > a.values.size()) {
+    if (part.offset < 0 || size_t(part.offset) + part.size > a.size()) {
       throw std::invalid_argument("part outside the vector");
     }
-    const std::span<const float> pa(a.values.data() + part.offset, part.size);
-    const std::span<const float> pb(b.values.data() + part.offset, part.size);
+    const std::span<const float> pa(a.data() + part.offset, part.size);
+    const std::span<const float> pb(b.data() + part.offset, part.size);
     PartMatch match;
     if (part.axis) {
       match = MinOverShifts(pa, pb, *part.axis, search);
-      if (lead < 0 && (a.method != Method::kCombined || part.method == Method::kWedge))
+      if (lead < 0 && (method != Method::kCombined || part.method == Method::kWedge))
         lead = int(p);
     } else {
       match.distance = EuclideanDistance(pa, pb);

@@ -54,6 +54,11 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
 // b = match). Throws std::invalid_argument on mismatched vectors or layouts.
 DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVector& b,
                                        ShiftSearch search = ShiftSearch::kAuto);
+// The same distance on bare values of a vector of `method` laid out as `parts` (the query
+// service keeps a table's values in one array; this is the path both calls take).
+DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const float> b,
+                                       std::span<const Part> parts, Method method,
+                                       ShiftSearch search = ShiftSearch::kAuto);
 
 // Shift m in bins as a signed rotation in (-P/2, P/2] degrees.
 double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);

@@ -1,15 +1,10 @@
 #include "indexer/index/featurise.h"
 
 #include "indexer/features/feature_extractor.h"
+#include "indexer/index/feature_proto.h"
 
 namespace textile::index {
 namespace {
-
-void SetAxis(const features::OrientationAxis& axis, proto::OrientationAxis* out) {
-  out->set_length(axis.length);
-  out->set_stride(axis.stride);
-  out->set_degrees_per_bin(axis.degrees_per_bin);
-}
 
 // One extractor per process: its filter sets and FFTW plans are cached per image size.
 const features::FeatureExtractor& Extractor() {
@@ -22,21 +17,8 @@ const features::FeatureExtractor& Extractor() {
 // Every SPEC §3 method on every data type the surface has (textile::features, Parseval path).
 std::vector<proto::FeatureVector> Featurise(const Surface& surface) {
   std::vector<proto::FeatureVector> out;
-  for (const features::FeatureVector& f : Extractor().Extract(surface)) {
-    proto::FeatureVector& p = out.emplace_back();
-    p.set_sample_id(surface.id);
-    p.set_data(features::ToString(f.data));
-    p.set_method(features::ToString(f.method));
-    p.mutable_values()->Assign(f.values.begin(), f.values.end());
-    if (f.axis) SetAxis(*f.axis, p.mutable_axis());
-    for (const features::Part& part : f.parts) {
-      proto::FeaturePart* q = p.add_parts();
-      q->set_method(features::ToString(part.method));
-      q->set_offset(part.offset);
-      q->set_size(part.size);
-      if (part.axis) SetAxis(*part.axis, q->mutable_axis());
-    }
-  }
+  for (const features::FeatureVector& f : Extractor().Extract(surface))
+    out.push_back(ToProto(f, surface.id));
   return out;
 }
 

@@ -40,16 +40,25 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   db_options.compression = rocksdb::kLZ4Compression;  // features compress ~2x; maps are PNG already
   db_options.info_log_level = rocksdb::WARN_LEVEL;
   db_options.keep_log_file_num = 3;
+  const bool secondary = !options.secondary_dir.empty();
+  if (secondary) {
+    // A secondary follows the writer's MANIFEST and WAL; RocksDB requires it to keep every table
+    // file open (max_open_files = -1) so files the writer deletes stay readable.
+    db_options.max_open_files = -1;
+    db_options.create_if_missing = false;
+    db_options.create_missing_column_families = false;
+    store->options_.read_only = true;
+  }
 
   // Open every column family that exists (RocksDB requires it) plus any of ours that is missing.
   std::vector<std::string> existing;
   const bool exists =
       rocksdb::DB::ListColumnFamilies(db_options, dir.string(), &existing).ok();
-  if (!exists && (options.read_only || !options.create_if_missing))
+  if (!exists && (options.read_only || secondary || !options.create_if_missing))
     throw StoreError("feature store " + dir.string() + ": no database here");
   std::set<std::string> names(existing.begin(), existing.end());
   names.insert(rocksdb::kDefaultColumnFamilyName);
-  if (!options.read_only)
+  if (!options.read_only && !secondary)
     for (auto cf : kColumnFamilies) names.emplace(cf);
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
   for (const auto& name : names) {
@@ -58,10 +67,18 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   }
 
   rocksdb::DB* raw = nullptr;
-  rocksdb::Status status =
-      options.read_only
-          ? rocksdb::DB::OpenForReadOnly(db_options, dir.string(), descriptors, &store->handles_, &raw)
-          : rocksdb::DB::Open(db_options, dir.string(), descriptors, &store->handles_, &raw);
+  rocksdb::Status status;
+  if (secondary) {
+    std::error_code ec;
+    fs::create_directories(options.secondary_dir, ec);
+    status = rocksdb::DB::OpenAsSecondary(db_options, dir.string(), options.secondary_dir.string(),
+                                          descriptors, &store->handles_, &raw);
+  } else if (options.read_only) {
+    status = rocksdb::DB::OpenForReadOnly(db_options, dir.string(), descriptors, &store->handles_,
+                                          &raw);
+  } else {
+    status = rocksdb::DB::Open(db_options, dir.string(), descriptors, &store->handles_, &raw);
+  }
   if (status.IsIOError() && status.ToString().find("lock") != std::string::npos)
     throw StoreError("feature store " + dir.string() +
                      ": locked by another process (RocksDB allows one writer; in an MPI job only "
@@ -77,7 +94,8 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     if (exists && existing.size() > 1)
       throw StoreError("feature store " + dir.string() +
                        ": database has column families but no 'schema' key; not a textile store");
-    if (options.read_only) throw StoreError("feature store " + dir.string() + ": no 'schema' key");
+    if (options.read_only || secondary)
+      throw StoreError("feature store " + dir.string() + ": no 'schema' key");
     Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
           "write schema");
   } else {
@@ -201,18 +219,37 @@ std::optional<proto::Map> FeatureStore::GetMap(const std::string& id, const std:
 
 std::vector<proto::FeatureVector> FeatureStore::LoadFeatures(const std::string& method,
                                                              const std::string& data) const {
-  const std::string prefix = FeaturePrefix(method, data);
   std::vector<proto::FeatureVector> out;
+  ForEachFeature(method, data, [&](const proto::FeatureVector& f) { out.push_back(f); });
+  return out;
+}
+
+void FeatureStore::ForEachFeature(const std::string& method, const std::string& data,
+                                  const std::function<void(const proto::FeatureVector&)>& fn) const {
+  const std::string prefix = FeaturePrefix(method, data);
   rocksdb::ReadOptions read;
+  read.fill_cache = false;  // one pass; the caller keeps what it needs
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read, Cf(kFeaturesCf)));
+  proto::FeatureVector f;
   for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next()) {
-    proto::FeatureVector f;
     if (!f.ParseFromArray(it->value().data(), static_cast<int>(it->value().size())))
       throw StoreError("feature store: corrupt FeatureVector " + it->key().ToString());
-    out.push_back(std::move(f));
+    fn(f);
   }
   Check(it->status(), dir_, "scan features");
-  return out;
+}
+
+void FeatureStore::ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const {
+  rocksdb::ReadOptions read;
+  read.fill_cache = false;
+  std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read, Cf(kSamplesCf)));
+  proto::SampleMeta meta;
+  for (it->SeekToFirst(); it->Valid(); it->Next()) {
+    if (!meta.ParseFromArray(it->value().data(), static_cast<int>(it->value().size())))
+      throw StoreError("feature store: corrupt SampleMeta " + it->key().ToString());
+    fn(meta);
+  }
+  Check(it->status(), dir_, "scan samples");
 }
 
 std::vector<std::pair<std::string, std::string>> FeatureStore::ListFeatureTables() const {
@@ -313,6 +350,21 @@ uint64_t FeatureStore::DiskBytes() const {
   for (const auto& entry : fs::recursive_directory_iterator(dir_, ec))
     if (entry.is_regular_file(ec)) total += entry.file_size(ec);
   return total;
+}
+
+bool FeatureStore::TryCatchUpWithPrimary() {
+  const uint64_t before = LatestSequence();
+  Check(db_->TryCatchUpWithPrimary(), dir_, "catch up with the writer");
+  return LatestSequence() != before;
+}
+
+uint64_t FeatureStore::LatestSequence() const { return db_->GetLatestSequenceNumber(); }
+
+void FeatureStore::IngestExternalFiles(std::string_view cf, const std::vector<std::string>& files) {
+  if (options_.read_only) throw StoreError("feature store " + dir_.string() + ": read-only");
+  rocksdb::IngestExternalFileOptions ingest;
+  ingest.move_files = true;
+  Check(db_->IngestExternalFile(Cf(cf), files, ingest), dir_, "ingest " + std::string(cf));
 }
 
 void FeatureStore::Flush() {

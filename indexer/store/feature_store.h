@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -33,6 +34,9 @@ struct StoreOptions {
   // fsync the WAL on each commit. Off: a killed process loses nothing (the WAL is in the page
   // cache); only a power cut can drop the last commits, which a rerun then redoes.
   bool sync = false;
+  // Non-empty: open as a RocksDB secondary instance keeping its own files in this directory (no
+  // LOCK; several may follow one writer). It sees the store as of the last TryCatchUpWithPrimary.
+  std::filesystem::path secondary_dir;
 };
 
 // A per-sample error as recorded in the errors column family (JSON value).
@@ -76,6 +80,11 @@ class FeatureStore {
                                                  const std::string& data) const;
   // The (method, data) tables present, in key order; one Seek per table, not a full scan.
   std::vector<std::pair<std::string, std::string>> ListFeatureTables() const;
+  // Streams one (method, data) table in sample id order without holding it all (one message
+  // reused); the sample CF likewise.
+  void ForEachFeature(const std::string& method, const std::string& data,
+                      const std::function<void(const proto::FeatureVector&)>& fn) const;
+  void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const;
   std::optional<proto::FeatureVector> GetFeature(const std::string& method, const std::string& data,
                                                  const std::string& id) const;
 
@@ -91,6 +100,15 @@ class FeatureStore {
   // Total size of the database's files on disk.
   uint64_t DiskBytes() const;
   void Flush();
+
+  // Secondary instances: replays what the writer committed since the last call (whole
+  // WriteBatches, so whole samples); returns whether the sequence number moved.
+  bool TryCatchUpWithPrimary();
+  // The last sequence number this handle sees (one per committed WriteBatch and key written).
+  uint64_t LatestSequence() const;
+  // Bulk load: moves SST files written with rocksdb::SstFileWriter (sorted keys, this column
+  // family) into the store.
+  void IngestExternalFiles(std::string_view cf, const std::vector<std::string>& files);
 
  private:
   FeatureStore() = default;

@@ -3,3 +3,8 @@
 textile_add_library(NAME testing
   SRCS procedural_texture.cc
   DEPS textile::core opencv_core)
+
+# Query tests: real feature catalogues of procedural textures, committed like textile-index does.
+textile_add_library(NAME testing_query
+  SRCS feature_catalogue.cc
+  DEPS textile::testing textile::features textile::index textile::store)

@@ -1,0 +1,239 @@
+#include "query/catalogue_loader.h"
+
+#include <algorithm>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "indexer/index/content_hash.h"
+#include "indexer/index/feature_proto.h"
+#include "indexer/store/schema.h"
+#include "query/fusion.h"
+#include "query/shard.h"
+
+namespace textile::query {
+namespace {
+
+// What identifies one indexed version of a sample: a re-index writes a new time and job.
+uint64_t Version(const proto::SampleMeta& meta) {
+  index::Fnv1a64 hash;
+  hash.Update(meta.content_hash());
+  hash.Update("|" + std::to_string(meta.indexed_unix_ms()) + "|");
+  hash.Update(meta.job_id());
+  return hash.digest();
+}
+
+// "method/data/id" -> table key; false for keys of another shape.
+bool SplitFeatureKey(const std::string& key, TableKey* table) {
+  const auto first = key.find('/');
+  const auto second = first == std::string::npos ? first : key.find('/', first + 1);
+  if (second == std::string::npos) return false;
+  *table = {key.substr(0, first), key.substr(first + 1, second - first - 1)};
+  return true;
+}
+
+// The same layout as `layout` without a full parse (method and data are the table's key).
+bool SameShape(const proto::FeatureVector& p, const TableLayout& layout) {
+  if (p.values_size() != layout.dims() || size_t(p.parts_size()) != layout.parts().size())
+    return false;
+  for (int i = 0; i < p.parts_size(); ++i) {
+    const auto& a = p.parts(i);
+    const auto& b = layout.parts()[i];
+    if (a.offset() != b.offset || a.size() != b.size || a.has_axis() != b.axis.has_value())
+      return false;
+    if (a.has_axis() && (a.axis().length() != b.axis->length || a.axis().stride() != b.axis->stride ||
+                         a.axis().degrees_per_bin() != b.axis->degrees_per_bin))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+CatalogueLoader::CatalogueLoader(const store::FeatureStore& store, CatalogueOptions options)
+    : store_(store), options_(std::move(options)) {
+  if (!options_.segment.fused_indexes) options_.segment.fused_indexes = DefaultFusionIndexes;
+}
+
+void CatalogueLoader::Log(const std::string& line) const {
+  if (options_.log) options_.log(line);
+}
+
+bool CatalogueLoader::Wanted(const TableKey& key) const {
+  return options_.tables.empty() ||
+         std::find(options_.tables.begin(), options_.tables.end(), key) != options_.tables.end();
+}
+
+std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
+  auto snapshot = std::make_shared<Snapshot>();
+  snapshot->sequence = store_.LatestSequence();
+  SegmentBuilder builder;
+  std::unordered_map<std::string, uint32_t> slot_of;
+  versions_.clear();
+  store_.ForEachSample([&](const proto::SampleMeta& meta) {
+    if (ShardOf(meta.id(), options_.shards) != options_.shard) return;
+    slot_of.emplace(meta.id(), builder.AddSample(meta.id(), meta.class_name()));
+    versions_[meta.id()] = Version(meta);
+  });
+
+  std::vector<TableKey> tables;
+  for (const auto& [method, data] : store_.ListFeatureTables()) {
+    const TableKey key{method, data};
+    if (Wanted(key)) tables.push_back(key);
+  }
+  for (const TableKey& key : options_.tables)
+    if (std::find(tables.begin(), tables.end(), key) == tables.end())
+      Log("table " + key.ToString() + " is not in the store (yet)");
+
+  // One thread per table (up to options_.threads): RocksDB iterators read concurrently.
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  size_t next = 0;
+  auto worker = [&]() {
+    for (;;) {
+      TableKey key;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (next >= tables.size()) return;
+        key = tables[next++];
+      }
+      std::optional<FeatureTable> table;
+      size_t skipped = 0;
+      try {
+        store_.ForEachFeature(key.method, key.data, [&](const proto::FeatureVector& p) {
+          auto slot = slot_of.find(p.sample_id());
+          if (slot == slot_of.end()) return;  // another shard's, or no sample record
+          if (!table) {
+            table.emplace(std::make_shared<const TableLayout>(index::FromProto(p)));
+            table->Reserve(slot_of.size());
+          } else if (!SameShape(p, table->layout())) {
+            ++skipped;
+            return;
+          }
+          table->Append(slot->second, {p.values().data(), size_t(p.values_size())});
+        });
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        errors.push_back(key.ToString() + ": " + e.what());
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      if (skipped)
+        Log("table " + key.ToString() + ": " + std::to_string(skipped) +
+            " vectors with another layout skipped");
+      if (table) builder.AddTable(std::move(*table));
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int i = 0; i < std::max(1, std::min<int>(options_.threads, int(tables.size()))); ++i)
+    threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (!errors.empty()) throw store::StoreError("loading the catalogue: " + errors.front());
+
+  snapshot->segments.push_back(builder.Build(options_.segment));
+  snapshot->hidden.push_back(nullptr);
+  return snapshot;
+}
+
+std::shared_ptr<Snapshot> CatalogueLoader::Update(const std::shared_ptr<const Snapshot>& current,
+                                                  bool* changed) {
+  if (!current) {
+    if (changed) *changed = true;
+    return FullLoad();
+  }
+  auto next = std::make_shared<Snapshot>(*current);
+  next->sequence = store_.LatestSequence();
+
+  // Which samples of this shard were added, re-indexed or deleted.
+  std::vector<proto::SampleMeta> fresh;
+  std::set<std::string> gone;
+  std::unordered_map<std::string, uint64_t> seen;
+  store_.ForEachSample([&](const proto::SampleMeta& meta) {
+    if (ShardOf(meta.id(), options_.shards) != options_.shard) return;
+    const uint64_t version = Version(meta);
+    seen.emplace(meta.id(), version);
+    auto it = versions_.find(meta.id());
+    if (it == versions_.end()) {
+      fresh.push_back(meta);
+    } else if (it->second != version) {
+      fresh.push_back(meta);
+      gone.insert(meta.id());
+    }
+  });
+  for (const auto& [id, version] : versions_)
+    if (!seen.count(id)) gone.insert(id);
+  if (changed) *changed = !fresh.empty() || !gone.empty();
+  if (fresh.empty() && gone.empty()) return next;
+
+  // Hide the old versions (copy-on-write per segment).
+  for (const std::string& id : gone) {
+    const auto where = next->Find(id);
+    if (!where) continue;
+    auto& hidden = next->hidden[where->segment];
+    auto copy = hidden ? std::make_shared<std::vector<bool>>(*hidden)
+                       : std::make_shared<std::vector<bool>>(next->segments[where->segment]->size());
+    (*copy)[where->slot] = true;
+    hidden = copy;
+  }
+
+  // The new versions, one segment.
+  const auto layouts = next->Layouts();
+  SegmentBuilder builder;
+  for (const proto::SampleMeta& meta : fresh) {
+    const uint32_t slot = builder.AddSample(meta.id(), meta.class_name());
+    for (const std::string& feature_key : meta.feature_keys()) {
+      TableKey key;
+      if (!SplitFeatureKey(feature_key, &key) || !Wanted(key)) continue;
+      const auto p = store_.GetFeature(key.method, key.data, meta.id());
+      if (!p) {
+        Log("sample '" + meta.id() + "': " + feature_key + " listed but absent");
+        continue;
+      }
+      try {
+        const features::FeatureVector v = index::FromProto(*p);
+        auto layout = layouts.find(key);
+        std::shared_ptr<const TableLayout> l =
+            layout != layouts.end() ? layout->second : std::make_shared<const TableLayout>(v);
+        if (!l->Matches(v)) {
+          Log("sample '" + meta.id() + "': " + key.ToString() +
+              " vector's layout differs from the table's; skipped");
+          continue;
+        }
+        builder.AddVector(slot, l, v.values);
+      } catch (const std::exception& e) {
+        Log("sample '" + meta.id() + "': " + key.ToString() + ": " + e.what());
+      }
+    }
+  }
+  versions_ = std::move(seen);
+  if (builder.size() > 0) {
+    next->segments.push_back(builder.Build(options_.segment));
+    next->hidden.push_back(nullptr);
+  }
+
+  // Merge the smallest adjacent pair until few segments remain.
+  auto visible = [&](size_t s) {
+    size_t n = next->segments[s]->size();
+    if (next->hidden[s])
+      for (bool h : *next->hidden[s]) n -= h;
+    return n;
+  };
+  while (next->segments.size() > size_t(std::max(1, options_.max_segments))) {
+    size_t best = 0, best_size = SIZE_MAX;
+    for (size_t s = 0; s + 1 < next->segments.size(); ++s) {
+      const size_t size = visible(s) + visible(s + 1);
+      if (size < best_size) best = s, best_size = size;
+    }
+    SegmentBuilder merged;
+    for (size_t s = best; s <= best + 1; ++s)
+      for (uint32_t slot = 0; slot < next->segments[s]->size(); ++slot)
+        if (!next->IsHidden(s, slot)) merged.AddFrom(*next->segments[s], slot);
+    next->segments[best] = merged.Build(options_.segment);
+    next->hidden[best] = nullptr;
+    next->segments.erase(next->segments.begin() + best + 1);
+    next->hidden.erase(next->hidden.begin() + best + 1);
+  }
+  return next;
+}
+
+}  // namespace textile::query

@@ -1,0 +1,381 @@
+#include "query/searcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+namespace textile::query {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Rounding margin of every bound, relative to the norms involved (see Search in searcher.h).
+constexpr double kRelativeSlack = 1e-5;
+
+struct PreparedTerm {
+  const TableLayout* layout = nullptr;
+  double coefficient = 1;
+  std::span<const float> values;
+  std::vector<float> lb;  // the query's lower-bound vector
+  double norm = 0;
+};
+
+struct Candidate {
+  double d = 0;
+  std::string_view id;
+  uint32_t segment = 0;
+  uint32_t slot = 0;
+};
+
+struct CandidateLess {
+  bool operator()(const Candidate& a, const Candidate& b) const {
+    return HitBefore(a.d, a.id, b.d, b.id);
+  }
+};
+
+// The k best candidates so far: a max-heap in HitBefore order.
+class TopK {
+ public:
+  explicit TopK(size_t k) : k_(k) { heap_.reserve(k + 1); }
+  bool full() const { return heap_.size() >= k_; }
+  // Bounds above this cannot enter (a bound equal to it can: a tie with a smaller id).
+  double limit() const { return full() ? heap_.front().d : kInf; }
+  void Offer(const Candidate& c) {
+    if (!full()) {
+      heap_.push_back(c);
+      std::push_heap(heap_.begin(), heap_.end(), CandidateLess());
+    } else if (CandidateLess()(c, heap_.front())) {
+      std::pop_heap(heap_.begin(), heap_.end(), CandidateLess());
+      heap_.back() = c;
+      std::push_heap(heap_.begin(), heap_.end(), CandidateLess());
+    }
+  }
+  std::vector<Candidate> Sorted() {
+    std::sort(heap_.begin(), heap_.end(), CandidateLess());
+    return std::move(heap_);
+  }
+
+ private:
+  size_t k_;
+  std::vector<Candidate> heap_;
+};
+
+// What one segment needs for a search: its index and, per query term, its table and rows.
+struct SegmentPlan {
+  size_t segment = 0;
+  const Segment* seg = nullptr;
+  const ClusterIndex* index = nullptr;
+  std::vector<int> query_term;                // per index term
+  std::vector<std::vector<float>> projected;  // per index term: P L(q)
+  std::vector<const FeatureTable*> tables;    // per query term
+  std::vector<const std::vector<int32_t>*> rows;
+  std::optional<uint32_t> class_index;
+  double slack = 0;
+};
+
+void CheckStop(const StopToken* stop) {
+  if (!stop) return;
+  if (stop->cancelled()) throw SearchStopped(false);
+  if (stop->expired()) throw SearchStopped(true);
+}
+
+float SquaredL2(const float* a, const float* b, int n) {
+  float sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const float d = a[i] - b[i];
+    sum += d * d;
+  }
+  return sum;
+}
+
+// The index covering most of the ranking's weight among those whose tables the query has.
+const ClusterIndex* ChooseIndex(const Segment& seg, const SearchSpec& spec,
+                                const std::vector<PreparedTerm>& terms) {
+  const ClusterIndex* best = nullptr;
+  double best_cover = -1;
+  for (const auto& index : seg.indexes()) {
+    double cover = 0;
+    bool subset = true;
+    for (const IndexTerm& it : index->terms()) {
+      auto q = std::find_if(spec.terms.begin(), spec.terms.end(),
+                            [&](const SearchTerm& t) { return t.key == it.key; });
+      if (q == spec.terms.end()) {
+        subset = false;
+        break;
+      }
+      cover += terms[q - spec.terms.begin()].coefficient;
+    }
+    if (subset && cover > best_cover) best = index.get(), best_cover = cover;
+  }
+  return best;
+}
+
+class Searcher {
+ public:
+  Searcher(const Snapshot& snapshot, const SearchSpec& spec, const QueryVectors& query,
+           const StopToken* stop, SearchCounters* counters)
+      : snapshot_(snapshot), spec_(spec), stop_(stop), counters_(counters) {
+    if (spec.terms.empty()) throw std::invalid_argument("a search needs at least one table");
+    if (spec.k <= 0) throw std::invalid_argument("k must be positive");
+    const auto layouts = snapshot.Layouts();
+    for (const SearchTerm& term : spec.terms) {
+      auto layout = layouts.find(term.key);
+      if (layout == layouts.end())
+        throw std::invalid_argument("table " + term.key.ToString() + " is not loaded");
+      auto values = query.find(term.key);
+      if (values == query.end())
+        throw std::invalid_argument("the query has no " + term.key.ToString() + " vector");
+      const TableLayout& l = *layout->second;
+      if (int(values->second.size()) != l.dims())
+        throw std::invalid_argument("query " + term.key.ToString() + " vector has " +
+                                    std::to_string(values->second.size()) + " values, the table " +
+                                    std::to_string(l.dims()));
+      PreparedTerm p;
+      p.layout = &l;
+      if (!(term.weight >= 0) || !(term.scale > 0) || !std::isfinite(term.weight))
+        throw std::invalid_argument(term.key.ToString() + ": weight must be >= 0, scale > 0");
+      p.coefficient = term.weight / term.scale;
+      p.values = values->second;
+      double norm = 0;
+      for (float v : p.values) {
+        if (!std::isfinite(v))
+          throw std::invalid_argument("query " + term.key.ToString() + " vector is not finite");
+        norm += double(v) * v;
+      }
+      p.norm = std::sqrt(norm);
+      std::vector<float> embedding(l.embedding_dims());
+      l.Embed(p.values, embedding);
+      p.lb.resize(l.lb_dims());
+      l.LowerBoundVector(p.values, embedding, p.lb);
+      terms_.push_back(std::move(p));
+    }
+    rotation_term_ = -1;
+    for (size_t t = 0; t < terms_.size(); ++t)
+      if (terms_[t].layout->directional() &&
+          (rotation_term_ < 0 || spec.terms[t].weight > spec.terms[rotation_term_].weight))
+        rotation_term_ = int(t);
+    for (size_t s = 0; s < snapshot.segments.size(); ++s) {
+      if (auto plan = Plan(s)) plans_.push_back(std::move(*plan));
+    }
+  }
+
+  std::vector<Hit> Run() {
+    std::vector<Candidate> found;
+    switch (spec_.mode) {
+      case SearchMode::kBruteForce:
+        found = BruteForce();
+        break;
+      case SearchMode::kExact:
+        found = Pruned(/*by_bound=*/false, size_t(spec_.k));
+        break;
+      case SearchMode::kApproximate: {
+        const int r = spec_.approx_candidates > 0 ? spec_.approx_candidates : 4 * spec_.k;
+        std::vector<Candidate> nearest = Pruned(/*by_bound=*/true, size_t(std::max(r, spec_.k)));
+        TopK top(spec_.k);
+        for (Candidate c : nearest) {
+          const SegmentPlan& plan = PlanOf(c.segment);
+          c.d = Exact(plan, c.slot, kInf, nullptr);
+          top.Offer(c);
+        }
+        found = top.Sorted();
+        break;
+      }
+    }
+    std::vector<Hit> hits;
+    for (const Candidate& c : found) hits.push_back(MakeHit(c));
+    return hits;
+  }
+
+ private:
+  std::optional<SegmentPlan> Plan(size_t s) {
+    const Segment& seg = *snapshot_.segments[s];
+    SegmentPlan plan;
+    plan.segment = s;
+    plan.seg = &seg;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      const FeatureTable* table = seg.table(spec_.terms[t].key);
+      if (!table) return std::nullopt;  // no sample here has every table
+      plan.tables.push_back(table);
+      plan.rows.push_back(seg.rows(spec_.terms[t].key));
+      plan.slack += terms_[t].coefficient *
+                    (kRelativeSlack * (terms_[t].norm + table->max_norm()) + 1e-9);
+    }
+    if (!spec_.class_name.empty()) {
+      plan.class_index = seg.FindClass(spec_.class_name);
+      if (!plan.class_index) return std::nullopt;
+    }
+    plan.index = ChooseIndex(seg, spec_, terms_);
+    if (!plan.index) return std::nullopt;
+    for (const IndexTerm& it : plan.index->terms()) {
+      const int t = int(std::find_if(spec_.terms.begin(), spec_.terms.end(),
+                                     [&](const SearchTerm& q) { return q.key == it.key; }) -
+                        spec_.terms.begin());
+      const int i = int(plan.query_term.size());
+      plan.query_term.push_back(t);
+      plan.projected.emplace_back(plan.index->projection_dims(i));
+      plan.index->Project(i, terms_[t].lb, plan.projected.back());
+    }
+    return plan;
+  }
+
+  const SegmentPlan& PlanOf(uint32_t segment) const {
+    for (const SegmentPlan& p : plans_)
+      if (p.segment == segment) return p;
+    throw std::logic_error("no plan for segment");
+  }
+
+  // Filters and rows: false when the slot is not a candidate of this search.
+  bool Admit(const SegmentPlan& plan, uint32_t slot, int32_t* rows) const {
+    if (snapshot_.IsHidden(plan.segment, slot)) return false;
+    if (plan.class_index && plan.seg->class_index(slot) != *plan.class_index) return false;
+    const std::string& id = plan.seg->id(slot);
+    if (!spec_.id_prefix.empty() && !std::string_view(id).starts_with(spec_.id_prefix)) return false;
+    if (!spec_.exclude_id.empty() && id == spec_.exclude_id) return false;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      rows[t] = (*plan.rows[t])[slot];
+      if (rows[t] < 0) return false;
+    }
+    return true;
+  }
+
+  // The fused (or single) distance; with `bounds` (each term's lower bound), stops and returns
+  // infinity once the partial sum plus the remaining bounds passes `limit`.
+  double Exact(const SegmentPlan& plan, uint32_t slot, double limit, const double* bounds) const {
+    double d = 0;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      const int32_t row = (*plan.rows[t])[slot];
+      d += terms_[t].coefficient *
+           terms_[t].layout->Distance(terms_[t].values, plan.tables[t]->row_values(row)).distance;
+      if (bounds && t + 1 < terms_.size()) {
+        double rest = 0;
+        for (size_t u = t + 1; u < terms_.size(); ++u) rest += terms_[u].coefficient * bounds[u];
+        if (d + rest - plan.slack > limit) return kInf;
+      }
+    }
+    return d;
+  }
+
+  std::vector<Candidate> BruteForce() {
+    TopK top(spec_.k);
+    std::vector<int32_t> rows(terms_.size());
+    for (const SegmentPlan& plan : plans_) {
+      for (uint32_t slot = 0; slot < plan.seg->size(); ++slot) {
+        if ((slot & 1023) == 0) CheckStop(stop_);
+        if (!Admit(plan, slot, rows.data())) continue;
+        if (counters_) ++counters_->candidates, ++counters_->refined;
+        top.Offer({Exact(plan, slot, kInf, nullptr), plan.seg->id(slot), uint32_t(plan.segment), slot});
+      }
+    }
+    return top.Sorted();
+  }
+
+  // Clusters in increasing bound order; rows by projection bound, full bound, then (by_bound
+  // false) the exact distance or (true) the full bound itself as the ranking key.
+  std::vector<Candidate> Pruned(bool by_bound, size_t keep) {
+    struct ClusterRef {
+      double bound;
+      uint32_t plan;
+      uint32_t cluster;
+    };
+    std::vector<ClusterRef> order;
+    for (uint32_t p = 0; p < plans_.size(); ++p) {
+      const SegmentPlan& plan = plans_[p];
+      const ClusterIndex& index = *plan.index;
+      if (counters_) counters_->clusters_total += index.clusters();
+      for (int c = 0; c < index.clusters(); ++c) {
+        double bound = 0;
+        for (size_t i = 0; i < plan.query_term.size(); ++i) {
+          const PreparedTerm& term = terms_[plan.query_term[i]];
+          bound += term.coefficient * index.ClusterBound(int(i), c, term.lb);
+        }
+        order.push_back({bound - plan.slack, p, uint32_t(c)});
+      }
+    }
+    std::sort(order.begin(), order.end(), [](const ClusterRef& a, const ClusterRef& b) {
+      return a.bound < b.bound;
+    });
+
+    TopK top(keep);
+    std::vector<int32_t> rows(terms_.size());
+    std::vector<double> bounds(terms_.size());
+    for (const ClusterRef& ref : order) {
+      if (ref.bound > top.limit()) break;
+      CheckStop(stop_);
+      if (counters_) ++counters_->clusters_visited;
+      const SegmentPlan& plan = plans_[ref.plan];
+      const ClusterIndex& index = *plan.index;
+      for (uint32_t pos = index.begin(ref.cluster); pos < index.end(ref.cluster); ++pos) {
+        const uint32_t slot = index.slot(pos);
+        const double limit = top.limit();
+        if (limit < kInf) {  // projection bound
+          double bound = 0;
+          for (size_t i = 0; i < plan.query_term.size(); ++i)
+            bound += terms_[plan.query_term[i]].coefficient *
+                     std::sqrt(double(SquaredL2(plan.projected[i].data(), index.projection(int(i), pos),
+                                                index.projection_dims(int(i)))));
+          if (bound - plan.slack > limit) continue;
+        }
+        if (!Admit(plan, slot, rows.data())) continue;
+        if (counters_) ++counters_->candidates;
+        double total = 0;  // full lower bound
+        bool pruned = false;
+        for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
+          const PreparedTerm& term = terms_[t];
+          double limit_sq = kInf;
+          if (limit < kInf && term.coefficient > 0) {
+            const double room = (limit + plan.slack - total) / term.coefficient;
+            limit_sq = room > 0 ? room * room : 0;
+          }
+          const FeatureTable& table = *plan.tables[t];
+          bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
+                                                           table.embedding(rows[t]), limit_sq));
+          total += term.coefficient * bounds[t];
+          pruned = total - plan.slack > limit;
+        }
+        if (pruned) continue;
+        const std::string& id = plan.seg->id(slot);
+        if (by_bound) {
+          top.Offer({total, id, uint32_t(plan.segment), slot});
+          continue;
+        }
+        const double d = Exact(plan, slot, limit, bounds.data());
+        if (counters_) ++counters_->refined;
+        if (d < kInf) top.Offer({d, id, uint32_t(plan.segment), slot});
+      }
+    }
+    return top.Sorted();
+  }
+
+  Hit MakeHit(const Candidate& c) const {
+    const SegmentPlan& plan = PlanOf(c.segment);
+    Hit hit;
+    hit.id = plan.seg->id(c.slot);
+    hit.class_name = plan.seg->class_name(c.slot);
+    hit.distance = c.d;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      const int32_t row = (*plan.rows[t])[c.slot];
+      const auto r = terms_[t].layout->Distance(terms_[t].values, plan.tables[t]->row_values(row));
+      hit.terms.push_back({r.distance, r.rotation_deg});
+    }
+    if (rotation_term_ >= 0) hit.rotation_deg = hit.terms[rotation_term_].rotation_deg;
+    return hit;
+  }
+
+  const Snapshot& snapshot_;
+  const SearchSpec& spec_;
+  const StopToken* stop_;
+  SearchCounters* counters_;
+  std::vector<PreparedTerm> terms_;
+  int rotation_term_ = -1;
+  std::vector<SegmentPlan> plans_;
+};
+
+}  // namespace
+
+std::vector<Hit> Search(const Snapshot& snapshot, const SearchSpec& spec, const QueryVectors& query,
+                        const StopToken* stop, SearchCounters* counters) {
+  return Searcher(snapshot, spec, query, stop, counters).Run();
+}
+
+}  // namespace textile::query

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace textile::query {
+
+// FNV-1a 64 (index::Fnv1a64) of a sample id: the shard split and the fusion-scale sample use it, so they do not
+// depend on how many processes serve.
+uint64_t IdHash(std::string_view id);
+
+// The MPI rank that holds a sample: IdHash(id) mod shards.
+inline int ShardOf(std::string_view id, int shards) {
+  return shards <= 1 ? 0 : int(IdHash(id) % uint64_t(shards));
+}
+
+}  // namespace textile::query

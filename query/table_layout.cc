@@ -1,0 +1,136 @@
+#include "query/table_layout.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace textile::query {
+namespace {
+
+std::string JoinNames(auto all) {
+  std::string out;
+  for (const auto& value : all) out += (out.empty() ? "" : ", ") + features::ToString(value);
+  return out;
+}
+
+// Sum of squared differences; the compiler vectorises the float differences.
+double SquaredDistance(const float* a, const float* b, int n) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double d = double(a[i]) - double(b[i]);
+    sum += d * d;
+  }
+  return sum;
+}
+
+}  // namespace
+
+std::string ValidMethodNames() { return JoinNames(features::kAllMethods); }
+std::string ValidDataNames() { return JoinNames(features::kAllDataTypes); }
+
+TableKey MakeTableKey(std::string_view method, std::string_view data) {
+  try {
+    features::ParseMethod(method);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("unknown method '" + std::string(method) +
+                                "' (valid: " + ValidMethodNames() + ")");
+  }
+  try {
+    features::ParseDataType(data);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("unknown data type '" + std::string(data) +
+                                "' (valid: " + ValidDataNames() + ")");
+  }
+  return {std::string(method), std::string(data)};
+}
+
+TableKey ParseTableKey(std::string_view text) {
+  const auto slash = text.find('/');
+  if (slash == std::string_view::npos)
+    throw std::invalid_argument("table '" + std::string(text) +
+                                "' is not METHOD/DATA (methods: " + ValidMethodNames() +
+                                "; data: " + ValidDataNames() + ")");
+  return MakeTableKey(text.substr(0, slash), text.substr(slash + 1));
+}
+
+TableLayout::TableLayout(const features::FeatureVector& example)
+    : method_(example.method), data_(example.data), dims_(int(example.values.size())),
+      parts_(example.parts) {
+  if (parts_.empty()) parts_.push_back({method_, 0, dims_, example.axis});
+  for (const features::Part& part : parts_) {
+    if (part.axis) {
+      const int n = part.axis->length, stride = part.axis->stride;
+      if (n <= 0 || stride <= 0 || part.size % (n * stride) != 0)
+        throw std::invalid_argument("part size is not a whole number of axis blocks");
+      embedding_dims_ += (part.size / n) * (n / 2 + 1);
+    } else {
+      plain_.push_back({part.offset, part.size});
+      plain_dims_ += part.size;
+    }
+  }
+}
+
+TableKey TableLayout::key() const { return {features::ToString(method_), features::ToString(data_)}; }
+
+bool TableLayout::Matches(const features::FeatureVector& v) const {
+  if (v.method != method_ || v.data != data_ || int(v.values.size()) != dims_) return false;
+  if (v.parts.empty()) return parts_.size() == 1 && parts_[0].axis == v.axis;
+  return v.parts == parts_;
+}
+
+bool TableLayout::operator==(const TableLayout& other) const {
+  return method_ == other.method_ && data_ == other.data_ && dims_ == other.dims_ &&
+         parts_ == other.parts_;
+}
+
+void TableLayout::Embed(std::span<const float> values, std::span<float> embedding) const {
+  if (int(values.size()) != dims_ || int(embedding.size()) != embedding_dims_)
+    throw std::invalid_argument("Embed: wrong sizes");
+  if (embedding_dims_ == 0) return;
+  features::FeatureVector v;
+  v.method = method_;
+  v.data = data_;
+  v.values.assign(values.begin(), values.end());
+  v.parts = parts_;
+  const std::vector<float> full = features::InvariantEmbedding(v);
+  const float kSqrt2 = float(std::sqrt(2.0));
+  size_t out = 0;
+  for (const features::Part& part : parts_) {
+    if (!part.axis) continue;
+    const int n = part.axis->length, s = part.axis->stride;
+    const int blocks = part.size / (n * s);
+    for (int b = 0; b < blocks; ++b)
+      for (int j = 0; j < s; ++j)
+        for (int k = 0; k <= n / 2; ++k) {
+          const bool mirrored = k != 0 && 2 * k != n;
+          const float e = full[size_t(part.offset) + size_t(b) * n * s + size_t(k) * s + j];
+          embedding[out++] = mirrored ? e * kSqrt2 : e;
+        }
+  }
+}
+
+void TableLayout::LowerBoundVector(std::span<const float> values, std::span<const float> embedding,
+                                   std::span<float> out) const {
+  size_t o = 0;
+  for (float e : embedding) out[o++] = e;
+  for (const PlainRange& range : plain_)
+    for (int i = 0; i < range.size; ++i) out[o++] = values[range.offset + i];
+}
+
+double TableLayout::LowerBoundSq(std::span<const float> query_lb, const float* row_values,
+                                 const float* row_embedding, double limit_sq) const {
+  double sum = SquaredDistance(query_lb.data(), row_embedding, embedding_dims_);
+  size_t o = embedding_dims_;
+  for (const PlainRange& range : plain_) {
+    if (sum > limit_sq) return sum;
+    sum += SquaredDistance(query_lb.data() + o, row_values + range.offset, range.size);
+    o += range.size;
+  }
+  return sum;
+}
+
+features::DistanceResult TableLayout::Distance(std::span<const float> query,
+                                               std::span<const float> row) const {
+  return features::OffsetInvariantDistance(query, row, parts_, method_);
+}
+
+}  // namespace textile::query

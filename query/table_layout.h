@@ -1,0 +1,80 @@
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "indexer/features/distance.h"
+#include "indexer/features/feature_vector.h"
+
+namespace textile::query {
+
+// Names one (method, data) table of the feature store: "gabor/normal".
+struct TableKey {
+  std::string method;
+  std::string data;
+
+  std::string ToString() const { return method + "/" + data; }
+  auto operator<=>(const TableKey&) const = default;
+};
+
+// Parses "method/data"; throws std::invalid_argument naming the valid method and data names.
+TableKey ParseTableKey(std::string_view text);
+// Checks a method and a data name; throws std::invalid_argument naming the valid ones.
+TableKey MakeTableKey(std::string_view method, std::string_view data);
+std::string ValidMethodNames();  // "histogram, ring, ..."
+std::string ValidDataNames();    // "albedo, normal, gradient"
+
+// The layout every vector of one table shares, and the rotation-invariant lower-bound space
+// derived from it (DESIGN.md, "Exact offset-invariant search"). A circular shift along an
+// orientation axis changes only the phases of the sequence's DFT, so with
+// E(x) = |DFT(x)| / sqrt(n) per axis sequence, ||E(a) - E(b)|| <= min_shift ||a - shift(b)||
+// (features::InvariantEmbedding). For real x, |X_k| = |X_{n-k}|, so the space keeps only
+// k = 0..n/2 and weighs the bins that stand for two by sqrt(2): distances are unchanged and
+// the stored embedding is about half the axis parts' size. Parts without an axis enter the
+// space as their values (not copied: LowerBoundSq reads them from the row's values).
+class TableLayout {
+ public:
+  explicit TableLayout(const features::FeatureVector& example);
+
+  features::Method method() const { return method_; }
+  features::DataType data() const { return data_; }
+  TableKey key() const;
+  int dims() const { return dims_; }
+  const std::vector<features::Part>& parts() const { return parts_; }
+  bool directional() const { return embedding_dims_ > 0; }
+  // Same method, data, length and parts.
+  bool Matches(const features::FeatureVector& v) const;
+  bool operator==(const TableLayout& other) const;
+
+  // Compact invariant embedding of the axis parts (embedding_dims() values).
+  int embedding_dims() const { return embedding_dims_; }
+  void Embed(std::span<const float> values, std::span<float> embedding) const;
+  // The whole lower-bound space (lb_dims() values): the embedding, then the non-axis values.
+  int lb_dims() const { return embedding_dims_ + plain_dims_; }
+  void LowerBoundVector(std::span<const float> values, std::span<const float> embedding,
+                        std::span<float> out) const;
+  // Squared lower-bound distance of a query (lower-bound vector) to a stored row (values and
+  // embedding); returns early once the sum passes limit_sq.
+  double LowerBoundSq(std::span<const float> query_lb, const float* row_values,
+                      const float* row_embedding, double limit_sq) const;
+
+  // The offset-invariant distance (features::OffsetInvariantDistance, the one code path).
+  features::DistanceResult Distance(std::span<const float> query, std::span<const float> row) const;
+
+ private:
+  struct PlainRange {
+    int offset;  // in values
+    int size;
+  };
+  features::Method method_;
+  features::DataType data_;
+  int dims_ = 0;
+  std::vector<features::Part> parts_;
+  std::vector<PlainRange> plain_;
+  int embedding_dims_ = 0;
+  int plain_dims_ = 0;
+};
+
+}  // namespace textile::query

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "indexer/features/feature_vector.h"
+#include "query/fusion.h"
+#include "query/snapshot.h"
+#include "tests/testing/feature_catalogue.h"
+
+namespace textile::query::testing {
+
+// A one-segment snapshot of feature samples (no store), with index options small catalogues
+// exercise (several clusters even for a few hundred rows).
+inline std::shared_ptr<const Segment> BuildSegment(
+    const std::vector<textile::testing::FeatureSample>& samples, int clusters = 8) {
+  SegmentBuilder builder;
+  std::map<TableKey, std::shared_ptr<const TableLayout>> layouts;
+  for (const auto& sample : samples) {
+    const uint32_t slot = builder.AddSample(sample.id, sample.class_name);
+    for (const auto& v : sample.vectors) {
+      const TableKey key{features::ToString(v.method), features::ToString(v.data)};
+      auto& layout = layouts[key];
+      if (!layout) layout = std::make_shared<const TableLayout>(v);
+      builder.AddVector(slot, layout, v.values);
+    }
+  }
+  SegmentOptions options;
+  options.index.clusters = clusters;
+  options.index.projection_dims = 8;
+  options.fused_indexes = DefaultFusionIndexes;
+  return builder.Build(options);
+}
+
+inline std::shared_ptr<Snapshot> BuildSnapshot(
+    const std::vector<textile::testing::FeatureSample>& samples, int clusters = 8) {
+  auto snapshot = std::make_shared<Snapshot>();
+  snapshot->segments.push_back(BuildSegment(samples, clusters));
+  snapshot->hidden.push_back(nullptr);
+  snapshot->scales = ComputeScales(*snapshot);
+  return snapshot;
+}
+
+}  // namespace textile::query::testing
