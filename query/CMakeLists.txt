@@ -2,7 +2,10 @@
 # (README, "Query service").
 textile_add_library(NAME query
   SRCS table_layout.cc feature_table.cc cluster_index.cc segment.cc snapshot.cc shard.cc
-       fusion.cc searcher.cc catalogue_loader.cc
-  DEPS textile::store textile::features textile::index textile::query_proto opencv_core)
+       fusion.cc searcher.cc catalogue_loader.cc query_featurizer.cc search_plan.cc
+       worker_pool.cc serving_catalogue.cc local_engine.cc query_service.cc grpc_server.cc
+       query_client.cc
+  DEPS textile::store textile::features textile::index textile::photometric textile::query_proto
+       gRPC::grpc++ gRPC::grpc++_reflection opencv_core)
 
 add_subdirectory(tools)

@@ -23,15 +23,6 @@ uint64_t Version(const proto::SampleMeta& meta) {
   return hash.digest();
 }
 
-// "method/data/id" -> table key; false for keys of another shape.
-bool SplitFeatureKey(const std::string& key, TableKey* table) {
-  const auto first = key.find('/');
-  const auto second = first == std::string::npos ? first : key.find('/', first + 1);
-  if (second == std::string::npos) return false;
-  *table = {key.substr(0, first), key.substr(first + 1, second - first - 1)};
-  return true;
-}
-
 // The same layout as `layout` without a full parse (method and data are the table's key).
 bool SameShape(const proto::FeatureVector& p, const TableLayout& layout) {
   if (p.values_size() != layout.dims() || size_t(p.parts_size()) != layout.parts().size())
@@ -183,7 +174,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::Update(const std::shared_ptr<const Sn
     const uint32_t slot = builder.AddSample(meta.id(), meta.class_name());
     for (const std::string& feature_key : meta.feature_keys()) {
       TableKey key;
-      if (!SplitFeatureKey(feature_key, &key) || !Wanted(key)) continue;
+      if (!TableOfFeatureKey(feature_key, &key) || !Wanted(key)) continue;
       const auto p = store_.GetFeature(key.method, key.data, meta.id());
       if (!p) {
         Log("sample '" + meta.id() + "': " + feature_key + " listed but absent");

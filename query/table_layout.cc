@@ -43,6 +43,14 @@ TableKey MakeTableKey(std::string_view method, std::string_view data) {
   return {std::string(method), std::string(data)};
 }
 
+bool TableOfFeatureKey(std::string_view key, TableKey* table) {
+  const auto first = key.find('/');
+  const auto second = first == std::string_view::npos ? first : key.find('/', first + 1);
+  if (second == std::string_view::npos) return false;
+  *table = {std::string(key.substr(0, first)), std::string(key.substr(first + 1, second - first - 1))};
+  return true;
+}
+
 TableKey ParseTableKey(std::string_view text) {
   const auto slash = text.find('/');
   if (slash == std::string_view::npos)

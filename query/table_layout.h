@@ -23,6 +23,8 @@ struct TableKey {
 TableKey ParseTableKey(std::string_view text);
 // Checks a method and a data name; throws std::invalid_argument naming the valid ones.
 TableKey MakeTableKey(std::string_view method, std::string_view data);
+// The table of a feature store key "method/data/id" (store/schema.h); false for other shapes.
+bool TableOfFeatureKey(std::string_view key, TableKey* table);
 std::string ValidMethodNames();  // "histogram, ring, ..."
 std::string ValidDataNames();    // "albedo, normal, gradient"
 

@@ -1,0 +1,5 @@
+# The query service's programs (build/bin/).
+textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
+  DEPS textile::query CLI11::CLI11)
+textile_add_executable(NAME textile-query SRCS textile_query_main.cc
+  DEPS textile::query CLI11::CLI11)

@@ -1,0 +1,172 @@
+#include "query/query_service.h"
+
+#include <exception>
+
+#include "indexer/store/feature_store.h"
+
+namespace textile::query {
+namespace {
+
+// A Search call: OnCancel (client cancel or expired deadline) stops its search.
+class SearchReactor : public grpc::ServerUnaryReactor {
+ public:
+  explicit SearchReactor(std::shared_ptr<StopToken> stop) : stop_(std::move(stop)) {}
+  void OnCancel() override { stop_->Cancel(); }
+  void OnDone() override { delete this; }
+
+ private:
+  std::shared_ptr<StopToken> stop_;
+};
+
+}  // namespace
+
+void FillTable(const TableKey& key, const TableInfo& table, v1::Table* out) {
+  out->set_method(key.method);
+  out->set_data(key.data);
+  out->set_vectors(table.rows);
+  out->set_dimensions(table.dims);
+  out->set_directional(table.directional);
+  out->set_bytes(table.bytes);
+}
+
+QueryService::QueryService(SearchEngine& engine, ServiceOptions options)
+    : engine_(engine), options_(options),
+      featurizer_(options.scratch_dir, options.reconstruct),
+      pool_(options.threads, options.max_queue) {}
+
+QueryService::~QueryService() = default;
+
+grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* context,
+                                               const v1::SearchRequest* request,
+                                               v1::SearchResponse* response) {
+  auto stop = std::make_shared<StopToken>();
+  const auto deadline = context->deadline();
+  if (deadline != std::chrono::system_clock::time_point::max())
+    stop->SetDeadline(std::chrono::steady_clock::now() +
+                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          deadline - std::chrono::system_clock::now()));
+  auto* reactor = new SearchReactor(stop);
+  ++searches_;
+  auto finish = [this, reactor](const grpc::Status& status) {
+    if (!status.ok()) ++errors_;
+    reactor->Finish(status);
+  };
+  const bool queued = pool_.TrySubmit([this, request, response, stop, finish] {
+    try {
+      if (stop->cancelled()) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "cancelled"));
+      if (stop->expired())
+        return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
+      const auto info = engine_.Info();
+      SearchPlan plan;
+      if (auto status = PlanSearch(*request, *info, featurizer_, options_.limits, &plan);
+          !status.ok())
+        return finish(status);
+      engine_.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
+        if (out.status.ok())
+          FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
+        finish(out.status);
+      });
+    } catch (const std::exception& e) {
+      finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
+    }
+  });
+  if (!queued)
+    finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "server busy: " + std::to_string(options_.max_queue) +
+                            " searches already queued"));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* context,
+                                                  const v1::GetSampleRequest* request,
+                                                  v1::Sample* response) {
+  auto* reactor = context->DefaultReactor();
+  if (request->id().empty() || request->id().size() > options_.limits.max_name) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "id is empty or too long"));
+    return reactor;
+  }
+  std::optional<proto::SampleMeta> meta;
+  try {
+    meta = engine_.GetSample(request->id());
+  } catch (const std::exception& e) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what()));
+    return reactor;
+  }
+  if (!meta) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND,
+                                 "sample '" + request->id() + "' is not in the catalogue"));
+    return reactor;
+  }
+  response->set_id(meta->id());
+  response->set_class_name(meta->class_name());
+  response->set_source_path(meta->source_path());
+  response->set_content_hash(meta->content_hash());
+  response->set_width(meta->width());
+  response->set_height(meta->height());
+  response->set_has_geometry(meta->has_geometry());
+  response->set_lights(meta->lights_size());
+  const auto& q = meta->quality();
+  auto* quality = response->mutable_quality();
+  quality->set_condition_number(q.condition_number());
+  quality->set_rms_residual(q.rms_residual());
+  quality->set_shadow_fraction(q.shadow_fraction());
+  quality->set_pixels(q.pixels());
+  quality->set_method(q.method());
+  quality->set_integration(q.integration());
+  response->set_indexed_unix_ms(meta->indexed_unix_ms());
+  response->set_job_id(meta->job_id());
+  for (const std::string& key : meta->feature_keys()) {
+    TableKey table_key;
+    if (!TableOfFeatureKey(key, &table_key)) continue;
+    auto* table = response->add_tables();
+    table->set_method(table_key.method);
+    table->set_data(table_key.data);
+  }
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::ListMethods(grpc::CallbackServerContext* context,
+                                                    const v1::ListMethodsRequest*,
+                                                    v1::ListMethodsResponse* response) {
+  for (features::Method m : features::kAllMethods) response->add_methods(features::ToString(m));
+  for (features::DataType d : features::kAllDataTypes)
+    response->add_data_types(features::ToString(d));
+  const auto info = engine_.Info();
+  for (const auto& [key, table] : info->tables) FillTable(key, table, response->add_tables());
+  for (const FusionEntry& e : info->default_fusion) {
+    auto* w = response->add_default_fusion();
+    w->set_method(e.key.method);
+    w->set_data(e.key.data);
+    w->set_weight(e.weight);
+    auto scale = info->scales.find(e.key);
+    w->set_scale(scale == info->scales.end() ? 1.0 : scale->second);
+  }
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* context,
+                                              const v1::StatsRequest*,
+                                              v1::StatsResponse* response) {
+  const auto info = engine_.Info();
+  response->set_samples(info->samples);
+  for (const auto& [key, table] : info->tables) FillTable(key, table, response->add_tables());
+  response->set_snapshot(info->sequence);
+  response->set_segments(info->segments);
+  response->set_ranks(info->ranks);
+  response->set_load_s(info->load_s);
+  response->set_resident_bytes(info->resident_bytes);
+  response->set_bytes_per_sample(info->samples > 0 ? info->memory_bytes / info->samples : 0);
+  response->set_searches(searches_.load());
+  response->set_search_errors(errors_.load());
+  response->set_last_catch_up_unix_ms(info->last_catch_up_unix_ms);
+  response->set_uptime_s(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+}  // namespace textile::query

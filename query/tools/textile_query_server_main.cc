@@ -1,0 +1,108 @@
+// textile-query-server: the gRPC query service over a feature store (README, "Query service").
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <fftw3.h>
+
+#include "query/grpc_server.h"
+#include "query/local_engine.h"
+#include "query/query_service.h"
+
+namespace {
+
+std::vector<textile::query::TableKey> ParseTables(const std::string& list) {
+  std::vector<textile::query::TableKey> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(textile::query::ParseTableKey(item));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace textile;
+  // Before any thread exists, so the signal waiter alone receives SIGTERM.
+  query::BlockTerminationSignals();
+
+  CLI::App app{
+      "textile-query-server: exact offset-invariant similarity search over a feature store, "
+      "served as textile.v1.QueryService (with grpc.health.v1 and server reflection). Prints "
+      "'listening on HOST:PORT' once it serves; SIGTERM drains the calls in flight and exits 0. "
+      "Under mpirun every rank holds the samples whose id hashes to it and rank 0 serves."};
+  std::string db, tables, secondary_dir, ps_method = "ls", integrator = "fc";
+  query::ServeOptions serve;
+  query::ServiceOptions service;
+  service.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  double catch_up_s = 2;
+  query::ClusterIndexOptions index;
+  app.add_option("--db", db, "feature store directory (written by textile-index)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--listen", serve.listen, "HOST:PORT to serve on (port 0: a free port)")
+      ->capture_default_str();
+  app.add_option("--tables", tables,
+                 "comma-separated METHOD/DATA tables to load (default: every table in the store)");
+  app.add_option("--threads", service.threads, "searches running at a time")->capture_default_str();
+  app.add_option("--max-queue", service.max_queue,
+                 "searches waiting beyond which Search answers RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--catch-up-interval", catch_up_s,
+                 "seconds between catching up with a running textile-index (0: never)")
+      ->capture_default_str();
+  app.add_option("--secondary-dir", secondary_dir,
+                 "directory for the RocksDB secondary instance's own files (default: a temp dir)");
+  app.add_option("--max-request-bytes", serve.max_message_bytes, "largest request accepted")
+      ->capture_default_str();
+  app.add_option("--max-k", service.limits.max_k, "largest k a search may ask for")
+      ->capture_default_str();
+  app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
+      ->capture_default_str();
+  app.add_option("--projection-dims", index.projection_dims,
+                 "dimensions of the contractive projection checked first")
+      ->capture_default_str();
+  app.add_option("--drain-seconds", serve.drain_s, "time the calls in flight get after SIGTERM")
+      ->capture_default_str();
+  app.add_option("--ps-method", ps_method, "photometric stereo for uploaded captures: ls | robust")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ls", "robust"}));
+  app.add_option("--integrator", integrator, "height integration for uploaded captures: fc | dct")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fc", "dct"}));
+  app.add_option("--scratch-dir", service.scratch_dir,
+                 "where uploads are written while they are featurised")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  // Deterministic FFT plans, as textile-index uses: an uploaded image gives the vectors that
+  // indexing the same file stores.
+  fftw_set_timelimit(0);
+  try {
+    query::ServingOptions serving;
+    serving.db = db;
+    serving.secondary_dir = secondary_dir;
+    serving.catalogue.tables = ParseTables(tables);
+    serving.catalogue.segment.index = index;
+    serving.catalogue.threads = service.threads;
+    auto log = [](const std::string& line) { std::cerr << "textile-query-server: " << line << "\n"; };
+    serving.catalogue.log = log;
+    service.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
+    service.reconstruct.integrator = photometric::ParseIntegrator(integrator);
+
+    query::LocalEngine engine(serving, catch_up_s, log);
+    const auto info = engine.Info();
+    std::cerr << "textile-query-server: loaded " << info->samples << " samples, "
+              << info->tables.size() << " tables in " << info->load_s << " s ("
+              << (info->samples ? info->memory_bytes / info->samples : 0)
+              << " bytes per sample)\n";
+    query::QueryService query_service(engine, service);
+    serve.health_services = {"textile.v1.QueryService"};
+    const int rc = query::ServeUntilSignal({&query_service}, serve, [&] { engine.Stop(); });
+    return rc;
+  } catch (const std::exception& e) {
+    std::cerr << "textile-query-server: " << e.what() << "\n";
+    return 2;
+  }
+}
