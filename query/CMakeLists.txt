@@ -1,7 +1,7 @@
 # textile::query: exact offset-invariant search over the feature store, served over gRPC
 # (README, "Query service").
 textile_add_library(NAME query
-  SRCS table_layout.cc feature_table.cc cluster_index.cc segment.cc snapshot.cc shard.cc
+  SRCS table_layout.cc feature_table.cc projection.cc cluster_index.cc segment.cc snapshot.cc shard.cc
        fusion.cc searcher.cc catalogue_loader.cc query_featurizer.cc search_plan.cc
        worker_pool.cc serving_catalogue.cc local_engine.cc query_service.cc grpc_server.cc
        query_client.cc

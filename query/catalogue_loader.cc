@@ -1,6 +1,8 @@
 #include "query/catalogue_loader.h"
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -44,6 +46,7 @@ bool SameShape(const proto::FeatureVector& p, const TableLayout& layout) {
 CatalogueLoader::CatalogueLoader(const store::FeatureStore& store, CatalogueOptions options)
     : store_(store), options_(std::move(options)) {
   if (!options_.segment.fused_indexes) options_.segment.fused_indexes = DefaultFusionIndexes;
+  if (!options_.segment.log) options_.segment.log = options_.log;
 }
 
 void CatalogueLoader::Log(const std::string& line) const {
@@ -67,6 +70,13 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
     versions_[meta.id()] = Version(meta);
   });
 
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::to_string(
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
+           " s, " + std::to_string(double(std::clock()) / CLOCKS_PER_SEC) + " s CPU";
+  };
+  Log("loading: " + std::to_string(slot_of.size()) + " samples listed");
   std::vector<TableKey> tables;
   for (const auto& [method, data] : store_.ListFeatureTables()) {
     const TableKey key{method, data};
@@ -109,6 +119,8 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex);
+      Log("loading: table " + key.ToString() + ", " + std::to_string(table ? table->rows() : 0) +
+          " vectors read (" + elapsed() + ")");
       if (skipped)
         Log("table " + key.ToString() + ": " + std::to_string(skipped) +
             " vectors with another layout skipped");

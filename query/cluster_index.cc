@@ -9,54 +9,11 @@
 #include <opencv2/core.hpp>
 
 #include "query/segment.h"
+#include "query/vector_math.h"
 
 namespace textile::query {
 namespace {
 
-// Shrinks the projection a little below norm 1 so rounding cannot make it expand.
-constexpr double kContraction = 1.0 - 1e-6;
-
-float SquaredL2(const float* a, const float* b, int n) {
-  float sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const float d = a[i] - b[i];
-    sum += d * d;
-  }
-  return sum;
-}
-
-// Rows of `m` (dims x cols) made orthonormal in double (modified Gram-Schmidt), then scaled by
-// kContraction: ||P x|| <= ||x|| for every x.
-std::vector<float> Orthonormalise(const cv::Mat& m) {
-  const int rows = m.rows, cols = m.cols;
-  std::vector<std::vector<double>> q(rows, std::vector<double>(cols));
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) q[r][c] = m.at<float>(r, c);
-    for (int p = 0; p < r; ++p) {
-      double dot = 0;
-      for (int c = 0; c < cols; ++c) dot += q[r][c] * q[p][c];
-      for (int c = 0; c < cols; ++c) q[r][c] -= dot * q[p][c];
-    }
-    double norm = 0;
-    for (int c = 0; c < cols; ++c) norm += q[r][c] * q[r][c];
-    norm = std::sqrt(norm);
-    if (!(norm > 1e-12)) throw std::runtime_error("degenerate PCA axis");
-    for (int c = 0; c < cols; ++c) q[r][c] /= norm;
-  }
-  std::vector<float> out(size_t(rows) * cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) out[size_t(r) * cols + c] = float(q[r][c] * kContraction);
-  return out;
-}
-
-void MatVec(const std::vector<float>& matrix, int rows, int cols, const float* x, float* out) {
-  for (int r = 0; r < rows; ++r) {
-    const float* m = matrix.data() + size_t(r) * cols;
-    double sum = 0;
-    for (int c = 0; c < cols; ++c) sum += double(m[c]) * x[c];
-    out[r] = float(sum);
-  }
-}
 
 // Nearest of `centers` (rows of a CV_32F matrix) for every row of `points`, through a coarse
 // level of about sqrt(k) groups of centers (the point's two nearest groups are searched): the
@@ -111,9 +68,9 @@ std::vector<int> Assign(const cv::Mat& points, const cv::Mat& centers, uint64_t 
 
 }  // namespace
 
-std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
-                                                  std::vector<IndexTerm> terms,
-                                                  const ClusterIndexOptions& options) {
+std::unique_ptr<ClusterIndex> ClusterIndex::Build(
+    const Segment& segment, std::vector<IndexTerm> terms, const ClusterIndexOptions& options,
+    const std::map<TableKey, TableProjection>& projections) {
   std::unique_ptr<ClusterIndex> index(new ClusterIndex());
   const int num_terms = int(terms.size());
   std::vector<const FeatureTable*> tables;
@@ -136,53 +93,28 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
   }
   const int n = int(members.size());
   const int train = std::min(n, std::max(1, options.train_rows));
-  const int train_stride = std::max(1, n / std::max(1, train));
 
-  // Per table: the projection (PCA on a strided subset), then every member projected.
+  // Each table's projection (shared by the segment's indexes), its rows copied in member order;
+  // the clustering features are the projections side by side, weighted by the coefficients.
   index->data_.resize(num_terms);
   int feature_dims = 0;
+  std::vector<const TableProjection*> maps(num_terms);
   for (int t = 0; t < num_terms; ++t) {
+    maps[t] = &projections.at(index->terms_[t].key);
     TermData& d = index->data_[t];
-    const FeatureTable& table = *tables[t];
-    d.lb_dims = table.layout().lb_dims();
-    d.dims = std::min(options.projection_dims, d.lb_dims);
-    if (n > 0 && d.dims > 0) {
-      cv::Mat axes;
-      if (d.dims == d.lb_dims || n < 2 * d.dims) {
-        d.dims = std::min(d.dims, d.lb_dims);
-        axes = cv::Mat::eye(d.dims, d.lb_dims, CV_32F);
-      } else {
-        const int samples = (n + train_stride - 1) / train_stride;
-        cv::Mat data(samples, d.lb_dims, CV_32F);
-        for (int i = 0; i < samples; ++i)
-          table.LowerBoundVector(rows[t][size_t(i) * train_stride],
-                                 {data.ptr<float>(i), size_t(d.lb_dims)});
-        cv::PCA pca(data, cv::noArray(), cv::PCA::DATA_AS_ROW, d.dims);
-        axes = pca.eigenvectors;
-        d.dims = axes.rows;
-      }
-      d.matrix = Orthonormalise(axes);
-    }
+    d.lb_dims = tables[t]->layout().lb_dims();
+    d.dims = maps[t]->dims;
+    d.matrix = maps[t]->matrix;
     feature_dims += d.dims;
   }
-
-  // Clustering features: the tables' projections side by side, weighted by their coefficients.
   cv::Mat features(n, std::max(1, feature_dims), CV_32F, cv::Scalar(0));
-  std::vector<std::vector<float>> projected(num_terms);
-  for (int t = 0; t < num_terms; ++t) projected[t].resize(size_t(n) * index->data_[t].dims);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    std::vector<float> lb;
     for (int i = range.start; i < range.end; ++i) {
-      int column = 0;
+      float* f = features.ptr<float>(i);
       for (int t = 0; t < num_terms; ++t) {
-        const TermData& d = index->data_[t];
-        lb.resize(d.lb_dims);
-        tables[t]->LowerBoundVector(rows[t][i], lb);
-        float* out = projected[t].data() + size_t(i) * d.dims;
-        MatVec(d.matrix, d.dims, d.lb_dims, lb.data(), out);
+        const float* p = maps[t]->rows.data() + size_t(rows[t][i]) * maps[t]->dims;
         const float w = float(index->terms_[t].coefficient);
-        for (int j = 0; j < d.dims; ++j) features.at<float>(i, column + j) = w * out[j];
-        column += d.dims;
+        for (int j = 0; j < maps[t]->dims; ++j) *f++ = w * p[j];
       }
     }
   });
@@ -191,7 +123,7 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
   k = std::clamp(k, 1, std::max(1, n));
   std::vector<int> labels(n, 0);
   if (k > 1) {
-    const int kmeans_rows = std::min(n, std::max(16 * k, train));
+    const int kmeans_rows = std::min(n, std::max(8 * k, train));
     const int stride = std::max(1, n / kmeans_rows);
     cv::Mat subset;
     for (int i = 0; i < n && subset.rows < kmeans_rows; i += stride) subset.push_back(features.row(i));
@@ -227,11 +159,10 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
   }
   for (int t = 0; t < num_terms; ++t) {
     TermData& d = index->data_[t];
-    d.projected.resize(projected[t].size());
+    d.projected.resize(size_t(n) * d.dims);
     for (int i = 0; i < n; ++i)
-      std::copy_n(projected[t].data() + size_t(i) * d.dims, d.dims,
+      std::copy_n(maps[t]->rows.data() + size_t(rows[t][i]) * d.dims, d.dims,
                   d.projected.data() + size_t(position[i]) * d.dims);
-    projected[t] = {};
   }
 
   // Centroids and radii in each table's full lower-bound space.
@@ -254,12 +185,7 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
         double radius = 0;
         for (uint32_t p = b; p < e; ++p) {
           tables[t]->LowerBoundVector(rows_at[t][p], lb);
-          double r = 0;
-          for (int j = 0; j < d.lb_dims; ++j) {
-            const double diff = double(lb[j]) - centroid[j];
-            r += diff * diff;
-          }
-          radius = std::max(radius, std::sqrt(r));
+          radius = std::max(radius, std::sqrt(SquaredL2Double(lb.data(), centroid, d.lb_dims)));
         }
         d.radii[c] = radius;
       }
@@ -270,18 +196,14 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(const Segment& segment,
 
 void ClusterIndex::Project(int term, std::span<const float> lb, std::span<float> out) const {
   const TermData& d = data_[term];
-  MatVec(d.matrix, d.dims, d.lb_dims, lb.data(), out.data());
+  for (int r = 0; r < d.dims; ++r)
+    out[r] = Dot(d.matrix.data() + size_t(r) * d.lb_dims, lb.data(), d.lb_dims);
 }
 
 double ClusterIndex::ClusterBound(int term, int cluster, std::span<const float> query_lb) const {
   const TermData& d = data_[term];
   const float* c = d.centroids.data() + size_t(cluster) * d.lb_dims;
-  double sum = 0;
-  for (int j = 0; j < d.lb_dims; ++j) {
-    const double diff = double(query_lb[j]) - c[j];
-    sum += diff * diff;
-  }
-  return std::max(0.0, std::sqrt(sum) - d.radii[cluster]);
+  return std::max(0.0, std::sqrt(SquaredL2Double(query_lb.data(), c, d.lb_dims)) - d.radii[cluster]);
 }
 
 size_t ClusterIndex::MemoryBytes() const {

@@ -1,10 +1,13 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "query/huge_page_allocator.h"
+#include "query/projection.h"
 #include "query/table_layout.h"
 
 namespace textile::query {
@@ -20,7 +23,8 @@ struct IndexTerm {
 struct ClusterIndexOptions {
   int clusters = 0;          // 0: about sqrt(rows)
   int projection_dims = 16;  // per table
-  int train_rows = 32768;    // rows that PCA and k-means learn from
+  int pca_rows = 4096;       // rows the projection learns from
+  int train_rows = 16384;    // rows k-means learns from (at least 8 per cluster)
   int kmeans_iterations = 10;
   uint64_t seed = 1;
 };
@@ -37,8 +41,10 @@ struct ClusterIndexOptions {
 //    coefficient-weighted sum of the tables' bounds.
 class ClusterIndex {
  public:
-  static std::unique_ptr<ClusterIndex> Build(const Segment& segment, std::vector<IndexTerm> terms,
-                                             const ClusterIndexOptions& options);
+  // projections: every term's table's (ComputeProjection), shared by a segment's indexes.
+  static std::unique_ptr<ClusterIndex> Build(
+      const Segment& segment, std::vector<IndexTerm> terms, const ClusterIndexOptions& options,
+      const std::map<TableKey, TableProjection>& projections);
 
   const std::vector<IndexTerm>& terms() const { return terms_; }
   int clusters() const { return int(cluster_begin_.size()) - 1; }
@@ -61,8 +67,8 @@ class ClusterIndex {
   struct TermData {
     int lb_dims = 0;
     int dims = 0;                   // projection dims
-    std::vector<float> matrix;      // dims x lb_dims, orthonormal rows
-    std::vector<float> projected;   // positions x dims, in cluster order
+    std::vector<float> matrix;      // dims x lb_dims (the table's TableProjection)
+    HugeVector<float> projected;    // positions x dims, in cluster order
     std::vector<float> centroids;   // clusters x lb_dims
     std::vector<double> radii;      // clusters
   };

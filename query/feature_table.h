@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "query/huge_page_allocator.h"
 #include "query/table_layout.h"
 
 namespace textile::query {
@@ -40,8 +41,8 @@ class FeatureTable {
 
  private:
   std::shared_ptr<const TableLayout> layout_;
-  std::vector<float> values_;
-  std::vector<float> embedding_;
+  HugeVector<float> values_;
+  HugeVector<float> embedding_;
   std::vector<uint32_t> slots_;
   double max_norm_ = 0;
 };

@@ -6,12 +6,17 @@
 #include <optional>
 #include <string_view>
 
+#include "query/vector_math.h"
+
 namespace textile::query {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Rounding margin of every bound, relative to the norms involved (see Search in searcher.h).
+// Rounding margins of the bounds, relative to the norms involved (see Search in searcher.h):
+// lower bounds are double sums of float data (the stored embedding's rounding, ~1e-7);
+// projections are float dot products and sums over up to ~1000 terms (~1e-5 at worst).
 constexpr double kRelativeSlack = 1e-5;
+constexpr double kProjectionSlack = 1e-4;
 
 struct PreparedTerm {
   const TableLayout* layout = nullptr;
@@ -71,7 +76,8 @@ struct SegmentPlan {
   std::vector<const FeatureTable*> tables;    // per query term
   std::vector<const std::vector<int32_t>*> rows;
   std::optional<uint32_t> class_index;
-  double slack = 0;
+  double slack = 0;             // margin of the lower bounds (double sums of float data)
+  double projection_slack = 0;  // of the projection bounds (float sums)
 };
 
 void CheckStop(const StopToken* stop) {
@@ -80,14 +86,6 @@ void CheckStop(const StopToken* stop) {
   if (stop->expired()) throw SearchStopped(true);
 }
 
-float SquaredL2(const float* a, const float* b, int n) {
-  float sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const float d = a[i] - b[i];
-    sum += d * d;
-  }
-  return sum;
-}
 
 // The index covering most of the ranking's weight among those whose tables the query has.
 const ClusterIndex* ChooseIndex(const Segment& seg, const SearchSpec& spec,
@@ -200,6 +198,8 @@ class Searcher {
       plan.rows.push_back(seg.rows(spec_.terms[t].key));
       plan.slack += terms_[t].coefficient *
                     (kRelativeSlack * (terms_[t].norm + table->max_norm()) + 1e-9);
+      plan.projection_slack += terms_[t].coefficient *
+                               (kProjectionSlack * (terms_[t].norm + table->max_norm()) + 1e-9);
     }
     if (!spec_.class_name.empty()) {
       plan.class_index = seg.FindClass(spec_.class_name);
@@ -314,7 +314,7 @@ class Searcher {
             bound += terms_[plan.query_term[i]].coefficient *
                      std::sqrt(double(SquaredL2(plan.projected[i].data(), index.projection(int(i), pos),
                                                 index.projection_dims(int(i)))));
-          if (bound - plan.slack > limit) continue;
+          if (bound - plan.projection_slack > limit) continue;
         }
         if (!Admit(plan, slot, rows.data())) continue;
         if (counters_) ++counters_->candidates;

@@ -95,8 +95,9 @@ class SearchStopped : public std::runtime_error {
 // kExact returns exactly what kBruteForce returns (same distances, bit for bit: both call
 // TableLayout::Distance and add the terms in the same order). Pruning uses only bounds that
 // the lower-bound space guarantees, lowered by a margin for float rounding (1e-5 of the
-// query's plus the table's largest norm, far above the ~1e-7 relative error of the stored
-// embeddings and the FFT). Throws std::invalid_argument for a query vector that is missing or
+// query's plus the table's largest norm for the lower bounds, 1e-4 for the float projections:
+// far above the ~1e-7 relative error of the stored embeddings and the FFT, and far below the
+// distances that decide a ranking). Throws std::invalid_argument for a query vector that is missing or
 // has the wrong size, SearchStopped when `stop` says so.
 std::vector<Hit> Search(const Snapshot& snapshot, const SearchSpec& spec,
                         const QueryVectors& query, const StopToken* stop = nullptr,

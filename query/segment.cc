@@ -1,5 +1,8 @@
 #include "query/segment.h"
 
+#include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 namespace textile::query {
@@ -84,6 +87,23 @@ uint32_t SegmentBuilder::AddFrom(const Segment& from, uint32_t slot) {
 std::shared_ptr<const Segment> SegmentBuilder::Build(const SegmentOptions& options) {
   std::unique_ptr<Segment> s = std::move(segment_);
   segment_ = std::make_unique<Segment>();
+  // Builds of more than a few thousand samples report each stage with its time.
+  const bool verbose = options.log && s->ids_.size() >= 10000;
+  auto start = std::chrono::steady_clock::now();
+  std::clock_t cpu_start = std::clock();
+  auto stage = [&](const std::string& what) {
+    const auto now = std::chrono::steady_clock::now();
+    const std::clock_t cpu = std::clock();
+    if (verbose) {
+      char times[64];
+      std::snprintf(times, sizeof(times), " (%.2f s, %.2f s CPU)",
+                    std::chrono::duration<double>(now - start).count(),
+                    double(cpu - cpu_start) / CLOCKS_PER_SEC);
+      options.log("segment of " + std::to_string(s->ids_.size()) + " samples: " + what + times);
+    }
+    start = now;
+    cpu_start = cpu;
+  };
   for (uint32_t slot = 0; slot < s->ids_.size(); ++slot) {
     if (!s->slot_of_id_.emplace(s->ids_[slot], slot).second)
       throw std::invalid_argument("sample id '" + s->ids_[slot] + "' twice in one segment");
@@ -98,15 +118,28 @@ std::shared_ptr<const Segment> SegmentBuilder::Build(const SegmentOptions& optio
                                     key.ToString() + " vectors");
       rows[table.slot(r)] = int32_t(r);
     }
+    stage(key.ToString() + " embeddings");
   }
-  for (const auto& [key, table] : s->tables_)
-    s->indexes_.push_back(ClusterIndex::Build(*s, {{key, 1.0}}, options.index));
+  std::map<TableKey, TableProjection> projections;
+  for (const auto& [key, table] : s->tables_) {
+    projections[key] =
+        ComputeProjection(table, options.index.projection_dims, options.index.pca_rows);
+    stage(key.ToString() + " projection");
+  }
+  for (const auto& [key, table] : s->tables_) {
+    s->indexes_.push_back(ClusterIndex::Build(*s, {{key, 1.0}}, options.index, projections));
+    stage(key.ToString() + " index, " + std::to_string(s->indexes_.back()->clusters()) +
+          " clusters");
+  }
   const auto fused = options.fused_indexes ? options.fused_indexes(*s)
                                            : std::vector<std::vector<IndexTerm>>{};
   for (const auto& terms : fused) {
     bool present = terms.size() > 1;
     for (const IndexTerm& term : terms) present = present && s->table(term.key) != nullptr;
-    if (present) s->indexes_.push_back(ClusterIndex::Build(*s, terms, options.index));
+    if (!present) continue;
+    s->indexes_.push_back(ClusterIndex::Build(*s, terms, options.index, projections));
+    stage("fused index of " + std::to_string(terms.size()) + " tables, " +
+          std::to_string(s->indexes_.back()->clusters()) + " clusters");
   }
   return std::shared_ptr<const Segment>(std::move(s));
 }

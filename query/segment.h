@@ -57,6 +57,8 @@ struct SegmentOptions {
   // coefficients (weight / scale) that shape its clusters, chosen once the segment's tables are
   // complete. Sets naming an absent table are skipped.
   std::function<std::vector<std::vector<IndexTerm>>(const Segment&)> fused_indexes;
+  // Progress of a large build (one line per stage with its time); may be empty.
+  std::function<void(const std::string&)> log;
 };
 
 class SegmentBuilder {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "query/vector_math.h"
+
 namespace textile::query {
 namespace {
 
@@ -10,16 +12,6 @@ std::string JoinNames(auto all) {
   std::string out;
   for (const auto& value : all) out += (out.empty() ? "" : ", ") + features::ToString(value);
   return out;
-}
-
-// Sum of squared differences; the compiler vectorises the float differences.
-double SquaredDistance(const float* a, const float* b, int n) {
-  double sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const double d = double(a[i]) - double(b[i]);
-    sum += d * d;
-  }
-  return sum;
 }
 
 }  // namespace
@@ -94,12 +86,9 @@ void TableLayout::Embed(std::span<const float> values, std::span<float> embeddin
   if (int(values.size()) != dims_ || int(embedding.size()) != embedding_dims_)
     throw std::invalid_argument("Embed: wrong sizes");
   if (embedding_dims_ == 0) return;
-  features::FeatureVector v;
-  v.method = method_;
-  v.data = data_;
-  v.values.assign(values.begin(), values.end());
-  v.parts = parts_;
-  const std::vector<float> full = features::InvariantEmbedding(v);
+  thread_local std::vector<float> full;
+  full.resize(values.size());
+  features::InvariantEmbedding(values, parts_, full);
   const float kSqrt2 = float(std::sqrt(2.0));
   size_t out = 0;
   for (const features::Part& part : parts_) {
@@ -126,11 +115,11 @@ void TableLayout::LowerBoundVector(std::span<const float> values, std::span<cons
 
 double TableLayout::LowerBoundSq(std::span<const float> query_lb, const float* row_values,
                                  const float* row_embedding, double limit_sq) const {
-  double sum = SquaredDistance(query_lb.data(), row_embedding, embedding_dims_);
+  double sum = SquaredL2Double(query_lb.data(), row_embedding, embedding_dims_);
   size_t o = embedding_dims_;
   for (const PlainRange& range : plain_) {
     if (sum > limit_sq) return sum;
-    sum += SquaredDistance(query_lb.data() + o, row_values + range.offset, range.size);
+    sum += SquaredL2Double(query_lb.data() + o, row_values + range.offset, range.size);
     o += range.size;
   }
   return sum;

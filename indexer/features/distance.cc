@@ -1,5 +1,6 @@
 #include "indexer/features/distance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -193,27 +194,41 @@ DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const
 }
 
 std::vector<float> InvariantEmbedding(const FeatureVector& v) {
-  std::vector<float> out = v.values;
-  for (const Part& part : PartsOf(v)) {
+  std::vector<float> out(v.values.size());
+  const std::vector<Part> parts = PartsOf(v);
+  InvariantEmbedding(v.values, parts, out);
+  return out;
+}
+
+void InvariantEmbedding(std::span<const float> values, std::span<const Part> parts,
+                        std::span<float> out) {
+  if (out.size() != values.size()) throw std::invalid_argument("embedding size differs");
+  std::copy(values.begin(), values.end(), out.begin());
+  thread_local std::unique_ptr<FftwBuffer<fftw_complex>> x, fx;
+  for (const Part& part : parts) {
     if (!part.axis) continue;
     const OrientationAxis& axis = *part.axis;
     CheckAxis(part.size, axis);
+    if (part.offset < 0 || size_t(part.offset) + part.size > values.size())
+      throw std::invalid_argument("part outside the vector");
     const int n = axis.length, s = axis.stride;
-    FftwBuffer<fftw_complex> x(n), fx(n);
+    if (!x || x->size() < size_t(n)) {
+      x = std::make_unique<FftwBuffer<fftw_complex>>(n);
+      fx = std::make_unique<FftwBuffer<fftw_complex>>(n);
+    }
     const fftw_plan forward = Plan1d(n, FFTW_FORWARD);
     ForEachSequence(part.size, axis, [&](size_t start) {
       for (int k = 0; k < n; ++k) {
-        x[k][0] = v.values[part.offset + start + size_t(k) * s];
-        x[k][1] = 0;
+        (*x)[k][0] = values[part.offset + start + size_t(k) * s];
+        (*x)[k][1] = 0;
       }
-      fftw_execute_dft(forward, x.data(), fx.data());
+      fftw_execute_dft(forward, x->data(), fx->data());
       for (int k = 0; k < n; ++k) {
         out[part.offset + start + size_t(k) * s] =
-            float(std::hypot(fx[k][0], fx[k][1]) / std::sqrt(n));
+            float(std::sqrt((*fx)[k][0] * (*fx)[k][0] + (*fx)[k][1] * (*fx)[k][1]) / std::sqrt(n));
       }
     });
   }
-  return out;
 }
 
 double RotationInvariantLowerBound(const FeatureVector& a, const FeatureVector& b) {

@@ -69,6 +69,10 @@ double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);
 //   || E(a) - E(b) || <= OffsetInvariantDistance(a, b).distance,
 // so an ordinary Euclidean index over E prunes exactly. Same length as values.
 std::vector<float> InvariantEmbedding(const FeatureVector& v);
+// The same into `out` (values.size() floats) for bare values laid out as `parts`, with
+// per-thread FFT buffers (the query service embeds a million rows at load).
+void InvariantEmbedding(std::span<const float> values, std::span<const Part> parts,
+                        std::span<float> out);
 double RotationInvariantLowerBound(const FeatureVector& a, const FeatureVector& b);
 
 }  // namespace textile::features

@@ -3,3 +3,6 @@ textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.
   DEPS textile::query CLI11::CLI11)
 textile_add_executable(NAME textile-query SRCS textile_query_main.cc
   DEPS textile::query CLI11::CLI11)
+textile_add_executable(NAME textile-query-bench
+  SRCS textile_query_bench_main.cc bench_catalogue.cc
+  DEPS textile::query textile::io RocksDB::rocksdb-shared CLI11::CLI11 nlohmann_json::nlohmann_json)

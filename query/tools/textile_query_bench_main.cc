@@ -1,0 +1,279 @@
+// textile-query-bench: the query service's speed at catalogue scale (README, "Query service").
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <time.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "query/fusion.h"
+#include "query/serving_catalogue.h"
+#include "query/tools/bench_catalogue.h"
+
+namespace {
+
+using namespace textile;
+using namespace textile::query;
+using Clock = std::chrono::steady_clock;
+
+std::vector<TableKey> ParseTables(const std::string& list) {
+  std::vector<TableKey> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(ParseTableKey(item));
+  return out;
+}
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(p * (v.size() - 1) + 0.5))];
+}
+
+struct Config {
+  std::string method, data;  // "fused", "default" for the fused ranking
+  std::vector<SearchTerm> terms;
+};
+
+double ThreadCpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+struct RunResult {
+  std::vector<std::vector<Hit>> hits;  // per query
+  std::vector<double> ms;
+  std::vector<double> cpu_ms;  // this thread's CPU time (the machine may be shared)
+  std::vector<SearchCounters> counters;
+  double wall_s = 0;
+};
+
+// `queries` searches spread over `concurrency` threads (each takes the next query).
+RunResult RunQueries(const Snapshot& snapshot, const Config& config, SearchMode mode,
+                     const std::vector<QueryVectors>& queries, size_t count, int concurrency,
+                     int k) {
+  RunResult r;
+  r.hits.resize(count);
+  r.ms.resize(count);
+  r.counters.resize(count);
+  r.cpu_ms.resize(count);
+  std::atomic<size_t> next{0};
+  const auto start = Clock::now();
+  std::vector<std::thread> threads;
+  for (int t = 0; t < concurrency; ++t)
+    threads.emplace_back([&] {
+      for (size_t i; (i = next.fetch_add(1)) < count;) {
+        SearchSpec spec;
+        spec.terms = config.terms;
+        spec.k = k;
+        spec.mode = mode;
+        const auto t0 = Clock::now();
+        const double c0 = ThreadCpuMs();
+        r.hits[i] = Search(snapshot, spec, queries[i % queries.size()], nullptr, &r.counters[i]);
+        r.cpu_ms[i] = ThreadCpuMs() - c0;
+        r.ms[i] = Seconds(t0) * 1000;
+      }
+    });
+  for (auto& t : threads) t.join();
+  r.wall_s = Seconds(start);
+  return r;
+}
+
+double Recall(const std::vector<std::vector<Hit>>& got, const std::vector<std::vector<Hit>>& truth) {
+  size_t found = 0, total = 0;
+  for (size_t q = 0; q < got.size() && q < truth.size(); ++q) {
+    std::set<std::string> ids;
+    for (const Hit& h : truth[q]) ids.insert(h.id);
+    for (const Hit& h : got[q]) found += ids.count(h.id);
+    total += truth[q].size();
+  }
+  return total ? double(found) / total : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "textile-query-bench: builds a benchmark feature store from real features (--setup) and "
+      "measures exact, brute-force and approximate search on it in one run: p50/p99 latency, "
+      "throughput and recall at each concurrency, load time and memory per sample."};
+  std::string db, base_features, base_manifest, tables_list;
+  uint64_t samples = 1000000, seed = 1, query_seed = 7;
+  double noise = 1.0;
+  bool setup = false, json = false;
+  int queries = 200, brute_queries = 3, k = 10, threads = 2;
+  std::vector<int> concurrency = {1, 8};
+  ClusterIndexOptions index;
+  app.add_option("--db", db, "benchmark store directory")->required();
+  app.add_flag("--setup", setup, "write the store first (it must not exist)");
+  app.add_option("--base", base_features, "textile-features JSON Lines of the base samples")
+      ->required();
+  app.add_option("--base-manifest", base_manifest, "the base samples' manifest (their classes)")
+      ->required();
+  app.add_option("--tables", tables_list, "METHOD/DATA,... written and measured")->required();
+  app.add_option("--samples", samples, "samples the setup writes")->capture_default_str();
+  app.add_option("--seed", seed, "catalogue seed")->capture_default_str();
+  app.add_option("--query-seed", query_seed, "seed of the held-out queries")->capture_default_str();
+  app.add_option("--noise", noise, "noise, in units of the base set's within-class distance")
+      ->capture_default_str();
+  app.add_option("--queries", queries, "exact and approximate queries per configuration")
+      ->capture_default_str();
+  app.add_option("--brute-queries", brute_queries,
+                 "brute-force queries per thread and configuration")
+      ->capture_default_str();
+  app.add_option("--concurrency", concurrency, "concurrent searches")->capture_default_str();
+  app.add_option("--k", k, "matches per query")->capture_default_str();
+  app.add_option("--threads", threads, "threads for setup and load")->capture_default_str();
+  app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
+      ->capture_default_str();
+  app.add_option("--projection-dims", index.projection_dims, "projection dimensions")
+      ->capture_default_str();
+  app.add_flag("--json", json, "print the results as one JSON object");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const std::vector<TableKey> tables = ParseTables(tables_list);
+    const bench::BaseCatalogue base = bench::LoadBase(base_features, base_manifest, tables, noise);
+    std::cerr << "base: " << base.ids.size() << " samples\n";
+    for (const auto& [key, s] : base.sigma)
+      std::fprintf(stderr, "  %-22s within-class %.4g, between-class %.4g (ratio %.2f); noise sigma %.4g\n",
+                   key.ToString().c_str(), base.within.at(key), base.between.at(key),
+                   base.between.at(key) / base.within.at(key), s);
+    double setup_s = 0;
+    if (setup) {
+      const auto start = Clock::now();
+      bench::WriteStore(base, db, samples, seed, threads, [&](uint64_t done, uint64_t n) {
+        const double s = Seconds(start);
+        std::fprintf(stderr, "setup: %llu/%llu samples, %.0f samples/s, ETA %.0f s\n",
+                     (unsigned long long)done, (unsigned long long)n, done / s, (n - done) * s / done);
+      });
+      setup_s = Seconds(start);
+      std::fprintf(stderr, "setup: %.1f s\n", setup_s);
+    }
+
+    ServingOptions serving;
+    serving.db = db;
+    serving.catalogue.tables = tables;
+    serving.catalogue.segment.index = index;
+    serving.catalogue.threads = threads;
+    serving.catalogue.log = [](const std::string& l) { std::cerr << l << "\n"; };
+    ServingCatalogue catalogue(serving);
+    const int64_t rss_before = ResidentBytes();
+    auto snapshot = catalogue.Prepare();
+    snapshot->scales = ComputeScales(*snapshot);
+    const double load_s = catalogue.load_s();
+    const size_t stored = snapshot->Samples();
+    const size_t memory = snapshot->MemoryBytes();
+    const int64_t rss_after = ResidentBytes();
+    std::fprintf(stderr, "loaded %zu samples in %.1f s; %zu bytes per sample (resident +%lld MB)\n",
+                 stored, load_s, stored ? memory / stored : 0,
+                 (long long)((rss_after - rss_before) >> 20));
+
+    // Held-out queries: new samples of the same generator.
+    std::vector<QueryVectors> query_vectors;
+    for (int q = 0; q < std::max(queries, 1); ++q) {
+      const bench::GeneratedSample g = bench::Generate(base, query_seed, uint64_t(q));
+      query_vectors.push_back(QueryVectors(g.values.begin(), g.values.end()));
+    }
+    std::vector<Config> configs;
+    for (const TableKey& key : tables) configs.push_back({key.method, key.data, {{key, 1, 1}}});
+    Config fused{"fused", "default", {}};
+    for (const FusionEntry& e : DefaultFusion(tables))
+      fused.terms.push_back({e.key, e.weight, snapshot->scales.at(e.key)});
+    if (fused.terms.size() > 1) configs.push_back(fused);
+
+    nlohmann::json results = nlohmann::json::array();
+    auto report = [&](const Config& c, const char* mode, int conc, const RunResult& r,
+                      double recall) {
+      nlohmann::json j{{"method", c.method}, {"data", c.data}, {"mode", mode},
+                       {"concurrency", conc}, {"k", k},
+                       {"p50_ms", Percentile(r.ms, 0.5)}, {"p99_ms", Percentile(r.ms, 0.99)},
+                       {"qps", r.ms.size() / r.wall_s}, {"recall", recall}};
+      double refined = 0, candidates = 0, visited = 0, total = 0;
+      for (const SearchCounters& n : r.counters) {
+        refined += double(n.refined) / r.counters.size();
+        candidates += double(n.candidates) / r.counters.size();
+        visited += double(n.clusters_visited) / r.counters.size();
+        total += double(n.clusters_total) / r.counters.size();
+      }
+      j["refined"] = refined;
+      j["candidates"] = candidates;
+      j["cpu_p50_ms"] = Percentile(r.cpu_ms, 0.5);
+      j["cpu_p99_ms"] = Percentile(r.cpu_ms, 0.99);
+      std::fprintf(stderr,
+                   "%-20s %-6s c=%d  p50 %9.2f ms  p99 %9.2f ms (cpu %7.2f / %7.2f)  %8.1f q/s  "
+                   "recall %.4f  refined %.0f candidates %.0f clusters %.0f/%.0f\n",
+                   (c.method + "/" + c.data).c_str(), mode, conc, j["p50_ms"].get<double>(),
+                   j["p99_ms"].get<double>(), j["cpu_p50_ms"].get<double>(),
+                   j["cpu_p99_ms"].get<double>(), j["qps"].get<double>(), recall, refined,
+                   candidates, visited, total);
+      results.push_back(j);
+    };
+    for (const Config& c : configs) {
+      for (int conc : concurrency) {
+        const size_t brute_count = size_t(brute_queries) * conc;
+        const RunResult brute =
+            RunQueries(*snapshot, c, SearchMode::kBruteForce, query_vectors, brute_count, conc, k);
+        const RunResult exact =
+            RunQueries(*snapshot, c, SearchMode::kExact, query_vectors, size_t(queries), conc, k);
+        const RunResult approx = RunQueries(*snapshot, c, SearchMode::kApproximate, query_vectors,
+                                            size_t(queries), conc, k);
+        // Exact against brute force on the queries both ran: every id and distance must agree.
+        bool identical = true;
+        for (size_t q = 0; q < brute.hits.size(); ++q) {
+          identical &= brute.hits[q].size() == exact.hits[q].size();
+          for (size_t i = 0; identical && i < brute.hits[q].size(); ++i)
+            identical &= brute.hits[q][i].id == exact.hits[q][i].id &&
+                         brute.hits[q][i].distance == exact.hits[q][i].distance;
+        }
+        if (!identical) std::cerr << "EXACT DIFFERS FROM BRUTE FORCE for " << c.method << "\n";
+        if (conc == concurrency.front() && !brute.hits.empty() && !brute.hits[0].empty()) {
+          // Relative contrast: a random row's distance over the k-th neighbour's. Near 1 no
+          // exact index can prune (every row is about as close as the neighbours).
+          const Segment& seg = *snapshot->segments[0];
+          std::vector<double> d;
+          const uint32_t stride = std::max<uint32_t>(1, seg.size() / 1000);
+          for (uint32_t slot = 0; slot < seg.size(); slot += stride) {
+            double sum = 0;
+            for (const SearchTerm& t : c.terms) {
+              const FeatureTable& table = *seg.table(t.key);
+              sum += t.weight / t.scale *
+                     table.layout().Distance(query_vectors[0].at(t.key),
+                                             table.row_values(seg.row(t.key, slot))).distance;
+            }
+            d.push_back(sum);
+          }
+          std::fprintf(stderr, "%-20s contrast: median distance %.4g / %d-th neighbour %.4g = %.3f\n",
+                       (c.method + "/" + c.data).c_str(), Percentile(d, 0.5), k,
+                       brute.hits[0].back().distance,
+                       Percentile(d, 0.5) / brute.hits[0].back().distance);
+        }
+        report(c, "brute", conc, brute, 1.0);
+        report(c, "exact", conc, exact,
+               Recall({exact.hits.begin(), exact.hits.begin() + brute.hits.size()}, brute.hits));
+        report(c, "approx", conc, approx, Recall(approx.hits, exact.hits));
+      }
+    }
+    const nlohmann::json out{{"vectors", stored},
+                             {"load_s", load_s},
+                             {"bytes_per_sample", stored ? memory / stored : 0},
+                             {"setup_s", setup_s},
+                             {"results", results}};
+    if (json) std::cout << out.dump() << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "textile-query-bench: " << e.what() << "\n";
+    return 2;
+  }
+}
