@@ -8,15 +8,17 @@ protobuf_generate(TARGET textile_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
 
 # textile::query_proto: the public query service (textile/v1/query.proto, package textile.v1)
-# with its gRPC C++ stubs; Python stubs for the example client land in build/python/.
-add_library(textile_query_proto textile/v1/query.proto)
+# with its gRPC C++ stubs, and the messages between an MPI server's ranks (query_shard.proto);
+# Python stubs for the example client land in build/python/.
+add_library(textile_query_proto textile/v1/query.proto query_shard.proto)
 add_library(textile::query_proto ALIAS textile_query_proto)
-target_link_libraries(textile_query_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_link_libraries(textile_query_proto PUBLIC textile::proto protobuf::libprotobuf gRPC::grpc++)
 # The generated files include each other as "textile/v1/...".
 target_include_directories(textile_query_proto PUBLIC ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/proto)
 protobuf_generate(TARGET textile_query_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
-protobuf_generate(TARGET textile_query_proto LANGUAGE grpc
+# gRPC stubs for the service file only (query_shard.proto has no service).
+protobuf_generate(TARGET textile_query_proto LANGUAGE grpc PROTOS textile/v1/query.proto
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)

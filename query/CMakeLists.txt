@@ -3,9 +3,9 @@
 textile_add_library(NAME query
   SRCS table_layout.cc feature_table.cc projection.cc cluster_index.cc segment.cc snapshot.cc shard.cc
        fusion.cc searcher.cc catalogue_loader.cc query_featurizer.cc search_plan.cc
-       worker_pool.cc serving_catalogue.cc local_engine.cc query_service.cc grpc_server.cc
+       worker_pool.cc serving_catalogue.cc search_engine.cc local_engine.cc mpi_engine.cc query_service.cc grpc_server.cc
        query_client.cc
   DEPS textile::store textile::features textile::index textile::photometric textile::query_proto
-       gRPC::grpc++ gRPC::grpc++_reflection opencv_core)
+       gRPC::grpc++ gRPC::grpc++_reflection MPI::MPI_CXX opencv_core)
 
 add_subdirectory(tools)

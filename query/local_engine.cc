@@ -4,30 +4,6 @@
 
 namespace textile::query {
 
-SearchOutcome RunOnSnapshot(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop) {
-  SearchOutcome out;
-  out.snapshot = snapshot.sequence;
-  out.status = ResolveStoredQuery(snapshot, &plan);
-  if (out.status.ok()) out.status = FinishPlan(&plan);
-  if (out.status.ok()) {
-    ApplyScales(snapshot.scales, plan.fused, &plan.spec);
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      out.hits = Search(snapshot, plan.spec, plan.vectors, stop, &out.counters);
-    } catch (const SearchStopped& e) {
-      out.status = grpc::Status(
-          e.deadline() ? grpc::StatusCode::DEADLINE_EXCEEDED : grpc::StatusCode::CANCELLED,
-          e.what());
-    } catch (const std::invalid_argument& e) {
-      out.status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.what());
-    }
-    out.search_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  }
-  out.plan = std::move(plan);
-  return out;
-}
-
 LocalEngine::LocalEngine(ServingOptions options, double catch_up_interval_s,
                          std::function<void(const std::string&)> log)
     : catalogue_(std::move(options)), interval_s_(catch_up_interval_s), log_(std::move(log)) {

@@ -37,7 +37,11 @@ class SearchEngine {
   virtual void Stop() = 0;
 };
 
-// One search on one snapshot: resolve a stored query, restrict the ranking, set scales, search.
+// One search on one snapshot: resolve a stored query, then SearchResolved.
 SearchOutcome RunOnSnapshot(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop);
+// With the query's vectors known: restrict the ranking (FinishPlan), set the snapshot's scales,
+// search. A table this snapshot lacks means no matches here (an MPI shard may hold none of a
+// table's rows; the service checked the table exists).
+SearchOutcome SearchResolved(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop);
 
 }  // namespace textile::query

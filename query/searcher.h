@@ -75,6 +75,7 @@ class StopToken {
   void SetDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
   bool cancelled() const { return cancelled_.load(); }
   bool expired() const { return std::chrono::steady_clock::now() >= deadline_; }
+  std::chrono::steady_clock::time_point deadline() const { return deadline_; }
 
  private:
   std::atomic<bool> cancelled_{false};

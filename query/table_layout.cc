@@ -125,6 +125,16 @@ double TableLayout::LowerBoundSq(std::span<const float> query_lb, const float* r
   return sum;
 }
 
+features::FeatureVector TableLayout::Example() const {
+  features::FeatureVector v;
+  v.method = method_;
+  v.data = data_;
+  v.values.assign(dims_, 0.f);
+  v.parts = parts_;
+  if (parts_.size() == 1) v.axis = parts_[0].axis;
+  return v;
+}
+
 features::DistanceResult TableLayout::Distance(std::span<const float> query,
                                                std::span<const float> row) const {
   return features::OffsetInvariantDistance(query, row, parts_, method_);

@@ -62,6 +62,9 @@ class TableLayout {
   double LowerBoundSq(std::span<const float> query_lb, const float* row_values,
                       const float* row_embedding, double limit_sq) const;
 
+  // A vector of this layout with all values 0 (to ship a layout between processes).
+  features::FeatureVector Example() const;
+
   // The offset-invariant distance (features::OffsetInvariantDistance, the one code path).
   features::DistanceResult Distance(std::span<const float> query, std::span<const float> row) const;
 

@@ -1,8 +1,8 @@
 # The query service's programs (build/bin/).
 textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
-  DEPS textile::query CLI11::CLI11)
+  DEPS textile::query CLI11::CLI11 MPI::MPI_CXX)
 textile_add_executable(NAME textile-query SRCS textile_query_main.cc
-  DEPS textile::query CLI11::CLI11)
+  DEPS textile::query CLI11::CLI11 MPI::MPI_CXX)
 textile_add_executable(NAME textile-query-bench
   SRCS textile_query_bench_main.cc bench_catalogue.cc
   DEPS textile::query textile::io RocksDB::rocksdb-shared CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,4 +1,6 @@
 // textile-query-server: the gRPC query service over a feature store (README, "Query service").
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -8,9 +10,17 @@
 
 #include "query/grpc_server.h"
 #include "query/local_engine.h"
+#include "query/mpi_engine.h"
 #include "query/query_service.h"
 
 namespace {
+
+// Started by mpirun (Open MPI, or a PMI launcher such as srun)?
+bool UnderMpi() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
+    if (std::getenv(name)) return true;
+  return false;
+}
 
 std::vector<textile::query::TableKey> ParseTables(const std::string& list) {
   std::vector<textile::query::TableKey> out;
@@ -79,30 +89,63 @@ int main(int argc, char** argv) {
   // Deterministic FFT plans, as textile-index uses: an uploaded image gives the vectors that
   // indexing the same file stores.
   fftw_set_timelimit(0);
+  int rank = 0, ranks = 1;
+  const bool mpi = UnderMpi();
+  if (mpi) {
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
+    if (provided < MPI_THREAD_SERIALIZED) {
+      std::cerr << "textile-query-server: MPI lacks MPI_THREAD_SERIALIZED\n";
+      MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  }
+  int rc = 0;
   try {
     query::ServingOptions serving;
     serving.db = db;
-    serving.secondary_dir = secondary_dir;
+    serving.secondary_dir =
+        secondary_dir.empty() ? std::filesystem::path()
+                              : std::filesystem::path(secondary_dir) / ("rank" + std::to_string(rank));
     serving.catalogue.tables = ParseTables(tables);
     serving.catalogue.segment.index = index;
     serving.catalogue.threads = service.threads;
-    auto log = [](const std::string& line) { std::cerr << "textile-query-server: " << line << "\n"; };
+    auto log = [rank](const std::string& line) {
+      std::cerr << "textile-query-server[" << rank << "]: " << line << "\n";
+    };
     serving.catalogue.log = log;
     service.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
     service.reconstruct.integrator = photometric::ParseIntegrator(integrator);
 
-    query::LocalEngine engine(serving, catch_up_s, log);
-    const auto info = engine.Info();
-    std::cerr << "textile-query-server: loaded " << info->samples << " samples, "
-              << info->tables.size() << " tables in " << info->load_s << " s ("
-              << (info->samples ? info->memory_bytes / info->samples : 0)
-              << " bytes per sample)\n";
-    query::QueryService query_service(engine, service);
-    serve.health_services = {"textile.v1.QueryService"};
-    const int rc = query::ServeUntilSignal({&query_service}, serve, [&] { engine.Stop(); });
-    return rc;
+    if (ranks > 1 && rank > 0) {
+      query::MpiOptions mpi_options{catch_up_s, 64, service.threads};
+      query::RunShardWorker(serving, MPI_COMM_WORLD, mpi_options, log);
+    } else {
+      std::unique_ptr<query::SearchEngine> engine;
+      if (ranks > 1)
+        engine = std::make_unique<query::MpiEngine>(
+            serving, MPI_COMM_WORLD, query::MpiOptions{catch_up_s, 64, service.threads}, log);
+      else
+        engine = std::make_unique<query::LocalEngine>(serving, catch_up_s, log);
+      const auto info = engine->Info();
+      log("loaded " + std::to_string(info->samples) + " samples, " +
+          std::to_string(info->tables.size()) + " tables on " + std::to_string(ranks) +
+          " rank(s) in " + std::to_string(info->load_s) + " s (" +
+          std::to_string(info->samples ? info->memory_bytes / info->samples : 0) +
+          " bytes per sample)");
+      {
+        query::QueryService query_service(*engine, service);
+        serve.health_services = {"textile.v1.QueryService"};
+        rc = query::ServeUntilSignal({&query_service}, serve);
+      }  // the service's queued searches finish here, then the engine stops (and the ranks)
+      engine->Stop();
+    }
   } catch (const std::exception& e) {
     std::cerr << "textile-query-server: " << e.what() << "\n";
-    return 2;
+    if (mpi && ranks > 1) MPI_Abort(MPI_COMM_WORLD, 2);
+    rc = 2;
   }
+  if (mpi) MPI_Finalize();
+  return rc;
 }
