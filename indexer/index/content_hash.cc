@@ -1,6 +1,5 @@
 #include "indexer/index/content_hash.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -45,36 +44,6 @@ void HashFile(const fs::path& file, const std::string& id, Fnv1a64* hash) {
 
 }  // namespace
 
-std::vector<fs::path> SampleInputFiles(const fs::path& dir, const std::string& id) {
-  std::vector<fs::path> files;
-  for (const char* name : {"filenames.txt", "light_directions.txt", "light_intensities.txt", "mask.png"})
-    if (fs::is_regular_file(dir / name)) files.push_back(dir / name);
-  std::vector<fs::path> images;
-  if (fs::is_regular_file(dir / "filenames.txt")) {
-    std::ifstream in(dir / "filenames.txt");
-    std::string line;
-    while (std::getline(in, line)) {
-      line.erase(line.find_last_not_of(" \t\r") + 1);
-      line.erase(0, line.find_first_not_of(" \t"));
-      // A listed image that is missing is left to the reader, which names it in its error.
-      if (!line.empty() && fs::is_regular_file(dir / line)) images.push_back(dir / line);
-    }
-  } else {
-    // The reader's rule without a list (photometric_sample.cc): every image but mask* and *_gt*.
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && io::IsImageFile(entry.path()) && name.rfind("mask", 0) != 0 &&
-          name.find("_gt") == std::string::npos)
-        images.push_back(entry.path());
-    }
-    if (ec) throw SampleError(id, "cannot list " + dir.string() + ": " + ec.message());
-    std::sort(images.begin(), images.end());
-  }
-  files.insert(files.end(), images.begin(), images.end());
-  return files;
-}
-
 std::string SampleContentHash(const fs::path& path, const std::string& id,
                               std::string_view options_fingerprint) {
   std::error_code ec;
@@ -82,7 +51,7 @@ std::string SampleContentHash(const fs::path& path, const std::string& id,
   if (ec || !fs::exists(status)) throw SampleError(id, "missing sample path " + path.string());
   Fnv1a64 hash;
   if (fs::is_directory(status)) {
-    for (const auto& file : SampleInputFiles(path, id)) HashFile(file, id, &hash);
+    for (const auto& file : io::SampleInputFiles(path, id)) HashFile(file, id, &hash);
   } else {
     HashFile(path, id, &hash);
   }

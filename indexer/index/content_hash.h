@@ -22,13 +22,7 @@ class Fnv1a64 {
   uint64_t state_ = 0xcbf29ce484222325ull;
 };
 
-// The files io::ReadPhotometricSample reads from a DiLiGenT directory: filenames.txt, the light files,
-// mask.png, then the images (as listed, or by the reader's rule without a list). Ground-truth and
-// other side files are not inputs and are left out.
-std::vector<std::filesystem::path> SampleInputFiles(const std::filesystem::path& dir,
-                                                    const std::string& id);
-
-// The content hash of a sample: its input files (SampleInputFiles; the file itself for an
+// The content hash of a sample: its input files (io::SampleInputFiles; the file itself for an
 // albedo-only image) as (name, size, bytes), then `options_fingerprint` (the reconstruction and
 // feature options that change the output). Throws SampleError(id, ...) when the
 // path is missing or unreadable. Returns "fnv1a64:" + 16 hex digits.

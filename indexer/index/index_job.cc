@@ -15,7 +15,8 @@
 
 #include "indexer/core/sample_error.h"
 #include "indexer/io/catalogue.h"
-#include "indexer/index/distributed_integration.h"
+#include "indexer/photometric/distributed_reconstruct.h"
+#include "indexer/photometric/reconstruct_error.h"
 #include "indexer/index/progress.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
@@ -296,8 +297,8 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       photometric::ReconstructReport report;
       PhotometricSample sample;
       const auto start = SteadyClock::now();
-      Surface surface = DistributedReconstruct(entry.path, entry.id, index_options.reconstruct,
-                                               comm, &report, &sample);
+      Surface surface = photometric::DistributedReconstruct(
+          entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
       if (rank == 0) {
         r.times.solve_ms += report.solve_ms;
         r.times.integrate_ms += std::max(0.0, MsSince(start) - report.solve_ms);
@@ -307,6 +308,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
         stage = "store";
         writer->Commit(entry, std::move(records), &r.times);
       }
+    } catch (const photometric::ReconstructError& e) {
+      // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
+      const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
+      if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
     } catch (const SampleError& e) {
       if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
     } catch (const std::exception& e) {

@@ -2,54 +2,44 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
-#include <stdexcept>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "indexer/core/parse_number.h"
 #include "indexer/core/sample_error.h"
 
 namespace textile::io {
 namespace fs = std::filesystem;
 namespace {
 
-// Reads rows of three numbers; a line that is not three finite numbers is an error.
-std::vector<cv::Vec3d> ReadTriples(const fs::path& path, const std::string& id) {
-  std::ifstream in(path);
-  if (!in) throw SampleError(id, "cannot open " + path.filename().string());
-  std::vector<cv::Vec3d> rows;
-  std::string line;
-  int line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::istringstream fields(line);
-    std::string a, b, c, extra;
-    fields >> a >> b >> c;
-    cv::Vec3d v;
-    try {
-      size_t used = 0;
-      v[0] = std::stod(a, &used);
-      v[1] = std::stod(b, &used);
-      v[2] = std::stod(c, &used);
-    } catch (const std::exception&) {
-      throw SampleError(id, path.filename().string() + " line " + std::to_string(line_number) +
-                                ": expected three numbers, got '" + line + "'");
-    }
-    if (fields >> extra)
-      throw SampleError(id, path.filename().string() + " line " + std::to_string(line_number) +
-                                ": more than three numbers");
-    for (int k = 0; k < 3; ++k)
-      if (!std::isfinite(v[k]))
-        throw SampleError(id, path.filename().string() + " line " + std::to_string(line_number) +
-                                  ": non-finite value");
-    rows.push_back(v);
-  }
-  return rows;
+std::string LineError(const fs::path& path, int line_number, const std::string& what) {
+  return path.filename().string() + " line " + std::to_string(line_number) + ": " + what;
 }
 
+std::string Triple(const cv::Vec3d& v) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "%.9g %.9g %.9g\n", v[0], v[1], v[2]);
+  return buffer;
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error("cannot write " + path.string());
+}
+
+// The image names: filenames.txt, or without it every image in the directory but mask* and *_gt*
+// (ground truth), in name order.
 std::vector<std::string> ReadFilenames(const fs::path& dir, const std::string& id) {
   std::vector<std::string> names;
   const fs::path list = dir / "filenames.txt";
@@ -63,18 +53,57 @@ std::vector<std::string> ReadFilenames(const fs::path& dir, const std::string& i
     }
     return names;
   }
-  // No list: every image in the directory except the mask, in name order.
-  for (const auto& entry : fs::directory_iterator(dir)) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
     if (entry.is_regular_file() && IsImageFile(entry.path()) && name.rfind("mask", 0) != 0 &&
         name.find("_gt") == std::string::npos)
       names.push_back(name);
   }
+  if (ec) throw SampleError(id, "cannot list " + dir.string() + ": " + ec.message());
   std::sort(names.begin(), names.end());
   return names;
 }
 
 }  // namespace
+
+std::vector<fs::path> SampleInputFiles(const fs::path& dir, const std::string& id) {
+  std::vector<fs::path> files;
+  for (const char* name : {"filenames.txt", "light_directions.txt", "light_intensities.txt", "mask.png"})
+    if (fs::is_regular_file(dir / name)) files.push_back(dir / name);
+  // A listed image that is missing is left to the reader, which names it in its error.
+  for (const std::string& name : ReadFilenames(dir, id))
+    if (fs::is_regular_file(dir / name)) files.push_back(dir / name);
+  return files;
+}
+
+std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string& id) {
+  std::ifstream in(path);
+  if (!in) throw SampleError(id, "cannot open " + path.filename().string());
+  std::vector<cv::Vec3d> rows;
+  std::string line;
+  for (int line_number = 1; std::getline(in, line); ++line_number) {
+    std::istringstream fields(line);
+    std::vector<std::string> words;
+    for (std::string word; fields >> word;) words.push_back(word);
+    if (words.empty()) continue;
+    if (words.size() != 3)
+      throw SampleError(id, LineError(path, line_number, "expected three numbers, got " +
+                                                             std::to_string(words.size()) + ": '" +
+                                                             line + "'"));
+    cv::Vec3d v;
+    for (int k = 0; k < 3; ++k) {
+      const std::optional<double> number = ParseFiniteDouble(words[k]);
+      if (!number)
+        throw SampleError(id, LineError(path, line_number, "'" + words[k] +
+                                                               "' is not a finite number in '" +
+                                                               line + "'"));
+      v[k] = *number;
+    }
+    rows.push_back(v);
+  }
+  return rows;
+}
 
 bool IsImageFile(const fs::path& path) {
   std::string ext = path.extension().string();
@@ -131,7 +160,7 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
   if (sample.filenames.empty()) throw SampleError(id, "no images listed or found");
   if (!fs::exists(path / "light_directions.txt"))
     throw SampleError(id, "missing light_directions.txt");
-  sample.light_directions = ReadTriples(path / "light_directions.txt", id);
+  sample.light_directions = ReadLightTriples(path / "light_directions.txt", id);
   if (sample.light_directions.size() != sample.filenames.size())
     throw SampleError(id, "light count mismatch: " + std::to_string(sample.light_directions.size()) +
                               " light directions for " + std::to_string(sample.filenames.size()) +
@@ -144,7 +173,7 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
   }
 
   if (fs::exists(path / "light_intensities.txt")) {
-    sample.light_intensities = ReadTriples(path / "light_intensities.txt", id);
+    sample.light_intensities = ReadLightTriples(path / "light_intensities.txt", id);
     if (sample.light_intensities.size() != sample.filenames.size())
       throw SampleError(id, "light count mismatch: " +
                                 std::to_string(sample.light_intensities.size()) +
@@ -192,26 +221,33 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
   return sample;
 }
 
-void WritePhotometricSample(const std::filesystem::path& dir, const PhotometricSample& sample) {
-  std::filesystem::create_directories(dir);
-  std::ofstream names(dir / "filenames.txt"), lights(dir / "light_directions.txt"),
-      intensities(dir / "light_intensities.txt");
-  lights.precision(9);
-  intensities.precision(9);
-  for (size_t i = 0; i < sample.images.size(); ++i) {
-    cv::Mat bgr, u16;
-    cv::cvtColor(sample.images[i], bgr, cv::COLOR_RGB2BGR);
-    bgr.convertTo(u16, CV_16UC3, 65535.0);
-    if (!cv::imwrite((dir / sample.filenames[i]).string(), u16))
-      throw std::runtime_error("cannot write " + (dir / sample.filenames[i]).string());
-    names << sample.filenames[i] << "\n";
-    const cv::Vec3d& l = sample.light_directions[i];
-    lights << l[0] << " " << l[1] << " " << l[2] << "\n";
-    const cv::Vec3d e = i < sample.light_intensities.size() ? sample.light_intensities[i] : cv::Vec3d(1, 1, 1);
-    intensities << e[0] << " " << e[1] << " " << e[2] << "\n";
+cv::Mat QuantiseToPng16(const cv::Mat& rgb) {
+  CV_Assert(rgb.type() == CV_32FC3);
+  cv::Mat bgr, out;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  bgr.convertTo(out, CV_16UC3, 65535.0);  // saturate_cast rounds to nearest and clips
+  return out;
+}
+
+void WritePhotometricSample(const fs::path& dir, const PhotometricSample& sample) {
+  const size_t n = sample.images.size();
+  if (n == 0 || sample.filenames.size() != n || sample.light_directions.size() != n ||
+      (!sample.light_intensities.empty() && sample.light_intensities.size() != n))
+    throw std::invalid_argument("WritePhotometricSample: sample '" + sample.id +
+                                "' needs one file name and light per image");
+  fs::create_directories(dir);
+  std::string names, directions, intensities;
+  for (size_t i = 0; i < n; ++i) {
+    WriteImage(dir / sample.filenames[i], QuantiseToPng16(sample.images[i]));
+    names += sample.filenames[i] + "\n";
+    directions += Triple(sample.light_directions[i]);
+    intensities += Triple(sample.light_intensities.empty() ? cv::Vec3d(1, 1, 1)
+                                                           : sample.light_intensities[i]);
   }
-  if (!sample.mask.empty() && cv::countNonZero(sample.mask) != static_cast<int>(sample.mask.total()))
-    cv::imwrite((dir / "mask.png").string(), sample.mask);
+  WriteText(dir / "filenames.txt", names);
+  WriteText(dir / "light_directions.txt", directions);
+  WriteText(dir / "light_intensities.txt", intensities);
+  if (!sample.mask.empty()) WriteImage(dir / "mask.png", sample.mask);
 }
 
 }  // namespace textile::io

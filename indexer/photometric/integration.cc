@@ -17,12 +17,6 @@ std::mutex& PlannerMutex() {
   return mutex;
 }
 
-void SubtractMaskedMean(cv::Mat& height, const cv::Mat& mask) {
-  const double mean = cv::mean(height, mask.empty() ? cv::noArray() : mask)[0];
-  height -= mean;
-  if (!mask.empty()) height.setTo(0, mask == 0);
-}
-
 // Frankot & Chellappa 1988: project (p, q) onto the integrable fields in the Fourier basis,
 // H = -j (w_x P + w_r G_r) / (w_x^2 + w_r^2), with G_r = dh/drow = -q (y up). Periodic boundary.
 cv::Mat FrankotChellappa(const cv::Mat& p, const cv::Mat& q) {
@@ -148,12 +142,21 @@ std::string ToString(Integrator integrator) {
   return integrator == Integrator::kFrankotChellappa ? "fc" : "dct";
 }
 
+cv::Mat SolveHeight(const cv::Mat& p, const cv::Mat& q, Integrator integrator) {
+  CV_Assert(p.type() == CV_32FC1 && q.type() == CV_32FC1 && p.size() == q.size());
+  return integrator == Integrator::kFrankotChellappa ? FrankotChellappa(p, q) : DctPoisson(p, q);
+}
+
+void SetZeroLevel(cv::Mat* height, const cv::Mat& mask) {
+  const double mean = cv::mean(*height, mask.empty() ? cv::noArray() : mask)[0];
+  *height -= mean;
+  if (!mask.empty()) height->setTo(0, mask == 0);
+}
+
 cv::Mat IntegrateGradients(const cv::Mat& p, const cv::Mat& q, const cv::Mat& mask,
                            Integrator integrator) {
-  CV_Assert(p.type() == CV_32FC1 && q.type() == CV_32FC1 && p.size() == q.size());
-  cv::Mat height = integrator == Integrator::kFrankotChellappa ? FrankotChellappa(p, q)
-                                                               : DctPoisson(p, q);
-  SubtractMaskedMean(height, mask);
+  cv::Mat height = SolveHeight(p, q, integrator);
+  SetZeroLevel(&height, mask);
   return height;
 }
 

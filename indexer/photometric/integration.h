@@ -19,6 +19,11 @@ std::string ToString(Integrator integrator);
 cv::Mat IntegrateGradients(const cv::Mat& p, const cv::Mat& q, const cv::Mat& mask,
                            Integrator integrator);
 
+// The two steps of IntegrateGradients: the height up to an additive constant, then the zero level
+// (mean over the mask 0, and 0 outside; the whole image when the mask is empty).
+cv::Mat SolveHeight(const cv::Mat& p, const cv::Mat& q, Integrator integrator);
+void SetZeroLevel(cv::Mat* height, const cv::Mat& mask);
+
 // The Frankot-Chellappa projection in the Fourier domain, on `count` rows starting at spectrum
 // row `first_row` of the r2c half spectra (cols / 2 + 1 complex values per row) of a rows x cols
 // image: gx <- -j (w_x Gx + w_r Gr) / (w_x^2 + w_r^2), 0 at DC, where gx holds FFT(dh/dx) and gr

@@ -8,8 +8,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "indexer/core/sample_error.h"
 #include "indexer/photometric/light_subset.h"
+#include "indexer/photometric/reconstruct_error.h"
 
 namespace textile::photometric {
 namespace {
@@ -153,18 +153,30 @@ double LightConditionNumber(const std::vector<cv::Vec3d>& lights) {
 
 namespace {
 
-PsResult SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
-  if (sample.albedo_only) throw SampleError(sample.id, "photometric stereo needs lights; this is an albedo-only image");
-  const int n = sample.num_lights();
-  if (n < 3) throw SampleError(sample.id, "photometric stereo needs at least 3 lights, got " + std::to_string(n));
+// One fit over the pixels this process holds, with its sums for the whole-sample statistics.
+struct Fit {
   PsResult result;
+  double squared_residuals = 0, used_observations = 0, solved_pixels = 0;
+};
+
+// Refusals here depend on the lights alone, so every part of a sample refuses alike.
+Fit SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
+  if (sample.albedo_only)
+    throw ReconstructError(sample.id, ReconstructFailure::kBadInput,
+                           "photometric stereo needs lights; this is an albedo-only image");
+  const int n = sample.num_lights();
+  if (n < 3)
+    throw ReconstructError(sample.id, ReconstructFailure::kBadInput,
+                           "photometric stereo needs at least 3 lights, got " + std::to_string(n));
+  Fit fit;
+  PsResult& result = fit.result;
   result.condition_number = LightConditionNumber(sample.light_directions);
   if (!(result.condition_number <= options.max_condition_number)) {
     std::ostringstream cause;
     cause << "light directions are near coplanar: condition number " << result.condition_number
           << " exceeds " << options.max_condition_number
           << " (add lights at a different slant, or raise --max-condition)";
-    throw SampleError(sample.id, cause.str());
+    throw ReconstructError(sample.id, ReconstructFailure::kIllConditioned, cause.str());
   }
 
   const Observations obs = Gather(sample);
@@ -315,27 +327,41 @@ PsResult SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
     add_totals(range_sq, range_used, range_solved);
   });
 
-  result.pixels = static_cast<int>(total_solved);
+  fit.squared_residuals = total_sq;
+  fit.used_observations = total_used;
+  fit.solved_pixels = static_cast<double>(total_solved);
+  return fit;
+}
+
+// The fit's statistics over the whole sample; refuses a sample where no pixel solved anywhere.
+PsResult Finish(Fit fit, const PhotometricSample& sample, const SampleReduction& whole) {
+  std::vector<double> totals = {fit.squared_residuals, fit.used_observations, fit.solved_pixels};
+  whole.Sum(&totals);
+  const double total_sq = totals[0], total_used = totals[1];
+  PsResult& result = fit.result;
+  result.pixels = static_cast<int>(totals[2]);
   if (result.pixels == 0)
-    throw SampleError(sample.id, "no pixel could be solved (all observations dark or inconsistent)");
+    throw ReconstructError(sample.id, ReconstructFailure::kNoSolvablePixel,
+                           "no pixel could be solved (all observations dark or inconsistent)");
   result.rms_residual = total_used > 0 ? std::sqrt(total_sq / total_used) : 0;
-  result.rejected_fraction = 1.0 - total_used / (static_cast<double>(result.pixels) * n);
-  return result;
+  result.rejected_fraction =
+      1.0 - total_used / (static_cast<double>(result.pixels) * sample.num_lights());
+  return std::move(fit.result);
 }
 
 // Images whose lit, unsaturated pixels are all brighter or darker than the fit predicts carry a
 // wrong light direction or intensity (or a corrupt exposure), which no per-pixel rejection can
-// see: flag those whose median relative residual is a robust outlier among the images.
-std::vector<int> InconsistentImages(const PhotometricSample& sample, const PsResult& fit) {
+// see: flag those whose median relative residual is a robust outlier among the images. The
+// medians are taken over the whole sample (`whole`), so every part of it drops the same images.
+std::vector<int> InconsistentImages(const PhotometricSample& sample, const PsResult& fit,
+                                    const SampleReduction& whole) {
   const int n = sample.num_lights();
-  std::vector<double> bias(n, 0.0);
   std::vector<int> pixels;
   for (int idx = 0; idx < static_cast<int>(fit.mask.total()); idx += 1)
     if (fit.mask.ptr<uchar>()[idx]) pixels.push_back(idx);
+  std::vector<std::vector<float>> relative(n);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    std::vector<float> relative;
     for (int i = range.start; i < range.end; ++i) {
-      relative.clear();
       const cv::Vec3f* image = sample.images[i].ptr<cv::Vec3f>();
       const cv::Vec3d e = sample.light_intensities[i];
       const cv::Vec3f l(sample.light_directions[i]);
@@ -347,13 +373,27 @@ std::vector<int> InconsistentImages(const PhotometricSample& sample, const PsRes
         const cv::Vec3f a = fit.albedo.ptr<cv::Vec3f>()[idx];
         const float predicted = shading * (kLuma[0] * a[0] + kLuma[1] * a[1] + kLuma[2] * a[2]);
         const float observed = kLuma[0] * v[0] / e[0] + kLuma[1] * v[1] / e[1] + kLuma[2] * v[2] / e[2];
-        if (predicted > 1e-6f) relative.push_back((observed - predicted) / predicted);
+        if (predicted > 1e-6f) relative[i].push_back((observed - predicted) / predicted);
       }
-      if (relative.size() < 16) continue;
-      std::nth_element(relative.begin(), relative.begin() + relative.size() / 2, relative.end());
-      bias[i] = relative[relative.size() / 2];
     }
   });
+  // An image with fewer than 16 usable pixels in the whole sample gives no evidence (bias 0).
+  std::vector<double> counts(n);
+  for (int i = 0; i < n; ++i) counts[i] = static_cast<double>(relative[i].size());
+  whole.Sum(&counts);
+  std::vector<int> judged;
+  std::vector<std::vector<float>> lists;
+  std::vector<int64_t> median_rank;
+  for (int i = 0; i < n; ++i) {
+    if (counts[i] < 16) continue;
+    judged.push_back(i);
+    lists.push_back(std::move(relative[i]));
+    median_rank.push_back(static_cast<int64_t>(counts[i]) / 2);
+  }
+  const std::vector<float> medians = whole.Select(&lists, median_rank);
+  std::vector<double> bias(n, 0.0);
+  for (size_t k = 0; k < judged.size(); ++k) bias[judged[k]] = medians[k];
+
   std::vector<double> sorted = bias;
   std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
   const double centre = sorted[n / 2];
@@ -372,10 +412,11 @@ std::vector<int> InconsistentImages(const PhotometricSample& sample, const PsRes
 
 }  // namespace
 
-PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options) {
-  PsResult result = SolveOnce(sample, options);
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options,
+                                const SampleReduction& whole) {
+  PsResult result = Finish(SolveOnce(sample, options), sample, whole);
   if (options.method != PsMethod::kRobust || sample.num_lights() < kMinLightsForImageCheck) return result;
-  const std::vector<int> dropped = InconsistentImages(sample, result);
+  const std::vector<int> dropped = InconsistentImages(sample, result, whole);
   if (dropped.empty()) return result;
   std::vector<int> kept;
   for (int i = 0, k = 0; i < sample.num_lights(); ++i) {
@@ -389,7 +430,7 @@ PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions
   const PhotometricSample consistent = SelectLights(sample, kept);
   if (!(LightConditionNumber(consistent.light_directions) <= options.max_condition_number))
     return result;
-  PsResult refit = SolveOnce(consistent, options);
+  PsResult refit = Finish(SolveOnce(consistent, options), consistent, whole);
   refit.dropped_images = dropped;
   return refit;
 }

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "indexer/core/photometric_sample.h"
+#include "indexer/photometric/sample_reduction.h"
 
 namespace textile::photometric {
 
@@ -42,8 +43,13 @@ struct PsResult {
 // Condition number (sigma_max / sigma_min) of the lights' N x 3 matrix.
 double LightConditionNumber(const std::vector<cv::Vec3d>& lights);
 
-// Solves for normals and albedo. Throws SampleError for fewer than 3 lights, ill-conditioned
-// (near-coplanar) lights (reporting the condition number), or an albedo-only sample.
-PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options);
+// Solves for normals and albedo. Throws ReconstructError (reconstruct_error.h) for an albedo-only
+// sample or fewer than 3 lights (kBadInput), ill-conditioned, near-coplanar lights (kIllConditioned,
+// reporting the condition number) or when no pixel solves (kNoSolvablePixel).
+// `sample` may be one part of a larger sample (a row slab): `whole` then combines what is decided
+// over the whole sample, and the result's statistics (pixels, rms_residual, rejected_fraction)
+// and dropped_images are the whole sample's, equal on every part. Collective over the parts.
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options,
+                                const SampleReduction& whole = WholeSampleHere());
 
 }  // namespace textile::photometric

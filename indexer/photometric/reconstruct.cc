@@ -1,14 +1,11 @@
 #include "indexer/photometric/reconstruct.h"
-#include "indexer/core/timing.h"
 
 #include <chrono>
 #include <cmath>
 
+#include "indexer/core/timing.h"
+
 namespace textile::photometric {
-namespace {
-
-
-}  // namespace
 
 void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
                         cv::Mat* g) {
@@ -34,11 +31,33 @@ void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, 
   }
 }
 
+Surface BuildSurface(const std::string& id, int lights, PsResult ps,
+                     const HeightSolver& solve_height, ReconstructReport* report) {
+  Surface surface;
+  surface.id = id;
+  surface.albedo = std::move(ps.albedo);
+  surface.normal = std::move(ps.normal);
+  surface.mask = std::move(ps.mask);
+  NormalsToGradients(surface.normal, surface.mask, &surface.p, &surface.q, &surface.gradient);
+  surface.height = solve_height(surface.p, surface.q);
+  SetZeroLevel(&surface.height, surface.mask);
+  surface.has_geometry = true;
+  if (report) {
+    report->pixels = ps.pixels;
+    report->lights = lights;
+    report->condition_number = ps.condition_number;
+    report->rms_residual = ps.rms_residual;
+    report->rejected_fraction = ps.rejected_fraction;
+    report->dropped_images = std::move(ps.dropped_images);
+  }
+  return surface;
+}
+
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report) {
-  Surface surface;
-  surface.id = sample.id;
   if (sample.albedo_only) {
+    Surface surface;
+    surface.id = sample.id;
     surface.albedo = sample.images.front().clone();
     surface.mask = sample.mask.clone();
     surface.has_geometry = false;
@@ -53,19 +72,11 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
   const double solve_ms = MsSince(start);
 
   start = SteadyClock::now();
-  surface.albedo = std::move(ps.albedo);
-  surface.normal = std::move(ps.normal);
-  surface.mask = std::move(ps.mask);
-  NormalsToGradients(surface.normal, surface.mask, &surface.p, &surface.q, &surface.gradient);
-  surface.height = IntegrateGradients(surface.p, surface.q, surface.mask, options.integrator);
-  surface.has_geometry = true;
+  Surface surface = BuildSurface(
+      sample.id, sample.num_lights(), std::move(ps),
+      [&](const cv::Mat& p, const cv::Mat& q) { return SolveHeight(p, q, options.integrator); },
+      report);
   if (report) {
-    report->pixels = ps.pixels;
-    report->lights = sample.num_lights();
-    report->condition_number = ps.condition_number;
-    report->rms_residual = ps.rms_residual;
-    report->rejected_fraction = ps.rejected_fraction;
-    report->dropped_images = ps.dropped_images;
     report->solve_ms = solve_ms;
     report->integrate_ms = MsSince(start);
   }

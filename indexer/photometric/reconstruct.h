@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,17 @@ struct ReconstructReport {
 };
 
 // Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample
-// gives a surface with its image as albedo and has_geometry = false.
+// gives a surface with its image as albedo and has_geometry = false. Throws ReconstructError.
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report = nullptr);
+
+// The surface-building step of every reconstruction (Reconstruct, and DistributedReconstruct on
+// rank 0): gradients from the solve's normals (NormalsToGradients), the height from `solve_height`
+// up to a constant (SolveHeight, or the slab-parallel FFTW-MPI solve), then the zero level
+// (SetZeroLevel); `report`, when given, gets the solve's figures (not the timings).
+using HeightSolver = std::function<cv::Mat(const cv::Mat& p, const cv::Mat& q)>;
+Surface BuildSurface(const std::string& id, int lights, PsResult ps,
+                     const HeightSolver& solve_height, ReconstructReport* report = nullptr);
 
 // Gradient fields from unit normals: p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero outside the
 // mask and where n_z is too small for a finite slope (clamped at kMaxSlope).

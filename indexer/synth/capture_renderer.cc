@@ -169,12 +169,4 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
   return images;
 }
 
-cv::Mat QuantiseToPng16(const cv::Mat& rgb) {
-  CV_Assert(rgb.type() == CV_32FC3);
-  cv::Mat bgr, out;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  bgr.convertTo(out, CV_16UC3, 65535.0);  // saturate_cast rounds to nearest and clips
-  return out;
-}
-
 }  // namespace textile::synth

@@ -59,7 +59,4 @@ cv::Mat CastShadowVisibility(const cv::Mat& height, const cv::Vec3d& light_direc
 std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<Light>& lights,
                                     const RenderOptions& options, RenderStats* stats = nullptr);
 
-// Linear RGB float -> 16-bit BGR for cv::imwrite (round to nearest, clipped to [0, 65535]).
-cv::Mat QuantiseToPng16(const cv::Mat& rgb);
-
 }  // namespace textile::synth

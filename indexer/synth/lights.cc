@@ -1,11 +1,12 @@
 #include "indexer/synth/lights.h"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "indexer/core/parse_number.h"
+#include "indexer/core/sample_error.h"
+#include "indexer/io/diligent_format.h"
 
 namespace textile::synth {
 namespace fs = std::filesystem;
@@ -102,24 +103,13 @@ std::vector<Light> ParseLightVectors(const std::string& text) {
 }
 
 std::vector<Light> ReadLightFile(const fs::path& path) {
+  // The DiLiGenT light-file reader of io (strict numbers); its errors as this API's.
   auto read_triples = [](const fs::path& file) {
-    std::ifstream in(file);
-    if (!in) throw std::invalid_argument("cannot open light file " + file.string());
-    std::vector<cv::Vec3d> rows;
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::istringstream fields(line);
-      cv::Vec3d v;
-      std::string extra;
-      if (!(fields >> v[0] >> v[1] >> v[2]) || (fields >> extra))
-        throw std::invalid_argument(file.string() + " line " + std::to_string(number) +
-                                    ": expected three numbers");
-      rows.push_back(v);
+    try {
+      return io::ReadLightTriples(file, file.parent_path().string());
+    } catch (const SampleError& e) {
+      throw std::invalid_argument(e.cause() + " (in " + file.parent_path().string() + ")");
     }
-    return rows;
   };
   std::vector<Light> lights;
   int number = 0;

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "indexer/core/photometric_sample.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/io/npy.h"
 
 namespace textile::synth {
@@ -16,20 +15,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string Triple(const cv::Vec3d& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "%.9g %.9g %.9g\n", v[0], v[1], v[2]);
-  return buf;
-}
-
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
-void WriteImage(const fs::path& path, const cv::Mat& image) {
-  if (!cv::imwrite(path.string(), image)) throw std::runtime_error("cannot write " + path.string());
 }
 
 }  // namespace
@@ -67,21 +56,19 @@ void WriteSample(const fs::path& dir, const GroundTruth& truth, const std::vecto
                  const nlohmann::json& parameters) {
   if (images.size() != lights.size() || images.empty())
     throw std::invalid_argument("WriteSample: need one image per light");
-  fs::create_directories(dir);
+  // The captures through the one DiLiGenT writer; names 001.png, ... (at least three digits).
+  PhotometricSample capture;
+  capture.id = dir.filename().string();
+  capture.images = images;
+  capture.mask = cv::Mat(images[0].size(), CV_8UC1, cv::Scalar(255));
   const int digits = std::max(3, static_cast<int>(std::to_string(images.size()).size()));
-  std::string names, directions, intensities;
   for (size_t i = 0; i < images.size(); ++i) {
-    std::string name = std::to_string(i + 1);
-    name = std::string(digits - name.size(), '0') + name + ".png";
-    WriteImage(dir / name, QuantiseToPng16(images[i]));
-    names += name + "\n";
-    directions += Triple(lights[i].direction / cv::norm(lights[i].direction));
-    intensities += Triple(lights[i].intensity);
+    const std::string number = std::to_string(i + 1);
+    capture.filenames.push_back(std::string(digits - number.size(), '0') + number + ".png");
+    capture.light_directions.push_back(lights[i].direction / cv::norm(lights[i].direction));
+    capture.light_intensities.push_back(lights[i].intensity);
   }
-  WriteText(dir / "filenames.txt", names);
-  WriteText(dir / "light_directions.txt", directions);
-  WriteText(dir / "light_intensities.txt", intensities);
-  WriteImage(dir / "mask.png", cv::Mat(images[0].size(), CV_8UC1, cv::Scalar(255)));
+  io::WritePhotometricSample(dir, capture);
   io::WriteNpy(dir / "normal_gt.npy", truth.normal);
   cv::Mat albedo = truth.albedo * options.albedo_scale;
   io::WriteNpy(dir / "albedo_gt.npy", albedo);

@@ -13,8 +13,8 @@
 namespace textile::synth {
 
 // Writes one sample directory in DiLiGenT format (DESIGN.md, Formats) that
-// textile::ReadPhotometricSample reads back:
-//   filenames.txt, light_directions.txt, light_intensities.txt, mask.png (8-bit, all 255),
+// io::ReadPhotometricSample reads back, the captures through io::WritePhotometricSample:
+//   filenames.txt, light_directions.txt (unit), light_intensities.txt, mask.png (8-bit, all 255),
 //   001.png ... (16-bit RGB PNG, one per light, from `images`: CV_32FC3 linear RGB in [0, 1]),
 //   normal_gt.npy (H x W x 3), albedo_gt.npy (H x W x 3, R, G, B, times options.albedo_scale so
 //   that I = albedo_gt E max(0, n . l) holds for the written images), height_gt.npy (H x W, px),

@@ -1,5 +1,6 @@
 # textile::testing: code only tests and benchmarks use (exact procedural textures, synthetic
-# captures, MPI and catalogue helpers), never linked into a product.
+# captures, a command runner, MPI and catalogue helpers), never linked into a product.
 textile_add_library(NAME testing
-  SRCS procedural_texture.cc
-  DEPS textile::core opencv_core)
+  SRCS procedural_texture.cc command_runner.cc temp_dir.cc
+  DEPS textile::core opencv_core GTest::gtest)
+textile_add_test(NAME command_runner_test SRCS command_runner_test.cc DEPS textile::testing)

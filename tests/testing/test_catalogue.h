@@ -1,20 +1,21 @@
 #pragma once
 
 // Small synthetic DiLiGenT catalogues for the indexer tests: Lambertian-shaded sinusoid
-// heightfields under 4 lights, 16-bit RGB PNGs, written with OpenCV.
+// heightfields under 4 lights, written with io::WritePhotometricSample (16-bit RGB PNGs).
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-namespace textile::index::testing {
+#include "indexer/core/photometric_sample.h"
+#include "indexer/io/diligent_format.h"
+
+namespace textile::testing {
 namespace fs = std::filesystem;
 
 inline const std::vector<cv::Vec3d>& TestLights() {
@@ -23,16 +24,17 @@ inline const std::vector<cv::Vec3d>& TestLights() {
   return lights;
 }
 
-// h(x, y) = a sin(2 pi fx x / w) cos(2 pi fy y / h); albedo varies with the seed.
+// h(x, y) = a sin(2 pi fx x / w) cos(2 pi fy y / h); albedo varies with the seed. Images are
+// named img0.png, img1.png, ...
 inline void WriteSample(const fs::path& dir, int width, int height, int seed, int num_lights = 4) {
-  fs::create_directories(dir);
   const double a = 1.5 + 0.3 * (seed % 5), fx = 1 + seed % 3, fy = 1 + (seed / 3) % 3;
   const cv::Vec3d albedo(0.35 + 0.05 * (seed % 7), 0.5, 0.65 - 0.04 * (seed % 5));
-  std::ofstream names(dir / "filenames.txt"), light_file(dir / "light_directions.txt");
   const auto& lights = TestLights();
+  PhotometricSample sample;
+  sample.id = dir.filename().string();
   for (int i = 0; i < num_lights; ++i) {
     const cv::Vec3d l = lights[i % lights.size()];
-    cv::Mat image(height, width, CV_16UC3);
+    cv::Mat image(height, width, CV_32FC3);
     for (int y = 0; y < height; ++y)
       for (int x = 0; x < width; ++x) {
         // Gradients in x right, y up (row 0 at the top).
@@ -43,16 +45,16 @@ inline void WriteSample(const fs::path& dir, int width, int height, int seed, in
         n /= cv::norm(n);
         const double shade = std::max(0.0, n.dot(l));
         const double tint = 1.0 + 0.2 * std::sin(0.37 * x + 0.11 * y + seed);
-        cv::Vec3w px;
-        for (int c = 0; c < 3; ++c)  // OpenCV writes BGR
-          px[2 - c] = cv::saturate_cast<uint16_t>(65535.0 * 0.8 * albedo[c] * tint * shade);
-        image.at<cv::Vec3w>(y, x) = px;
+        for (int c = 0; c < 3; ++c)
+          image.at<cv::Vec3f>(y, x)[c] = static_cast<float>(0.8 * albedo[c] * tint * shade);
       }
-    const std::string name = "img" + std::to_string(i) + ".png";
-    cv::imwrite((dir / name).string(), image);
-    names << name << "\n";
-    light_file << l[0] << " " << l[1] << " " << l[2] << "\n";
+    sample.filenames.push_back("img" + std::to_string(i) + ".png");
+    sample.images.push_back(image);
+    sample.light_directions.push_back(l);
+    sample.light_intensities.push_back({1, 1, 1});
   }
+  sample.mask = cv::Mat(height, width, CV_8UC1, cv::Scalar(255));
+  io::WritePhotometricSample(dir, sample);
 }
 
 struct TestCatalogue {
@@ -80,4 +82,4 @@ inline TestCatalogue WriteCatalogue(const fs::path& root, int n, int min_size = 
   return cat;
 }
 
-}  // namespace textile::index::testing
+}  // namespace textile::testing

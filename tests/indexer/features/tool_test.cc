@@ -1,5 +1,4 @@
 // textile-features end to end: images, a map directory and a manifest with a broken entry.
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -10,6 +9,7 @@
 #include "indexer/io/npy.h"
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_json.h"
+#include "tests/testing/command_runner.h"
 #include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
@@ -33,9 +33,12 @@ class Tool : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  // The exit status; a crash (signal) or a hang fails the test whatever status it expects.
   int Run(const std::string& args) {
-    return std::system(
-        (kTool.string() + " " + args + " 2> " + (dir_ / "err.txt").string()).c_str());
+    const auto r = testing::RunShellCommand(kTool.string() + " " + args + " 2> " +
+                                            (dir_ / "err.txt").string());
+    EXPECT_FALSE(r.crashed() || r.timed_out) << r.Describe() << "\n" << Errors();
+    return r.exit_code;
   }
   std::vector<nlohmann::json> Lines(const fs::path& p) {
     std::vector<nlohmann::json> out;

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/io/diligent_format.h"
+#include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
 namespace textile::index {
@@ -24,8 +26,8 @@ TEST(Fnv1a64, MatchesReferenceVectors) {
 }
 
 TEST(SampleContentHash, ChangesWithAnyInputByteAndWithTheOptions) {
-  const fs::path dir = fs::temp_directory_path() / "textile_hash_sample";
-  fs::remove_all(dir);
+  const testing::TempDir temp("hash_sample");
+  const fs::path dir = temp / "s";
   testing::WriteSample(dir, 16, 16, 1);
   const std::string h = SampleContentHash(dir, "s", "opts");
   EXPECT_EQ(h.rfind("fnv1a64:", 0), 0u);
@@ -40,16 +42,17 @@ TEST(SampleContentHash, ChangesWithAnyInputByteAndWithTheOptions) {
 }
 
 TEST(SampleContentHash, IgnoresFilesTheReaderDoesNotRead) {
-  const fs::path dir = fs::temp_directory_path() / "textile_hash_side_files";
-  fs::remove_all(dir);
+  const testing::TempDir temp("hash_side_files");
+  const fs::path dir = temp / "s";
   testing::WriteSample(dir, 16, 16, 2);
   const std::string h = SampleContentHash(dir, "s", "");
   std::ofstream(dir / "normal_gt.npy") << "ground truth";
   std::ofstream(dir / "notes.txt") << "notes";
   EXPECT_EQ(h, SampleContentHash(dir, "s", ""));
-  std::ofstream(dir / "light_intensities.txt") << "1 1 1\n1 1 1\n1 1 1\n1 1 1\n";
+  std::ofstream(dir / "light_intensities.txt") << "2 2 2\n1 1 1\n1 1 1\n1 1 1\n";
   EXPECT_NE(h, SampleContentHash(dir, "s", ""));  // an input the reader does read
-  EXPECT_EQ(SampleInputFiles(dir, "s").size(), 3u + 4u);
+  // filenames.txt, both light files, mask.png and the 4 images.
+  EXPECT_EQ(io::SampleInputFiles(dir, "s").size(), 4u + 4u);
 }
 
 TEST(SampleContentHash, MissingPathIsASampleError) {

@@ -17,7 +17,9 @@
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
+#include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
 namespace textile::index {
@@ -25,50 +27,37 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Temp dirs are per process (ctest -j runs tests in parallel) and removed when every test of the
-// process passed; a failure leaves them for inspection.
-class TempDirs : public ::testing::Environment {
- public:
-  static std::vector<fs::path>& dirs() {
-    static std::vector<fs::path> dirs;
-    return dirs;
-  }
-  void TearDown() override {
-    if (::testing::UnitTest::GetInstance()->Passed())
-      for (const auto& dir : dirs()) fs::remove_all(dir);
-  }
-};
-const auto* const kTempDirs = ::testing::AddGlobalTestEnvironment(new TempDirs);
-
+// Every test's own directory (testing::TempDir: unique, kept when the test fails); the paths
+// stay valid until the process exits, which is after every test of it.
 fs::path TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("textile_index_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  TempDirs::dirs().push_back(dir);
-  return dir;
+  static std::vector<std::unique_ptr<testing::TempDir>> dirs;
+  dirs.push_back(std::make_unique<testing::TempDir>("index_" + name));
+  return dirs.back()->path();
 }
 
-std::string IndexCommand(int ranks, const fs::path& manifest, const fs::path& db,
-                         const std::string& extra = "") {
-  return testing::MpiRun(ranks) + TEXTILE_INDEX_BIN + " --catalogue " + manifest.string() +
-         " --db " + db.string() + " " + extra;
+std::vector<std::string> IndexCommand(int ranks, const fs::path& manifest, const fs::path& db,
+                                      const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> program = {TEXTILE_INDEX_BIN, "--catalogue", manifest.string(), "--db",
+                                      db.string()};
+  program.insert(program.end(), extra.begin(), extra.end());
+  return testing::MpiRun(ranks, program);
 }
 
 struct IndexRun {
   int exit_code;
   json summary;
   std::string log;
+  testing::CommandResult result;
 };
 
+// Runs textile-index; a crash (a rank killed by a signal) fails the calling test whatever it
+// expects of the exit status.
 IndexRun RunIndex(int ranks, const fs::path& manifest, const fs::path& db,
-                  const std::string& extra = "") {
-  const std::string log_file = db.string() + ".log";
-  const auto r = testing::Run(IndexCommand(ranks, manifest, db, extra), log_file);
-  IndexRun run{r.exit_code, json::parse(r.output, nullptr, false), ""};
-  std::ifstream in(log_file);
-  run.log.assign(std::istreambuf_iterator<char>(in), {});
-  return run;
+                  const std::vector<std::string>& extra = {}) {
+  const auto r = testing::RunCommand(IndexCommand(ranks, manifest, db, extra));
+  EXPECT_FALSE(r.crashed() || r.timed_out) << r.Describe() << "\n" << r.err;
+  return IndexRun{r.crashed() || r.timed_out ? -1 : r.exit_code, json::parse(r.out, nullptr, false),
+                  r.err, r};
 }
 
 std::unique_ptr<store::FeatureStore> OpenStore(const fs::path& db) {
@@ -89,23 +78,22 @@ class IndexJob : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // Per process: ctest -j runs the tests of this suite in parallel processes.
-    catalogue_ = new testing::TestCatalogue(testing::WriteCatalogue(
-        fs::temp_directory_path() / ("textile_index_catalogue_" + std::to_string(getpid())), 12));
+    catalogue_ = new testing::TestCatalogue(testing::WriteCatalogue(TempDir("catalogue"), 12));
   }
   static void TearDownTestSuite() {
-    fs::remove_all(catalogue_->root);
     delete catalogue_;
+    catalogue_ = nullptr;
   }
   static testing::TestCatalogue* catalogue_;
 };
 testing::TestCatalogue* IndexJob::catalogue_ = nullptr;
 
 TEST(IndexCli, HelpNamesTheOptions) {
-  const auto r = testing::Run(std::string(TEXTILE_INDEX_BIN) + " --help");
-  EXPECT_EQ(r.exit_code, 0);
+  const auto r = testing::RunCommand({TEXTILE_INDEX_BIN, "--help"});
+  EXPECT_TRUE(testing::ExitedWith(r, 0));
   for (const char* option : {"--catalogue", "--db", "--mpi-fft-threshold", "--force", "--prune",
                              "--allow-outside-root", "--summary"})
-    EXPECT_NE(r.output.find(option), std::string::npos) << option;
+    EXPECT_NE(r.out.find(option), std::string::npos) << option;
 }
 
 TEST_F(IndexJob, TwoRanksStoreEverySampleOnceWithMapsAndFeatures) {
@@ -167,12 +155,12 @@ TEST_F(IndexJob, RerunSkipsUnchangedReindexesEditedAndForceReindexesAll) {
   EXPECT_NE(meta->content_hash(), before);
   EXPECT_EQ(meta->width(), 40);
 
-  run = RunIndex(1, cat / "manifest.jsonl", db, "--force");
+  run = RunIndex(1, cat / "manifest.jsonl", db, {"--force"});
   ASSERT_EQ(run.exit_code, 0);
   EXPECT_EQ(run.summary["indexed"], 12);
 
   // Options that change the output are part of the hash.
-  run = RunIndex(2, cat / "manifest.jsonl", db, "--integrator dct");
+  run = RunIndex(2, cat / "manifest.jsonl", db, {"--integrator", "dct"});
   EXPECT_EQ(run.summary["indexed"], 12);
 }
 
@@ -192,7 +180,7 @@ TEST_F(IndexJob, PruneRemovesEveryRecordOfSamplesNoLongerInTheCatalogue) {
   }
   IndexRun run = RunIndex(2, manifest, db);
   EXPECT_EQ(OpenStore(db)->ListSamples().size(), 12u);  // without --prune nothing is removed
-  run = RunIndex(2, manifest, db, "--prune");
+  run = RunIndex(2, manifest, db, {"--prune"});
   ASSERT_EQ(run.exit_code, 0) << run.log;
   EXPECT_EQ(run.summary["pruned"], 2);
   for (const auto& [key, value] : Snapshot(db)) {
@@ -227,7 +215,7 @@ TEST_F(IndexJob, BadSamplesAreRecordedWithTheirCauseAndTheJobGoesOn) {
       << "{not json\n";
   }
   const IndexRun run = RunIndex(2, cat / "manifest.jsonl", db);
-  EXPECT_EQ(run.exit_code, 1) << run.log;
+  EXPECT_TRUE(testing::ExitedWith(run.result, 1));
   EXPECT_EQ(run.summary["skipped"], 11);
   EXPECT_EQ(run.summary["failed"], 4);  // corrupt, missing, lights, s005
   EXPECT_EQ(run.summary["manifest_errors"], 3);  // escape, duplicate, malformed
@@ -254,7 +242,7 @@ TEST_F(IndexJob, MpiFftPathStoresWhatTheSerialPathStores) {
   const fs::path work = TempDir("mpi_fft");
   const fs::path serial = work / "serial", distributed = work / "distributed";
   ASSERT_EQ(RunIndex(2, catalogue_->manifest, serial).exit_code, 0);
-  const IndexRun run = RunIndex(2, catalogue_->manifest, distributed, "--mpi-fft-threshold 2000");
+  const IndexRun run = RunIndex(2, catalogue_->manifest, distributed, {"--mpi-fft-threshold", "2000"});
   ASSERT_EQ(run.exit_code, 0) << run.log;
   const int big = run.summary["deferred_to_mpi_fft"];
   EXPECT_GE(big, 4);   // 48x48 and up
@@ -297,7 +285,7 @@ TEST_F(IndexJob, EightOversubscribedRanksIndexEachSampleOnce) {
 TEST_F(IndexJob, ProgressOnStderrAndSummaryFileWithStageTimings) {
   const fs::path work = TempDir("summary");
   const IndexRun run = RunIndex(2, catalogue_->manifest, work / "db",
-                                "--summary " + (work / "summary.json").string());
+                                {"--summary", (work / "summary.json").string()});
   ASSERT_EQ(run.exit_code, 0);
   EXPECT_NE(run.log.find("12/12 samples"), std::string::npos) << run.log;
   EXPECT_NE(run.log.find("samples/s"), std::string::npos);
@@ -314,7 +302,7 @@ TEST_F(IndexJob, LockedStoreIsAFatalErrorWithAClearMessage) {
   const fs::path db = TempDir("locked") / "db";
   auto holder = store::FeatureStore::Open(db);
   const IndexRun run = RunIndex(2, catalogue_->manifest, db);
-  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_TRUE(testing::ExitedWith(run.result, 2));
   EXPECT_NE(run.log.find("locked"), std::string::npos) << run.log;
 }
 
@@ -357,9 +345,11 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   size_t stored_before = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const fs::path log = work / ("killed" + std::to_string(attempt) + ".log");
-    const std::string command =
-        "exec " + IndexCommand(2, cat.manifest, crashed, "--progress-interval 0.02") +
-        " >/dev/null 2>" + log.string();
+    std::string command = "exec";
+    for (const std::string& arg :
+         IndexCommand(2, cat.manifest, crashed, {"--progress-interval", "0.02"}))
+      command += " " + arg;
+    command += " >/dev/null 2>" + log.string();
     const pid_t mpirun = fork();
     if (mpirun == 0) {
       execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));

@@ -1,3 +1,3 @@
 textile_add_test(NAME npy_test SRCS npy_test.cc DEPS textile::io)
-textile_add_test(NAME photometric_sample_test SRCS photometric_sample_test.cc DEPS textile::io)
+textile_add_test(NAME photometric_sample_test SRCS photometric_sample_test.cc DEPS textile::io textile::testing)
 textile_add_test(NAME catalogue_test SRCS catalogue_test.cc DEPS textile::io)

@@ -2,12 +2,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "indexer/io/diligent_format.h"
 #include "indexer/core/sample_error.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile {
 namespace {
@@ -17,10 +18,8 @@ namespace fs = std::filesystem;
 class SampleDir : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("textile_sample_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    temp_ = std::make_unique<testing::TempDir>("sample");
+    dir_ = temp_->path();
     std::ofstream names(dir_ / "filenames.txt"), lights(dir_ / "light_directions.txt");
     const char* dirs[] = {"0 0 1", "0.5 0 0.866", "0 0.5 0.866"};
     for (int i = 0; i < 3; ++i) {
@@ -30,8 +29,6 @@ class SampleDir : public ::testing::Test {
       lights << dirs[i] << "\n";
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
   void ExpectErrorContaining(const std::string& text) {
     try {
       io::ReadPhotometricSample(dir_, "s1");
@@ -42,6 +39,7 @@ class SampleDir : public ::testing::Test {
     }
   }
 
+  std::unique_ptr<testing::TempDir> temp_;
   fs::path dir_;
 };
 
@@ -83,7 +81,46 @@ TEST_F(SampleDir, ZeroLightVector) {
 
 TEST_F(SampleDir, NanLightVector) {
   std::ofstream(dir_ / "light_directions.txt") << "0 0 1\nnan 0 1\n0 1 1\n";
-  ExpectErrorContaining("non-finite");
+  ExpectErrorContaining("light_directions.txt line 2: 'nan' is not a finite number");
+}
+
+// Strict numbers: every field whole ("1.5x" was read as 1.5 by std::stod), three per line.
+struct BadLightLine {
+  const char* file;
+  const char* line;
+  const char* message;
+};
+class LightFileLines : public SampleDir, public ::testing::WithParamInterface<BadLightLine> {};
+
+TEST_P(LightFileLines, AreRefusedNamingTheSampleTheFileAndTheLine) {
+  const BadLightLine bad = GetParam();
+  const std::string good = std::string(bad.file) == "light_directions.txt" ? "0 0 1" : "1 1 1";
+  std::ofstream(dir_ / bad.file) << good << "\n\n" << bad.line << "\n" << good << "\n";
+  try {
+    io::ReadPhotometricSample(dir_, "s1");
+    FAIL() << "'" << bad.line << "' was accepted";
+  } catch (const SampleError& e) {
+    const std::string expected = std::string("sample 's1': ") + bad.file + " line 3: " + bad.message;
+    EXPECT_EQ(std::string(e.what()).rfind(expected, 0), 0u) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Strict, LightFileLines,
+    ::testing::Values(BadLightLine{"light_directions.txt", "1.5x 0 1", "'1.5x' is not a finite number"},
+                      BadLightLine{"light_directions.txt", "0.5 0,1 1", "'0,1' is not a finite number"},
+                      BadLightLine{"light_directions.txt", "0 0 1e999", "'1e999' is not a finite number"},
+                      BadLightLine{"light_directions.txt", "0 0", "expected three numbers, got 2"},
+                      BadLightLine{"light_directions.txt", "0 0 1 0", "expected three numbers, got 4"},
+                      BadLightLine{"light_intensities.txt", "1 1 one", "'one' is not a finite number"},
+                      BadLightLine{"light_intensities.txt", "1 -inf 1", "'-inf' is not a finite number"}));
+
+TEST_F(SampleDir, LightFilesTakeSignsExponentsTabsAndCrlf) {
+  std::ofstream(dir_ / "light_directions.txt") << "+0 -0.0 1e0\r\n0.5\t0 8.66e-1\r\n0 .5 0.866\n";
+  const PhotometricSample s = io::ReadPhotometricSample(dir_, "s1");
+  ASSERT_EQ(s.num_lights(), 3);
+  EXPECT_NEAR(s.light_directions[1][0], 0.5 / std::hypot(0.5, 0.866), 1e-12);
+  EXPECT_NEAR(s.light_directions[2][1], 0.5 / std::hypot(0.5, 0.866), 1e-12);
 }
 
 TEST_F(SampleDir, EmptyMask) {
@@ -97,7 +134,8 @@ TEST_F(SampleDir, IntensityCountMismatch) {
 }
 
 TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
-  const fs::path path = fs::temp_directory_path() / "textile_plain.png";
+  const testing::TempDir dir("plain");
+  const fs::path path = dir / "plain.png";
   cv::Mat bgr(4, 5, CV_8UC3, cv::Scalar(10, 20, 30));
   cv::imwrite(path.string(), bgr);
   const PhotometricSample s = io::ReadPhotometricSample(path, "plain");
@@ -105,7 +143,6 @@ TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
   ASSERT_EQ(s.images.size(), 1u);
   // R, G, B order: the red channel is the BGR image's third.
   EXPECT_NEAR(s.images[0].at<cv::Vec3f>(0, 0)[0], 30 / 255.0, 1e-6);
-  fs::remove(path);
 }
 
 TEST(PhotometricSample, MissingPathIsAnError) {
@@ -140,8 +177,8 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
   }
   s.mask = cv::Mat(5, 6, CV_8UC1, cv::Scalar(255));
   s.mask.at<uchar>(0, 0) = 0;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "textile_writer_rt";
-  std::filesystem::remove_all(dir);
+  const testing::TempDir temp("writer_rt");
+  const fs::path dir = temp / "rt";
   io::WritePhotometricSample(dir, s);
   const PhotometricSample back = io::ReadPhotometricSample(dir, "rt");
   ASSERT_EQ(back.num_lights(), 3);
@@ -149,7 +186,31 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
   EXPECT_NEAR(back.light_intensities[1][2], 2.0, 1e-9);
   EXPECT_NEAR(cv::norm(back.light_directions[1] - s.light_directions[1]), 0.0, 1e-8);
   EXPECT_EQ(cv::countNonZero(back.mask), 29);
-  std::filesystem::remove_all(dir);
+  EXPECT_EQ(back.filenames, s.filenames);
+  // Light files exactly as written: "%.9g" triples, one line per image.
+  std::ifstream intensities(dir / "light_intensities.txt");
+  const std::string text((std::istreambuf_iterator<char>(intensities)), {});
+  EXPECT_EQ(text, "1 1.5 2\n1 1.5 2\n1 1.5 2\n");
+}
+
+TEST(PhotometricSampleWriter, RefusesAnImageWithoutALight) {
+  PhotometricSample s;
+  s.id = "short";
+  s.images = {cv::Mat(2, 2, CV_32FC3, cv::Scalar::all(0.5)), cv::Mat(2, 2, CV_32FC3)};
+  s.filenames = {"a.png", "b.png"};
+  s.light_directions = {{0, 0, 1}};
+  const testing::TempDir temp("writer_short");
+  EXPECT_THROW(io::WritePhotometricSample(temp / "short", s), std::invalid_argument);
+}
+
+TEST(PhotometricSampleWriter, QuantisesToSixteenBitBgr) {
+  cv::Mat rgb(1, 2, CV_32FC3);
+  rgb.at<cv::Vec3f>(0, 0) = {1.0f, 0.5f, 0.0f};
+  rgb.at<cv::Vec3f>(0, 1) = {1.5f, -0.2f, 1.0f / 65535};  // clipped, and rounded to nearest
+  const cv::Mat out = io::QuantiseToPng16(rgb);
+  ASSERT_EQ(out.type(), CV_16UC3);
+  EXPECT_EQ(out.at<cv::Vec3w>(0, 0), cv::Vec3w(0, 32768, 65535));
+  EXPECT_EQ(out.at<cv::Vec3w>(0, 1), cv::Vec3w(1, 0, 65535));
 }
 
 }  // namespace
@@ -168,8 +229,8 @@ class ImageFormats : public ::testing::TestWithParam<Format> {};
 
 TEST_P(ImageFormats, ReadsAsLinearRgb) {
   const Format f = GetParam();
-  const std::filesystem::path path = std::filesystem::temp_directory_path() /
-                                     ("textile_format" + std::to_string(f.type) + f.extension);
+  const testing::TempDir dir("format");
+  const std::filesystem::path path = dir / ("image" + std::to_string(f.type) + f.extension);
   cv::Mat image(4, 5, f.type, cv::Scalar::all(0.25 * f.full_scale));
   if (image.channels() == 3) image.setTo(cv::Scalar(0.1 * f.full_scale, 0.2 * f.full_scale, 0.3 * f.full_scale));
   ASSERT_TRUE(cv::imwrite(path.string(), image));
@@ -183,7 +244,6 @@ TEST_P(ImageFormats, ReadsAsLinearRgb) {
     EXPECT_NEAR(v[0], 0.3, 2.0 / f.full_scale);  // BGR on disk's third channel is red
     EXPECT_NEAR(v[2], 0.1, 2.0 / f.full_scale);
   }
-  std::filesystem::remove(path);
 }
 
 INSTANTIATE_TEST_SUITE_P(PngAndTiff, ImageFormats,

@@ -154,12 +154,5 @@ TEST(SynthRender, ReportsSaturation) {
   EXPECT_DOUBLE_EQ(stats.max_saturated_fraction(), 0.0);
 }
 
-TEST(SynthRender, QuantisesToSixteenBitBgr) {
-  cv::Mat rgb(1, 1, CV_32FC3, cv::Scalar(1.0, 0.5, 0.0));
-  const cv::Mat out = QuantiseToPng16(rgb);
-  ASSERT_EQ(out.type(), CV_16UC3);
-  EXPECT_EQ(out.at<cv::Vec3w>(0, 0), cv::Vec3w(0, 32768, 65535));
-}
-
 }  // namespace
 }  // namespace textile::synth

@@ -1,12 +1,10 @@
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "tests/testing/command_runner.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -18,16 +16,13 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
+// A crash (signal) or a hang fails the calling test whatever exit status it expects.
 Result RunSynth(const std::string& args) {
-  const std::string command = kBinary + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  textile::testing::CommandOptions options;
+  options.merge_stderr = true;
+  const auto r = textile::testing::RunShellCommand(kBinary + " " + args, options);
+  EXPECT_FALSE(r.crashed() || r.timed_out) << r.Describe() << "\n" << r.out;
+  return {r.exit_code, r.out};
 }
 
 int CountLines(const fs::path& path) {

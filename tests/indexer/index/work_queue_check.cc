@@ -1,0 +1,86 @@
+// Run under mpirun by work_queue_test: one RunCoordinator (rank 0) and RunWorker (other ranks)
+// over `--tasks` tasks, and on rank 0 one JSON line saying what arrived.
+//   work_queue_check --tasks N [--prefetch P] [--coordinator-works 0|1] [--slow-rank R --slow-ms M]
+// Each task's result is "INDEX RANK " followed by (INDEX % 7) * 20000 bytes of 'x' (messages of
+// many sizes, some over 100 kB); rank R sleeps M ms per task (a slow node).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <mpi.h>
+
+#include "indexer/index/work_queue.h"
+
+namespace {
+
+std::string Payload(int64_t index, int rank) {
+  return std::to_string(index) + " " + std::to_string(rank) + " " +
+         std::string(static_cast<size_t>(index % 7) * 20000, 'x');
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  int64_t tasks = 0;
+  int slow_rank = -1, slow_ms = 0;
+  textile::index::WorkQueueOptions options;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    const long value = std::atol(argv[i + 1]);
+    if (flag == "--tasks") tasks = value;
+    else if (flag == "--prefetch") options.prefetch = static_cast<int>(value);
+    else if (flag == "--coordinator-works") options.coordinator_works = value != 0;
+    else if (flag == "--slow-rank") slow_rank = static_cast<int>(value);
+    else if (flag == "--slow-ms") slow_ms = static_cast<int>(value);
+  }
+  auto process = [&](int64_t index) {
+    if (rank == slow_rank) std::this_thread::sleep_for(std::chrono::milliseconds(slow_ms));
+    return Payload(index, rank);
+  };
+
+  if (rank == 0) {
+    const std::thread::id main_thread = std::this_thread::get_id();
+    std::vector<int> seen(static_cast<size_t>(tasks), 0), per_rank(size, 0);
+    int64_t results = 0, corrupt = 0, off_main_thread = 0, ticks = 0;
+    textile::index::RunCoordinator(
+        tasks, MPI_COMM_WORLD, options, process,
+        [&](std::string result) {
+          ++results;
+          off_main_thread += std::this_thread::get_id() != main_thread;
+          const int64_t index = std::atoll(result.c_str());
+          const int from = std::atoi(result.c_str() + result.find(' ') + 1);
+          if (index < 0 || index >= tasks || from < 0 || from >= size ||
+              result != Payload(index, from)) {
+            ++corrupt;
+            return;
+          }
+          ++seen[index];
+          ++per_rank[from];
+        },
+        [&] { ++ticks; });
+    int64_t missing = 0, duplicates = 0;
+    for (int count : seen) missing += count == 0, duplicates += count > 1 ? count - 1 : 0;
+    std::string ranks = "[";
+    for (int r = 0; r < size; ++r) ranks += (r ? ", " : "") + std::to_string(per_rank[r]);
+    std::printf(
+        "{\"ranks\": %d, \"tasks\": %lld, \"results\": %lld, \"missing\": %lld, "
+        "\"duplicates\": %lld, \"corrupt\": %lld, \"off_main_thread\": %lld, \"ticks\": %lld, "
+        "\"per_rank\": %s]}\n",
+        size, static_cast<long long>(tasks), static_cast<long long>(results),
+        static_cast<long long>(missing), static_cast<long long>(duplicates),
+        static_cast<long long>(corrupt), static_cast<long long>(off_main_thread),
+        static_cast<long long>(ticks), ranks.c_str());
+  } else {
+    textile::index::RunWorker(MPI_COMM_WORLD, options, process);
+  }
+  MPI_Finalize();
+  return 0;
+}

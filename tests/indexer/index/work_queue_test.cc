@@ -1,0 +1,104 @@
+// The MPI work queue under real mpirun (work_queue_check): every task once, intact results on
+// rank 0's main thread, dynamic balance, the coordinator's own share, no hang without work.
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/testing/command_runner.h"
+#include "tests/testing/mpi_test_util.h"
+
+namespace textile::index {
+namespace {
+using nlohmann::json;
+
+json RunQueue(int ranks, const std::vector<std::string>& args) {
+  std::vector<std::string> program = {TEXTILE_WORK_QUEUE_CHECK};
+  program.insert(program.end(), args.begin(), args.end());
+  testing::CommandOptions options;
+  options.timeout_s = 120;  // a lost stop message would hang the queue: fail, do not wait
+  const auto r = testing::RunCommand(testing::MpiRun(ranks, program), options);
+  EXPECT_TRUE(testing::ExitedWith(r, 0));
+  const json j = json::parse(r.out, nullptr, false);
+  EXPECT_TRUE(j.contains("results")) << r.out;
+  return j;
+}
+
+void ExpectEveryTaskOnceIntact(const json& j, int tasks) {
+  EXPECT_EQ(j["results"], tasks) << j.dump();
+  EXPECT_EQ(j["missing"], 0) << j.dump();
+  EXPECT_EQ(j["duplicates"], 0) << j.dump();
+  EXPECT_EQ(j["corrupt"], 0) << j.dump();
+  EXPECT_EQ(j["off_main_thread"], 0) << "on_result must run on rank 0's main thread";
+  const auto per_rank = j["per_rank"].get<std::vector<int>>();
+  EXPECT_EQ(std::accumulate(per_rank.begin(), per_rank.end(), 0), tasks);
+}
+
+struct Case {
+  int ranks, prefetch;
+  bool coordinator_works;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.ranks << " ranks, prefetch " << c.prefetch
+      << (c.coordinator_works ? ", rank 0 works" : ", rank 0 coordinates only");
+}
+
+class WorkQueue : public ::testing::TestWithParam<Case> {};
+
+TEST_P(WorkQueue, EveryTaskIsProcessedOnceAndItsResultArrivesIntact) {
+  const Case c = GetParam();
+  constexpr int kTasks = 57;
+  const json j = RunQueue(c.ranks, {"--tasks", std::to_string(kTasks), "--prefetch",
+                                    std::to_string(c.prefetch), "--coordinator-works",
+                                    c.coordinator_works ? "1" : "0"});
+  ExpectEveryTaskOnceIntact(j, kTasks);
+  const auto per_rank = j["per_rank"].get<std::vector<int>>();
+  ASSERT_EQ(per_rank.size(), static_cast<size_t>(c.ranks));
+  if (c.ranks == 1) {
+    EXPECT_EQ(per_rank[0], kTasks);  // alone, rank 0 always works
+  } else if (!c.coordinator_works) {
+    EXPECT_EQ(per_rank[0], 0) << j.dump();
+  }
+  EXPECT_GT(j["ticks"].get<int>(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranks, WorkQueue,
+                         ::testing::Values(Case{1, 2, true}, Case{2, 1, true}, Case{3, 2, false},
+                                           Case{4, 3, true}),
+                         [](const auto& info) {
+                           return std::to_string(info.param.ranks) + "ranks_prefetch" +
+                                  std::to_string(info.param.prefetch) +
+                                  (info.param.coordinator_works ? "_coordinator_works" : "");
+                         });
+
+// Order is dynamic: a worker 100 times slower than the others is handed far fewer tasks than an
+// even split would give it (a static split gives each of 3 workers 40). What it gets is bounded
+// by the time the others take, not by the count, so the margin is wide on a loaded machine.
+TEST(WorkQueueBalance, ASlowWorkerGetsFewerTasks) {
+  constexpr int kTasks = 120;
+  const json j = RunQueue(4, {"--tasks", std::to_string(kTasks), "--coordinator-works", "0",
+                              "--slow-rank", "3", "--slow-ms", "200"});
+  ExpectEveryTaskOnceIntact(j, kTasks);
+  const auto per_rank = j["per_rank"].get<std::vector<int>>();
+  ASSERT_EQ(per_rank.size(), 4u);
+  EXPECT_LT(per_rank[3], kTasks / 6) << j.dump();
+  EXPECT_GT(per_rank[1] + per_rank[2], kTasks - kTasks / 6) << j.dump();
+}
+
+TEST(WorkQueueEdges, NoTasksReturnsOnEveryRank) {
+  const json j = RunQueue(3, {"--tasks", "0"});
+  EXPECT_EQ(j["results"], 0);
+  EXPECT_EQ(j["per_rank"], json::array({0, 0, 0}));
+}
+
+TEST(WorkQueueEdges, FewerTasksThanPrefetchSlots) {
+  // 4 ranks x prefetch 3 = 9 worker slots for 2 tasks: the idle workers must still be stopped.
+  const json j = RunQueue(4, {"--tasks", "2", "--prefetch", "3", "--coordinator-works", "0"});
+  ExpectEveryTaskOnceIntact(j, 2);
+}
+
+}  // namespace
+}  // namespace textile::index
