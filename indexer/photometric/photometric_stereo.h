@@ -34,7 +34,7 @@ struct PsResult {
   double condition_number = 0;
   double rms_residual = 0;      // over used observations, luminance, intensity units
   double rejected_fraction = 0; // observations rejected by the robust mode
-  int pixels = 0;               // solved pixels
+  int pixels = 0;               // solved pixels (of the whole sample when solved in parts)
   // Robust mode: images dropped whole as inconsistent with the rest (wrong light direction or
   // intensity, corrupt exposure), by index into the sample's lights; the fit excludes them.
   std::vector<int> dropped_images;

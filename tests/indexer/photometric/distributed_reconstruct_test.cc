@@ -89,9 +89,9 @@ std::string CaseName(const ::testing::TestParamInfo<Case>& info) {
 }
 
 // Four lights, least squares: the sinusoid catalogue of the index tests, odd sizes.
-class FourLights : public ::testing::TestWithParam<Case> {};
+class DistributedFourLights : public ::testing::TestWithParam<Case> {};
 
-TEST_P(FourLights, LeastSquaresMatchesSerialReconstruct) {
+TEST_P(DistributedFourLights, LeastSquaresMatchesSerialReconstruct) {
   const Case c = GetParam();
   const fs::path dir = TempDir("four_" + CaseName({c, 0}));
   testing::WriteSample(dir, c.width, c.height, 4);
@@ -100,16 +100,16 @@ TEST_P(FourLights, LeastSquaresMatchesSerialReconstruct) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Ranks, FourLights,
+INSTANTIATE_TEST_SUITE_P(Ranks, DistributedFourLights,
                          ::testing::Values(Case{1, 48, 40, "fc"}, Case{2, 48, 40, "fc"},
                                            Case{3, 37, 50, "fc"}, Case{4, 64, 33, "fc"},
                                            Case{2, 40, 31, "dct"}),
                          CaseName);
 
 // Twelve lights, robust: the whole-image check runs and drops image 3, decided over all slabs.
-class TwelveLights : public ::testing::TestWithParam<Case> {};
+class DistributedTwelveLights : public ::testing::TestWithParam<Case> {};
 
-TEST_P(TwelveLights, RobustDropsTheSameImageAsSerialAndMatchesIt) {
+TEST_P(DistributedTwelveLights, RobustDropsTheSameImageAsSerialAndMatchesIt) {
   const Case c = GetParam();
   const fs::path dir = TempDir("twelve_" + CaseName({c, 0}));
   WriteTwelveLightSample(dir, c.width, c.height);
@@ -119,16 +119,16 @@ TEST_P(TwelveLights, RobustDropsTheSameImageAsSerialAndMatchesIt) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Ranks, TwelveLights,
+INSTANTIATE_TEST_SUITE_P(Ranks, DistributedTwelveLights,
                          ::testing::Values(Case{1, 48, 48, "fc"}, Case{2, 48, 48, "fc"},
                                            Case{3, 41, 50, "fc"}, Case{4, 48, 44, "fc"},
                                            Case{3, 48, 40, "dct"}),
                          CaseName);
 
 // The radix select behind the whole-sample medians equals std::nth_element on the pooled values.
-class SampleReductionSelect : public ::testing::TestWithParam<int> {};
+class DistributedSelect : public ::testing::TestWithParam<int> {};
 
-TEST_P(SampleReductionSelect, EqualsNthElementOfThePooledValues) {
+TEST_P(DistributedSelect, EqualsNthElementOfThePooledValues) {
   const json j = RunCheck(GetParam(), {"--select"});
   ASSERT_TRUE(j.contains("mismatches")) << j.dump();
   EXPECT_EQ(j["ranks"], GetParam());
@@ -136,10 +136,10 @@ TEST_P(SampleReductionSelect, EqualsNthElementOfThePooledValues) {
   EXPECT_EQ(j["mismatches"], 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Ranks, SampleReductionSelect, ::testing::Values(1, 2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(Ranks, DistributedSelect, ::testing::Values(1, 2, 3, 4));
 
 // A refusal agreed by every rank: coplanar lights fail with the typed cause, no rank hangs.
-TEST(DistributedReconstructErrors, IllConditionedLightsFailOnEveryRankWithTheirCause) {
+TEST(DistributedErrors, IllConditionedLightsFailOnEveryRankWithTheirCause) {
   const fs::path dir = TempDir("coplanar");
   testing::WriteSample(dir, 32, 32, 1);
   std::ofstream(dir / "light_directions.txt", std::ios::trunc)

@@ -4,6 +4,7 @@
 
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
+#include "indexer/photometric/reconstruct_error.h"
 #include "tests/testing/synthetic_capture.h"
 
 namespace textile::photometric {
@@ -19,6 +20,16 @@ double ErrorDeg(const PhotometricSample& sample, const Heightfield& field, PsMet
   options.method = method;
   const PsResult r = SolvePhotometricStereo(sample, options);
   return MeanAngularErrorDeg(r.normal, field.NormalMap(), sample.mask);
+}
+
+ReconstructFailure FailureOf(const PhotometricSample& sample, const PsOptions& options = {}) {
+  try {
+    SolvePhotometricStereo(sample, options);
+  } catch (const ReconstructError& e) {
+    return e.failure();
+  }
+  ADD_FAILURE() << "sample '" << sample.id << "' was solved";
+  return ReconstructFailure::kUnreadable;
 }
 
 TEST(PhotometricStereo, NoiseFreeThreeLightsIsExact) {
@@ -97,7 +108,8 @@ TEST(PhotometricStereo, RefusesNearCoplanarLights) {
   try {
     SolvePhotometricStereo(sample, {});
     FAIL() << "expected a refusal";
-  } catch (const SampleError& e) {
+  } catch (const ReconstructError& e) {
+    EXPECT_EQ(e.failure(), ReconstructFailure::kIllConditioned);
     EXPECT_NE(std::string(e.what()).find("condition number"), std::string::npos) << e.what();
     EXPECT_EQ(e.sample(), "synthetic");
   }
@@ -115,13 +127,29 @@ TEST(PhotometricStereo, RefusesLightsInOnePlane) {
   // Three distinct directions in the plane y = 0: exactly coplanar through the origin.
   std::vector<cv::Vec3d> lights = {{0.5, 0, 0.866}, {-0.5, 0, 0.866}, {0, 0, 1}};
   const auto sample = Capture(field, lights, {});
-  EXPECT_THROW(SolvePhotometricStereo(sample, {}), SampleError);
+  EXPECT_EQ(FailureOf(sample), ReconstructFailure::kIllConditioned);
 }
 
 TEST(PhotometricStereo, RefusesFewerThanThreeLights) {
   Heightfield field;
-  const auto sample = Capture(field, RingOfLights(2, 30), {});
-  EXPECT_THROW(SolvePhotometricStereo(sample, {}), SampleError);
+  EXPECT_EQ(FailureOf(Capture(field, RingOfLights(2, 30), {})), ReconstructFailure::kBadInput);
+}
+
+TEST(PhotometricStereo, RefusesAnAlbedoOnlySample) {
+  Heightfield field;
+  auto sample = Capture(field, RingOfLights(4, 30), {});
+  sample.albedo_only = true;
+  EXPECT_EQ(FailureOf(sample), ReconstructFailure::kBadInput);
+}
+
+TEST(PhotometricStereo, RefusesASampleWhereNoPixelSolves) {
+  Heightfield field;
+  auto sample = Capture(field, RingOfLights(6, 30), {});
+  for (cv::Mat& image : sample.images) image.setTo(0);  // all black: every observation shadowed
+  EXPECT_EQ(FailureOf(sample), ReconstructFailure::kNoSolvablePixel);
+  PsOptions robust;
+  robust.method = PsMethod::kRobust;
+  EXPECT_EQ(FailureOf(sample, robust), ReconstructFailure::kNoSolvablePixel);
 }
 
 TEST(PhotometricStereo, ShadowsBiasLeastSquaresAndRobustRejectsThem) {
