@@ -1,27 +1,23 @@
 #include "tests/testing/temp_dir.h"
 
-#include <stdlib.h>
-
 #include <cstdio>
-
+#include <cstdlib>
 #include <stdexcept>
-#include <vector>
+#include <system_error>
 
 #include <gtest/gtest.h>
 
 namespace textile::testing {
 
 TempDir::TempDir(const std::string& name) {
-  std::string pattern = (std::filesystem::temp_directory_path() / ("textile_" + name + "_XXXXXX")).string();
-  std::vector<char> buffer(pattern.begin(), pattern.end());
-  buffer.push_back('\0');
-  if (!mkdtemp(buffer.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
-  path_ = buffer.data();
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / ("textile_" + name + "_XXXXXX")).string();
+  if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
+  path_ = pattern;
 }
 
 TempDir::~TempDir() {
-  // Inside a test: that test's outcome; after all tests (a suite's or a process's directory):
-  // whether any test failed.
+  // Inside a test: that test's outcome; outside (a suite's directory): whether any test failed.
   const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
   const bool failed = unit->current_test_info() ? ::testing::Test::HasFailure() : unit->Failed();
   if (failed) {

@@ -5,9 +5,10 @@
 
 namespace textile::testing {
 
-// A fresh directory of its own for one test (ctest -j runs tests in parallel processes, and a
-// rerun must not see an earlier run's files): <system temp>/textile_<name>_XXXXXX by mkdtemp.
-// Removed with the object unless the running test has failed, so a failure leaves it to inspect.
+// A fresh directory of its own for one test (ctest -j runs tests in parallel processes, other
+// worktrees' suites share the machine, and a rerun must not see an earlier run's files):
+// <system temp>/textile_<name>_XXXXXX by mkdtemp. Removed with the object unless a test failed,
+// so a failure leaves it to inspect.
 class TempDir {
  public:
   explicit TempDir(const std::string& name);

@@ -1,6 +1,4 @@
 // The slab-parallel reconstruction against the serial one: real mpirun with 1-4 ranks.
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
@@ -12,20 +10,13 @@
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
 #include "tests/testing/synthetic_capture.h"
+#include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
 namespace textile::photometric {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-fs::path TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("textile_dist_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 json RunCheck(int ranks, const std::vector<std::string>& args) {
   std::vector<std::string> program = {TEXTILE_DIST_CHECK};
@@ -93,11 +84,11 @@ class DistributedFourLights : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DistributedFourLights, LeastSquaresMatchesSerialReconstruct) {
   const Case c = GetParam();
-  const fs::path dir = TempDir("four_" + CaseName({c, 0}));
+  const testing::TempDir temp("dist_four");
+  const fs::path dir = temp / "s";
   testing::WriteSample(dir, c.width, c.height, 4);
   const json j = RunCheck(c.ranks, {dir.string(), c.integrator, "ls"});
   ExpectEqualToSerial(j, c.ranks);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ranks, DistributedFourLights,
@@ -111,12 +102,12 @@ class DistributedTwelveLights : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DistributedTwelveLights, RobustDropsTheSameImageAsSerialAndMatchesIt) {
   const Case c = GetParam();
-  const fs::path dir = TempDir("twelve_" + CaseName({c, 0}));
+  const testing::TempDir temp("dist_twelve");
+  const fs::path dir = temp / "s";
   WriteTwelveLightSample(dir, c.width, c.height);
   const json j = RunCheck(c.ranks, {dir.string(), c.integrator, "robust"});
   ExpectEqualToSerial(j, c.ranks);
   EXPECT_EQ(j["dropped"][1], json::array({3})) << "the serial solve should drop image 3 only";
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ranks, DistributedTwelveLights,
@@ -140,7 +131,8 @@ INSTANTIATE_TEST_SUITE_P(Ranks, DistributedSelect, ::testing::Values(1, 2, 3, 4)
 
 // A refusal agreed by every rank: coplanar lights fail with the typed cause, no rank hangs.
 TEST(DistributedErrors, IllConditionedLightsFailOnEveryRankWithTheirCause) {
-  const fs::path dir = TempDir("coplanar");
+  const testing::TempDir temp("dist_coplanar");
+  const fs::path dir = temp / "s";
   testing::WriteSample(dir, 32, 32, 1);
   std::ofstream(dir / "light_directions.txt", std::ios::trunc)
       << "1 0 0\n0 1 0\n-1 0 0\n0 -1 0\n";
@@ -151,7 +143,6 @@ TEST(DistributedErrors, IllConditionedLightsFailOnEveryRankWithTheirCause) {
   ASSERT_TRUE(j.contains("failure")) << r.out;
   EXPECT_EQ(j["failure"], static_cast<int>(ReconstructFailure::kIllConditioned));
   EXPECT_NE(j["error"].get<std::string>().find("condition number"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 }  // namespace
