@@ -3,25 +3,15 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "indexer/features/gabor.h"
-#include "indexer/features/histogram.h"
-#include "indexer/features/leung_malik.h"
-#include "indexer/features/mr4.h"
-#include "indexer/features/mr8.h"
-#include "indexer/features/polarogram.h"
-#include "indexer/features/ring.h"
-#include "indexer/features/schmid.h"
-#include "indexer/features/wedge.h"
+#include "indexer/features/method_registry.h"
 
 namespace textile::features {
 namespace {
 
 // The longest combined vector (3 channels) must fit the thesis's 8 KB (§7.3):
 // 512 + 3 * (20 + 20 + 30 + 13 + 48 + 8 + 4 + 360) = 2021 floats = 8084 bytes.
-constexpr size_t kCombinedFloats3 =
-    kHistogramBins +
-    3 * (kRingFilters + kWedgeFilters + kGaborBands * kGaborOrientations + kSchmidFilters +
-         kLmFilters + kMr8Outputs + kMr4Outputs + kPolarogramBins);
+constexpr size_t kCombinedFloats3 = VectorSize(Method::kCombined, 3);
+static_assert(kCombinedFloats3 == 2021, "registry and the layout above disagree");
 static_assert(kCombinedFloats3 * sizeof(float) <= kMaxVectorBytes, "combined exceeds 8 KB");
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <span>
 #include <vector>
 
+#include "indexer/core/enum_names.h"
 #include "indexer/features/feature_vector.h"
 
 namespace textile::features {
@@ -26,6 +27,10 @@ enum class ShiftSearch {
   kAuto,  // the scan for short axes (n <= kScanMaxBins: wedge, Gabor, LM), the FFT otherwise
 };
 inline constexpr int kScanMaxBins = 32;
+// "scan", "fft", "auto" (for a query's shift search option).
+inline constexpr auto kShiftSearchNames = MakeEnumNames<ShiftSearch>(
+    "shift search",
+    {{ShiftSearch::kScan, "scan"}, {ShiftSearch::kFft, "fft"}, {ShiftSearch::kAuto, "auto"}});
 
 struct PartMatch {
   double distance = 0;  // of this part

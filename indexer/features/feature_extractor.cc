@@ -6,6 +6,7 @@
 #include "indexer/core/sample_error.h"
 #include "indexer/features/channels.h"
 #include "indexer/features/filter_set.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/features/polarogram.h"
 #include "indexer/features/vector_assembly.h"
 
@@ -42,7 +43,8 @@ std::vector<DataType> Present(const Surface& surface, std::span<const DataType> 
 }
 
 bool AnySpectral(std::span<const Method> methods) {
-  return std::any_of(methods.begin(), methods.end(), NeedsSpectrum);
+  return std::any_of(methods.begin(), methods.end(),
+                     [](Method m) { return Spec(m).from_spectrum(); });
 }
 
 }  // namespace
@@ -106,13 +108,13 @@ std::vector<FeatureVector> FeatureExtractor::Extract(const Surface& surface,
         }
       }
     }
-    std::vector<Method> banks(methods.begin(), methods.end());
-    if (std::find(banks.begin(), banks.end(), Method::kCombined) != banks.end()) banks.clear();
+    // "combined" needs every bank (an empty list) and the polarogram.
+    const bool combined = AnyFrom(methods, MethodSource::kCombined);
+    std::vector<Method> banks;
+    if (!combined) banks.assign(methods.begin(), methods.end());
     set->Energies(power.data(), energies.data(), banks);
-    if (std::find(methods.begin(), methods.end(), Method::kPolarogram) != methods.end() ||
-        std::find(methods.begin(), methods.end(), Method::kCombined) != methods.end()) {
+    if (combined || AnyFrom(methods, MethodSource::kPolarogram))
       set->Polarogram(power.data(), polarogram.data());
-    }
   }
   return AssembleVectors(surface, present, methods, *set, energies.data(), polarogram.data(),
                          options_.histogram);

@@ -6,6 +6,7 @@
 #include "indexer/core/surface.h"
 #include "indexer/features/feature_vector.h"
 #include "indexer/features/histogram.h"
+#include "indexer/features/method_registry.h"
 
 namespace textile::features {
 

@@ -1,8 +1,34 @@
 #include "indexer/features/feature_json.h"
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace textile::features {
+namespace {
+
+// Numbers exactly as written: nlohmann's get<int>() would turn 20.5 into 20 and 1e10 into
+// garbage, so a field must be a JSON integer in int range, or a finite JSON number.
+int IntField(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  constexpr int64_t kMin = std::numeric_limits<int>::min(), kMax = std::numeric_limits<int>::max();
+  const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(kMax)
+                        : v.is_number_integer() && v.get<int64_t>() >= kMin && v.get<int64_t>() <= kMax;
+  if (!in_range)
+    throw std::invalid_argument(std::string("\"") + key + "\" must be an integer, not " + v.dump());
+  return int(v.get<int64_t>());
+}
+
+double NumberField(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()))
+    throw std::invalid_argument(std::string("\"") + key + "\" must be a number, not " + v.dump());
+  return v.get<double>();
+}
+
+}  // namespace
 
 nlohmann::json AxisToJson(const std::optional<OrientationAxis>& axis) {
   if (!axis) return nullptr;
@@ -13,8 +39,8 @@ nlohmann::json AxisToJson(const std::optional<OrientationAxis>& axis) {
 
 std::optional<OrientationAxis> AxisFromJson(const nlohmann::json& j) {
   if (j.is_null()) return std::nullopt;
-  return OrientationAxis{j.at("length").get<int>(), j.at("stride").get<int>(),
-                         j.at("degrees_per_bin").get<double>()};
+  return OrientationAxis{IntField(j, "length"), IntField(j, "stride"),
+                         NumberField(j, "degrees_per_bin")};
 }
 
 nlohmann::json ToJson(const FeatureVector& v, bool with_raw) {
@@ -47,8 +73,8 @@ FeatureVector FromJson(const nlohmann::json& j) {
   v.axis = j.contains("orientation_axis") ? AxisFromJson(j["orientation_axis"]) : std::nullopt;
   if (j.contains("parts")) {
     for (const auto& p : j["parts"]) {
-      v.parts.push_back({ParseMethod(p.at("method").get<std::string>()), p.at("offset").get<int>(),
-                         p.at("size").get<int>(), AxisFromJson(p.at("orientation_axis"))});
+      v.parts.push_back({ParseMethod(p.at("method").get<std::string>()), IntField(p, "offset"),
+                         IntField(p, "size"), AxisFromJson(p.at("orientation_axis"))});
     }
   } else {
     v.parts = {{v.method, 0, int(v.values.size()), v.axis}};

@@ -6,13 +6,15 @@
 #include <string_view>
 #include <vector>
 
+#include "indexer/core/enum_names.h"
+
 namespace textile::features {
 
 // The three data types of SPEC §3 (thesis §7.4): albedo (R, G, B), normal (3 channels) and
 // gradient (g = |(p, q)|, 1 channel).
 enum class DataType { kAlbedo, kNormal, kGradient };
 
-// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11).
+// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11), in registry order (method_registry.h).
 enum class Method {
   kHistogram,
   kRing,
@@ -26,17 +28,19 @@ enum class Method {
   kCombined,
 };
 
-inline constexpr std::array<DataType, 3> kAllDataTypes = {DataType::kAlbedo, DataType::kNormal,
-                                                          DataType::kGradient};
-inline constexpr std::array<Method, 10> kAllMethods = {
-    Method::kHistogram,  Method::kRing, Method::kWedge, Method::kGabor,      Method::kSchmid,
-    Method::kLeungMalik, Method::kMr8,  Method::kMr4,   Method::kPolarogram, Method::kCombined};
+// The data types' names, "albedo", "normal", "gradient" (JSON "data", the store's keys, the
+// --data flag); every parser and printer of a data type reads this table.
+inline constexpr auto kDataTypeNames = MakeEnumNames<DataType>(
+    "data type",
+    {{DataType::kAlbedo, "albedo"}, {DataType::kNormal, "normal"}, {DataType::kGradient, "gradient"}});
+inline constexpr std::array<DataType, kDataTypeNames.size()> kAllDataTypes = kDataTypeNames.Values();
 
-// "albedo", "normal", "gradient"; "histogram", "ring", "wedge", "gabor", "schmid",
-// "leung_malik", "mr8", "mr4", "polarogram", "combined". Parse throws std::invalid_argument.
-std::string ToString(DataType data);
+inline std::string ToString(DataType data) { return std::string(kDataTypeNames.Name(data)); }
+inline DataType ParseDataType(std::string_view text) { return kDataTypeNames.Parse(text); }
+
+// The methods' names and everything else about them live in their registry (method_registry.h:
+// kMethodNames, kAllMethods). Parse throws std::invalid_argument listing the known names.
 std::string ToString(Method method);
-DataType ParseDataType(std::string_view text);
 Method ParseMethod(std::string_view text);
 
 int NumChannels(DataType data);

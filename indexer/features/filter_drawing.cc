@@ -6,9 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "indexer/features/filter_set.h"
-#include "indexer/features/mr4.h"
-#include "indexer/features/mr8.h"
-#include "indexer/features/polarogram.h"
+#include "indexer/features/method_registry.h"
 
 namespace textile::features {
 
@@ -16,7 +14,8 @@ cv::Mat FilterBankImage(Method method, int size) {
   const std::shared_ptr<const FilterSet> set = GetFilterSet(size, size);
   const SpectrumGeometry& g = set->geometry();
   cv::Mat plane = cv::Mat::zeros(size, size, CV_64FC1);  // FFT index order
-  if (method == Method::kPolarogram) {
+  const MethodSpec& spec = Spec(method);
+  if (spec.source == MethodSource::kPolarogram) {
     for (int row = 0; row < size; ++row)
       for (int kx = 0; kx < size; ++kx)
         plane.at<double>(row, kx) =
@@ -25,11 +24,7 @@ cv::Mat FilterBankImage(Method method, int size) {
     const int off = set->Offset(method), count = set->Count(method);
     if (off < 0) throw std::invalid_argument("no filter bank for " + ToString(method));
     for (int f = off; f < off + count; ++f) {
-      if (method == Method::kMr4) {  // MR4 draws only its own scale and the isotropic pair
-        const int local = f - off, per_type = kMrScales * kMrOrientations;
-        const bool isotropic = local >= 2 * per_type;
-        if (!isotropic && (local % per_type) / kMrOrientations != kMr4Scale) continue;
-      }
+      if (spec.drawn && !spec.drawn(f - off)) continue;
       cv::Mat h = set->FullResponse(f), mag;
       std::vector<cv::Mat> reim;
       cv::split(h, reim);
@@ -56,12 +51,13 @@ cv::Mat FilterBankImage(Method method, int size) {
 std::vector<std::filesystem::path> DrawFilterBanks(const std::filesystem::path& dir, int size) {
   std::filesystem::create_directories(dir);
   std::vector<std::filesystem::path> written;
-  for (Method m : kAllMethods) {
-    if (m == Method::kHistogram || m == Method::kCombined) continue;
-    cv::Mat img = FilterBankImage(m, size), img8, colour;
+  for (const MethodSpec& spec : kMethodRegistry) {
+    const bool polar = spec.source == MethodSource::kPolarogram;
+    if (spec.source != MethodSource::kFilterBank && !polar) continue;  // nothing to draw
+    cv::Mat img = FilterBankImage(spec.method, size), img8, colour;
     img.convertTo(img8, CV_8U, 255.0);
-    cv::applyColorMap(img8, colour, m == Method::kPolarogram ? cv::COLORMAP_HSV : cv::COLORMAP_JET);
-    const std::filesystem::path path = dir / (ToString(m) + ".png");
+    cv::applyColorMap(img8, colour, polar ? cv::COLORMAP_HSV : cv::COLORMAP_JET);
+    const std::filesystem::path path = dir / (std::string(spec.name) + ".png");
     if (!cv::imwrite(path.string(), colour))
       throw std::runtime_error("cannot write " + path.string());
     written.push_back(path);

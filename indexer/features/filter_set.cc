@@ -9,38 +9,11 @@
 #include <immintrin.h>
 #endif
 
-#include "indexer/features/gabor.h"
-#include "indexer/features/leung_malik.h"
-#include "indexer/features/mr8.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/features/polarogram.h"
-#include "indexer/features/ring.h"
-#include "indexer/features/schmid.h"
-#include "indexer/features/wedge.h"
 
 namespace textile::features {
 namespace {
-
-constexpr Method kBankOrder[] = {Method::kRing,   Method::kWedge,      Method::kGabor,
-                                 Method::kSchmid, Method::kLeungMalik, Method::kMr8};
-
-std::vector<FilterSpec> BankFilters(Method m) {
-  switch (m) {
-    case Method::kRing:
-      return RingFilters();
-    case Method::kWedge:
-      return WedgeFilters();
-    case Method::kGabor:
-      return GaborFilters();
-    case Method::kSchmid:
-      return SchmidFilters();
-    case Method::kLeungMalik:
-      return LeungMalikFilters();
-    case Method::kMr8:
-      return Mr8Filters();
-    default:
-      return {};
-  }
-}
 
 // Circular Tukey window: 1 inside half the inscribed radius, a raised-cosine taper to 0 at the
 // inscribed circle. Radially symmetric, so a rotated texture gives a rotated windowed image.
@@ -90,8 +63,12 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
   FftwBuffer<double> spatial(g.num_pixels());
   FftwBuffer<fftw_complex> spectrum(g.num_half_bins());
   const fftw_plan r2c = FftPlans::R2c(rows, cols);
-  for (Method m : kBankOrder) {
-    for (FilterSpec& spec : BankFilters(m)) {
+  bank_offset_.fill(-1);
+  bank_count_.fill(0);
+  for (const MethodSpec& method : kMethodRegistry) {
+    if (!method.owns_filters()) continue;
+    bank_offset_[size_t(method.method)] = num_filters();
+    for (FilterSpec& spec : method.filters()) {
       if (spec.is_kernel()) {
         const cv::Mat wrapped = WrapKernel(spec.kernel, rows, cols);
         std::copy(wrapped.ptr<double>(), wrapped.ptr<double>() + g.num_pixels(), spatial.data());
@@ -119,6 +96,7 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
       AddFilter(half);
       filters_.push_back(std::move(spec));
     }
+    bank_count_[size_t(method.method)] = num_filters() - bank_offset_[size_t(method.method)];
   }
   polar_bin_.resize(g.num_half_bins());
   polar_mirror_bin_.resize(g.num_half_bins());
@@ -153,33 +131,13 @@ void FilterSet::AddFilter(const std::vector<double>& half) {
 }
 
 int FilterSet::Offset(Method method) const {
-  int offset = 0;
-  for (Method m : kBankOrder) {
-    if (m == method) return offset;
-    offset += Count(m);
-  }
-  if (method == Method::kMr4) return Offset(Method::kMr8);
-  return -1;
+  const MethodSpec& spec = Spec(method);
+  return spec.source == MethodSource::kFilterBank ? bank_offset_[size_t(spec.bank)] : -1;
 }
 
 int FilterSet::Count(Method method) const {
-  switch (method) {
-    case Method::kRing:
-      return kRingFilters;
-    case Method::kWedge:
-      return kWedgeFilters;
-    case Method::kGabor:
-      return kGaborBands * kGaborOrientations;
-    case Method::kSchmid:
-      return kSchmidFilters;
-    case Method::kLeungMalik:
-      return kLmFilters;
-    case Method::kMr8:
-    case Method::kMr4:
-      return kMr8Filters;
-    default:
-      return 0;
-  }
+  const MethodSpec& spec = Spec(method);
+  return spec.source == MethodSource::kFilterBank ? bank_count_[size_t(spec.bank)] : 0;
 }
 
 namespace {

@@ -1,13 +1,14 @@
 #pragma once
 
+#include <array>
 #include <memory>
 #include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "indexer/features/feature_vector.h"
 #include "indexer/features/filter_spec.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/features/spectrum.h"
 
 namespace textile::features {
@@ -28,10 +29,13 @@ class FilterSet {
   FilterSet(int rows, int cols);
 
   const SpectrumGeometry& geometry() const { return geometry_; }
-  // Ring, wedge, Gabor, Schmid, Leung-Malik, MR8 filters in that order (MR4 reuses MR8's).
+  // The banks of the methods that own filters, in registry order: ring, wedge, Gabor, Schmid,
+  // Leung-Malik, MR8 (MR4 reads MR8's).
   const std::vector<FilterSpec>& filters() const { return filters_; }
   int num_filters() const { return int(filters_.size()); }
-  int Offset(Method method) const;  // first filter of a method in filters()
+  // First filter and number of filters of the bank a method reads (-1 and 0 for methods without
+  // one: histogram, polarogram, combined).
+  int Offset(Method method) const;
   int Count(Method method) const;
   size_t num_weights() const { return weights_.size(); }
 
@@ -71,6 +75,7 @@ class FilterSet {
 
   SpectrumGeometry geometry_;
   std::vector<FilterSpec> filters_;
+  std::array<int, kAllMethods.size()> bank_offset_{}, bank_count_{};  // by the owning method
   std::vector<int> first_run_;  // filter f's runs are [first_run_[f], first_run_[f + 1])
   std::vector<Run> runs_;
   std::vector<float> weights_;

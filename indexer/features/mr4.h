@@ -14,5 +14,10 @@ inline constexpr int kMr4Scale = 2;  // index into MR8's scales (1, 3), (2, 6), 
 
 // From the 8 MR8 outputs of one channel.
 std::vector<double> CollapseMr4(std::span<const double> mr8_outputs);
+// From the 38 MR8 filter energies of one channel (CollapseMr4 of CollapseMr8).
+std::vector<double> CollapseMr4FromFilters(std::span<const double> mr8_energies);
+
+// True for the MR8 filters MR4 uses (its oriented scale and the isotropic pair): its figure.
+bool Mr4DrawsFilter(int mr8_filter);
 
 }  // namespace textile::features

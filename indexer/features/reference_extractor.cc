@@ -7,6 +7,7 @@
 #include "indexer/features/channels.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/filter_set.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/features/polarogram.h"
 #include "indexer/features/vector_assembly.h"
 
@@ -87,13 +88,19 @@ std::vector<FeatureVector> FeatureExtractor::ExtractReference(
 
   std::vector<double> energies(size_t(set->num_filters()) * kLanes, 0.0);
   std::vector<double> polarogram(size_t(kPolarogramBins) * kLanes, 0.0);
-  auto wanted = [&](Method m) {
-    return std::find(methods.begin(), methods.end(), m) != methods.end() ||
-           std::find(methods.begin(), methods.end(), Method::kCombined) != methods.end();
+  // "combined" wants everything; a bank is filtered when a wanted method reads it.
+  const bool combined = AnyFrom(methods, MethodSource::kCombined);
+  auto bank_wanted = [&](Method bank) {
+    for (const MethodSpec& spec : kMethodRegistry) {
+      const bool wanted = combined || std::find(methods.begin(), methods.end(), spec.method) !=
+                                          methods.end();
+      if (wanted && spec.source == MethodSource::kFilterBank && spec.bank == bank) return true;
+    }
+    return false;
   };
-  for (Method m : {Method::kRing, Method::kWedge, Method::kGabor, Method::kSchmid,
-                   Method::kLeungMalik, Method::kMr8}) {
-    if (!wanted(m) && !(m == Method::kMr8 && wanted(Method::kMr4))) continue;
+  for (const MethodSpec& owner : kMethodRegistry) {
+    if (!owner.owns_filters() || !bank_wanted(owner.method)) continue;
+    const Method m = owner.method;
     for (int f = set->Offset(m); f < set->Offset(m) + set->Count(m); ++f) {
       const cv::Mat h = set->FullResponse(f);  // eq. 7.6.3.2 for the filter
       for (int lane = 0; lane < kLanes; ++lane) {
@@ -102,7 +109,7 @@ std::vector<FeatureVector> FeatureExtractor::ExtractReference(
       }
     }
   }
-  if (wanted(Method::kPolarogram)) {
+  if (combined || AnyFrom(methods, MethodSource::kPolarogram)) {
     // The lookup table of §7.6.10 as 360 indicator filters, each filtered on its own.
     std::vector<int> bin_of(n);
     for (int row = 0; row < rows; ++row)

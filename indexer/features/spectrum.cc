@@ -6,19 +6,16 @@
 #include <string>
 #include <tuple>
 
+#include "indexer/core/fftw_planner.h"
+
 namespace textile::features {
 namespace {
 
-// Our own planning calls serialise on this mutex. FFTW's planner is process-global, so we also
-// ask FFTW (>= 3.3.5, libfftw3_threads) to lock its planner for everyone else in the process
-// (e.g. another module planning its own transforms on another thread).
-std::mutex& PlannerMutex() {
+// The plan cache's lock. Planning itself is also serialised process-wide, with every other
+// module's planning, by FFTW's planner lock (core/fftw_planner.h); this one only guards Cache().
+std::mutex& CacheMutex() {
+  MakeFftwPlannerThreadSafe();
   static std::mutex mutex;
-  static const bool made_safe = [] {
-    fftw_make_planner_thread_safe();
-    return true;
-  }();
-  (void)made_safe;
   return mutex;
 }
 
@@ -33,7 +30,7 @@ std::string Size(int rows, int cols) { return std::to_string(cols) + "x" + std::
 }  // namespace
 
 fftw_plan FftPlans::R2c(int rows, int cols) {
-  std::lock_guard lock(PlannerMutex());
+  std::lock_guard lock(CacheMutex());
   auto& plan = Cache()[{0, rows, cols, 0}];
   if (plan == nullptr) {
     FftwBuffer<double> in(size_t(rows) * cols);
@@ -46,7 +43,7 @@ fftw_plan FftPlans::R2c(int rows, int cols) {
 }
 
 fftw_plan FftPlans::C2c(int rows, int cols, int sign) {
-  std::lock_guard lock(PlannerMutex());
+  std::lock_guard lock(CacheMutex());
   auto& plan = Cache()[{1, rows, cols, sign}];
   if (plan == nullptr) {
     FftwBuffer<fftw_complex> in(size_t(rows) * cols), out(size_t(rows) * cols);
@@ -58,7 +55,7 @@ fftw_plan FftPlans::C2c(int rows, int cols, int sign) {
 }
 
 fftw_plan FftPlans::C2c1d(int n, int sign) {
-  std::lock_guard lock(PlannerMutex());
+  std::lock_guard lock(CacheMutex());
   auto& plan = Cache()[{2, n, 0, sign}];
   if (plan == nullptr) {
     FftwBuffer<fftw_complex> in(n), out(n);

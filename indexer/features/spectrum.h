@@ -38,9 +38,10 @@ struct SpectrumGeometry {
   bool IsMirroredColumn(int kx) const { return kx >= 1 && 2 * kx != cols; }
 };
 
-// FFTW plans cached per size. FFTW's planner is not thread-safe: every planning call runs under
-// one mutex; executing a cached plan with the new-array interface is thread-safe, so callers pass
-// their own fftw_malloc'd buffers. Plans use FFTW_MEASURE (planned once per size and process).
+// FFTW plans cached per size. FFTW's planner is not thread-safe: every planning call in the
+// process runs under FFTW's one planner lock (core/fftw_planner.h); executing a cached plan with
+// the new-array interface is thread-safe, so callers pass their own fftw_malloc'd buffers. Plans
+// use FFTW_MEASURE (planned once per size and process).
 class FftPlans {
  public:
   // rows x cols, double, real -> half complex.

@@ -21,9 +21,6 @@ int Lane(DataType data, int channel);
 // A filter output as compared: log(kLogEnergyFloor + O / N), O = sum_xy e^2, N pixels.
 float LogEnergy(double o, double num_pixels);
 
-// True when a method needs the filter energies (the histogram does not).
-bool NeedsSpectrum(Method method);
-
 std::vector<FeatureVector> AssembleVectors(const Surface& surface,
                                            std::span<const DataType> data_types,
                                            std::span<const Method> methods, const FilterSet& set,

@@ -1,7 +1,7 @@
 # textile::index: the MPI batch indexer (catalogue -> reconstruction -> features -> store).
 textile_add_library(NAME index
   SRCS content_hash.cc featurise.cc work_result.cc sample_indexer.cc work_queue.cc
-       distributed_integration.cc progress.cc index_job.cc
+       distributed_integration.cc index_job.cc
   DEPS textile::store textile::io textile::photometric textile::features textile::core
        textile::fftw_mpi MPI::MPI_CXX
   PRIVATE_DEPS nlohmann_json::nlohmann_json spdlog::spdlog)

@@ -13,10 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "indexer/core/progress_reporter.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/io/catalogue.h"
 #include "indexer/index/distributed_integration.h"
-#include "indexer/index/progress.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
@@ -63,7 +63,7 @@ class Writer {
   Writer(store::FeatureStore* store, const io::Catalogue* catalogue, const JobOptions* options,
          const std::string& job_id)
       : store_(store), catalogue_(catalogue), options_(options), job_id_(job_id),
-        progress_(static_cast<int64_t>(catalogue->entries.size()), stderr,
+        progress_("textile-index", static_cast<int64_t>(catalogue->entries.size()), stderr,
                   std::chrono::milliseconds(static_cast<int>(options->progress_interval_s * 1000))) {}
 
   void Fail(const io::CatalogueEntry& entry, const std::string& stage, const std::string& cause) {
@@ -116,7 +116,7 @@ class Writer {
     progress_.Add(failed, false);
   }
 
-  Progress& progress() { return progress_; }
+  ProgressReporter& progress() { return progress_; }
   std::vector<WorkResult>& deferred() { return deferred_; }
 
   json Summary(const io::Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
@@ -153,7 +153,7 @@ class Writer {
   const io::Catalogue* catalogue_;
   const JobOptions* options_;
   std::string job_id_;
-  Progress progress_;
+  ProgressReporter progress_;
   StageTimes times_;
   double commit_ms_ = 0;
   int64_t indexed_ = 0, skipped_ = 0;

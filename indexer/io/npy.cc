@@ -1,10 +1,15 @@
 #include "indexer/io/npy.h"
 
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "indexer/core/parse_number.h"
 
 namespace textile::io {
 namespace {
@@ -74,12 +79,19 @@ cv::Mat ReadNpy(const std::filesystem::path& path) {
   std::stringstream dims(m[1].str());
   for (std::string token; std::getline(dims, token, ',');) {
     if (token.find_first_not_of(" ") == std::string::npos) continue;
-    shape.push_back(std::stoi(token));
+    const std::optional<int> dim = ParseInt(token);
+    if (!dim || *dim < 0) throw NpyError(path, "bad dimension '" + token + "' in shape " + m[0].str());
+    shape.push_back(*dim);
   }
   if (shape.size() < 2 || shape.size() > 3 || (shape.size() == 3 && (shape[2] < 1 || shape[2] > 4)))
     throw NpyError(path, "shape must be H x W or H x W x C with C <= 4");
   const int channels = shape.size() == 3 ? shape[2] : 1;
   const size_t count = static_cast<size_t>(shape[0]) * shape[1] * channels;
+  // Refuse a shape the file cannot hold before allocating for it.
+  const auto data_start = static_cast<uintmax_t>(in.tellg());
+  const uintmax_t size = std::filesystem::file_size(path);
+  if (size < data_start || (size - data_start) / (f64 ? 8 : 4) < count)
+    throw NpyError(path, "truncated data (shape " + m[0].str() + ")");
 
   std::vector<float> values(count);
   if (f64) {

@@ -2,20 +2,15 @@
 
 #include <cmath>
 #include <complex>
-#include <mutex>
 #include <stdexcept>
 #include <vector>
 
 #include <fftw3.h>
 
+#include "indexer/core/fftw_planner.h"
+
 namespace textile::photometric {
 namespace {
-
-// FFTW's planner is not thread-safe; execution of distinct plans is.
-std::mutex& PlannerMutex() {
-  static std::mutex mutex;
-  return mutex;
-}
 
 void SubtractMaskedMean(cv::Mat& height, const cv::Mat& mask) {
   const double mean = cv::mean(height, mask.empty() ? cv::noArray() : mask)[0];
@@ -32,7 +27,7 @@ cv::Mat FrankotChellappa(const cv::Mat& p, const cv::Mat& q) {
   fftw_complex* gr = fftw_alloc_complex(static_cast<size_t>(rows) * half);
   fftw_plan forward_x, forward_r, backward;
   {
-    std::lock_guard<std::mutex> lock(PlannerMutex());
+    MakeFftwPlannerThreadSafe();  // one planner lock for the process; execution needs none
     forward_x = fftw_plan_dft_r2c_2d(rows, cols, in.data(), gx, FFTW_ESTIMATE);
     forward_r = fftw_plan_dft_r2c_2d(rows, cols, in.data(), gr, FFTW_ESTIMATE);
     backward = fftw_plan_dft_c2r_2d(rows, cols, gx, in.data(), FFTW_ESTIMATE);
@@ -51,12 +46,9 @@ cv::Mat FrankotChellappa(const cv::Mat& p, const cv::Mat& q) {
   for (int y = 0; y < rows; ++y)
     for (int x = 0; x < cols; ++x)
       height.at<float>(y, x) = static_cast<float>(in[static_cast<size_t>(y) * cols + x] * norm);
-  {
-    std::lock_guard<std::mutex> lock(PlannerMutex());
-    fftw_destroy_plan(forward_x);
-    fftw_destroy_plan(forward_r);
-    fftw_destroy_plan(backward);
-  }
+  fftw_destroy_plan(forward_x);  // under FFTW's planner lock, as the planning
+  fftw_destroy_plan(forward_r);
+  fftw_destroy_plan(backward);
   fftw_free(gx);
   fftw_free(gr);
   return height;
@@ -85,7 +77,7 @@ cv::Mat DctPoisson(const cv::Mat& p, const cv::Mat& q) {
   std::vector<double> spectrum(rhs.size());
   fftw_plan forward, backward;
   {
-    std::lock_guard<std::mutex> lock(PlannerMutex());
+    MakeFftwPlannerThreadSafe();  // one planner lock for the process; execution needs none
     forward = fftw_plan_r2r_2d(rows, cols, rhs.data(), spectrum.data(), FFTW_REDFT10, FFTW_REDFT10,
                                FFTW_ESTIMATE);
     backward = fftw_plan_r2r_2d(rows, cols, spectrum.data(), rhs.data(), FFTW_REDFT01, FFTW_REDFT01,
@@ -101,11 +93,8 @@ cv::Mat DctPoisson(const cv::Mat& p, const cv::Mat& q) {
     }
   }
   fftw_execute(backward);
-  {
-    std::lock_guard<std::mutex> lock(PlannerMutex());
-    fftw_destroy_plan(forward);
-    fftw_destroy_plan(backward);
-  }
+  fftw_destroy_plan(forward);  // under FFTW's planner lock, as the planning
+  fftw_destroy_plan(backward);
   cv::Mat height(rows, cols, CV_32FC1);
   const double norm = 1.0 / (4.0 * rows * cols);  // REDFT10 then REDFT01 scales by 2W * 2H
   for (int y = 0; y < rows; ++y)
@@ -138,15 +127,9 @@ void FrankotChellappaProjection(double (*gx)[2], const double (*gr)[2], int rows
   }
 }
 
-Integrator ParseIntegrator(const std::string& name) {
-  if (name == "fc") return Integrator::kFrankotChellappa;
-  if (name == "dct") return Integrator::kDctPoisson;
-  throw std::invalid_argument("unknown integrator '" + name + "' (fc|dct)");
-}
+Integrator ParseIntegrator(const std::string& name) { return kIntegratorNames.Parse(name); }
 
-std::string ToString(Integrator integrator) {
-  return integrator == Integrator::kFrankotChellappa ? "fc" : "dct";
-}
+std::string ToString(Integrator integrator) { return std::string(kIntegratorNames.Name(integrator)); }
 
 cv::Mat IntegrateGradients(const cv::Mat& p, const cv::Mat& q, const cv::Mat& mask,
                            Integrator integrator) {

@@ -4,6 +4,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
+
 namespace textile::photometric {
 
 enum class Integrator {
@@ -11,7 +13,9 @@ enum class Integrator {
   kDctPoisson,        // Poisson equation with Neumann boundary by DCT (Simchony et al. 1990)
 };
 
-Integrator ParseIntegrator(const std::string& name);  // "fc" | "dct"
+inline constexpr auto kIntegratorNames = MakeEnumNames<Integrator>(
+    "integrator", {{Integrator::kFrankotChellappa, "fc"}, {Integrator::kDctPoisson, "dct"}});
+Integrator ParseIntegrator(const std::string& name);  // kIntegratorNames; throws
 std::string ToString(Integrator integrator);
 
 // Integrates the gradient field (p = dh/dx with x right, q = dh/dy with y up; arrays in image row

@@ -130,15 +130,9 @@ bool FitSelected(const std::vector<cv::Vec3d>& lights, const float* y, const uin
 
 }  // namespace
 
-PsMethod ParsePsMethod(const std::string& name) {
-  if (name == "ls") return PsMethod::kLeastSquares;
-  if (name == "robust") return PsMethod::kRobust;
-  throw std::invalid_argument("unknown photometric stereo method '" + name + "' (ls|robust)");
-}
+PsMethod ParsePsMethod(const std::string& name) { return kPsMethodNames.Parse(name); }
 
-std::string ToString(PsMethod method) {
-  return method == PsMethod::kLeastSquares ? "ls" : "robust";
-}
+std::string ToString(PsMethod method) { return std::string(kPsMethodNames.Name(method)); }
 
 double LightConditionNumber(const std::vector<cv::Vec3d>& lights) {
   if (lights.size() < 3) return std::numeric_limits<double>::infinity();

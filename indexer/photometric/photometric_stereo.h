@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "indexer/core/photometric_sample.h"
 
 namespace textile::photometric {
@@ -14,7 +15,9 @@ enum class PsMethod {
   kRobust,        // per-pixel rejection of shadowed and specular observations (see .cc)
 };
 
-PsMethod ParsePsMethod(const std::string& name);  // "ls" | "robust"; throws on anything else
+inline constexpr auto kPsMethodNames = MakeEnumNames<PsMethod>(
+    "photometric stereo method", {{PsMethod::kLeastSquares, "ls"}, {PsMethod::kRobust, "robust"}});
+PsMethod ParsePsMethod(const std::string& name);  // kPsMethodNames; throws std::invalid_argument
 std::string ToString(PsMethod method);
 
 struct PsOptions {

@@ -12,11 +12,7 @@ namespace {
 constexpr int kPngLevel = 1;
 }  // namespace
 
-MapEncoding ParseMapEncoding(const std::string& name) {
-  if (name == "png") return MapEncoding::kPng;
-  if (name == "raw") return MapEncoding::kRaw;
-  throw std::invalid_argument("unknown map encoding '" + name + "' (expected png or raw)");
-}
+MapEncoding ParseMapEncoding(const std::string& name) { return kMapEncodingNames.Parse(name); }
 
 proto::Map EncodeMap(const cv::Mat& rgba, const std::string& kind, MapEncoding encoding) {
   if (rgba.type() != CV_8UC4) throw std::invalid_argument("EncodeMap: expected CV_8UC4 for " + kind);

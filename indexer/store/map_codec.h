@@ -4,12 +4,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "proto/textile.pb.h"
 
 namespace textile::store {
 
 enum class MapEncoding { kPng, kRaw };
-MapEncoding ParseMapEncoding(const std::string& name);  // "png" | "raw"
+inline constexpr auto kMapEncodingNames =
+    MakeEnumNames<MapEncoding>("map encoding", {{MapEncoding::kPng, "png"}, {MapEncoding::kRaw, "raw"}});
+MapEncoding ParseMapEncoding(const std::string& name);  // kMapEncodingNames; throws
 
 // Packs an RGBA8 image (R, G, B, A order, row 0 at the top; the store::GpuMaps layout) as a Map: PNG
 // (lossless, what a renderer decodes straight into a texture upload) or raw width*height*4 bytes.

@@ -55,18 +55,9 @@ double Specular(const RenderOptions& o, const cv::Vec3d& n, const cv::Vec3d& l) 
 
 }  // namespace
 
-SpecularModel ParseSpecularModel(const std::string& name) {
-  if (name == "blinn-phong" || name == "blinn_phong" || name == "phong")
-    return SpecularModel::kBlinnPhong;
-  if (name == "torrance-sparrow" || name == "torrance_sparrow" || name == "cook-torrance")
-    return SpecularModel::kTorranceSparrow;
-  throw std::invalid_argument("unknown specular model '" + name +
-                              "' (known: blinn-phong, torrance-sparrow)");
-}
+SpecularModel ParseSpecularModel(const std::string& name) { return kSpecularModelNames.Parse(name); }
 
-std::string ToString(SpecularModel model) {
-  return model == SpecularModel::kBlinnPhong ? "blinn-phong" : "torrance-sparrow";
-}
+std::string ToString(SpecularModel model) { return std::string(kSpecularModelNames.Name(model)); }
 
 double RenderStats::max_saturated_fraction() const {
   return saturated_fraction.empty()

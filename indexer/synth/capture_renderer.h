@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "indexer/synth/heightfield.h"
 #include "indexer/synth/lights.h"
 
@@ -17,7 +18,16 @@ enum class SpecularModel {
                      // in Cook & Torrance's form), Schlick F with F0 = 1 at normal incidence
 };
 
-SpecularModel ParseSpecularModel(const std::string& name);  // "blinn-phong" | "torrance-sparrow"
+// Parse also accepts "blinn_phong", "phong", "torrance_sparrow" and "cook-torrance".
+inline constexpr auto kSpecularModelNames = MakeEnumNames<SpecularModel>(
+    "specular model",
+    {{SpecularModel::kBlinnPhong, "blinn-phong"},
+     {SpecularModel::kTorranceSparrow, "torrance-sparrow"}},
+    {{SpecularModel::kBlinnPhong, "blinn_phong"},
+     {SpecularModel::kBlinnPhong, "phong"},
+     {SpecularModel::kTorranceSparrow, "torrance_sparrow"},
+     {SpecularModel::kTorranceSparrow, "cook-torrance"}});
+SpecularModel ParseSpecularModel(const std::string& name);  // kSpecularModelNames; throws
 std::string ToString(SpecularModel model);
 
 struct RenderOptions {

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace textile::synth {
 namespace {
@@ -29,30 +30,6 @@ WeavePattern Basket(int block) {
   return FromPredicate(n, n,
                        [=](int end, int pick) { return (end / block + pick / block) % 2 == 0; });
 }
-
-struct NamedWeave {
-  const char* name;
-  Weave weave;
-};
-
-constexpr NamedWeave kNames[] = {
-    {"plain", Weave::kPlain},
-    {"twill_2_1", Weave::kTwill21},
-    {"twill_2_2", Weave::kTwill22},
-    {"twill_3_1", Weave::kTwill31},
-    {"satin_5", Weave::kSatin5},
-    {"basket", Weave::kBasket2},
-    {"hopsack", Weave::kHopsack3},
-    {"rib_warp", Weave::kRibWarp},
-    {"rib_weft", Weave::kRibWeft},
-    {"herringbone", Weave::kHerringbone},
-    {"houndstooth", Weave::kHoundstooth},
-};
-
-constexpr std::pair<const char*, Weave> kAliases[] = {
-    {"twill", Weave::kTwill22},      {"satin", Weave::kSatin5}, {"basket_2", Weave::kBasket2},
-    {"hopsack_3", Weave::kHopsack3}, {"rib", Weave::kRibWarp},
-};
 
 }  // namespace
 
@@ -100,33 +77,14 @@ WeavePattern MakeWeavePattern(Weave weave) {
   throw std::invalid_argument("unknown weave");
 }
 
-Weave ParseWeave(const std::string& name) {
-  for (const NamedWeave& n : kNames)
-    if (name == n.name) return n.weave;
-  for (const auto& [alias, weave] : kAliases)
-    if (name == alias) return weave;
-  throw std::invalid_argument("unknown weave '" + name + "' (known: " + KnownWeaveNames() + ")");
-}
+Weave ParseWeave(const std::string& name) { return kWeaveNames.Parse(name); }
 
-std::string ToString(Weave weave) {
-  for (const NamedWeave& n : kNames)
-    if (weave == n.weave) return n.name;
-  return "unknown";
-}
+std::string ToString(Weave weave) { return std::string(kWeaveNames.Name(weave)); }
 
 const std::vector<Weave>& AllWeaves() {
-  static const std::vector<Weave> all = [] {
-    std::vector<Weave> v;
-    for (const NamedWeave& n : kNames) v.push_back(n.weave);
-    return v;
-  }();
+  static constexpr auto kValues = kWeaveNames.Values();
+  static const std::vector<Weave> all(kValues.begin(), kValues.end());
   return all;
-}
-
-std::string KnownWeaveNames() {
-  std::string out;
-  for (const NamedWeave& n : kNames) out += (out.empty() ? "" : ", ") + std::string(n.name);
-  return out;
 }
 
 }  // namespace textile::synth

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "indexer/core/enum_names.h"
+
 namespace textile::synth {
 
 // The weaves textile-synth knows. The weave matrix conventions follow Grosicki, "Watson's
@@ -41,14 +43,31 @@ class WeavePattern {
 // The weave matrix of a weave.
 WeavePattern MakeWeavePattern(Weave weave);
 
-// "plain", "twill_2_1", "twill_2_2", "twill_3_1", "satin_5", "basket", "hopsack", "rib_warp",
-// "rib_weft", "herringbone", "houndstooth"; aliases "twill" (2/2), "satin", "basket_2",
-// "hopsack_3", "rib" (warp). Throws std::invalid_argument listing the known names otherwise.
+// The weaves' names (class names, synth.json, --weaves), in declaration order, and the aliases
+// ParseWeave also accepts: "twill" (2/2), "satin", "basket_2", "hopsack_3", "rib" (warp).
+inline constexpr auto kWeaveNames = MakeEnumNames<Weave>(
+    "weave",
+    {{Weave::kPlain, "plain"},
+     {Weave::kTwill21, "twill_2_1"},
+     {Weave::kTwill22, "twill_2_2"},
+     {Weave::kTwill31, "twill_3_1"},
+     {Weave::kSatin5, "satin_5"},
+     {Weave::kBasket2, "basket"},
+     {Weave::kHopsack3, "hopsack"},
+     {Weave::kRibWarp, "rib_warp"},
+     {Weave::kRibWeft, "rib_weft"},
+     {Weave::kHerringbone, "herringbone"},
+     {Weave::kHoundstooth, "houndstooth"}},
+    {{Weave::kTwill22, "twill"},
+     {Weave::kSatin5, "satin"},
+     {Weave::kBasket2, "basket_2"},
+     {Weave::kHopsack3, "hopsack_3"},
+     {Weave::kRibWarp, "rib"}});
+
+// kWeaveNames; Parse throws std::invalid_argument listing the known names.
 Weave ParseWeave(const std::string& name);
 std::string ToString(Weave weave);
 // Every weave, in declaration order.
 const std::vector<Weave>& AllWeaves();
-// "plain, twill_2_1, ..." for help texts and error messages.
-std::string KnownWeaveNames();
 
 }  // namespace textile::synth

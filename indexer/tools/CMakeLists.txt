@@ -1,14 +1,18 @@
 # The indexer's programs (build/bin/): one *_main.cc per tool, one *_benchmark.cc per benchmark.
+# textile::tool_flags: command-line flags that several programs share (one registration each).
+textile_add_library(NAME tool_flags SRCS reconstruct_flags.cc
+  DEPS textile::photometric CLI11::CLI11)
+
 textile_add_executable(NAME textile-reconstruct SRCS textile_reconstruct_main.cc
-  DEPS textile::photometric textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS textile::photometric textile::io textile::tool_flags nlohmann_json::nlohmann_json)
 textile_add_executable(NAME textile-light-study SRCS textile_light_study_main.cc
   DEPS textile::photometric textile::io CLI11::CLI11)
 textile_add_executable(NAME textile-synth SRCS textile_synth_main.cc
   DEPS textile::synth CLI11::CLI11)
 textile_add_executable(NAME textile-features SRCS textile_features_main.cc
-  DEPS textile::features textile::photometric textile::io CLI11::CLI11)
+  DEPS textile::features textile::photometric textile::io textile::tool_flags)
 textile_add_executable(NAME textile-index SRCS textile_index_main.cc
-  DEPS textile::index CLI11::CLI11 spdlog::spdlog)
+  DEPS textile::index textile::tool_flags spdlog::spdlog)
 
 textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
   DEPS textile::photometric textile::io)

@@ -7,6 +7,7 @@
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
+#include "indexer/features/method_registry.h"
 #include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
@@ -36,7 +37,7 @@ void BM_Method(benchmark::State& state) {
     benchmark::DoNotOptimize(extractor.Extract(Sample(), kAllDataTypes, methods));
   state.SetLabel(ToString(methods[0]));
 }
-BENCHMARK(BM_Method)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.3);
+BENCHMARK(BM_Method)->DenseRange(0, int(kAllMethods.size()) - 1)->Unit(benchmark::kMillisecond)->MinTime(0.3);
 
 // One offset-invariant comparison of two vectors of a method (albedo), default search.
 void BM_Distance(benchmark::State& state) {

@@ -10,12 +10,14 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "indexer/core/fftw_planner.h"
 #include "indexer/index/index_job.h"
+#include "indexer/tools/reconstruct_flags.h"
 
 int main(int argc, char** argv) {
   using namespace textile;
   index::JobOptions options;
-  std::string ps_method = "ls", integrator = "fc", map_encoding = "png", log_level = "info";
+  std::string map_encoding = "png", log_level = "info";
   int threads = 1;
   CLI::App app{
       "textile-index: photometric reconstruction and texture features of a whole catalogue into "
@@ -40,18 +42,11 @@ int main(int argc, char** argv) {
                  "samples with more pixels are solved and integrated by all ranks together "
                  "(FFTW-MPI slabs); 0 = never")
       ->default_val(2048 * 2048);
-  app.add_option("--ps-method", ps_method, "photometric stereo: ls | robust")
-      ->default_val("ls")
-      ->check(CLI::IsMember({"ls", "robust"}));
-  app.add_option("--integrator", integrator, "height integration: fc | dct")
-      ->default_val("fc")
-      ->check(CLI::IsMember({"fc", "dct"}));
-  app.add_option("--max-condition", options.index.reconstruct.ps.max_condition_number,
-                 "refuse light sets with a larger condition number")
-      ->capture_default_str();
-  app.add_option("--maps", map_encoding, "GPU map encoding in the store: png | raw")
+  tools::AddReconstructFlags(app, &options.index.reconstruct);
+  app.add_option("--maps", map_encoding,
+                 "GPU map encoding in the store: " + store::kMapEncodingNames.Joined(" | "))
       ->default_val("png")
-      ->check(CLI::IsMember({"png", "raw"}));
+      ->check(CLI::IsMember(store::kMapEncodingNames.Names()));
   app.add_option("--summary", options.summary, "also write the JSON summary to this file");
   app.add_option("--coordinator-works", options.coordinator_works,
                  "rank 0 indexes too: auto (when <= 4 ranks) | yes | no")
@@ -82,6 +77,7 @@ int main(int argc, char** argv) {
 
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  MakeFftwPlannerThreadSafe();  // before any thread or plan: one planner lock for the process
   fftw_mpi_init();
   // Byte-identical features across ranks and reruns: textile::features plans with FFTW_MEASURE,
   // whose choice depends on timings. A zero time limit makes the planner stop after its
@@ -98,8 +94,6 @@ int main(int argc, char** argv) {
 
   int code = index::kExitFatal;
   try {
-    options.index.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
-    options.index.reconstruct.integrator = photometric::ParseIntegrator(integrator);
     options.index.map_encoding = store::ParseMapEncoding(map_encoding);
     code = index::RunIndexJob(options, MPI_COMM_WORLD);
   } catch (const std::exception& e) {

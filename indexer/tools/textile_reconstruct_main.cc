@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "indexer/io/catalogue.h"
+#include "indexer/core/progress_reporter.h"
 #include "indexer/core/timing.h"
 #include "indexer/io/diligent_format.h"
 #include "indexer/io/npy.h"
@@ -19,6 +20,7 @@
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/reconstruct.h"
 #include "indexer/io/surface_writer.h"
+#include "indexer/tools/reconstruct_flags.h"
 
 namespace fs = std::filesystem;
 using namespace textile;
@@ -91,34 +93,19 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
 int main(int argc, char** argv) {
   CLI::App app{"Reconstruct albedo, normals, gradients and height from photometric samples "
                "(DiLiGenT-format directories, or plain images as albedo-only samples)."};
-  std::string sample_path, list, out_dir, method = "ls", integrate = "fc", id;
-  double max_condition = photometric::PsOptions{}.max_condition_number;
+  std::string sample_path, list, out_dir, id;
+  photometric::ReconstructOptions options;
   auto* sample_option = app.add_option("SAMPLE", sample_path, "sample directory or image file");
   app.add_option("--list", list, "a catalogue manifest.jsonl: reconstruct every entry into OUT/<id>/")
       ->excludes(sample_option);
   app.add_option("--out", out_dir, "output directory")->required();
-  app.add_option("--method", method, "photometric stereo: ls (Woodham least squares) or robust "
-                                     "(rejects shadowed/specular observations, N >= 4)")
-      ->check(CLI::IsMember({"ls", "robust"}))
-      ->capture_default_str();
-  app.add_option("--integrate", integrate, "integration: fc (Frankot-Chellappa, periodic) or dct "
-                                           "(Poisson, Neumann boundary)")
-      ->check(CLI::IsMember({"fc", "dct"}))
-      ->capture_default_str();
-  app.add_option("--max-condition", max_condition,
-                 "refuse light sets whose condition number exceeds this")
-      ->capture_default_str();
+  tools::AddReconstructFlags(app, &options);
   app.add_option("--id", id, "sample id used in messages (default: the path's name)");
   CLI11_PARSE(app, argc, argv);
   if (sample_path.empty() && list.empty()) {
     std::fprintf(stderr, "textile-reconstruct: error: give a SAMPLE or --list manifest.jsonl\n");
     return 2;
   }
-
-  photometric::ReconstructOptions options;
-  options.ps.method = photometric::ParsePsMethod(method);
-  options.ps.max_condition_number = max_condition;
-  options.integrator = photometric::ParseIntegrator(integrate);
 
   if (!sample_path.empty()) {
     const fs::path path = fs::path(sample_path);
@@ -150,7 +137,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto start = SteadyClock::now();
+  ProgressReporter progress("textile-reconstruct", static_cast<int64_t>(entries.size()));
   for (size_t i = 0; i < entries.size(); ++i) {
+    bool failed = false;
     try {
       std::printf("[%zu/%zu] ", i + 1, entries.size());
       samples.push_back(ReconstructOne(entries[i], fs::path(out_dir) / entries[i].id, options, true));
@@ -159,15 +148,15 @@ int main(int argc, char** argv) {
       const std::string cause = sample_error ? sample_error->cause() : e.what();
       std::printf("%s: FAILED: %s\n", entries[i].id.c_str(), cause.c_str());
       failures.push_back({{"id", entries[i].id}, {"cause", cause}});
+      failed = true;
     }
-    const double elapsed_s = MsSince(start) / 1000;
-    const double rate = (i + 1) / std::max(elapsed_s, 1e-9);
-    std::fprintf(stderr, "progress: %zu/%zu samples, %.1f samples/s, ETA %.0f s, %zu failed\n", i + 1,
-                 entries.size(), rate, (entries.size() - i - 1) / rate, failures.size());
+    progress.Add(failed);
+    progress.MaybePrint();
   }
+  progress.PrintNow();
   const nlohmann::json summary = {{"manifest", list},
-                                  {"method", method},
-                                  {"integration", integrate},
+                                  {"method", photometric::ToString(options.ps.method)},
+                                  {"integration", photometric::ToString(options.integrator)},
                                   {"samples", samples.size()},
                                   {"failed", failures.size()},
                                   {"seconds", MsSince(start) / 1000},

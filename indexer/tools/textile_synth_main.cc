@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "indexer/core/parse_number.h"
+#include "indexer/core/progress_reporter.h"
 #include "indexer/synth/catalogue_writer.h"
 #include "indexer/synth/lights.h"
 #include "indexer/synth/weave_pattern.h"
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
       ->type_name("N|WxH");
   app.add_option(
          "--weaves", weaves_text,
-         "Comma-separated weaves, cycled over the classes (default: all): " + KnownWeaveNames())
+         "Comma-separated weaves, cycled over the classes (default: all): " + kWeaveNames.Joined())
       ->type_name("LIST");
   app.add_option("--classes", classes, "Number of distinct textiles (default: one per weave)")
       ->type_name("N")
@@ -137,7 +138,7 @@ int main(int argc, char** argv) {
   app.add_option("--specular", specular, "Specular coefficient k_s (default 0: Lambertian only)")
       ->type_name("K_S");
   app.add_option("--specular-model", specular_model,
-                 "blinn-phong or torrance-sparrow (default blinn-phong)")
+                 kSpecularModelNames.Joined(" or ") + " (default blinn-phong)")
       ->type_name("NAME");
   app.add_option("--shininess", shininess, "Blinn-Phong exponent (default 40)")->type_name("X");
   app.add_option("--roughness", roughness, "Torrance-Sparrow Beckmann roughness (default 0.3)")
@@ -226,8 +227,12 @@ int main(int argc, char** argv) {
     options.surface.psf_sigma = psf;
     if (given("--periodic")) options.periodic = periodic;
 
+    textile::ProgressReporter progress("textile-synth", 0);  // total known at the first sample
     const CatalogueSummary summary =
         GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {
+          progress.set_total(total);
+          progress.Add();
+          if (!quiet) progress.MaybePrint();
           if (!quiet)
             std::printf(
                 "[%*d/%d] %-22s rotation %6.1f deg  shadowed %5.1f%%  saturated %5.2f%%  %.2f s\n",
@@ -241,6 +246,7 @@ int main(int argc, char** argv) {
                 e.id.c_str(), 100 * e.saturated_fraction);
           std::fflush(stdout);
         });
+    if (!quiet && progress.total() > 1) progress.PrintNow();
     const size_t n = summary.entries.size();
     std::printf(
         "textile-synth: wrote %zu sample%s (%d class%s, %dx%d, %zu light%s) to %s in %.2f s\n", n,

@@ -1,3 +1,3 @@
-foreach(module io photometric synth features store index)
+foreach(module core io photometric synth features store index)
   add_subdirectory(${module})
 endforeach()

@@ -1,4 +1,4 @@
-textile_add_test(NAME progress_test SRCS progress_test.cc
+textile_add_test(NAME work_result_test SRCS work_result_test.cc
   DEPS textile::index)
 textile_add_test(NAME content_hash_test SRCS content_hash_test.cc
   DEPS textile::index textile::testing opencv_imgcodecs)

@@ -1,0 +1,3 @@
+foreach(name enum_names progress_reporter fftw_planner parse_number)
+  textile_add_test(NAME core_${name}_test SRCS ${name}_test.cc DEPS textile::core)
+endforeach()
