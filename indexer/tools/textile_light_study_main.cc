@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/line_chart.h"
+#include "indexer/core/progress_reporter.h"
 #include "indexer/io/diligent_format.h"
 #include "indexer/io/npy.h"
 #include "indexer/core/timing.h"
@@ -41,13 +42,14 @@ int main(int argc, char** argv) {
   csv << "sample,method,lights,condition_number,mean_angular_error_deg,solve_ms\n";
   std::vector<ChartSeries> error_series, speed_series;
   int colour = 0;
+  ProgressReporter progress("textile-light-study", static_cast<int64_t>(samples.size()));
   for (const std::string& path : samples) {
     const std::string id = fs::path(path).filename().empty() ? fs::path(path).parent_path().filename().string()
                                                              : fs::path(path).filename().string();
     try {
       const PhotometricSample sample = io::ReadPhotometricSample(path, id);
       const cv::Mat gt = io::ReadNpy(fs::path(path) / "normal_gt.npy");
-      for (photometric::PsMethod method : {photometric::PsMethod::kLeastSquares, photometric::PsMethod::kRobust}) {
+      for (photometric::PsMethod method : photometric::kPsMethodNames.Values()) {
         ChartSeries error{id + " " + photometric::ToString(method), {}, {}, ChartColour(colour)};
         ChartSeries speed = error;
         ++colour;
@@ -84,6 +86,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "textile-light-study: error: %s\n", e.what());
       return 1;
     }
+    progress.Add();
+    progress.PrintNow();  // a sample takes seconds to minutes (96 lights x 11 counts x repeats)
   }
   cv::imwrite((fs::path(out_dir) / "light_study_error.png").string(),
               DrawLineChart(error_series, {"Mean angular error against number of lights", "lights",

@@ -1,5 +1,7 @@
 // Real data: 13 Brodatz textures x 7 rotations (0, 30, 60, 90, 120, 150, 200 deg), 512 x 512 grey
-// (../shared/data/brodatz-rotated/D*/NAME.ANGLE.tiff). Skipped when the data are absent.
+// (../shared/data/brodatz-rotated/D*/NAME.ANGLE.tiff). Skipped when that directory is absent;
+// a directory that is there but does not hold the 91 images fails.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -7,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "indexer/core/parse_number.h"
 #include "indexer/io/diligent_format.h"
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
@@ -17,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 const fs::path kRoot = "../shared/data/brodatz-rotated";
+constexpr int kTextures = 13, kAngles = 7;
 
 struct Image {
   std::string texture;
@@ -35,6 +39,7 @@ const std::vector<Image>& Images() {
     const FeatureExtractor extractor;
     const std::regex name(R"((.+)\.(\d{3})\.tiff)");
     for (const auto& dir : fs::directory_iterator(kRoot)) {
+      if (!dir.is_directory()) continue;
       for (const auto& file : fs::directory_iterator(dir.path())) {
         std::smatch m;
         const std::string fname = file.path().filename().string();
@@ -45,7 +50,7 @@ const std::vector<Image>& Images() {
         s.albedo = sample.images.at(0);
         s.mask = sample.mask;
         const DataType albedo[] = {DataType::kAlbedo};
-        out.push_back({dir.path().filename().string(), std::stoi(m[2]),
+        out.push_back({dir.path().filename().string(), *ParseInt(m[2].str()),
                        extractor.Extract(s, albedo, kMethods)});
       }
     }
@@ -60,12 +65,24 @@ const FeatureVector& Get(const Image& im, Method m) {
   throw std::runtime_error("missing");
 }
 
+// Skips without the data set; fails when it is there but incomplete (the rates below were
+// measured on all of it).
+class BrodatzRetrieval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::is_directory(kRoot)) GTEST_SKIP() << kRoot << " absent";
+    ASSERT_EQ(Images().size(), size_t(kTextures * kAngles)) << kRoot << " lacks images";
+    const auto unrotated = std::count_if(Images().begin(), Images().end(),
+                                         [](const Image& i) { return i.angle == 0; });
+    ASSERT_EQ(unrotated, kTextures) << kRoot << ": one unrotated image per texture expected";
+  }
+};
+
 // Each rotated image's nearest unrotated image (offset-invariant distance) should be its own
 // texture; measured hit rates over the 78 rotated images are asserted per method. One test
 // (ctest runs each test in its own process, and the 91 images take seconds to load).
-TEST(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
+TEST_F(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
   const auto& images = Images();
-  if (images.empty()) GTEST_SKIP() << kRoot << " absent";
   // Measured: 78, 78, 78, 78, 78, 76, 71, 78 of 78.
   const std::pair<Method, double> kMinRate[] = {
       {Method::kHistogram, 0.97},  {Method::kRing, 0.97},    {Method::kWedge, 0.97},
@@ -97,9 +114,8 @@ TEST(BrodatzRetrieval, RotatedImagesFindTheirTexture) {
 
 // The wedge axis recovers the rotation between an image and its own texture at 0 deg (modulo
 // 180 deg): measured share within one 9 deg bin is asserted.
-TEST(BrodatzRetrieval, WedgeEstimatesTheAngle) {
+TEST_F(BrodatzRetrieval, WedgeEstimatesTheAngle) {
   const auto& images = Images();
-  if (images.empty()) GTEST_SKIP() << kRoot << " absent";
   std::map<std::string, const Image*> base;
   for (const Image& im : images)
     if (im.angle == 0) base[im.texture] = &im;

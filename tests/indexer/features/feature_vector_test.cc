@@ -7,6 +7,8 @@
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
+#include "indexer/features/filter_set.h"
+#include "indexer/features/method_registry.h"
 #include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
@@ -18,6 +20,14 @@ TEST(FeatureVector, NamesRoundTrip) {
   EXPECT_EQ(ToString(Method::kLeungMalik), "leung_malik");
   EXPECT_THROW(ParseMethod("gabbor"), std::invalid_argument);
   EXPECT_THROW(ParseDataType("bump"), std::invalid_argument);
+  try {
+    ParseMethod("gabbor");
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gabbor' (known: histogram, ring, wedge, gabor, schmid, "
+                                         "leung_malik, mr8, mr4, polarogram, combined)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Vector lengths do not depend on the image size; 96 x 96 keeps each test process short.
@@ -51,6 +61,36 @@ TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
       covered += p.size;
     }
     EXPECT_EQ(covered, int(fv.values.size()));
+  }
+}
+
+// The registry is what the extractor does: sizes, parts and axes of every extracted vector, and
+// the filter set's banks, follow its entries.
+TEST(MethodRegistry, DescribesTheExtractedVectorsAndBanks) {
+  const std::shared_ptr<const FilterSet> set = GetFilterSet(96, 96);
+  int owned = 0;
+  for (const MethodSpec& spec : kMethodRegistry) {
+    EXPECT_EQ(ToString(spec.method), spec.name);
+    if (spec.source != MethodSource::kFilterBank) {
+      EXPECT_EQ(set->Offset(spec.method), -1) << spec.name;
+      continue;
+    }
+    EXPECT_EQ(set->Count(spec.method), int(Spec(spec.bank).filters().size())) << spec.name;
+    EXPECT_EQ(set->Offset(spec.method), set->Offset(spec.bank)) << spec.name;
+    if (spec.owns_filters()) owned += set->Count(spec.method);
+  }
+  EXPECT_EQ(owned, set->num_filters());
+  for (const FeatureVector& fv : Full()) {
+    const MethodSpec& spec = Spec(fv.method);
+    EXPECT_EQ(int(fv.values.size()), VectorSize(fv.method, NumChannels(fv.data))) << spec.name;
+    if (spec.source == MethodSource::kFilterBank || spec.source == MethodSource::kPolarogram) {
+      ASSERT_EQ(int(fv.parts.size()), spec.num_parts) << spec.name;
+      for (int p = 0; p < spec.num_parts; ++p) {
+        EXPECT_EQ(fv.parts[p].size, spec.parts[p].per_channel * NumChannels(fv.data));
+        EXPECT_EQ(fv.parts[p].axis, spec.parts[p].axis) << spec.name;
+      }
+      EXPECT_EQ(fv.axis, spec.axis()) << spec.name;
+    }
   }
 }
 
@@ -91,6 +131,30 @@ TEST(FeatureJson, DirectionalMethodsCarryTheirAxis) {
       EXPECT_TRUE(j["parts"][1]["orientation_axis"].is_null());
     }
   }
+}
+
+// Numbers are taken as written: a fraction, a string or an out-of-range value where an integer
+// belongs is refused (nlohmann's get<int> would truncate 20.5 to 20), as is trailing garbage.
+TEST(FeatureJson, RefusesNumbersThatAreNotExactlyIntegers) {
+  nlohmann::json j;
+  for (const FeatureVector& fv : Full())
+    if (fv.method == Method::kWedge) j = ToJson(fv);
+  ASSERT_FALSE(j.is_null());
+  EXPECT_EQ(FromJson(j).axis->length, 20);
+  for (const nlohmann::json& bad : {nlohmann::json(20.5), nlohmann::json("20"),
+                                    nlohmann::json(10000000000LL), nlohmann::json(nullptr)}) {
+    nlohmann::json k = j;
+    k["orientation_axis"]["length"] = bad;
+    EXPECT_THROW(FromJson(k), std::exception) << bad.dump();
+  }
+  nlohmann::json k = j;
+  k["orientation_axis"]["degrees_per_bin"] = "9";
+  EXPECT_THROW(FromJson(k), std::invalid_argument);
+  std::string text = j.dump();
+  const size_t at = text.find("\"length\":20");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.insert(at + 11, "x");  // "length":20x
+  EXPECT_THROW(FromJson(nlohmann::json::parse(text)), nlohmann::json::parse_error);
 }
 
 TEST(FeatureJson, RejectsPartsOutsideTheVector) {

@@ -9,7 +9,9 @@
 
 #include "indexer/io/npy.h"
 #include "indexer/features/distance.h"
+#include "indexer/features/feature_extractor.h"
 #include "indexer/features/feature_json.h"
+#include "indexer/photometric/surface_from_path.h"
 #include "tests/testing/procedural_texture.h"
 
 namespace textile::features {
@@ -91,8 +93,23 @@ TEST_F(Tool, JsonAloneGivesTheOffsetInvariantDistance) {
     }
   }
   const FeatureVector a = FromJson(lines[0]), b = FromJson(lines[2]);  // maps vs photo, wedge
-  EXPECT_EQ(a.method, Method::kWedge);
-  EXPECT_GE(OffsetInvariantDistance(a, b).distance, 0);
+  ASSERT_EQ(a.method, Method::kWedge);
+  ASSERT_EQ(b.id, "photo");
+  // The JSON carries the vectors exactly: the distance from the lines alone is the distance of
+  // the same inputs featurised in this process.
+  const Method wedge[] = {Method::kWedge};
+  const DataType albedo[] = {DataType::kAlbedo};
+  const FeatureExtractor extractor;
+  const FeatureVector direct_a =
+      extractor.Extract(photometric::SurfaceFromPath(dir_ / "maps", "maps"), albedo, wedge).at(0);
+  const FeatureVector direct_b =
+      extractor.Extract(photometric::SurfaceFromPath(dir_ / "photo.png", "photo"), albedo, wedge)
+          .at(0);
+  const DistanceResult from_json = OffsetInvariantDistance(a, b);
+  EXPECT_EQ(from_json.distance, OffsetInvariantDistance(direct_a, direct_b).distance);
+  // The photo is the 8-bit rendering of the maps' albedo: close, but not the same vector.
+  EXPECT_GT(from_json.distance, 0);
+  EXPECT_LT(from_json.distance, 0.1 * EuclideanDistance(a.values, std::vector<float>(a.values.size(), 0.f)));
 }
 
 TEST_F(Tool, DrawsFilterBanks) {

@@ -1,6 +1,10 @@
 #include "indexer/io/npy.h"
 
 #include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -37,9 +41,40 @@ TEST(Npy, RejectsTruncatedFile) {
   std::filesystem::remove(path);
 }
 
+// Header numbers are read whole: a shape entry with trailing garbage ("5x") or a shape larger
+// than the data the file holds is refused before anything is allocated for it.
+TEST(Npy, RefusesBadShapeNumbers) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("textile_npy_shape_" + std::to_string(::getpid()) + ".npy");
+  const auto rewrite = [&](const std::string& from, const std::string& to) {
+    io::WriteNpy(path, cv::Mat::ones(5, 7, CV_32FC3));
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    std::string head(128, '\0');
+    f.read(head.data(), head.size());
+    const size_t at = head.find(from);
+    ASSERT_NE(at, std::string::npos) << head;
+    ASSERT_EQ(from.size(), to.size());  // the header keeps its length
+    f.seekp(static_cast<std::streamoff>(at));
+    f.write(to.data(), to.size());
+  };
+  rewrite("(5, 7, 3)", "(5, 7, 3)");
+  EXPECT_EQ(io::ReadNpy(path).rows, 5);
+  rewrite("(5, 7, 3)", "(5x,7, 3)");
+  EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
+  rewrite("(5, 7, 3)", "(5, 7.,3)");
+  EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
+  rewrite("(5, 7, 3)", "(9, 7, 3)");  // more rows than the data holds
+  EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
+// Real data: skipped when ../shared/data/diligent is absent, failed when it is there without the
+// ball's ground truth.
 TEST(Npy, ReadsDiligentGroundTruthWhenPresent) {
-  const std::filesystem::path gt = "../shared/data/diligent/ballPNG/normal_gt.npy";
-  if (!std::filesystem::exists(gt)) GTEST_SKIP() << "../shared data absent";
+  const std::filesystem::path diligent = "../shared/data/diligent";
+  if (!std::filesystem::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
+  const std::filesystem::path gt = diligent / "ballPNG/normal_gt.npy";
+  ASSERT_TRUE(std::filesystem::exists(gt)) << gt << " missing";
   const cv::Mat n = io::ReadNpy(gt);
   EXPECT_EQ(n.rows, 512);
   EXPECT_EQ(n.cols, 612);

@@ -50,7 +50,7 @@ class ReconstructTool : public ::testing::Test {
 };
 
 TEST_F(ReconstructTool, WritesEveryMapAndASummary) {
-  const ToolRun run = RunTool(sample_.string() + " --out " + out_.string() + " --integrate dct");
+  const ToolRun run = RunTool(sample_.string() + " --out " + out_.string() + " --integrator dct");
   ASSERT_EQ(run.status, 0) << run.output;
   for (const char* name : {"normal.npy", "albedo.npy", "p.npy", "q.npy", "gradient.npy", "height.npy",
                            "albedo.png", "normalmap.png", "maps.json"})
@@ -93,7 +93,7 @@ TEST_F(ReconstructTool, PlainImageIsAlbedoOnly) {
 }
 
 TEST_F(ReconstructTool, UnknownMethodIsAUsageError) {
-  const ToolRun run = RunTool(sample_.string() + " --out " + out_.string() + " --method l1");
+  const ToolRun run = RunTool(sample_.string() + " --out " + out_.string() + " --ps-method l1");
   EXPECT_NE(run.status, 0);
   EXPECT_NE(run.output.find("method"), std::string::npos) << run.output;
 }

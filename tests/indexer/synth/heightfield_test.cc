@@ -59,7 +59,11 @@ TEST_P(SynthSurfaceWeaves, NormalsAreUnitAndMatchHeightDifferences) {
   EXPECT_LT(Percentile(residuals, 0.5), kMedianResidual) << ToString(weave);
   EXPECT_LT(Percentile(residuals, 0.99), kP99Residual) << ToString(weave);
   // Real relief: slopes of tens of degrees, not a flat map.
-  EXPECT_GT(Percentile(errors, 0.5), 0.0);
+  std::vector<double> slopes_deg;
+  for (int r = 0; r < gt.normal.rows; ++r)
+    for (int c = 0; c < gt.normal.cols; ++c)
+      slopes_deg.push_back(std::acos(gt.normal.at<cv::Vec3f>(r, c)[2]) * 180 / M_PI);
+  EXPECT_GT(Percentile(slopes_deg, 0.9), 20.0) << ToString(weave);
   double h_min, h_max;
   cv::minMaxLoc(gt.height, &h_min, &h_max);
   EXPECT_GT(h_max - h_min, 1.5);

@@ -137,9 +137,13 @@ TEST(SynthCli, WarnsWhenImagesSaturate) {
 }
 
 TEST(SynthCli, TakesLightsFromADiligentFile) {
-  // Real DiLiGenT lights (96, with intensities) when ../shared is present.
-  const fs::path lights = "../shared/data/diligent/ballPNG/light_directions.txt";
-  if (!fs::exists(lights)) GTEST_SKIP() << "no " << lights;
+  // Real DiLiGenT lights (96, with intensities): skipped without ../shared/data/diligent, failed
+  // when that directory is there without the ball's light files.
+  const fs::path diligent = "../shared/data/diligent";
+  if (!fs::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
+  const fs::path lights = diligent / "ballPNG/light_directions.txt";
+  ASSERT_TRUE(fs::exists(lights)) << lights << " missing";
+  ASSERT_TRUE(fs::exists(lights.parent_path() / "light_intensities.txt"));
   const fs::path out = fs::temp_directory_path() / "textile_synth_cli_diligent";
   const Result r =
       RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
