@@ -75,6 +75,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"--light-file /nonexistent/light_directions.txt", "cannot open"},
         BadCase{"--lights 4 --tilt-slant \"0,45\"", "excludes"},
         BadCase{"--rotations 0,abc", "'abc' is not a number"},
+        BadCase{"--rotations 0,30x", "'30x' is not a number"},
+        BadCase{"--light-vectors \"0,0,1x\"", "'1x' is not a number"},
+        BadCase{"--size 64x64y", "expected N or WxH"}, BadCase{"--noise 0.1x", "--noise"},
         BadCase{"--noise -0.1", "--noise must be in [0, 1)"}, BadCase{"--classes 0", "--classes"},
         BadCase{"--specular-model mirror", "unknown specular model"}));
 
