@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "indexer/features/combined.h"
 #include "indexer/features/method_registry.h"
@@ -30,6 +32,10 @@ FeatureVector SpectralVector(const Surface& surface, const MethodSpec& spec, Dat
       for (int f = 0; f < count; ++f) in.push_back(e[size_t(off + f) * kLanes + Lane(d, c)]);
     }
     outputs[c] = spec.collapse ? spec.collapse(in) : std::move(in);
+    if (int(outputs[c].size()) != spec.outputs_per_channel())  // a registry entry out of step
+      throw std::logic_error("method " + std::string(spec.name) + ": " +
+                             std::to_string(outputs[c].size()) + " outputs per channel, parts say " +
+                             std::to_string(spec.outputs_per_channel()));
   }
   int first = 0;  // of the part within a channel's outputs
   for (int p = 0; p < spec.num_parts; ++p) {
