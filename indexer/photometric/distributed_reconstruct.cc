@@ -7,6 +7,7 @@
 
 #include <fftw3-mpi.h>
 
+#include "indexer/core/fftw_planner.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/core/timing.h"
 #include "indexer/io/diligent_format.h"
@@ -126,6 +127,7 @@ cv::Mat DistributedFrankotChellappa(const cv::Mat& p_slab, const cv::Mat& q_slab
   ptrdiff_t local_n0 = 0, local_0_start = 0;
   const ptrdiff_t alloc = fftw_mpi_local_size_2d(rows, half, comm, &local_n0, &local_0_start);
   // FFTW-MPI r2c: the real array is padded to 2 * half per row (FFTW manual §6.5).
+  MakeFftwPlannerThreadSafe();  // FFTW-MPI plans through the same process-wide planner lock
   double* in = fftw_alloc_real(2 * alloc);
   fftw_complex* gx = fftw_alloc_complex(alloc);
   fftw_complex* gr = fftw_alloc_complex(alloc);

@@ -40,7 +40,7 @@ class ReconstructTool : public ::testing::Test {
 };
 
 TEST_F(ReconstructTool, WritesEveryMapAndASummary) {
-  const auto run = RunTool({sample_.string(), "--out", out_.string(), "--integrate", "dct"});
+  const auto run = RunTool({sample_.string(), "--out", out_.string(), "--integrator", "dct"});
   ASSERT_TRUE(testing::ExitedWith(run, 0));
   for (const char* name : {"normal.npy", "albedo.npy", "p.npy", "q.npy", "gradient.npy", "height.npy",
                            "albedo.png", "normalmap.png", "maps.json"})
@@ -95,7 +95,7 @@ TEST_F(ReconstructTool, PlainImageIsAlbedoOnly) {
 }
 
 TEST_F(ReconstructTool, UnknownMethodIsAUsageError) {
-  const auto run = RunTool({sample_.string(), "--out", out_.string(), "--method", "l1"});
+  const auto run = RunTool({sample_.string(), "--out", out_.string(), "--ps-method", "l1"});
   EXPECT_TRUE(testing::ExitedWithFailure(run));
   EXPECT_NE(run.out.find("method"), std::string::npos) << run.out;
 }
