@@ -2,6 +2,7 @@
 
 #include <exception>
 
+#include "indexer/features/method_registry.h"
 #include "indexer/store/feature_store.h"
 
 namespace textile::query {
@@ -129,9 +130,8 @@ grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* c
 grpc::ServerUnaryReactor* QueryService::ListMethods(grpc::CallbackServerContext* context,
                                                     const v1::ListMethodsRequest*,
                                                     v1::ListMethodsResponse* response) {
-  for (features::Method m : features::kAllMethods) response->add_methods(features::ToString(m));
-  for (features::DataType d : features::kAllDataTypes)
-    response->add_data_types(features::ToString(d));
+  for (const std::string& name : features::kMethodNames.Names()) response->add_methods(name);
+  for (const std::string& name : features::kDataTypeNames.Names()) response->add_data_types(name);
   const auto info = engine_.Info();
   for (const auto& [key, table] : info->tables) FillTable(key, table, response->add_tables());
   for (const FusionEntry& e : info->default_fusion) {

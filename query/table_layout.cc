@@ -3,36 +3,22 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "indexer/features/method_registry.h"
 #include "query/vector_math.h"
 
 namespace textile::query {
 namespace {
 
-std::string JoinNames(auto all) {
-  std::string out;
-  for (const auto& value : all) out += (out.empty() ? "" : ", ") + features::ToString(value);
-  return out;
-}
 
 }  // namespace
 
-std::string ValidMethodNames() { return JoinNames(features::kAllMethods); }
-std::string ValidDataNames() { return JoinNames(features::kAllDataTypes); }
+std::string ValidMethodNames() { return features::kMethodNames.Joined(); }
+std::string ValidDataNames() { return features::kDataTypeNames.Joined(); }
 
 TableKey MakeTableKey(std::string_view method, std::string_view data) {
-  try {
-    features::ParseMethod(method);
-  } catch (const std::invalid_argument&) {
-    throw std::invalid_argument("unknown method '" + std::string(method) +
-                                "' (valid: " + ValidMethodNames() + ")");
-  }
-  try {
-    features::ParseDataType(data);
-  } catch (const std::invalid_argument&) {
-    throw std::invalid_argument("unknown data type '" + std::string(data) +
-                                "' (valid: " + ValidDataNames() + ")");
-  }
-  return {std::string(method), std::string(data)};
+  // The name tables' own messages name every valid spelling.
+  return {features::ToString(features::kMethodNames.Parse(method)),
+          features::ToString(features::kDataTypeNames.Parse(data))};
 }
 
 bool TableOfFeatureKey(std::string_view key, TableKey* table) {

@@ -1,8 +1,10 @@
 # The query service's programs (build/bin/).
 textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
-  DEPS textile::query CLI11::CLI11 MPI::MPI_CXX)
+  DEPS textile::query textile::tool_flags CLI11::CLI11 MPI::MPI_CXX)
 textile_add_executable(NAME textile-query SRCS textile_query_main.cc
   DEPS textile::query CLI11::CLI11 MPI::MPI_CXX)
 textile_add_executable(NAME textile-query-bench
   SRCS textile_query_bench_main.cc bench_catalogue.cc
   DEPS textile::query textile::io RocksDB::rocksdb-shared CLI11::CLI11 nlohmann_json::nlohmann_json)
+textile_add_executable(NAME textile-query-load SRCS textile_query_load_main.cc
+  DEPS textile::query textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)

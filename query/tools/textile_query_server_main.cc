@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fftw3.h>
 
+#include "indexer/tools/reconstruct_flags.h"
 #include "query/grpc_server.h"
 #include "query/local_engine.h"
 #include "query/mpi_engine.h"
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
       "served as textile.v1.QueryService (with grpc.health.v1 and server reflection). Prints "
       "'listening on HOST:PORT' once it serves; SIGTERM drains the calls in flight and exits 0. "
       "Under mpirun every rank holds the samples whose id hashes to it and rank 0 serves."};
-  std::string db, tables, secondary_dir, ps_method = "ls", integrator = "fc";
+  std::string db, tables, secondary_dir;
   query::ServeOptions serve;
   query::ServiceOptions service;
   service.threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -75,12 +76,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--drain-seconds", serve.drain_s, "time the calls in flight get after SIGTERM")
       ->capture_default_str();
-  app.add_option("--ps-method", ps_method, "photometric stereo for uploaded captures: ls | robust")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"ls", "robust"}));
-  app.add_option("--integrator", integrator, "height integration for uploaded captures: fc | dct")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"fc", "dct"}));
+  // Uploaded captures are reconstructed with textile-index's flags and defaults.
+  tools::AddReconstructFlags(app, &service.reconstruct);
   app.add_option("--scratch-dir", service.scratch_dir,
                  "where uploads are written while they are featurised")
       ->capture_default_str();
@@ -115,8 +112,6 @@ int main(int argc, char** argv) {
       std::cerr << "textile-query-server[" << rank << "]: " << line << "\n";
     };
     serving.catalogue.log = log;
-    service.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
-    service.reconstruct.integrator = photometric::ParseIntegrator(integrator);
 
     if (ranks > 1 && rank > 0) {
       query::MpiOptions mpi_options{catch_up_s, 64, service.threads};
