@@ -25,3 +25,26 @@ mpirun "${MPI_FLAGS[@]}" -np 2 "$BIN/textile-index" --catalogue "$OUT_DIR/catalo
 echo "quickstart: catalogue  $OUT_DIR/catalogue ($(wc -l < "$OUT_DIR/catalogue/manifest.jsonl") samples)"
 echo "quickstart: store      $OUT_DIR/store (summary $OUT_DIR/index_summary.json)"
 echo "quickstart: surfaces   $OUT_DIR/surfaces (normal/albedo/height .npy, albedo.png, normalmap.png)"
+
+# The query service on the store: start it on a free port, print one sample's best matches
+# (default fused ranking), stop it with SIGTERM (it drains and exits 0).
+"$BIN/textile-query-server" --db "$OUT_DIR/store" --listen 127.0.0.1:0 \
+  > "$OUT_DIR/query_server.out" 2> "$OUT_DIR/query_server.log" &
+SERVER=$!
+for _ in $(seq 1 600); do
+  grep -q '^listening on ' "$OUT_DIR/query_server.out" && break
+  kill -0 "$SERVER" 2> /dev/null || break
+  sleep 0.1
+done
+ADDRESS=$(sed -n 's/^listening on //p' "$OUT_DIR/query_server.out")
+if [[ -z $ADDRESS ]]; then
+  echo "quickstart: textile-query-server did not start:" >&2
+  cat "$OUT_DIR/query_server.log" >&2
+  exit 1
+fi
+QUERY_ID=$(sed -n 's/.*"id": *"\([^"]*\)".*/\1/p' "$OUT_DIR/catalogue/manifest.jsonl" | head -1)
+echo "quickstart: query server $ADDRESS; the samples most like $QUERY_ID:"
+"$BIN/textile-query" --server "$ADDRESS" --id "$QUERY_ID" --k 5
+kill -TERM "$SERVER"
+wait "$SERVER"
+echo "quickstart: query server stopped"

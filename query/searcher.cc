@@ -24,6 +24,8 @@ struct PreparedTerm {
   std::span<const float> values;
   std::vector<float> lb;  // the query's lower-bound vector
   double norm = 0;
+  // The query's FFT spectra computed once (the same numbers as TableLayout::Distance).
+  std::shared_ptr<const features::PreparedQuery> prepared;
 };
 
 struct Candidate {
@@ -146,6 +148,7 @@ class Searcher {
       l.Embed(p.values, embedding);
       p.lb.resize(l.lb_dims());
       l.LowerBoundVector(p.values, embedding, p.lb);
+      p.prepared = std::make_shared<const features::PreparedQuery>(p.values, l.parts(), l.method());
       terms_.push_back(std::move(p));
     }
     rotation_term_ = -1;
@@ -245,8 +248,7 @@ class Searcher {
     double d = 0;
     for (size_t t = 0; t < terms_.size(); ++t) {
       const int32_t row = (*plan.rows[t])[slot];
-      d += terms_[t].coefficient *
-           terms_[t].layout->Distance(terms_[t].values, plan.tables[t]->row_values(row)).distance;
+      d += terms_[t].coefficient * terms_[t].prepared->Distance(plan.tables[t]->row_values(row)).distance;
       if (bounds && t + 1 < terms_.size()) {
         double rest = 0;
         for (size_t u = t + 1; u < terms_.size(); ++u) rest += terms_[u].coefficient * bounds[u];
@@ -355,7 +357,7 @@ class Searcher {
     hit.distance = c.d;
     for (size_t t = 0; t < terms_.size(); ++t) {
       const int32_t row = (*plan.rows[t])[c.slot];
-      const auto r = terms_[t].layout->Distance(terms_[t].values, plan.tables[t]->row_values(row));
+      const auto r = terms_[t].prepared->Distance(plan.tables[t]->row_values(row));
       hit.terms.push_back({r.distance, r.rotation_deg});
     }
     if (rotation_term_ >= 0) hit.rotation_deg = hit.terms[rotation_term_].rotation_deg;

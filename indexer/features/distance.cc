@@ -14,6 +14,10 @@ namespace {
 
 using Complex = std::complex<double>;
 
+}  // namespace
+double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);
+namespace {
+
 void CheckCompatible(const FeatureVector& a, const FeatureVector& b) {
   if (a.values.size() != b.values.size() || a.data != b.data || a.method != b.method ||
       a.parts != b.parts) {
@@ -50,6 +54,123 @@ std::vector<Part> PartsOf(const FeatureVector& v) {
   if (!v.parts.empty()) return v.parts;
   return {{v.method, 0, int(v.values.size()), v.axis}};
 }
+
+struct HalfSpectra {
+  int sequences = 0;
+  const Complex* bins = nullptr;  // sequences x (n / 2 + 1)
+  double norm_sq = 0;
+};
+
+// Per-thread FFT scratch (no allocation per comparison in a search loop).
+struct FftScratch {
+  int n = 0;
+  std::unique_ptr<FftwBuffer<double>> real;
+  std::unique_ptr<FftwBuffer<fftw_complex>> half, acc;
+  void Fit(int size) {
+    if (n >= size) return;
+    n = size;
+    real = std::make_unique<FftwBuffer<double>>(size);
+    half = std::make_unique<FftwBuffer<fftw_complex>>(size / 2 + 1);
+    acc = std::make_unique<FftwBuffer<fftw_complex>>(size / 2 + 1);
+  }
+};
+FftScratch& Scratch() {
+  thread_local FftScratch scratch;
+  return scratch;
+}
+
+fftw_plan R2cPlan(int n) {
+  thread_local std::map<int, fftw_plan> local;
+  fftw_plan& plan = local[n];
+  if (plan == nullptr) plan = FftPlans::R2c1d(n);
+  return plan;
+}
+fftw_plan C2rPlan(int n) {
+  thread_local std::map<int, fftw_plan> local;
+  fftw_plan& plan = local[n];
+  if (plan == nullptr) plan = FftPlans::C2r1d(n);
+  return plan;
+}
+
+// The half spectrum of every (block, lane) sequence of a part, and its squared norm.
+std::vector<Complex> SpectrumBins(std::span<const float> a, const OrientationAxis& axis,
+                                  double* norm_sq, int* sequences) {
+  const int n = axis.length, s = axis.stride, h = n / 2 + 1;
+  FftScratch& scratch = Scratch();
+  scratch.Fit(n);
+  std::vector<Complex> bins;
+  *norm_sq = 0;
+  *sequences = 0;
+  ForEachSequence(a.size(), axis, [&](size_t start) {
+    for (int k = 0; k < n; ++k) {
+      const double x = a[start + size_t(k) * s];
+      (*scratch.real)[k] = x;
+      *norm_sq += x * x;
+    }
+    fftw_execute_dft_r2c(R2cPlan(n), scratch.real->data(), scratch.half->data());
+    for (int k = 0; k < h; ++k) bins.emplace_back((*scratch.half)[k][0], (*scratch.half)[k][1]);
+    ++*sequences;
+  });
+  return bins;
+}
+
+// min_m ||a - S_m b||^2 = |a|^2 + |b|^2 - 2 max_m c(m), c(m) = sum_k a(k) b(k - m)
+// = IFFT(A conj(B))(m), summed over sequences in the frequency domain (linearity), then one
+// inverse transform; A given, B one real-to-complex transform per sequence.
+PartMatch FftMinOverShifts(const HalfSpectra& A, std::span<const float> b,
+                           const OrientationAxis& axis) {
+  const int n = axis.length, s = axis.stride, h = n / 2 + 1;
+  FftScratch& scratch = Scratch();
+  scratch.Fit(n);
+  fftw_complex* acc = scratch.acc->data();
+  for (int k = 0; k < h; ++k) acc[k][0] = acc[k][1] = 0;
+  double norm_b = 0;
+  int sequence = 0;
+  ForEachSequence(b.size(), axis, [&](size_t start) {
+    for (int k = 0; k < n; ++k) {
+      const double y = b[start + size_t(k) * s];
+      (*scratch.real)[k] = y;
+      norm_b += y * y;
+    }
+    fftw_execute_dft_r2c(R2cPlan(n), scratch.real->data(), scratch.half->data());
+    const Complex* a_bins = A.bins + size_t(sequence++) * h;
+    for (int k = 0; k < h; ++k) {
+      const Complex p = a_bins[k] * std::conj(Complex((*scratch.half)[k][0], (*scratch.half)[k][1]));
+      acc[k][0] += p.real();
+      acc[k][1] += p.imag();
+    }
+  });
+  if (sequence != A.sequences) throw std::invalid_argument("parts differ in layout");
+  fftw_execute_dft_c2r(C2rPlan(n), acc, scratch.real->data());  // overwrites acc
+  int best_m = 0;
+  double best_c = -INFINITY;
+  for (int m = 0; m < n; ++m) {
+    const double c = (*scratch.real)[m] / n;
+    if (c > best_c) {
+      best_c = c;
+      best_m = m;
+    }
+  }
+  const double best = std::max(0.0, A.norm_sq + norm_b - 2 * best_c);
+  return {std::sqrt(best), best_m, ShiftToDegrees(best_m, axis)};
+}
+
+// One-off: the spectrum of `a` kept alive for the call.
+struct OwnedSpectra {
+  std::vector<Complex> bins;
+  HalfSpectra view;
+};
+OwnedSpectra Spectrum(std::span<const float> a, const OrientationAxis& axis) {
+  OwnedSpectra out;
+  out.bins = SpectrumBins(a, axis, &out.view.norm_sq, &out.view.sequences);
+  out.view.bins = out.bins.data();
+  return out;
+}
+PartMatch FftMinOverShifts(const OwnedSpectra& A, std::span<const float> b,
+                           const OrientationAxis& axis) {
+  return FftMinOverShifts(A.view, b, axis);
+}
+
 
 }  // namespace
 
@@ -103,47 +224,7 @@ PartMatch MinOverShifts(std::span<const float> a, std::span<const float> b,
       }
     }
   } else {
-    // c(m) = sum_k a(k) b(k - m) = IFFT(A conj(B))(m), summed over sequences in the frequency
-    // domain (linearity), then one inverse transform.
-    // Per-thread scratch (no allocation per comparison in a search loop).
-    thread_local std::vector<std::unique_ptr<FftwBuffer<fftw_complex>>> scratch;
-    if (scratch.empty() || scratch[0]->size() < size_t(n)) {
-      scratch.clear();
-      for (int i = 0; i < 4; ++i) scratch.push_back(std::make_unique<FftwBuffer<fftw_complex>>(n));
-    }
-    FftwBuffer<fftw_complex>&x = *scratch[0], &fx = *scratch[1], &y = *scratch[2],
-    &fy = *scratch[3];
-    std::vector<Complex> acc(n, 0.0);
-    const fftw_plan forward = Plan1d(n, FFTW_FORWARD);
-    const fftw_plan inverse = Plan1d(n, FFTW_BACKWARD);
-    double norms = 0;
-    ForEachSequence(a.size(), axis, [&](size_t start) {
-      for (int k = 0; k < n; ++k) {
-        x[k][0] = a[start + size_t(k) * s];
-        y[k][0] = b[start + size_t(k) * s];
-        x[k][1] = y[k][1] = 0;
-        norms += x[k][0] * x[k][0] + y[k][0] * y[k][0];
-      }
-      fftw_execute_dft(forward, x.data(), fx.data());
-      fftw_execute_dft(forward, y.data(), fy.data());
-      for (int k = 0; k < n; ++k) {
-        acc[k] += Complex(fx[k][0], fx[k][1]) * std::conj(Complex(fy[k][0], fy[k][1]));
-      }
-    });
-    for (int k = 0; k < n; ++k) {
-      x[k][0] = acc[k].real();
-      x[k][1] = acc[k].imag();
-    }
-    fftw_execute_dft(inverse, x.data(), fx.data());
-    double best_c = -INFINITY;
-    for (int m = 0; m < n; ++m) {
-      const double c = fx[m][0] / n;
-      if (c > best_c) {
-        best_c = c;
-        best_m = m;
-      }
-    }
-    best = std::max(0.0, norms - 2 * best_c);
+    return FftMinOverShifts(Spectrum(a, axis), b, axis);
   }
   return {std::sqrt(best), best_m, ShiftToDegrees(best_m, axis)};
 }
@@ -158,22 +239,52 @@ DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVect
 DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const float> b,
                                        std::span<const Part> parts, Method method,
                                        ShiftSearch search) {
-  if (a.size() != b.size()) throw std::invalid_argument("vectors differ in length");
+  return PreparedQuery(a, parts, method, search).Distance(b);
+}
+
+PreparedQuery::PreparedQuery(std::span<const float> a, std::span<const Part> parts, Method method,
+                             ShiftSearch search)
+    : a_(a.begin(), a.end()), parts_(parts.begin(), parts.end()), method_(method) {
+  fft_.assign(parts_.size(), false);
+  spectra_.resize(parts_.size());
+  for (size_t p = 0; p < parts_.size(); ++p) {
+    const Part& part = parts_[p];
+    if (part.offset < 0 || size_t(part.offset) + part.size > a_.size())
+      throw std::invalid_argument("part outside the vector");
+    if (!part.axis) continue;
+    CheckAxis(part.size, *part.axis);
+    const ShiftSearch mode =
+        search == ShiftSearch::kAuto
+            ? (part.axis->length <= kScanMaxBins ? ShiftSearch::kScan : ShiftSearch::kFft)
+            : search;
+    if (mode != ShiftSearch::kFft) continue;
+    fft_[p] = true;
+    PartSpectrum& spectrum = spectra_[p];
+    spectrum.bins = SpectrumBins(std::span<const float>(a_.data() + part.offset, part.size),
+                                 *part.axis, &spectrum.norm_sq, &spectrum.sequences);
+  }
+}
+
+DistanceResult PreparedQuery::Distance(std::span<const float> b) const {
+  if (a_.size() != b.size()) throw std::invalid_argument("vectors differ in length");
   DistanceResult result;
   double sum_sq = 0;
   int lead = -1;
-  result.parts.reserve(parts.size());
-  for (size_t p = 0; p < parts.size(); ++p) {
-    const Part& part = parts[p];
-    if (part.offset < 0 || size_t(part.offset) + part.size > a.size()) {
-      throw std::invalid_argument("part outside the vector");
-    }
-    const std::span<const float> pa(a.data() + part.offset, part.size);
+  result.parts.reserve(parts_.size());
+  for (size_t p = 0; p < parts_.size(); ++p) {
+    const Part& part = parts_[p];
+    const std::span<const float> pa(a_.data() + part.offset, part.size);
     const std::span<const float> pb(b.data() + part.offset, part.size);
     PartMatch match;
     if (part.axis) {
-      match = MinOverShifts(pa, pb, *part.axis, search);
-      if (lead < 0 && (method != Method::kCombined || part.method == Method::kWedge))
+      if (fft_[p]) {
+        const PartSpectrum& sp = spectra_[p];
+        match = FftMinOverShifts(HalfSpectra{sp.sequences, sp.bins.data(), sp.norm_sq}, pb,
+                                 *part.axis);
+      } else {
+        match = MinOverShifts(pa, pb, *part.axis, ShiftSearch::kScan);
+      }
+      if (lead < 0 && (method_ != Method::kCombined || part.method == Method::kWedge))
         lead = int(p);
     } else {
       match.distance = EuclideanDistance(pa, pb);
@@ -182,8 +293,8 @@ DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const
     result.parts.push_back(match);
   }
   if (lead < 0) {  // combined without a wedge part: first directional part
-    for (size_t p = 0; p < parts.size() && lead < 0; ++p)
-      if (parts[p].axis) lead = int(p);
+    for (size_t p = 0; p < parts_.size() && lead < 0; ++p)
+      if (parts_[p].axis) lead = int(p);
   }
   result.distance = std::sqrt(sum_sq);
   if (lead >= 0) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <complex>
 #include <span>
 #include <vector>
 
@@ -64,6 +65,31 @@ DistanceResult OffsetInvariantDistance(const FeatureVector& a, const FeatureVect
 DistanceResult OffsetInvariantDistance(std::span<const float> a, std::span<const float> b,
                                        std::span<const Part> parts, Method method,
                                        ShiftSearch search = ShiftSearch::kAuto);
+
+// A query prepared for comparing with many vectors of its layout: the DFT of every sequence of
+// its FFT-searched axis parts is computed once (half spectra, real-to-complex). The query
+// service's search and its brute-force reference compare through one of these, and
+// OffsetInvariantDistance prepares `a` and compares once, so every path computes the same
+// numbers bit for bit.
+class PreparedQuery {
+ public:
+  PreparedQuery(std::span<const float> a, std::span<const Part> parts, Method method,
+                ShiftSearch search = ShiftSearch::kAuto);
+  // The offset-invariant distance of the query to b (same length and layout).
+  DistanceResult Distance(std::span<const float> b) const;
+
+ private:
+  struct PartSpectrum {
+    int sequences = 0;
+    std::vector<std::complex<double>> bins;  // sequences x (n / 2 + 1)
+    double norm_sq = 0;
+  };
+  std::vector<float> a_;
+  std::vector<Part> parts_;
+  Method method_;
+  std::vector<bool> fft_;                  // per part: searched by FFT
+  std::vector<PartSpectrum> spectra_;      // per part (empty unless fft_)
+};
 
 // Shift m in bins as a signed rotation in (-P/2, P/2] degrees.
 double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);

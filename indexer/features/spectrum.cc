@@ -66,4 +66,30 @@ fftw_plan FftPlans::C2c1d(int n, int sign) {
   return plan;
 }
 
+fftw_plan FftPlans::R2c1d(int n) {
+  std::lock_guard lock(CacheMutex());
+  auto& plan = Cache()[{3, n, 0, 0}];
+  if (plan == nullptr) {
+    FftwBuffer<double> in(n);
+    FftwBuffer<fftw_complex> out(n / 2 + 1);
+    plan = fftw_plan_dft_r2c_1d(n, in.data(), out.data(), FFTW_ESTIMATE);
+    if (plan == nullptr)
+      throw std::runtime_error("FFTW could not plan a length-" + std::to_string(n) + " transform");
+  }
+  return plan;
+}
+
+fftw_plan FftPlans::C2r1d(int n) {
+  std::lock_guard lock(CacheMutex());
+  auto& plan = Cache()[{4, n, 0, 0}];
+  if (plan == nullptr) {
+    FftwBuffer<fftw_complex> in(n / 2 + 1);
+    FftwBuffer<double> out(n);
+    plan = fftw_plan_dft_c2r_1d(n, in.data(), out.data(), FFTW_ESTIMATE);
+    if (plan == nullptr)
+      throw std::runtime_error("FFTW could not plan a length-" + std::to_string(n) + " transform");
+  }
+  return plan;
+}
+
 }  // namespace textile::features

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "indexer/store/feature_store.h"
 #include "query/fusion.h"
 #include "query/serving_catalogue.h"
 #include "query/tools/bench_catalogue.h"
@@ -143,6 +144,20 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    // The catalogue's parameters travel with the store (its jobs column family), so a run
+    // generates queries the way the setup generated the stored samples.
+    const std::string kJob = "textile-query-bench";
+    if (!setup) {
+      store::StoreOptions read;
+      read.read_only = true;
+      const auto job = store::FeatureStore::Open(db, read)->GetJob(kJob);
+      if (job) {
+        const auto j = nlohmann::json::parse(*job);
+        if (!app.count("--noise")) noise = j.at("noise").get<double>();
+        if (!app.count("--seed")) seed = j.at("seed").get<uint64_t>();
+        std::cerr << "store written with noise " << noise << ", seed " << seed << "\n";
+      }
+    }
     const std::vector<TableKey> tables = ParseTables(tables_list);
     const bench::BaseCatalogue base = bench::LoadBase(base_features, base_manifest, tables, noise);
     std::cerr << "base: " << base.ids.size() << " samples\n";
@@ -160,6 +175,10 @@ int main(int argc, char** argv) {
       });
       setup_s = Seconds(start);
       std::fprintf(stderr, "setup: %.1f s\n", setup_s);
+      store::FeatureStore::Open(db)->PutJob(
+          kJob, nlohmann::json{{"noise", noise}, {"seed", seed}, {"samples", samples},
+                               {"tables", tables_list}, {"base", base_features}, {"setup_s", setup_s}}
+                    .dump());
     }
 
     ServingOptions serving;

@@ -20,7 +20,7 @@ struct Query {
   v1::SearchRequest request;
 };
 
-void PrintText(const Query& q, const v1::SearchResponse& r) {
+void PrintText(const Query& q, const v1::SearchResponse& r, bool per_method) {
   std::printf("query %s (%s%s%s, snapshot %llu, %.1f ms, %lld exact distances)\n", q.id.c_str(),
               r.method().c_str(), r.data().empty() ? "" : "/", r.data().c_str(),
               (unsigned long long)r.snapshot(), r.stats().search_ms(),
@@ -29,8 +29,9 @@ void PrintText(const Query& q, const v1::SearchResponse& r) {
   for (const v1::Match& m : r.matches()) {
     std::printf("%4d  %-24s %-16s distance %-12.6g rotation %7.2f deg", ++rank, m.id().c_str(),
                 m.class_name().c_str(), m.distance(), m.rotation_deg());
-    for (const auto& d : m.method_distances())
-      std::printf("  %s/%s %.4g", d.method().c_str(), d.data().c_str(), d.distance());
+    if (per_method)
+      for (const auto& d : m.method_distances())
+        std::printf("  %s/%s %.4g", d.method().c_str(), d.data().c_str(), d.distance());
     std::printf("\n");
   }
 }
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
   std::string server, id, image, sample, list, method, data, mode = "exact", weights;
   int k = 10;
   double deadline_ms = 0;
-  bool fused = false, exclude_self = false, json = false;
+  bool fused = false, exclude_self = false, json = false, per_method = false;
   app.add_option("--server", server, "HOST:PORT, or a comma-separated list (round_robin)")
       ->required();
   auto* by_id = app.add_option("--id", id, "a stored sample id");
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
   app.add_option("--k", k, "matches per query (up to the catalogue's size)")->capture_default_str();
   app.add_flag("--exclude-self", exclude_self, "leave out the stored sample with the query's id");
   app.add_flag("--json", json, "one JSON object per query and line");
+  app.add_flag("--per-method", per_method, "text output: a fused match's distance per table too");
   app.add_option("--mode", mode, "exact | approx | brute")
       ->capture_default_str()
       ->check(CLI::IsMember({"exact", "approx", "brute"}));
@@ -142,7 +144,7 @@ int main(int argc, char** argv) {
     if (json)
       std::cout << query::ResponseToJson(q.id, response).dump() << "\n";
     else
-      PrintText(q, response);
+      PrintText(q, response, per_method);
     std::cout.flush();
   };
   if (!id.empty()) {
