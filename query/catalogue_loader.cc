@@ -86,52 +86,89 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
     if (std::find(tables.begin(), tables.end(), key) == tables.end())
       Log("table " + key.ToString() + " is not in the store (yet)");
 
-  // One thread per table (up to options_.threads): RocksDB iterators read concurrently.
+  // Each table is read in id ranges, several threads at once (RocksDB iterators read
+  // concurrently): a range's rows go to the table rows of its slots (slots follow id order),
+  // and the rows of samples without the table are closed up afterwards.
+  std::vector<std::string> ids(slot_of.size());
+  for (const auto& [id, slot] : slot_of) ids[slot] = id;
+  const int threads = std::max(1, options_.threads);
+  const size_t ranges = ids.size() < 1000 ? 1 : size_t(threads);
+  struct Part {
+    size_t table;
+    uint32_t first, end;  // slots
+    uint32_t rows = 0;
+  };
+  std::vector<Part> parts;
+  for (size_t t = 0; t < tables.size(); ++t)
+    for (size_t r = 0; r < ranges; ++r)
+      parts.push_back({t, uint32_t(ids.size() * r / ranges), uint32_t(ids.size() * (r + 1) / ranges)});
+  std::vector<std::optional<FeatureTable>> built(tables.size());
+  std::vector<size_t> skipped(tables.size(), 0);
   std::mutex mutex;
   std::vector<std::string> errors;
   size_t next = 0;
   auto worker = [&]() {
     for (;;) {
-      TableKey key;
+      Part* part;
       {
         std::lock_guard<std::mutex> lock(mutex);
-        if (next >= tables.size()) return;
-        key = tables[next++];
+        if (next >= parts.size()) return;
+        part = &parts[next++];
       }
-      std::optional<FeatureTable> table;
-      size_t skipped = 0;
+      const TableKey& key = tables[part->table];
+      FeatureTable* table = nullptr;
+      size_t part_skipped = 0;
       try {
-        store_.ForEachFeature(key.method, key.data, [&](const proto::FeatureVector& p) {
-          auto slot = slot_of.find(p.sample_id());
-          if (slot == slot_of.end()) return;  // another shard's, or no sample record
-          if (!table) {
-            table.emplace(std::make_shared<const TableLayout>(index::FromProto(p)));
-            table->Reserve(slot_of.size());
-          } else if (!SameShape(p, table->layout())) {
-            ++skipped;
-            return;
-          }
-          table->Append(slot->second, {p.values().data(), size_t(p.values_size())});
-        });
+        store_.ForEachFeature(
+            key.method, key.data,
+            [&](const proto::FeatureVector& p) {
+              auto slot = slot_of.find(p.sample_id());
+              if (slot == slot_of.end()) return;  // another shard's, or no sample record
+              if (!table) {
+                std::lock_guard<std::mutex> lock(mutex);
+                auto& t = built[part->table];
+                if (!t) {
+                  t.emplace(std::make_shared<const TableLayout>(index::FromProto(p)));
+                  t->Allocate(ids.size());
+                }
+                table = &*t;
+              }
+              if (!SameShape(p, table->layout())) {
+                ++part_skipped;
+                return;
+              }
+              table->Set(part->first + part->rows++, slot->second,
+                         {p.values().data(), size_t(p.values_size())});
+            },
+            part->first < ids.size() ? std::string_view(ids[part->first]) : std::string_view(),
+            part->end < ids.size() ? std::string_view(ids[part->end]) : std::string_view());
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
         errors.push_back(key.ToString() + ": " + e.what());
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex);
-      Log("loading: table " + key.ToString() + ", " + std::to_string(table ? table->rows() : 0) +
-          " vectors read (" + elapsed() + ")");
-      if (skipped)
-        Log("table " + key.ToString() + ": " + std::to_string(skipped) +
-            " vectors with another layout skipped");
-      if (table) builder.AddTable(std::move(*table));
+      skipped[part->table] += part_skipped;
     }
   };
-  std::vector<std::thread> threads;
-  for (int i = 0; i < std::max(1, std::min<int>(options_.threads, int(tables.size()))); ++i)
-    threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::max<int>(1, std::min<int>(threads, int(parts.size()))); ++i)
+    pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
   if (!errors.empty()) throw store::StoreError("loading the catalogue: " + errors.front());
+  for (size_t t = 0; t < tables.size(); ++t) {
+    if (skipped[t])
+      Log("table " + tables[t].ToString() + ": " + std::to_string(skipped[t]) +
+          " vectors with another layout skipped");
+    if (!built[t]) continue;
+    std::vector<std::pair<uint32_t, uint32_t>> runs;
+    for (const Part& p : parts)
+      if (p.table == t) runs.emplace_back(p.first, p.rows);
+    built[t]->KeepRuns(runs);
+    Log("loading: table " + tables[t].ToString() + ", " + std::to_string(built[t]->rows()) +
+        " vectors read (" + elapsed() + ")");
+    builder.AddTable(std::move(*built[t]));
+  }
 
   snapshot->segments.push_back(builder.Build(options_.segment));
   snapshot->hidden.push_back(nullptr);

@@ -23,6 +23,35 @@ void FeatureTable::Append(uint32_t slot, std::span<const float> values) {
   slots_.push_back(slot);
 }
 
+void FeatureTable::Allocate(size_t rows) {
+  values_.assign(rows * layout_->dims(), 0.f);
+  slots_.assign(rows, 0);
+}
+
+void FeatureTable::Set(uint32_t row, uint32_t slot, std::span<const float> values) {
+  if (int(values.size()) != layout_->dims())
+    throw std::invalid_argument(layout_->key().ToString() + ": vector of " +
+                                std::to_string(values.size()) + " values, the table has " +
+                                std::to_string(layout_->dims()));
+  std::copy(values.begin(), values.end(), values_.begin() + size_t(row) * layout_->dims());
+  slots_[row] = slot;
+}
+
+void FeatureTable::KeepRuns(const std::vector<std::pair<uint32_t, uint32_t>>& runs) {
+  const size_t dims = size_t(layout_->dims());
+  size_t out = 0;
+  for (const auto& [first, count] : runs) {
+    if (first != out) {  // moves left only: runs are in order and out <= first
+      std::copy(values_.begin() + first * dims, values_.begin() + (first + count) * dims,
+                values_.begin() + out * dims);
+      std::copy(slots_.begin() + first, slots_.begin() + first + count, slots_.begin() + out);
+    }
+    out += count;
+  }
+  values_.resize(out * dims);
+  slots_.resize(out);
+}
+
 void FeatureTable::Finalize() {
   const int e = layout_->embedding_dims();
   embedding_.assign(size_t(rows()) * e, 0.f);

@@ -38,6 +38,11 @@ class FeatureTable {
   void Reserve(size_t rows);
   void Append(uint32_t slot, std::span<const float> values);
   void Finalize();
+  // Building from several threads: rows allocated up front, each thread writing its own rows,
+  // then the unused rows between the threads' runs closed in place.
+  void Allocate(size_t rows);
+  void Set(uint32_t row, uint32_t slot, std::span<const float> values);
+  void KeepRuns(const std::vector<std::pair<uint32_t, uint32_t>>& runs);  // (first row, count)
 
  private:
   std::shared_ptr<const TableLayout> layout_;

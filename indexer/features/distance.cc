@@ -42,13 +42,6 @@ void ForEachSequence(size_t size, const OrientationAxis& axis, Fn fn) {
     for (int j = 0; j < axis.stride; ++j) fn(b * block + j);
 }
 
-// The process-wide plan, remembered per thread so a search loop takes no lock per comparison.
-fftw_plan Plan1d(int n, int sign) {
-  thread_local std::map<std::pair<int, int>, fftw_plan> local;
-  fftw_plan& plan = local[{n, sign}];
-  if (plan == nullptr) plan = FftPlans::C2c1d(n, sign);
-  return plan;
-}
 
 std::vector<Part> PartsOf(const FeatureVector& v) {
   if (!v.parts.empty()) return v.parts;
@@ -79,6 +72,7 @@ FftScratch& Scratch() {
   return scratch;
 }
 
+// The process-wide plans, remembered per thread so a search loop takes no lock per comparison.
 fftw_plan R2cPlan(int n) {
   thread_local std::map<int, fftw_plan> local;
   fftw_plan& plan = local[n];
@@ -315,7 +309,6 @@ void InvariantEmbedding(std::span<const float> values, std::span<const Part> par
                         std::span<float> out) {
   if (out.size() != values.size()) throw std::invalid_argument("embedding size differs");
   std::copy(values.begin(), values.end(), out.begin());
-  thread_local std::unique_ptr<FftwBuffer<fftw_complex>> x, fx;
   for (const Part& part : parts) {
     if (!part.axis) continue;
     const OrientationAxis& axis = *part.axis;
@@ -323,20 +316,16 @@ void InvariantEmbedding(std::span<const float> values, std::span<const Part> par
     if (part.offset < 0 || size_t(part.offset) + part.size > values.size())
       throw std::invalid_argument("part outside the vector");
     const int n = axis.length, s = axis.stride;
-    if (!x || x->size() < size_t(n)) {
-      x = std::make_unique<FftwBuffer<fftw_complex>>(n);
-      fx = std::make_unique<FftwBuffer<fftw_complex>>(n);
-    }
-    const fftw_plan forward = Plan1d(n, FFTW_FORWARD);
+    FftScratch& scratch = Scratch();
+    scratch.Fit(n);
+    const double norm = std::sqrt(double(n));
     ForEachSequence(part.size, axis, [&](size_t start) {
+      for (int k = 0; k < n; ++k) (*scratch.real)[k] = values[part.offset + start + size_t(k) * s];
+      // A real sequence's spectrum is Hermitian: |X_k| = |X_{n-k}| comes from the half spectrum.
+      fftw_execute_dft_r2c(R2cPlan(n), scratch.real->data(), scratch.half->data());
       for (int k = 0; k < n; ++k) {
-        (*x)[k][0] = values[part.offset + start + size_t(k) * s];
-        (*x)[k][1] = 0;
-      }
-      fftw_execute_dft(forward, x->data(), fx->data());
-      for (int k = 0; k < n; ++k) {
-        out[part.offset + start + size_t(k) * s] =
-            float(std::sqrt((*fx)[k][0] * (*fx)[k][0] + (*fx)[k][1] * (*fx)[k][1]) / std::sqrt(n));
+        const fftw_complex& x = (*scratch.half)[k <= n / 2 ? k : n - k];
+        out[part.offset + start + size_t(k) * s] = float(std::sqrt(x[0] * x[0] + x[1] * x[1]) / norm);
       }
     });
   }

@@ -54,18 +54,6 @@ fftw_plan FftPlans::C2c(int rows, int cols, int sign) {
   return plan;
 }
 
-fftw_plan FftPlans::C2c1d(int n, int sign) {
-  std::lock_guard lock(CacheMutex());
-  auto& plan = Cache()[{2, n, 0, sign}];
-  if (plan == nullptr) {
-    FftwBuffer<fftw_complex> in(n), out(n);
-    plan = fftw_plan_dft_1d(n, in.data(), out.data(), sign, FFTW_ESTIMATE);
-    if (plan == nullptr)
-      throw std::runtime_error("FFTW could not plan a length-" + std::to_string(n) + " transform");
-  }
-  return plan;
-}
-
 fftw_plan FftPlans::R2c1d(int n) {
   std::lock_guard lock(CacheMutex());
   auto& plan = Cache()[{3, n, 0, 0}];

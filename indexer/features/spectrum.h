@@ -48,8 +48,6 @@ class FftPlans {
   static fftw_plan R2c(int rows, int cols);
   // rows x cols, double, complex -> complex; sign FFTW_FORWARD or FFTW_BACKWARD.
   static fftw_plan C2c(int rows, int cols, int sign);
-  // 1-D complex -> complex of length n (offset-invariant distance), FFTW_ESTIMATE.
-  static fftw_plan C2c1d(int n, int sign);
   // 1-D real -> half complex (n / 2 + 1 bins) and back, FFTW_ESTIMATE: the FFT path of the
   // offset-invariant distance (its c2r plan overwrites its input).
   static fftw_plan R2c1d(int n);

@@ -225,13 +225,17 @@ std::vector<proto::FeatureVector> FeatureStore::LoadFeatures(const std::string& 
 }
 
 void FeatureStore::ForEachFeature(const std::string& method, const std::string& data,
-                                  const std::function<void(const proto::FeatureVector&)>& fn) const {
+                                  const std::function<void(const proto::FeatureVector&)>& fn,
+                                  std::string_view from_id, std::string_view to_id) const {
   const std::string prefix = FeaturePrefix(method, data);
+  const std::string end = to_id.empty() ? "" : prefix + std::string(to_id);
   rocksdb::ReadOptions read;
   read.fill_cache = false;  // one pass; the caller keeps what it needs
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read, Cf(kFeaturesCf)));
   proto::FeatureVector f;
-  for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next()) {
+  for (it->Seek(prefix + std::string(from_id));
+       it->Valid() && StartsWith(it->key(), prefix) && (end.empty() || it->key().compare(end) < 0);
+       it->Next()) {
     if (!f.ParseFromArray(it->value().data(), static_cast<int>(it->value().size())))
       throw StoreError("feature store: corrupt FeatureVector " + it->key().ToString());
     fn(f);

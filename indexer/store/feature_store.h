@@ -82,8 +82,11 @@ class FeatureStore {
   std::vector<std::pair<std::string, std::string>> ListFeatureTables() const;
   // Streams one (method, data) table in sample id order without holding it all (one message
   // reused); the sample CF likewise.
+  // Only ids in [from_id, to_id) when given (empty to_id: to the table's end), so several
+  // threads can read one table.
   void ForEachFeature(const std::string& method, const std::string& data,
-                      const std::function<void(const proto::FeatureVector&)>& fn) const;
+                      const std::function<void(const proto::FeatureVector&)>& fn,
+                      std::string_view from_id = {}, std::string_view to_id = {}) const;
   void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const;
   std::optional<proto::FeatureVector> GetFeature(const std::string& method, const std::string& data,
                                                  const std::string& id) const;

@@ -133,7 +133,9 @@ int main(int argc, char** argv) {
   app.add_option("--brute-queries", brute_queries,
                  "brute-force queries per thread and configuration")
       ->capture_default_str();
-  app.add_option("--concurrency", concurrency, "concurrent searches")->capture_default_str();
+  app.add_option("--concurrency", concurrency, "concurrent searches, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--k", k, "matches per query")->capture_default_str();
   app.add_option("--threads", threads, "threads for setup and load")->capture_default_str();
   app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
@@ -284,7 +286,12 @@ int main(int argc, char** argv) {
         report(c, "approx", conc, approx, Recall(approx.hits, exact.hits));
       }
     }
+    nlohmann::json table_bytes = nlohmann::json::array();
+    for (const auto& [key, bytes] : snapshot->TableBytes())
+      table_bytes.push_back({{"method", key.method}, {"data", key.data},
+                             {"bytes_per_sample", stored ? double(bytes) / stored : 0}});
     const nlohmann::json out{{"vectors", stored},
+                             {"tables", table_bytes},
                              {"load_s", load_s},
                              {"bytes_per_sample", stored ? memory / stored : 0},
                              {"setup_s", setup_s},
