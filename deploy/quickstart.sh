@@ -19,9 +19,10 @@ mkdir -p "$OUT_DIR"
 "$BIN/textile-synth" --default-catalogue --out "$OUT_DIR/catalogue" --quiet
 mpirun "${MPI_FLAGS[@]}" -np 2 "$BIN/textile-index" --catalogue "$OUT_DIR/catalogue/manifest.jsonl" \
   --db "$OUT_DIR/store" --ps-method robust --summary "$OUT_DIR/index_summary.json" > /dev/null
-# The surfaces as files people can open (npy + PNG maps), and the store's contents.
-"$BIN/textile-reconstruct" --list "$OUT_DIR/catalogue/manifest.jsonl" --out "$OUT_DIR/surfaces" \
-  --method robust > /dev/null 2>&1
+# The surfaces as files people can open (npy + PNG maps), exported from the store (the same bytes
+# textile-reconstruct writes, without reconstructing again), and a check of every record.
+"$BIN/textile-store" export --db "$OUT_DIR/store" --out "$OUT_DIR/surfaces" > /dev/null
+"$BIN/textile-store" verify --db "$OUT_DIR/store" > /dev/null
 echo "quickstart: catalogue  $OUT_DIR/catalogue ($(wc -l < "$OUT_DIR/catalogue/manifest.jsonl") samples)"
 echo "quickstart: store      $OUT_DIR/store (summary $OUT_DIR/index_summary.json)"
-echo "quickstart: surfaces   $OUT_DIR/surfaces (normal/albedo/height .npy, albedo.png, normalmap.png)"
+echo "quickstart: surfaces   $OUT_DIR/surfaces (normal/albedo/height .npy, albedo.png, normalmap.png, mask.png)"

@@ -24,4 +24,12 @@ struct Surface {
   int height_px() const { return albedo.rows; }
 };
 
+// Gradient fields from unit normals (SPEC §1): p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero
+// outside the mask and where n_z <= 0, each slope clamped to ±kMaxSlope. The one derivation every
+// tool uses (reconstruction, the surface reader, the store export), so p, q and g computed from
+// the same normals and mask are the same bytes everywhere.
+void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
+                        cv::Mat* g);
+inline constexpr float kMaxSlope = 20.f;
+
 }  // namespace textile

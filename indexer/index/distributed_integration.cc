@@ -148,7 +148,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
 
   start = SteadyClock::now();
   cv::Mat p, q, g;
-  photometric::NormalsToGradients(ps.normal, ps.mask, &p, &q, &g);
+  NormalsToGradients(ps.normal, ps.mask, &p, &q, &g);
   cv::Mat height_rows;
   const bool fc = options.integrator == photometric::Integrator::kFrankotChellappa;
   if (fc) height_rows = DistributedFrankotChellappa(p, q, slab, comm);
@@ -161,7 +161,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   cv::Mat height = fc ? GatherRows(height_rows, slab, CV_32FC1, comm) : cv::Mat();
   if (rank != 0) return Surface{};
 
-  photometric::NormalsToGradients(surface.normal, surface.mask, &surface.p, &surface.q,
+  NormalsToGradients(surface.normal, surface.mask, &surface.p, &surface.q,
                                   &surface.gradient);
   if (fc) {
     // The masked-mean shift of IntegrateGradients (integration.cc, SubtractMaskedMean).

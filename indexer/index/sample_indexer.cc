@@ -3,7 +3,7 @@
 
 #include <chrono>
 
-#include "indexer/store/gpu_maps.h"
+#include "indexer/store/surface_records.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/index/content_hash.h"
 #include "indexer/index/featurise.h"
@@ -24,6 +24,7 @@ std::string OptionsFingerprint(const IndexOptions& options) {
          ";max_condition=" + std::to_string(r.ps.max_condition_number) +
          ";integrator=" + photometric::ToString(r.integrator) +
          ";maps=" + (options.map_encoding == store::MapEncoding::kPng ? "png" : "raw") +
+         (options.float_maps ? "+float32" : "") +  // store/surface_records.h: older stores re-index
          ";features=" + FeaturiseFingerprint();
 }
 
@@ -39,13 +40,7 @@ store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const Photome
   times->features_ms += MsSince(start);
 
   start = SteadyClock::now();
-  const store::GpuMaps gpu = store::EncodeGpuMaps(surface);
-  proto::Map albedo = store::EncodeMap(gpu.albedo_rgba, "albedo", options.map_encoding);
-  proto::Map normalmap = store::EncodeMap(gpu.normalmap_rgba, "normalmap", options.map_encoding);
-  normalmap.set_height_scale(gpu.height_scale);
-  normalmap.set_height_offset(gpu.height_offset);
-  records.maps.push_back(std::move(albedo));
-  records.maps.push_back(std::move(normalmap));
+  records.maps = store::EncodeSurfaceMaps(surface, options.map_encoding, options.float_maps);
 
   proto::SampleMeta& meta = records.meta;
   meta.set_id(entry.id);

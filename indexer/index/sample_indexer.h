@@ -17,6 +17,9 @@ namespace textile::index {
 struct IndexOptions {
   photometric::ReconstructOptions reconstruct;
   store::MapEncoding map_encoding = store::MapEncoding::kPng;
+  // Also store the float maps and the mask, from which textile-store export rebuilds the files
+  // textile-reconstruct writes (about 28 bytes per pixel; store/surface_records.h).
+  bool float_maps = true;
   // Samples with more pixels are reconstructed by all ranks together (FFTW-MPI); 0: never.
   int64_t mpi_fft_threshold = 0;
   bool force = false;  // re-index even when the content hash is already stored

@@ -5,34 +5,6 @@
 #include <cmath>
 
 namespace textile::photometric {
-namespace {
-
-
-}  // namespace
-
-void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
-                        cv::Mat* g) {
-  p->create(normal.size(), CV_32FC1);
-  q->create(normal.size(), CV_32FC1);
-  g->create(normal.size(), CV_32FC1);
-  for (int y = 0; y < normal.rows; ++y) {
-    const cv::Vec3f* n = normal.ptr<cv::Vec3f>(y);
-    const uchar* m = mask.ptr<uchar>(y);
-    float* py = p->ptr<float>(y);
-    float* qy = q->ptr<float>(y);
-    float* gy = g->ptr<float>(y);
-    for (int x = 0; x < normal.cols; ++x) {
-      float px = 0, qx = 0;
-      if (m[x] && n[x][2] > 0) {
-        px = std::clamp(-n[x][0] / n[x][2], -kMaxSlope, kMaxSlope);
-        qx = std::clamp(-n[x][1] / n[x][2], -kMaxSlope, kMaxSlope);
-      }
-      py[x] = px;
-      qy[x] = qx;
-      gy[x] = std::sqrt(px * px + qx * qx);
-    }
-  }
-}
 
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report) {

@@ -26,15 +26,10 @@ struct ReconstructReport {
   double integrate_ms = 0;
 };
 
-// Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample
+// Photometric stereo, gradients (textile::NormalsToGradients, core/surface.h) and integration:
+// the full SPEC §1 surface. An albedo-only sample
 // gives a surface with its image as albedo and has_geometry = false.
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report = nullptr);
-
-// Gradient fields from unit normals: p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero outside the
-// mask and where n_z is too small for a finite slope (clamped at kMaxSlope).
-void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
-                        cv::Mat* g);
-inline constexpr float kMaxSlope = 20.f;
 
 }  // namespace textile::photometric

@@ -11,9 +11,7 @@ namespace textile::photometric {
 
 // Reads one sample for textile-features; throws SampleError naming `id` on any bad input.
 //  - A plain image file: an albedo-only surface (io::ReadPhotometricSample's images[0]).
-//  - A directory holding reconstructed maps: albedo.npy (H x W x 3, required), normal.npy
-//    (H x W x 3) and gradient.npy (H x W; derived from the normals when absent), optional
-//    mask.png.
+//  - A surface directory holding albedo.npy (what textile-reconstruct writes): io::ReadSurface.
 //  - A DiLiGenT photometric directory: textile::photometric::Reconstruct with `options`.
 Surface SurfaceFromPath(const std::filesystem::path& path, const std::string& id,
                         const photometric::ReconstructOptions& options = {});

@@ -195,7 +195,8 @@ std::optional<proto::Map> FeatureStore::GetMap(const std::string& id, const std:
   if (status.IsNotFound()) return std::nullopt;
   Check(status, dir_, "get map");
   proto::Map map;
-  if (!map.ParseFromString(value)) throw StoreError("feature store: corrupt Map " + id);
+  if (!map.ParseFromString(value))
+    throw StoreError("feature store " + dir_.string() + ": corrupt Map " + MapKey(id, kind));
   return map;
 }
 
@@ -300,11 +301,32 @@ std::optional<std::string> FeatureStore::GetJob(const std::string& id) const {
 
 std::vector<std::pair<std::string, std::string>> FeatureStore::Scan(std::string_view cf) const {
   std::vector<std::pair<std::string, std::string>> out;
+  ForEach(cf, [&](std::string_view key, std::string_view value) { out.emplace_back(key, value); });
+  return out;
+}
+
+void FeatureStore::ForEach(
+    std::string_view cf,
+    const std::function<void(std::string_view key, std::string_view value)>& fn) const {
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(cf)));
   for (it->SeekToFirst(); it->Valid(); it->Next())
-    out.emplace_back(it->key().ToString(), it->value().ToString());
+    fn(std::string_view(it->key().data(), it->key().size()),
+       std::string_view(it->value().data(), it->value().size()));
   Check(it->status(), dir_, "scan " + std::string(cf));
-  return out;
+}
+
+std::optional<std::string> FeatureStore::GetRaw(std::string_view cf, const std::string& key) const {
+  std::string value;
+  const auto status = db_->Get(rocksdb::ReadOptions(), Cf(cf), key, &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get " + std::string(cf) + " " + key);
+  return value;
+}
+
+uint64_t FeatureStore::SstBytes(std::string_view cf) const {
+  uint64_t bytes = 0;
+  db_->GetIntProperty(Cf(cf), rocksdb::DB::Properties::kTotalSstFilesSize, &bytes);
+  return bytes;
 }
 
 uint64_t FeatureStore::DiskBytes() const {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -88,8 +89,16 @@ class FeatureStore {
 
   // Raw key/value pairs of one column family, in key order (tests, tools).
   std::vector<std::pair<std::string, std::string>> Scan(std::string_view cf) const;
+  // The same one record at a time, without holding a whole column family (textile-store).
+  void ForEach(std::string_view cf,
+               const std::function<void(std::string_view key, std::string_view value)>& fn) const;
+  // One raw value, or nullopt when the key is absent.
+  std::optional<std::string> GetRaw(std::string_view cf, const std::string& key) const;
   // Total size of the database's files on disk.
   uint64_t DiskBytes() const;
+  // Bytes of one column family's SST files (its compressed size once flushed; records still in
+  // the memtable/WAL are not counted).
+  uint64_t SstBytes(std::string_view cf) const;
   void Flush();
 
  private:

@@ -1,5 +1,6 @@
 #include "indexer/store/map_codec.h"
 
+#include <bit>
 #include <cstring>
 #include <stdexcept>
 #include <vector>
@@ -9,7 +10,41 @@
 
 namespace textile::store {
 namespace {
+
 constexpr int kPngLevel = 1;
+// RAW_FLOAT32 is little-endian on the wire; this build copies floats as they lie in memory.
+static_assert(std::endian::native == std::endian::little, "RAW_FLOAT32 copy assumes little-endian");
+
+[[noreturn]] void Malformed(const proto::Map& map, const std::string& cause) {
+  throw std::runtime_error("map '" + map.kind() + "': " + cause);
+}
+
+std::string Shape(int width, int height, int channels) {
+  return std::to_string(width) + " x " + std::to_string(height) + " x " + std::to_string(channels);
+}
+
+void SetShape(proto::Map* map, const cv::Mat& image, const std::string& kind) {
+  map->set_kind(kind);
+  map->set_width(image.cols);
+  map->set_height(image.rows);
+  map->set_channels(image.channels());
+}
+
+void SetDense(proto::Map* map, const cv::Mat& image) {
+  const cv::Mat dense = image.isContinuous() ? image : image.clone();
+  map->set_data(dense.data, dense.total() * dense.elemSize());
+}
+
+cv::Mat CopyDense(const proto::Map& map, int type) {
+  cv::Mat image(map.height(), map.width(), type);
+  if (image.total() * image.elemSize() != map.data().size())
+    Malformed(map, std::to_string(map.data().size()) + " bytes of data for " +
+                       Shape(map.width(), map.height(), map.channels()) +
+                       (CV_MAT_DEPTH(type) == CV_32F ? " floats" : " bytes"));
+  std::memcpy(image.data, map.data().data(), map.data().size());
+  return image;
+}
+
 }  // namespace
 
 MapEncoding ParseMapEncoding(const std::string& name) {
@@ -18,51 +53,73 @@ MapEncoding ParseMapEncoding(const std::string& name) {
   throw std::invalid_argument("unknown map encoding '" + name + "' (expected png or raw)");
 }
 
-proto::Map EncodeMap(const cv::Mat& rgba, const std::string& kind, MapEncoding encoding) {
-  if (rgba.type() != CV_8UC4) throw std::invalid_argument("EncodeMap: expected CV_8UC4 for " + kind);
+proto::Map EncodeMap(const cv::Mat& image, const std::string& kind, MapEncoding encoding) {
+  if (image.type() != CV_8UC4 && image.type() != CV_8UC1)
+    throw std::invalid_argument("EncodeMap: expected CV_8UC4 or CV_8UC1 for " + kind);
   proto::Map map;
-  map.set_kind(kind);
-  map.set_width(rgba.cols);
-  map.set_height(rgba.rows);
-  map.set_channels(4);
+  SetShape(&map, image, kind);
   if (encoding == MapEncoding::kPng) {
-    cv::Mat bgra;
-    cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+    cv::Mat png_order;  // a new buffer: cvtColor into a header of `image` would convert it in place
+    if (image.channels() == 4)
+      cv::cvtColor(image, png_order, cv::COLOR_RGBA2BGRA);
+    else
+      png_order = image;
     std::vector<uchar> png;
     // Huffman-only after PNG's row filters: on 256 x 256 synthetic maps both smaller (-5..-12%)
     // and faster (4.1 vs 6.4 ms) than zlib level 1's default strategy (README, Speed).
-    cv::imencode(".png", bgra, png,
+    cv::imencode(".png", png_order, png,
                  {cv::IMWRITE_PNG_COMPRESSION, kPngLevel, cv::IMWRITE_PNG_STRATEGY,
                   cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
     map.set_encoding(proto::Map::PNG);
     map.set_data(png.data(), png.size());
   } else {
-    const cv::Mat dense = rgba.isContinuous() ? rgba : rgba.clone();
     map.set_encoding(proto::Map::RAW_RGBA8);
-    map.set_data(dense.data, dense.total() * 4);
+    SetDense(&map, image);
   }
   return map;
 }
 
+proto::Map EncodeFloatMap(const cv::Mat& image, const std::string& kind) {
+  if (image.depth() != CV_32F || image.channels() > 4)
+    throw std::invalid_argument("EncodeFloatMap: expected CV_32FC1..4 for " + kind);
+  proto::Map map;
+  SetShape(&map, image, kind);
+  map.set_encoding(proto::Map::RAW_FLOAT32);
+  SetDense(&map, image);
+  return map;
+}
+
 cv::Mat DecodeMap(const proto::Map& map) {
-  const std::string& data = map.data();
-  if (map.encoding() == proto::Map::PNG) {
-    std::vector<uchar> bytes(data.begin(), data.end());
-    cv::Mat bgra = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-    if (bgra.empty() || bgra.type() != CV_8UC4)
-      throw std::runtime_error("map '" + map.kind() + "': PNG does not decode to 8-bit RGBA");
-    cv::Mat rgba;
-    cv::cvtColor(bgra, rgba, cv::COLOR_BGRA2RGBA);
-    return rgba;
+  if (map.width() <= 0 || map.height() <= 0)
+    Malformed(map, "size " + std::to_string(map.width()) + " x " + std::to_string(map.height()));
+  switch (map.encoding()) {
+    case proto::Map::PNG: {
+      if (map.channels() != 4 && map.channels() != 1)
+        Malformed(map, std::to_string(map.channels()) + " channels (8-bit maps have 4 or 1)");
+      const std::vector<uchar> bytes(map.data().begin(), map.data().end());
+      cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+      const int type = CV_8UC(map.channels());
+      if (decoded.empty()) Malformed(map, "PNG data does not decode");
+      if (decoded.type() != type || decoded.cols != map.width() || decoded.rows != map.height())
+        Malformed(map, "PNG decodes to " + Shape(decoded.cols, decoded.rows, decoded.channels()) +
+                           (decoded.depth() == CV_8U ? "" : " (not 8-bit)") + ", expected " +
+                           Shape(map.width(), map.height(), map.channels()));
+      if (map.channels() == 1) return decoded;
+      cv::Mat rgba;
+      cv::cvtColor(decoded, rgba, cv::COLOR_BGRA2RGBA);
+      return rgba;
+    }
+    case proto::Map::RAW_RGBA8:
+      if (map.channels() != 4 && map.channels() != 1)
+        Malformed(map, std::to_string(map.channels()) + " channels (8-bit maps have 4 or 1)");
+      return CopyDense(map, CV_8UC(map.channels()));
+    case proto::Map::RAW_FLOAT32:
+      if (map.channels() < 1 || map.channels() > 4)
+        Malformed(map, std::to_string(map.channels()) + " channels (float maps have 1 to 4)");
+      return CopyDense(map, CV_32FC(map.channels()));
+    default:
+      Malformed(map, "unknown encoding " + std::to_string(static_cast<int>(map.encoding())));
   }
-  if (map.encoding() == proto::Map::RAW_RGBA8) {
-    if (static_cast<size_t>(map.width()) * map.height() * 4 != data.size())
-      throw std::runtime_error("map '" + map.kind() + "': raw size does not match width x height x 4");
-    cv::Mat rgba(map.height(), map.width(), CV_8UC4);
-    std::memcpy(rgba.data, data.data(), data.size());
-    return rgba;
-  }
-  throw std::runtime_error("map '" + map.kind() + "': unsupported encoding for RGBA8");
 }
 
 }  // namespace textile::store

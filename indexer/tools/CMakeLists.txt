@@ -9,6 +9,8 @@ textile_add_executable(NAME textile-features SRCS textile_features_main.cc
   DEPS textile::features textile::photometric textile::io CLI11::CLI11)
 textile_add_executable(NAME textile-index SRCS textile_index_main.cc
   DEPS textile::index CLI11::CLI11 spdlog::spdlog)
+textile_add_executable(NAME textile-store SRCS textile_store_main.cc
+  DEPS textile::store textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
   DEPS textile::photometric textile::io)

@@ -52,6 +52,10 @@ int main(int argc, char** argv) {
   app.add_option("--maps", map_encoding, "GPU map encoding in the store: png | raw")
       ->default_val("png")
       ->check(CLI::IsMember({"png", "raw"}));
+  bool no_float_maps = false;
+  app.add_flag("--no-float-maps", no_float_maps,
+               "store only the GPU maps, not the float maps and mask textile-store export needs "
+               "(~28 bytes per pixel less)");
   app.add_option("--summary", options.summary, "also write the JSON summary to this file");
   app.add_option("--coordinator-works", options.coordinator_works,
                  "rank 0 indexes too: auto (when <= 4 ranks) | yes | no")
@@ -101,6 +105,7 @@ int main(int argc, char** argv) {
     options.index.reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
     options.index.reconstruct.integrator = photometric::ParseIntegrator(integrator);
     options.index.map_encoding = store::ParseMapEncoding(map_encoding);
+    options.index.float_maps = !no_float_maps;
     code = index::RunIndexJob(options, MPI_COMM_WORLD);
   } catch (const std::exception& e) {
     spdlog::error("fatal: {}", e.what());

@@ -18,7 +18,7 @@
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/reconstruct.h"
-#include "indexer/io/surface_writer.h"
+#include "indexer/io/surface_io.h"
 
 namespace fs = std::filesystem;
 using namespace textile;
@@ -40,7 +40,6 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
   photometric::ReconstructReport report;
   const Surface surface = photometric::Reconstruct(sample, options, &report);
   start = SteadyClock::now();
-  fs::create_directories(out_dir);
   io::WriteSurface(surface, out_dir);
   const double write_ms = MsSince(start);
 

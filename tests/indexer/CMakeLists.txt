@@ -1,3 +1,3 @@
-foreach(module io photometric synth features store index)
+foreach(module io photometric synth features store index tools)
   add_subdirectory(${module})
 endforeach()

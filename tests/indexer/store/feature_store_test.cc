@@ -7,16 +7,18 @@
 
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::store {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path TempStore(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("textile_store_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
+// Each test's store in a directory of its own (parallel ctest, other checkouts' suites).
+class FeatureStoreTest : public ::testing::Test {
+ protected:
+  testing::TempDir tmp_{"store"};
+  const fs::path db_ = tmp_ / "db";
+};
 
 SampleRecords MakeRecords(const std::string& id, float value, bool with_ring = true) {
   SampleRecords r;
@@ -40,8 +42,8 @@ SampleRecords MakeRecords(const std::string& id, float value, bool with_ring = t
   return r;
 }
 
-TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
-  const fs::path dir = TempStore("roundtrip");
+TEST_F(FeatureStoreTest, CommitThenReadBackEveryColumnFamily) {
+  const fs::path& dir = db_;
   {
     auto store = FeatureStore::Open(dir);
     store->Commit(MakeRecords("a", 1));
@@ -70,8 +72,8 @@ TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
   EXPECT_EQ(tables[1], std::make_pair(std::string("ring"), std::string("albedo")));
 }
 
-TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
-  auto store = FeatureStore::Open(TempStore("recommit"));
+TEST_F(FeatureStoreTest, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
+  auto store = FeatureStore::Open(db_);
   store->Commit(MakeRecords("a", 1));
   store->PutError({SampleErrorKey("a"), "a", "read", "old failure", 1, "j"});
   store->Commit(MakeRecords("a", 5, /*with_ring=*/false));
@@ -81,8 +83,8 @@ TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
   EXPECT_TRUE(store->ListErrors().empty());  // success clears the sample's error
 }
 
-TEST(FeatureStore, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
-  auto store = FeatureStore::Open(TempStore("delete"));
+TEST_F(FeatureStoreTest, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
+  auto store = FeatureStore::Open(db_);
   store->Commit(MakeRecords("a", 1));
   store->Commit(MakeRecords("b", 1));
   store->DeleteSample("a");
@@ -93,8 +95,8 @@ TEST(FeatureStore, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
   EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
 }
 
-TEST(FeatureStore, RefusesUnknownSchemaVersion) {
-  const fs::path dir = TempStore("schema");
+TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
+  const fs::path& dir = db_;
   FeatureStore::Open(dir).reset();
   {
     rocksdb::DB* db = nullptr;
@@ -118,8 +120,8 @@ TEST(FeatureStore, RefusesUnknownSchemaVersion) {
   }
 }
 
-TEST(FeatureStore, SecondWriterIsRefusedWithAClearMessage) {
-  const fs::path dir = TempStore("lock");
+TEST_F(FeatureStoreTest, SecondWriterIsRefusedWithAClearMessage) {
+  const fs::path& dir = db_;
   auto first = FeatureStore::Open(dir);
   try {
     FeatureStore::Open(dir);

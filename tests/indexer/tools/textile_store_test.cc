@@ -1,0 +1,223 @@
+// textile-store on a real store: textile-index (mpirun, 2 ranks) indexes a small catalogue, then
+// export must equal textile-reconstruct file for file, verify must name a corrupted record's
+// sample, and a store without float maps must be refused naming what it lacks.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <rocksdb/db.h>
+
+#include "indexer/store/feature_store.h"
+#include "indexer/store/map_codec.h"
+#include "tests/testing/mpi_test_util.h"
+#include "tests/testing/temp_dir.h"
+#include "tests/testing/test_catalogue.h"
+
+namespace textile {
+namespace {
+namespace fs = std::filesystem;
+using index::testing::MpiRun;
+
+const std::string kBin = std::string(TEXTILE_BINARY_DIR) + "/bin/";
+
+std::string Read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Every difference between two directories' files (names and bytes); empty when equal.
+std::string Differences(const fs::path& a, const fs::path& b, const std::set<std::string>& skip = {}) {
+  std::set<std::string> names;
+  for (const fs::path& dir : {a, b})
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  std::string out;
+  for (const auto& name : names) {
+    if (skip.count(name)) continue;
+    if (!fs::exists(a / name) || !fs::exists(b / name))
+      out += name + " only in " + (fs::exists(a / name) ? a : b).string() + "\n";
+    else if (fs::is_directory(a / name) != fs::is_directory(b / name))
+      out += name + " is a directory in one of them only\n";
+    else if (!fs::is_directory(a / name) && Read(a / name) != Read(b / name))
+      out += name + " differs\n";
+  }
+  return out;
+}
+
+size_t Files(const fs::path& dir) {
+  return std::distance(fs::directory_iterator(dir), fs::directory_iterator());
+}
+
+class TextileStore : public ::testing::Test {
+ protected:
+  // One catalogue (three photometric samples and a plain image) indexed once for the suite.
+  static void SetUpTestSuite() {
+    tmp_ = std::make_unique<testing::TempDir>("textile_store_tool");
+    catalogue_ = index::testing::WriteCatalogue(*tmp_ / "cat", 3, 32, 40);
+    cv::Mat photo(24, 20, CV_8UC3);
+    cv::randu(photo, 0, 255);
+    cv::imwrite((catalogue_.root / "samples" / "photo.png").string(), photo);
+    std::ofstream(catalogue_.manifest, std::ios::app)
+        << R"({"id": "photo", "path": "samples/photo.png", "class": "c9"})" << "\n";
+    ids_ = catalogue_.ids;
+    ids_.push_back("photo");
+    index_rc_ = Index(*tmp_ / "db", "");
+  }
+  static void TearDownTestSuite() { tmp_.reset(); }
+
+  static int Index(const fs::path& db, const std::string& flags) {
+    return index::testing::Run(MpiRun(2) + kBin + "textile-index --catalogue " + catalogue_.manifest.string() +
+               " --db " + db.string() + " --ps-method robust " + flags)
+        .exit_code;
+  }
+  static fs::path SamplePath(const std::string& id) {
+    return id == "photo" ? catalogue_.root / "samples" / "photo.png" : catalogue_.root / "samples" / id;
+  }
+  void SetUp() override { ASSERT_EQ(index_rc_, 0) << "textile-index failed"; }
+
+  // Runs a tool; stderr lands in err_.
+  index::testing::CommandResult Tool(const std::string& args) {
+    const fs::path err = *tmp_ / "stderr.txt";
+    auto result = index::testing::Run(kBin + args, err.string());
+    err_ = Read(err);
+    return result;
+  }
+
+  static std::unique_ptr<testing::TempDir> tmp_;
+  static index::testing::TestCatalogue catalogue_;
+  static std::vector<std::string> ids_;
+  static int index_rc_;
+  std::string err_;
+};
+std::unique_ptr<testing::TempDir> TextileStore::tmp_;
+index::testing::TestCatalogue TextileStore::catalogue_;
+std::vector<std::string> TextileStore::ids_;
+int TextileStore::index_rc_ = -1;
+
+// One test per ctest process costs one textile-index run each, so the checks of the one good
+// store share a test.
+TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
+  const fs::path db = *tmp_ / "db";
+  // One sample with --id: OUT/<id>/ and nothing else.
+  for (const std::string id : {"s001", "photo"}) {
+    const fs::path reconstructed = *tmp_ / "reconstruct" / id, exported = *tmp_ / ("export_" + id);
+    ASSERT_EQ(Tool("textile-reconstruct " + SamplePath(id).string() + " --out " +
+                   reconstructed.string() + " --id " + id + " --method robust").exit_code, 0)
+        << err_;
+    ASSERT_EQ(Tool("textile-store export --db " + db.string() + " --out " + exported.string() +
+                   " --id " + id).exit_code, 0)
+        << err_;
+    EXPECT_EQ(Files(exported), 1u);
+    EXPECT_EQ(Differences(reconstructed, exported / id), "") << id;
+    EXPECT_EQ(Files(exported / id), id == "photo" ? 5u : 10u);  // albedo-only: no geometry files
+  }
+
+  // Every sample: the same directories as textile-reconstruct --list.
+  const fs::path listed = *tmp_ / "reconstruct_list", exported = *tmp_ / "export_all";
+  ASSERT_EQ(Tool("textile-reconstruct --list " + catalogue_.manifest.string() + " --out " +
+                 listed.string() + " --method robust").exit_code, 0)
+      << err_;
+  const auto all = Tool("textile-store export --db " + db.string() + " --out " + exported.string());
+  ASSERT_EQ(all.exit_code, 0) << err_;
+  EXPECT_NE(all.output.find("exported 4 of 4 samples"), std::string::npos) << all.output;
+  EXPECT_EQ(Differences(listed, exported, {"summary.json"}), "");
+  for (const auto& id : ids_) EXPECT_EQ(Differences(listed / id, exported / id), "") << id;
+
+  // The GPU maps as stored (what a renderer reads) are the PNGs' pixels.
+  store::StoreOptions read_only;
+  read_only.read_only = true;
+  const auto store = store::FeatureStore::Open(db, read_only);
+  for (const char* kind : {"albedo", "normalmap"}) {
+    const auto map = store->GetMap("s002", kind);
+    ASSERT_TRUE(map) << kind;
+    cv::Mat png = cv::imread((listed / "s002" / (std::string(kind) + ".png")).string(),
+                             cv::IMREAD_UNCHANGED);
+    cv::cvtColor(png, png, cv::COLOR_BGRA2RGBA);
+    EXPECT_EQ(cv::norm(store::DecodeMap(*map), png, cv::NORM_INF), 0) << kind;
+  }
+
+  const auto stats = Tool("textile-store stats --db " + db.string());
+  ASSERT_EQ(stats.exit_code, 0) << err_;
+  EXPECT_NE(stats.output.find("samples 4 (3 with geometry), errors 0"), std::string::npos) << stats.output;
+  // 30 vectors per photometric sample (10 methods x 3 data types), 10 for the plain image.
+  EXPECT_NE(stats.output.find("features              100"), std::string::npos) << stats.output;
+  EXPECT_NE(stats.output.find("gabor/albedo                    4"), std::string::npos) << stats.output;
+  EXPECT_NE(stats.output.find("normal                          3"), std::string::npos) << stats.output;
+  EXPECT_NE(stats.output.find("albedo_linear                   4"), std::string::npos) << stats.output;
+  EXPECT_EQ(Tool("textile-store stats --db " + (*tmp_ / "absent").string()).exit_code, 2);
+}
+
+TEST_F(TextileStore, VerifyPassesThenNamesTheSamplesOfCorruptedRecords) {
+  const auto ok = Tool("textile-store verify --db " + (*tmp_ / "db").string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output << err_;
+  EXPECT_NE(ok.output.find("verify: OK"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("4 samples"), std::string::npos) << ok.output;
+
+  // A copy of the (closed) store with one map record overwritten by bytes that are no Map and one
+  // feature record deleted, written through RocksDB itself.
+  const fs::path bad = *tmp_ / "db_corrupt";
+  fs::copy(*tmp_ / "db", bad, fs::copy_options::recursive);
+  {
+    rocksdb::Options options;
+    std::vector<std::string> names;
+    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, bad.string(), &names).ok());
+    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
+    for (const auto& name : names) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
+    std::vector<rocksdb::ColumnFamilyHandle*> handles;
+    rocksdb::DB* raw = nullptr;
+    ASSERT_TRUE(rocksdb::DB::Open(options, bad.string(), descriptors, &handles, &raw).ok());
+    std::unique_ptr<rocksdb::DB> db(raw);
+    rocksdb::ColumnFamilyHandle *maps = nullptr, *features = nullptr;
+    for (auto* h : handles) {
+      if (h->GetName() == "maps") maps = h;
+      if (h->GetName() == "features") features = h;
+    }
+    ASSERT_TRUE(db->Put({}, maps, "s001/normal", "\xff\xff\xff\xff not a Map").ok());
+    ASSERT_TRUE(db->Delete({}, features, "gabor/albedo/s002").ok());
+    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
+  }
+  const auto failed = Tool("textile-store verify --db " + bad.string());
+  EXPECT_EQ(failed.exit_code, 1) << failed.output << err_;
+  EXPECT_NE(failed.output.find("sample 's001': map record 's001/normal' does not parse"),
+            std::string::npos)
+      << failed.output;
+  EXPECT_NE(failed.output.find("sample 's002': record 'gabor/albedo/s002' is missing"),
+            std::string::npos)
+      << failed.output;
+  EXPECT_NE(failed.output.find("FAILED: 2 problems in 2 samples"), std::string::npos) << failed.output;
+  EXPECT_EQ(failed.output.find("'s000'"), std::string::npos) << failed.output;
+  // The export of the broken sample fails naming it; the others still export.
+  const auto exported = Tool("textile-store export --db " + bad.string() + " --out " +
+                             (*tmp_ / "export_corrupt").string());
+  EXPECT_EQ(exported.exit_code, 1) << exported.output;
+  EXPECT_NE(err_.find("s001/normal"), std::string::npos) << err_;
+  EXPECT_TRUE(fs::exists(*tmp_ / "export_corrupt" / "s000" / "normal.npy"));
+  EXPECT_FALSE(fs::exists(*tmp_ / "export_corrupt" / "s001"));
+}
+
+TEST_F(TextileStore, AStoreWithoutFloatMapsIsRefusedNamingWhatIsMissing) {
+  const fs::path db = *tmp_ / "db_gpu_only";
+  ASSERT_EQ(Index(db, "--no-float-maps"), 0);
+  const auto exported = Tool("textile-store export --db " + db.string() + " --out " +
+                             (*tmp_ / "export_gpu_only").string() + " --id s000");
+  EXPECT_EQ(exported.exit_code, 1);
+  EXPECT_NE(err_.find("sample 's000': the store holds no 'mask', 'albedo_linear', 'normal', "
+                      "'height' map records"),
+            std::string::npos)
+      << err_;
+  EXPECT_FALSE(fs::exists(*tmp_ / "export_gpu_only" / "s000"));
+  const auto verified = Tool("textile-store verify --db " + db.string());
+  EXPECT_EQ(verified.exit_code, 0) << verified.output;  // complete, just not exportable
+  EXPECT_NE(verified.output.find("4 samples have no float maps"), std::string::npos) << verified.output;
+  EXPECT_EQ(Tool("textile-store export --db " + db.string() + " --out " +
+                 (*tmp_ / "export_gpu_only").string() + " --id nope").exit_code, 1);
+  EXPECT_NE(err_.find("no sample 'nope'"), std::string::npos) << err_;
+}
+
+}  // namespace
+}  // namespace textile
