@@ -150,7 +150,6 @@ class Verifier {
   explicit Verifier(const store::FeatureStore& store) : store_(store) {}
 
   int Run() {
-    std::map<std::string, std::string> owner;  // map or feature key -> sample id
     store_.ForEach(store::kSamplesCf, [&](std::string_view key, std::string_view value) {
       const std::string id(key);
       proto::SampleMeta meta;
@@ -160,10 +159,10 @@ class Verifier {
       if (meta.width() <= 0 || meta.height() <= 0) return Problem(id, "SampleMeta has no size");
       std::set<std::string> kinds;
       for (const auto& k : meta.map_keys()) {
-        owner[k] = id;
+        owner_[k] = id;
         kinds.insert(k.substr(k.rfind('/') + 1));
       }
-      for (const auto& k : meta.feature_keys()) owner[k] = id;
+      for (const auto& k : meta.feature_keys()) owner_[k] = id;
       for (const auto& kind : store::GpuMapKinds())
         if (!kinds.count(kind)) Problem(id, "no '" + kind + "' map");
       // The float maps and mask: all (exportable) or none (--no-float-maps, older stores).
@@ -176,46 +175,31 @@ class Verifier {
       if (meta.feature_keys().empty()) Problem(id, "no feature vectors");
       metas_[id] = std::move(meta);
     });
-    std::set<std::string> seen;
-    store_.ForEach(store::kMapsCf, [&](std::string_view key, std::string_view value) {
-      const std::string k(key);
-      const auto it = owner.find(k);
-      if (it == owner.end()) return Orphan("maps", k);
-      seen.insert(k);
-      ++maps_;
-      proto::Map map;
-      if (!map.ParseFromArray(value.data(), static_cast<int>(value.size())))
-        return Problem(it->second, "map record '" + k + "' does not parse");
-      if (store::MapKey(it->second, map.kind()) != k)
-        return Problem(it->second, "map record '" + k + "' holds kind '" + map.kind() + "'");
+    CheckRecords<proto::Map>(store::kMapsCf, "map", &maps_, [&](const std::string& id,
+                                                               const std::string& k,
+                                                               const proto::Map& map) {
+      if (store::MapKey(id, map.kind()) != k)
+        return Problem(id, "map record '" + k + "' holds kind '" + map.kind() + "'");
       try {
-        store::DecodeSampleMap(metas_.at(it->second), map);
+        store::DecodeSampleMap(metas_.at(id), map);
       } catch (const std::exception& e) {
-        Problem(it->second, "map record '" + k + "': " + e.what());
+        Problem(id, "map record '" + k + "': " + e.what());
       }
     });
-    store_.ForEach(store::kFeaturesCf, [&](std::string_view key, std::string_view value) {
-      const std::string k(key);
-      const auto it = owner.find(k);
-      if (it == owner.end()) return Orphan("features", k);
-      seen.insert(k);
-      ++features_;
-      proto::FeatureVector f;
-      if (!f.ParseFromArray(value.data(), static_cast<int>(value.size())))
-        return Problem(it->second, "feature record '" + k + "' does not parse");
+    CheckRecords<proto::FeatureVector>(store::kFeaturesCf, "feature", &features_, [&](
+        const std::string& id, const std::string& k, const proto::FeatureVector& f) {
       if (store::FeatureKey(f.method(), f.data(), f.sample_id()) != k)
-        return Problem(it->second, "feature record '" + k + "' holds " + f.method() + "/" +
-                                       f.data() + " of sample '" + f.sample_id() + "'");
-      if (f.values().empty()) return Problem(it->second, "feature record '" + k + "' is empty");
+        return Problem(id, "feature record '" + k + "' holds " + f.method() + "/" + f.data() +
+                               " of sample '" + f.sample_id() + "'");
+      if (f.values().empty()) return Problem(id, "feature record '" + k + "' is empty");
       for (float v : f.values())
-        if (!std::isfinite(v)) return Problem(it->second, "feature record '" + k + "' holds " + std::to_string(v));
+        if (!std::isfinite(v)) return Problem(id, "feature record '" + k + "' holds " + std::to_string(v));
       for (const auto& part : f.parts())
         if (part.offset() < 0 || part.size() <= 0 || part.offset() + part.size() > f.values_size())
-          return Problem(it->second, "feature record '" + k + "': part " + part.method() +
-                                         " outside the vector");
+          return Problem(id, "feature record '" + k + "': part " + part.method() + " outside the vector");
     });
-    for (const auto& [k, id] : owner)
-      if (!seen.count(k)) Problem(id, "record '" + k + "' is missing");
+    for (const auto& [k, id] : owner_)
+      if (!seen_.count(k)) Problem(id, "record '" + k + "' is missing");
 
     if (problems_.empty()) {
       std::printf("verify: OK: %s, %zu samples, %lld map and %lld feature records decode\n",
@@ -234,17 +218,35 @@ class Verifier {
   }
 
  private:
+  // Every record of `cf`: one owned by no sample is an orphan; an owned one must parse as a
+  // Message and pass check(sample id, key, message).
+  template <typename Message, typename Check>
+  void CheckRecords(std::string_view cf, const char* what, int64_t* count, const Check& check) {
+    store_.ForEach(cf, [&](std::string_view key, std::string_view value) {
+      const std::string k(key);
+      const auto it = owner_.find(k);
+      if (it == owner_.end()) return Orphan(cf, k);
+      seen_.insert(k);
+      ++*count;
+      Message message;
+      if (!message.ParseFromArray(value.data(), static_cast<int>(value.size())))
+        return Problem(it->second, std::string(what) + " record '" + k + "' does not parse");
+      check(it->second, k, message);
+    });
+  }
   void Problem(const std::string& id, const std::string& what) {
     bad_samples_.insert(id);
     problems_.push_back("sample '" + id + "': " + what);
   }
-  void Orphan(const char* cf, const std::string& key) {
+  void Orphan(std::string_view cf, const std::string& key) {
     ++orphans_;
     problems_.push_back(std::string(cf) + " record '" + key + "' belongs to no sample");
   }
 
   const store::FeatureStore& store_;
   std::map<std::string, proto::SampleMeta> metas_;
+  std::map<std::string, std::string> owner_;  // map or feature key -> sample id
+  std::set<std::string> seen_;
   std::vector<std::string> problems_;
   std::set<std::string> bad_samples_;
   size_t orphans_ = 0, without_float_maps_ = 0;
