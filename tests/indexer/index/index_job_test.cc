@@ -17,6 +17,7 @@
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "indexer/store/surface_records.h"
 #include "tests/testing/mpi_test_util.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -425,7 +426,9 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   EXPECT_TRUE(a == b);
   size_t features = 0;
   for (const auto& [key, value] : b) features += key.rfind("features/", 0) == 0;
-  EXPECT_EQ(features, a.size() - kCrashSamples * 3);  // per sample: 1 meta + 2 maps + its features
+  // Per sample: 1 meta + its maps (GPU maps, mask and float maps) + its features.
+  const size_t maps = store::GpuMapKinds().size() + store::SourceMapKinds(true).size();
+  EXPECT_EQ(features, a.size() - kCrashSamples * (1 + maps));
 }
 
 }  // namespace
