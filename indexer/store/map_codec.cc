@@ -47,11 +47,7 @@ cv::Mat CopyDense(const proto::Map& map, int type) {
 
 }  // namespace
 
-MapEncoding ParseMapEncoding(const std::string& name) {
-  if (name == "png") return MapEncoding::kPng;
-  if (name == "raw") return MapEncoding::kRaw;
-  throw std::invalid_argument("unknown map encoding '" + name + "' (expected png or raw)");
-}
+MapEncoding ParseMapEncoding(const std::string& name) { return kMapEncodingNames.Parse(name); }
 
 proto::Map EncodeMap(const cv::Mat& image, const std::string& kind, MapEncoding encoding) {
   if (image.type() != CV_8UC4 && image.type() != CV_8UC1)

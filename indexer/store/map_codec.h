@@ -4,12 +4,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "proto/textile.pb.h"
 
 namespace textile::store {
 
 enum class MapEncoding { kPng, kRaw };
-MapEncoding ParseMapEncoding(const std::string& name);  // "png" | "raw"
+inline constexpr auto kMapEncodingNames =
+    MakeEnumNames<MapEncoding>("map encoding", {{MapEncoding::kPng, "png"}, {MapEncoding::kRaw, "raw"}});
+MapEncoding ParseMapEncoding(const std::string& name);  // kMapEncodingNames; throws
 
 // Packs an 8-bit image as a Map: CV_8UC4 in R, G, B, A order (the store::GpuMaps layout) or
 // CV_8UC1 (the mask), row 0 at the top; PNG (lossless, what a renderer decodes straight into a

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/progress_reporter.h"
 #include "indexer/core/timing.h"
 #include "indexer/io/surface_io.h"
 #include "indexer/store/feature_store.h"
@@ -43,21 +44,20 @@ int Export(const std::string& db, const fs::path& out, std::vector<std::string> 
     for (const auto& meta : store->ListSamples()) ids.push_back(meta.id());
   int failed = 0;
   const auto start = SteadyClock::now();
-  auto last_progress = start;
-  for (size_t i = 0; i < ids.size(); ++i) {
+  ProgressReporter progress("textile-store export", static_cast<int64_t>(ids.size()));
+  for (const std::string& id : ids) {
+    bool ok = true;
     try {
-      io::WriteSurface(store::LoadSurface(*store, ids[i]), out / ids[i]);
+      io::WriteSurface(store::LoadSurface(*store, id), out / id);
     } catch (const std::exception& e) {
+      ok = false;
       ++failed;
       std::fprintf(stderr, "textile-store: error: %s\n", e.what());
     }
-    if (MsSince(last_progress) > 1000 && i + 1 < ids.size()) {  // long exports: once a second
-      last_progress = SteadyClock::now();
-      const double rate = (i + 1) / (MsSince(start) / 1000);
-      std::fprintf(stderr, "textile-store: %zu/%zu samples, %.1f samples/s, ETA %.0f s, %d failed\n",
-                   i + 1, ids.size(), rate, (ids.size() - i - 1) / rate, failed);
-    }
+    progress.Add(!ok);
+    progress.MaybePrint();
   }
+  if (ids.size() > 1) progress.PrintNow();
   std::printf("textile-store: exported %zu of %zu samples to %s in %.1f s, %d failed\n",
               ids.size() - failed, ids.size(), out.c_str(), MsSince(start) / 1000, failed);
   return failed ? kExitProblems : kExitOk;

@@ -107,7 +107,7 @@ TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
   for (const std::string id : {"s001", "photo"}) {
     const fs::path reconstructed = *tmp_ / "reconstruct" / id, exported = *tmp_ / ("export_" + id);
     ASSERT_EQ(Tool("textile-reconstruct " + SamplePath(id).string() + " --out " +
-                   reconstructed.string() + " --id " + id + " --method robust").exit_code, 0)
+                   reconstructed.string() + " --id " + id + " --ps-method robust").exit_code, 0)
         << err_;
     ASSERT_EQ(Tool("textile-store export --db " + db.string() + " --out " + exported.string() +
                    " --id " + id).exit_code, 0)
@@ -120,7 +120,7 @@ TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
   // Every sample: the same directories as textile-reconstruct --list.
   const fs::path listed = *tmp_ / "reconstruct_list", exported = *tmp_ / "export_all";
   ASSERT_EQ(Tool("textile-reconstruct --list " + catalogue_.manifest.string() + " --out " +
-                 listed.string() + " --method robust").exit_code, 0)
+                 listed.string() + " --ps-method robust").exit_code, 0)
       << err_;
   const auto all = Tool("textile-store export --db " + db.string() + " --out " + exported.string());
   ASSERT_EQ(all.exit_code, 0) << err_;
