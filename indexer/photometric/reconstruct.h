@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,10 +27,18 @@ struct ReconstructReport {
   double integrate_ms = 0;
 };
 
-// Photometric stereo, gradients (textile::NormalsToGradients, core/surface.h) and integration:
-// the full SPEC §1 surface. An albedo-only sample
-// gives a surface with its image as albedo and has_geometry = false.
+// Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample
+// gives a surface with its image as albedo and has_geometry = false. Throws ReconstructError.
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report = nullptr);
+
+// The surface-building step of every reconstruction (Reconstruct, and DistributedReconstruct on
+// rank 0): gradients from the solve's normals (textile::NormalsToGradients, core/surface.h), the
+// height from `solve_height` up to a constant (SolveHeight, or the slab-parallel FFTW-MPI solve),
+// then the zero level (SetZeroLevel); `report`, when given, gets the solve's figures (not the
+// timings).
+using HeightSolver = std::function<cv::Mat(const cv::Mat& p, const cv::Mat& q)>;
+Surface BuildSurface(const std::string& id, int lights, PsResult ps,
+                     const HeightSolver& solve_height, ReconstructReport* report = nullptr);
 
 }  // namespace textile::photometric

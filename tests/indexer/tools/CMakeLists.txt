@@ -5,6 +5,6 @@ add_dependencies(tools_reconstruct_flags_test textile-reconstruct textile-featur
 
 # textile-store on a real store (textile-index under mpirun, RocksDB on disk).
 textile_add_test(NAME textile_store_test SRCS textile_store_test.cc
-  DEPS textile::store textile::testing opencv_imgcodecs opencv_imgproc RocksDB::rocksdb-shared)
-target_compile_definitions(textile_store_test PRIVATE TEXTILE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  DEPS textile::store textile::io textile::testing opencv_imgcodecs opencv_imgproc RocksDB::rocksdb-shared)
+target_compile_definitions(textile_store_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
 add_dependencies(textile_store_test textile-index textile-store textile-reconstruct)

@@ -15,6 +15,7 @@
 
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
+#include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
@@ -22,9 +23,9 @@
 namespace textile {
 namespace {
 namespace fs = std::filesystem;
-using index::testing::MpiRun;
+using Args = std::vector<std::string>;
 
-const std::string kBin = std::string(TEXTILE_BINARY_DIR) + "/bin/";
+std::string Bin(const std::string& tool) { return std::string(TEXTILE_BINARY_DIR) + "/bin/" + tool; }
 
 std::string Read(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -58,7 +59,7 @@ class TextileStore : public ::testing::Test {
   // One catalogue (three photometric samples and a plain image) indexed once for the suite.
   static void SetUpTestSuite() {
     tmp_ = std::make_unique<testing::TempDir>("textile_store_tool");
-    catalogue_ = index::testing::WriteCatalogue(*tmp_ / "cat", 3, 32, 40);
+    catalogue_ = testing::WriteCatalogue(*tmp_ / "cat", 3, 32, 40);
     cv::Mat photo(24, 20, CV_8UC3);
     cv::randu(photo, 0, 255);
     cv::imwrite((catalogue_.root / "samples" / "photo.png").string(), photo);
@@ -66,52 +67,51 @@ class TextileStore : public ::testing::Test {
         << R"({"id": "photo", "path": "samples/photo.png", "class": "c9"})" << "\n";
     ids_ = catalogue_.ids;
     ids_.push_back("photo");
-    index_rc_ = Index(*tmp_ / "db", "");
+    index_ = Index(*tmp_ / "db", {});
   }
   static void TearDownTestSuite() { tmp_.reset(); }
 
-  static int Index(const fs::path& db, const std::string& flags) {
-    return index::testing::Run(MpiRun(2) + kBin + "textile-index --catalogue " + catalogue_.manifest.string() +
-               " --db " + db.string() + " --ps-method robust " + flags)
-        .exit_code;
+  static testing::CommandResult Index(const fs::path& db, const Args& flags) {
+    Args program = {Bin("textile-index"), "--catalogue", catalogue_.manifest.string(), "--db",
+                    db.string(), "--ps-method", "robust"};
+    program.insert(program.end(), flags.begin(), flags.end());
+    return testing::RunCommand(testing::MpiRun(2, program));
   }
   static fs::path SamplePath(const std::string& id) {
     return id == "photo" ? catalogue_.root / "samples" / "photo.png" : catalogue_.root / "samples" / id;
   }
-  void SetUp() override { ASSERT_EQ(index_rc_, 0) << "textile-index failed"; }
+  void SetUp() override { ASSERT_TRUE(testing::ExitedWith(index_, 0)) << "textile-index"; }
 
-  // Runs a tool; stderr lands in err_.
-  index::testing::CommandResult Tool(const std::string& args) {
-    const fs::path err = *tmp_ / "stderr.txt";
-    auto result = index::testing::Run(kBin + args, err.string());
-    err_ = Read(err);
-    return result;
+  // Runs build/bin/TOOL with the arguments.
+  static testing::CommandResult Tool(const std::string& tool, const Args& args) {
+    Args argv = {Bin(tool)};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return testing::RunCommand(argv);
   }
 
   static std::unique_ptr<testing::TempDir> tmp_;
-  static index::testing::TestCatalogue catalogue_;
+  static testing::TestCatalogue catalogue_;
   static std::vector<std::string> ids_;
-  static int index_rc_;
-  std::string err_;
+  static testing::CommandResult index_;
 };
 std::unique_ptr<testing::TempDir> TextileStore::tmp_;
-index::testing::TestCatalogue TextileStore::catalogue_;
+testing::TestCatalogue TextileStore::catalogue_;
 std::vector<std::string> TextileStore::ids_;
-int TextileStore::index_rc_ = -1;
+testing::CommandResult TextileStore::index_;
 
 // One test per ctest process costs one textile-index run each, so the checks of the one good
 // store share a test.
 TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
-  const fs::path db = *tmp_ / "db";
+  const std::string db = (*tmp_ / "db").string();
   // One sample with --id: OUT/<id>/ and nothing else.
   for (const std::string id : {"s001", "photo"}) {
     const fs::path reconstructed = *tmp_ / "reconstruct" / id, exported = *tmp_ / ("export_" + id);
-    ASSERT_EQ(Tool("textile-reconstruct " + SamplePath(id).string() + " --out " +
-                   reconstructed.string() + " --id " + id + " --ps-method robust").exit_code, 0)
-        << err_;
-    ASSERT_EQ(Tool("textile-store export --db " + db.string() + " --out " + exported.string() +
-                   " --id " + id).exit_code, 0)
-        << err_;
+    ASSERT_TRUE(testing::ExitedWith(
+        Tool("textile-reconstruct", {SamplePath(id).string(), "--out", reconstructed.string(),
+                                     "--id", id, "--ps-method", "robust"}),
+        0));
+    ASSERT_TRUE(testing::ExitedWith(
+        Tool("textile-store", {"export", "--db", db, "--out", exported.string(), "--id", id}), 0));
     EXPECT_EQ(Files(exported), 1u);
     EXPECT_EQ(Differences(reconstructed, exported / id), "") << id;
     EXPECT_EQ(Files(exported / id), id == "photo" ? 5u : 10u);  // albedo-only: no geometry files
@@ -119,12 +119,13 @@ TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
 
   // Every sample: the same directories as textile-reconstruct --list.
   const fs::path listed = *tmp_ / "reconstruct_list", exported = *tmp_ / "export_all";
-  ASSERT_EQ(Tool("textile-reconstruct --list " + catalogue_.manifest.string() + " --out " +
-                 listed.string() + " --ps-method robust").exit_code, 0)
-      << err_;
-  const auto all = Tool("textile-store export --db " + db.string() + " --out " + exported.string());
-  ASSERT_EQ(all.exit_code, 0) << err_;
-  EXPECT_NE(all.output.find("exported 4 of 4 samples"), std::string::npos) << all.output;
+  ASSERT_TRUE(testing::ExitedWith(
+      Tool("textile-reconstruct", {"--list", catalogue_.manifest.string(), "--out", listed.string(),
+                                   "--ps-method", "robust"}),
+      0));
+  const auto all = Tool("textile-store", {"export", "--db", db, "--out", exported.string()});
+  ASSERT_TRUE(testing::ExitedWith(all, 0));
+  EXPECT_NE(all.out.find("exported 4 of 4 samples"), std::string::npos) << all.out;
   EXPECT_EQ(Differences(listed, exported, {"summary.json"}), "");
   for (const auto& id : ids_) EXPECT_EQ(Differences(listed / id, exported / id), "") << id;
 
@@ -141,22 +142,22 @@ TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
     EXPECT_EQ(cv::norm(store::DecodeMap(*map), png, cv::NORM_INF), 0) << kind;
   }
 
-  const auto stats = Tool("textile-store stats --db " + db.string());
-  ASSERT_EQ(stats.exit_code, 0) << err_;
-  EXPECT_NE(stats.output.find("samples 4 (3 with geometry), errors 0"), std::string::npos) << stats.output;
+  const auto stats = Tool("textile-store", {"stats", "--db", db});
+  ASSERT_TRUE(testing::ExitedWith(stats, 0));
+  EXPECT_NE(stats.out.find("samples 4 (3 with geometry), errors 0"), std::string::npos) << stats.out;
   // 30 vectors per photometric sample (10 methods x 3 data types), 10 for the plain image.
-  EXPECT_NE(stats.output.find("features              100"), std::string::npos) << stats.output;
-  EXPECT_NE(stats.output.find("gabor/albedo                    4"), std::string::npos) << stats.output;
-  EXPECT_NE(stats.output.find("normal                          3"), std::string::npos) << stats.output;
-  EXPECT_NE(stats.output.find("albedo_linear                   4"), std::string::npos) << stats.output;
-  EXPECT_EQ(Tool("textile-store stats --db " + (*tmp_ / "absent").string()).exit_code, 2);
+  EXPECT_NE(stats.out.find("features              100"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("gabor/albedo                    4"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("normal                          3"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("albedo_linear                   4"), std::string::npos) << stats.out;
+  EXPECT_TRUE(testing::ExitedWith(Tool("textile-store", {"stats", "--db", (*tmp_ / "absent").string()}), 2));
 }
 
 TEST_F(TextileStore, VerifyPassesThenNamesTheSamplesOfCorruptedRecords) {
-  const auto ok = Tool("textile-store verify --db " + (*tmp_ / "db").string());
-  EXPECT_EQ(ok.exit_code, 0) << ok.output << err_;
-  EXPECT_NE(ok.output.find("verify: OK"), std::string::npos) << ok.output;
-  EXPECT_NE(ok.output.find("4 samples"), std::string::npos) << ok.output;
+  const auto ok = Tool("textile-store", {"verify", "--db", (*tmp_ / "db").string()});
+  EXPECT_TRUE(testing::ExitedWith(ok, 0)) << ok.out;
+  EXPECT_NE(ok.out.find("verify: OK"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("4 samples"), std::string::npos) << ok.out;
 
   // A copy of the (closed) store with one map record overwritten by bytes that are no Map and one
   // feature record deleted, written through RocksDB itself.
@@ -181,42 +182,41 @@ TEST_F(TextileStore, VerifyPassesThenNamesTheSamplesOfCorruptedRecords) {
     ASSERT_TRUE(db->Delete({}, features, "gabor/albedo/s002").ok());
     for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
   }
-  const auto failed = Tool("textile-store verify --db " + bad.string());
-  EXPECT_EQ(failed.exit_code, 1) << failed.output << err_;
-  EXPECT_NE(failed.output.find("sample 's001': map record 's001/normal' does not parse"),
+  const auto failed = Tool("textile-store", {"verify", "--db", bad.string()});
+  EXPECT_TRUE(testing::ExitedWith(failed, 1)) << failed.out;
+  EXPECT_NE(failed.out.find("sample 's001': map record 's001/normal' does not parse"),
             std::string::npos)
-      << failed.output;
-  EXPECT_NE(failed.output.find("sample 's002': record 'gabor/albedo/s002' is missing"),
+      << failed.out;
+  EXPECT_NE(failed.out.find("sample 's002': record 'gabor/albedo/s002' is missing"),
             std::string::npos)
-      << failed.output;
-  EXPECT_NE(failed.output.find("FAILED: 2 problems in 2 samples"), std::string::npos) << failed.output;
-  EXPECT_EQ(failed.output.find("'s000'"), std::string::npos) << failed.output;
+      << failed.out;
+  EXPECT_NE(failed.out.find("FAILED: 2 problems in 2 samples"), std::string::npos) << failed.out;
+  EXPECT_EQ(failed.out.find("'s000'"), std::string::npos) << failed.out;
   // The export of the broken sample fails naming it; the others still export.
-  const auto exported = Tool("textile-store export --db " + bad.string() + " --out " +
-                             (*tmp_ / "export_corrupt").string());
-  EXPECT_EQ(exported.exit_code, 1) << exported.output;
-  EXPECT_NE(err_.find("s001/normal"), std::string::npos) << err_;
+  const auto exported =
+      Tool("textile-store", {"export", "--db", bad.string(), "--out", (*tmp_ / "export_corrupt").string()});
+  EXPECT_TRUE(testing::ExitedWith(exported, 1)) << exported.out;
+  EXPECT_NE(exported.err.find("s001/normal"), std::string::npos) << exported.err;
   EXPECT_TRUE(fs::exists(*tmp_ / "export_corrupt" / "s000" / "normal.npy"));
   EXPECT_FALSE(fs::exists(*tmp_ / "export_corrupt" / "s001"));
 }
 
 TEST_F(TextileStore, AStoreWithoutFloatMapsIsRefusedNamingWhatIsMissing) {
-  const fs::path db = *tmp_ / "db_gpu_only";
-  ASSERT_EQ(Index(db, "--no-float-maps"), 0);
-  const auto exported = Tool("textile-store export --db " + db.string() + " --out " +
-                             (*tmp_ / "export_gpu_only").string() + " --id s000");
-  EXPECT_EQ(exported.exit_code, 1);
-  EXPECT_NE(err_.find("sample 's000': the store holds no 'mask', 'albedo_linear', 'normal', "
-                      "'height' map records"),
+  const std::string db = (*tmp_ / "db_gpu_only").string(), out = (*tmp_ / "export_gpu_only").string();
+  ASSERT_TRUE(testing::ExitedWith(Index(db, {"--no-float-maps"}), 0));
+  const auto exported = Tool("textile-store", {"export", "--db", db, "--out", out, "--id", "s000"});
+  EXPECT_TRUE(testing::ExitedWith(exported, 1));
+  EXPECT_NE(exported.err.find("sample 's000': the store holds no 'mask', 'albedo_linear', 'normal', "
+                              "'height' map records"),
             std::string::npos)
-      << err_;
-  EXPECT_FALSE(fs::exists(*tmp_ / "export_gpu_only" / "s000"));
-  const auto verified = Tool("textile-store verify --db " + db.string());
-  EXPECT_EQ(verified.exit_code, 0) << verified.output;  // complete, just not exportable
-  EXPECT_NE(verified.output.find("4 samples have no float maps"), std::string::npos) << verified.output;
-  EXPECT_EQ(Tool("textile-store export --db " + db.string() + " --out " +
-                 (*tmp_ / "export_gpu_only").string() + " --id nope").exit_code, 1);
-  EXPECT_NE(err_.find("no sample 'nope'"), std::string::npos) << err_;
+      << exported.err;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "s000"));
+  const auto verified = Tool("textile-store", {"verify", "--db", db});
+  EXPECT_TRUE(testing::ExitedWith(verified, 0)) << verified.out;  // complete, just not exportable
+  EXPECT_NE(verified.out.find("4 samples have no float maps"), std::string::npos) << verified.out;
+  const auto absent = Tool("textile-store", {"export", "--db", db, "--out", out, "--id", "nope"});
+  EXPECT_TRUE(testing::ExitedWith(absent, 1));
+  EXPECT_NE(absent.err.find("no sample 'nope'"), std::string::npos) << absent.err;
 }
 
 }  // namespace
