@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace textile::features {
 namespace {
@@ -26,6 +27,24 @@ double NumberField(const nlohmann::json& j, const char* key) {
   if (!v.is_number() || !std::isfinite(v.get<double>()))
     throw std::invalid_argument(std::string("\"") + key + "\" must be a number, not " + v.dump());
   return v.get<double>();
+}
+
+// An array of finite numbers that fit T: get<std::vector<float>>() alone would take `true` as 1
+// and 1e300 as inf.
+template <typename T>
+std::vector<T> NumberArray(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& a = j.at(key);
+  if (!a.is_array()) throw std::invalid_argument(std::string("\"") + key + "\" must be an array");
+  std::vector<T> out;
+  out.reserve(a.size());
+  for (const nlohmann::json& v : a) {
+    const double d = v.is_number() ? v.get<double>() : NAN;
+    if (!std::isfinite(d) || !std::isfinite(static_cast<T>(d)))
+      throw std::invalid_argument(std::string("\"") + key + "\" holds " + v.dump() +
+                                  ", not a finite number");
+    out.push_back(static_cast<T>(d));
+  }
+  return out;
 }
 
 }  // namespace
@@ -69,7 +88,7 @@ FeatureVector FromJson(const nlohmann::json& j) {
   v.id = j.at("id").get<std::string>();
   v.data = ParseDataType(j.at("data").get<std::string>());
   v.method = ParseMethod(j.at("method").get<std::string>());
-  v.values = j.at("vector").get<std::vector<float>>();
+  v.values = NumberArray<float>(j, "vector");
   v.axis = j.contains("orientation_axis") ? AxisFromJson(j["orientation_axis"]) : std::nullopt;
   if (j.contains("parts")) {
     for (const auto& p : j["parts"]) {
@@ -84,7 +103,7 @@ FeatureVector FromJson(const nlohmann::json& j) {
       throw std::invalid_argument("feature vector part outside the vector");
     }
   }
-  if (j.contains("raw")) v.raw = j["raw"].get<std::vector<double>>();
+  if (j.contains("raw")) v.raw = NumberArray<double>(j, "raw");
   return v;
 }
 

@@ -1,7 +1,9 @@
 #include "indexer/store/feature_store.h"
 
 #include <chrono>
+#include <cstdint>
 #include <set>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 #include <rocksdb/db.h>
@@ -87,7 +89,11 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     try {
       const auto j = nlohmann::json::parse(schema);
       format = j.at("format").get<std::string>();
-      version = j.at("version").get<int>();
+      // A JSON integer exactly: get<int>() alone would read 1.5 as version 1.
+      const nlohmann::json& v = j.at("version");
+      if (!v.is_number_integer() || v.get<int64_t>() != v.get<int>())
+        throw std::invalid_argument("version");
+      version = v.get<int>();
     } catch (const std::exception&) {
       throw StoreError("feature store " + dir.string() + ": unreadable schema key '" + schema + "'");
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -10,8 +11,6 @@
 
 namespace textile::synth {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Bilinear height at (row, col); wraps when periodic; *inside false when it leaves the image.
 double SampleHeight(const cv::Mat& h, double row, double col, bool periodic, bool* inside) {
@@ -47,7 +46,7 @@ double Specular(const RenderOptions& o, const cv::Vec3d& n, const cv::Vec3d& l) 
   // Torrance-Sparrow / Cook-Torrance: D Beckmann, G masking-shadowing, F Schlick (F0 = 1).
   const double m2 = o.roughness * o.roughness;
   const double nh2 = std::max(1e-12, nh * nh);
-  const double d = std::exp((nh2 - 1) / (nh2 * m2)) / (kPi * m2 * nh2 * nh2);
+  const double d = std::exp((nh2 - 1) / (nh2 * m2)) / (std::numbers::pi * m2 * nh2 * nh2);
   const double vh = std::max(1e-6, v.dot(half));
   const double g = std::min({1.0, 2 * nh * nv / vh, 2 * nh * nl / vh});
   return o.specular * d * g / (4 * nv);  // the radiance factor; times E in the caller

@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
 
 namespace textile::synth {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 int Mod(int a, int n) { return ((a % n) + n) % n; }
 
@@ -58,8 +57,8 @@ void CosSin(double deg, double* c, double* s) {
     *s = -1;
     return;
   }
-  *c = std::cos(deg * kPi / 180);
-  *s = std::sin(deg * kPi / 180);
+  *c = std::cos(deg * std::numbers::pi / 180);
+  *s = std::sin(deg * std::numbers::pi / 180);
 }
 
 }  // namespace
@@ -76,7 +75,7 @@ WovenSurface::WovenSurface(const TextileSpec& spec)
       yarns[k].offset = spec_.jitter * spacing * r(0);
       yarns[k].half_width = 0.5 * width * spacing * (1 + spec_.jitter * r(1));
       yarns[k].thickness = thickness * (1 + 2 * spec_.jitter * r(2));
-      yarns[k].phase = kPi * r(3);
+      yarns[k].phase = std::numbers::pi * r(3);
       yarns[k].dye = 0.75 * spec_.albedo_noise * r(4);
     }
     return yarns;
@@ -90,7 +89,7 @@ WovenSurface::WovenSurface(const TextileSpec& spec)
   for (const cv::Vec3f& c : spec_.warp_colours)
     mean += cv::Vec3d(c) / double(spec_.warp_colours.size());
   floor_albedo_ = 0.35 * mean;  // the darker ground seen through the gaps
-  twist_tan_ = std::tan(spec_.twist_angle_deg * kPi / 180);
+  twist_tan_ = std::tan(spec_.twist_angle_deg * std::numbers::pi / 180);
   // Streak lattices along a yarn count crossings and wrap with the textile's repeat.
   const cv::Size2d repeat = spec_.RepeatPixels();
   warp_along_period_ =
@@ -107,7 +106,7 @@ double WovenSurface::Crimp(int yarn, int cross_floor, double frac, bool warp) co
   const bool over1 =
       warp ? pattern_.WarpOnTop(yarn, cross_floor + 1) : !pattern_.WarpOnTop(cross_floor + 1, yarn);
   const double s0 = over0 ? 1.0 : -1.0, s1 = over1 ? 1.0 : -1.0;
-  return crimp_px_ * (s0 + (s1 - s0) * 0.5 * (1 - std::cos(kPi * frac)));
+  return crimp_px_ * (s0 + (s1 - s0) * 0.5 * (1 - std::cos(std::numbers::pi * frac)));
 }
 
 WovenSurface::Layer WovenSurface::YarnLayer(double across, double along, bool warp) const {
@@ -125,10 +124,12 @@ WovenSurface::Layer WovenSurface::YarnLayer(double across, double along, bool wa
     const double d = across - ((k + 0.5) * spacing_across + y.offset);
     const double a = d / y.half_width;
     if (std::abs(a) >= 1) continue;
-    const double profile = std::pow(std::cos(0.5 * kPi * a), spec_.profile_exponent);
+    const double profile = std::pow(std::cos(0.5 * std::numbers::pi * a), spec_.profile_exponent);
     const double ripple =
         spec_.twist_amplitude * y.thickness * profile *
-        std::cos(2 * kPi * spec_.twists_per_crossing * (along + d * twist_tan_) / spacing_along + y.phase);
+        std::cos(2 * std::numbers::pi * spec_.twists_per_crossing * (along + d * twist_tan_) /
+                     spacing_along +
+                 y.phase);
     // The tube rises from the ground at its edges to its crest, so heights stay continuous.
     const double crest = Crimp(k, crossing, t - crossing, warp) + y.thickness;
     const double h = floor_height_ + (crest - floor_height_) * profile + ripple;

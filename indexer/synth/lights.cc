@@ -1,6 +1,7 @@
 #include "indexer/synth/lights.h"
 
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,8 +13,6 @@ namespace textile::synth {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Shortest readable form of a number for messages ("90", "0.5").
 std::string Num(double v) {
   std::ostringstream out;
@@ -21,22 +20,10 @@ std::string Num(double v) {
   return out.str();
 }
 
-std::vector<std::string> Split(const std::string& text, char sep) {
-  std::vector<std::string> parts;
-  std::string part;
-  std::istringstream in(text);
-  while (std::getline(in, part, sep)) {
-    const auto b = part.find_first_not_of(" \t");
-    if (b == std::string::npos) continue;
-    parts.push_back(part.substr(b, part.find_last_not_of(" \t") - b + 1));
-  }
-  return parts;
-}
-
 // Parses exactly `n` comma-separated numbers.
 std::vector<double> Numbers(const std::string& entry, size_t n, const std::string& what) {
   std::vector<double> values;
-  for (const std::string& field : Split(entry, ',')) {
+  for (const std::string& field : SplitFields(entry, ',')) {
     const std::optional<double> v = ParseFiniteDouble(field);
     if (!v) throw std::invalid_argument(what + " '" + entry + "': '" + field + "' is not a number");
     values.push_back(*v);
@@ -55,7 +42,7 @@ Light LightFromTiltSlant(double tilt_deg, double slant_deg) {
                                 " deg is outside (0, 90): the light must be above the surface "
                                 "and off the camera axis");
   if (!std::isfinite(tilt_deg)) throw std::invalid_argument("tilt is not finite");
-  const double t = tilt_deg * kPi / 180, s = slant_deg * kPi / 180;
+  const double t = tilt_deg * std::numbers::pi / 180, s = slant_deg * std::numbers::pi / 180;
   Light light;
   light.direction = cv::Vec3d(std::cos(t) * std::sin(s), std::sin(t) * std::sin(s), std::cos(s));
   return light;
@@ -84,7 +71,7 @@ std::vector<Light> RingLights(int count, double slant_deg, double first_tilt_deg
 
 std::vector<Light> ParseTiltSlantList(const std::string& text) {
   std::vector<Light> lights;
-  for (const std::string& entry : Split(text, ';')) {
+  for (const std::string& entry : SplitFields(text, ';')) {
     const std::vector<double> ts = Numbers(entry, 2, "tilt,slant");
     lights.push_back(LightFromTiltSlant(ts[0], ts[1]));
   }
@@ -94,7 +81,7 @@ std::vector<Light> ParseTiltSlantList(const std::string& text) {
 
 std::vector<Light> ParseLightVectors(const std::string& text) {
   std::vector<Light> lights;
-  for (const std::string& entry : Split(text, ';')) {
+  for (const std::string& entry : SplitFields(text, ';')) {
     const std::vector<double> v = Numbers(entry, 3, "light vector");
     lights.push_back(LightFromVector(cv::Vec3d(v[0], v[1], v[2])));
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
 
 #include "indexer/core/photometric_sample.h"
@@ -12,8 +13,6 @@
 namespace textile::synth {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -45,8 +44,8 @@ nlohmann::json ToJson(const std::vector<Light>& lights) {
     const cv::Vec3d d = l.direction / cv::norm(l.direction);
     out.push_back({{"direction", {d[0], d[1], d[2]}},
                    {"intensity", {l.intensity[0], l.intensity[1], l.intensity[2]}},
-                   {"tilt_deg", std::atan2(d[1], d[0]) * 180 / kPi},
-                   {"slant_deg", std::acos(std::clamp(d[2], -1.0, 1.0)) * 180 / kPi}});
+                   {"tilt_deg", std::atan2(d[1], d[0]) * 180 / std::numbers::pi},
+                   {"slant_deg", std::acos(std::clamp(d[2], -1.0, 1.0)) * 180 / std::numbers::pi}});
   }
   return out;
 }

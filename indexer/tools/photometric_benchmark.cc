@@ -1,6 +1,9 @@
 // Per-stage cost of reconstruction (issue: reading, solve, integration for 512 x 512 with 3 and
 // 96 lights). One core: cv::setNumThreads(1). Run: build/bin/photometric_benchmark
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
@@ -45,7 +48,10 @@ PhotometricSample MakeSample(int lights, int size = 512) {
 void BM_Read(benchmark::State& state) {
   cv::setNumThreads(1);
   const PhotometricSample s = MakeSample(static_cast<int>(state.range(0)));
-  const fs::path dir = fs::temp_directory_path() / ("textile_bench_read_" + std::to_string(state.range(0)));
+  // Unique per process (another worktree's benchmark may run beside this one); removed below.
+  const fs::path dir = fs::temp_directory_path() / ("textile_bench_read_" +
+                                                    std::to_string(getpid()) + "_" +
+                                                    std::to_string(state.range(0)));
   io::WritePhotometricSample(dir, s);
   for (auto _ : state) benchmark::DoNotOptimize(io::ReadPhotometricSample(dir, "bench"));
   fs::remove_all(dir);

@@ -3,7 +3,6 @@
 
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,18 +18,6 @@
 namespace {
 
 using namespace textile::synth;
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  std::istringstream in(text);
-  while (std::getline(in, item, ',')) {
-    const auto b = item.find_first_not_of(" \t");
-    if (b == std::string::npos) continue;
-    out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
-  }
-  return out;
-}
 
 // "256" or "320x240" -> width, height.
 void ParseSize(const std::string& text, int* width, int* height) {
@@ -52,7 +39,7 @@ void ParseSize(const std::string& text, int* width, int* height) {
 
 std::vector<double> ParseRotations(const std::string& text) {
   std::vector<double> out;
-  for (const std::string& item : SplitList(text)) {
+  for (const std::string& item : textile::SplitFields(text, ',')) {
     const std::optional<double> v = textile::ParseFiniteDouble(item);
     if (!v) throw std::invalid_argument("--rotations: '" + item + "' is not a number of degrees");
     out.push_back(*v);
@@ -179,7 +166,7 @@ int main(int argc, char** argv) {
     if (!default_catalogue || given("--size")) ParseSize(size, &options.width, &options.height);
     if (given("--weaves")) {
       options.weaves.clear();
-      for (const std::string& name : SplitList(weaves_text))
+      for (const std::string& name : textile::SplitFields(weaves_text, ','))
         options.weaves.push_back(ParseWeave(name));
       if (options.weaves.empty()) throw std::invalid_argument("--weaves: empty list");
     }

@@ -17,5 +17,14 @@ TEST(ParseNumber, WholeTextOrNothing) {
     EXPECT_FALSE(ParseInt(bad)) << "'" << bad << "'";
 }
 
+TEST(SplitFields, TrimsAndDropsBlankFields) {
+  using Fields = std::vector<std::string>;
+  EXPECT_EQ(SplitFields("0, 30,60 ", ','), (Fields{"0", "30", "60"}));
+  EXPECT_EQ(SplitFields(" 0,45 ;; 90,30;", ';'), (Fields{"0,45", "90,30"}));
+  EXPECT_EQ(SplitFields("a,,\tb\t,", ','), (Fields{"a", "b"}));
+  EXPECT_TRUE(SplitFields("", ',').empty());
+  EXPECT_TRUE(SplitFields(" , ", ',').empty());
+}
+
 }  // namespace
 }  // namespace textile

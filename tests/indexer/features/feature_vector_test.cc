@@ -157,6 +157,26 @@ TEST(FeatureJson, RefusesNumbersThatAreNotExactlyIntegers) {
   EXPECT_THROW(FromJson(nlohmann::json::parse(text)), nlohmann::json::parse_error);
 }
 
+// Vector elements too: a boolean, a string or a number beyond float range is refused, not read
+// as 1, parsed or turned into inf.
+TEST(FeatureJson, RefusesVectorElementsThatAreNotFiniteNumbers) {
+  const nlohmann::json j = ToJson(Full()[0], /*with_raw=*/true);
+  EXPECT_EQ(FromJson(j).values, Full()[0].values);
+  for (const char* key : {"vector", "raw"})
+    for (const nlohmann::json& bad :
+         {nlohmann::json(true), nlohmann::json("0.5"), nlohmann::json(nullptr)}) {
+      nlohmann::json k = j;
+      k[key][1] = bad;
+      EXPECT_THROW(FromJson(k), std::invalid_argument) << key << " " << bad.dump();
+    }
+  nlohmann::json k = j;
+  k["vector"][1] = 1e300;  // a float vector: out of range
+  EXPECT_THROW(FromJson(k), std::invalid_argument);
+  k = j;
+  k["raw"][1] = 1e300;  // raw energies are doubles
+  EXPECT_EQ(FromJson(k).raw[1], 1e300);
+}
+
 TEST(FeatureJson, RejectsPartsOutsideTheVector) {
   nlohmann::json j = ToJson(Full()[0]);
   j["parts"] = {

@@ -14,6 +14,7 @@
 #include "indexer/features/ring.h"
 #include "indexer/features/schmid.h"
 #include "indexer/features/wedge.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::features {
 namespace {
@@ -115,8 +116,8 @@ TEST(FilterSet, CachedPerSize) {
 }
 
 TEST(FilterDrawing, OnePngPerBankWithDcInTheCentre) {
-  const auto dir = std::filesystem::temp_directory_path() / "textile_filter_drawing";
-  const auto written = DrawFilterBanks(dir, 64);
+  const testing::TempDir dir("filter_drawing");
+  const auto written = DrawFilterBanks(dir.path(), 64);
   EXPECT_EQ(written.size(), 8u);
   for (const auto& p : written) EXPECT_FALSE(cv::imread(p.string()).empty()) << p;
   // Ring bank: the r_c = 0 ring is brightest at DC (centre); wedge: DC is 0.
@@ -127,7 +128,6 @@ TEST(FilterDrawing, OnePngPerBankWithDcInTheCentre) {
   // Gabor orientation 0 lobes lie on the u axis (centre row), the 3/4-Nyquist band at x = 32 + 24.
   const cv::Mat gabor = FilterBankImage(Method::kGabor, 64);
   EXPECT_NEAR(gabor.at<double>(32, 56), 1.0, 0.02);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

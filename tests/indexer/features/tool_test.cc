@@ -13,6 +13,7 @@
 #include "indexer/photometric/surface_from_path.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/procedural_texture.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::features {
 namespace {
@@ -23,7 +24,6 @@ const fs::path kTool = fs::path(TEXTILE_BINARY_DIR) / "bin" / "textile-features"
 class Tool : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("textile_features_tool_" + std::to_string(::getpid()));
     fs::create_directories(dir_ / "maps");
     const Surface s = testing::RenderTexture(testing::RandomTexture(4), 48, 40, 0, "maps");
     io::WriteNpy(dir_ / "maps" / "albedo.npy", s.albedo);
@@ -33,7 +33,6 @@ class Tool : public ::testing::Test {
     cv::imwrite((dir_ / "photo.png").string(), bgr);
     std::ofstream(dir_ / "broken.png") << "not a png";
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // The exit status; a crash (signal) or a hang fails the test whatever status it expects.
   int Run(const std::string& args) {
@@ -52,7 +51,8 @@ class Tool : public ::testing::Test {
     std::ifstream in(dir_ / "err.txt");
     return {std::istreambuf_iterator<char>(in), {}};
   }
-  fs::path dir_;
+  const testing::TempDir temp_{"features_tool"};
+  const fs::path dir_ = temp_.path();
 };
 
 TEST_F(Tool, ManifestWithBrokenSampleWritesTheRestAndFails) {

@@ -85,6 +85,15 @@ class IndexJob : public ::testing::Test {
     delete catalogue_;
     catalogue_ = nullptr;
   }
+  // A copy of the catalogue that the test may edit, in its own directory (cat/), indexed once
+  // with 2 ranks into db/.
+  static void IndexEditableCopy(const std::string& name, fs::path* cat, fs::path* db) {
+    const fs::path work = TempDir(name);
+    *cat = work / "cat";
+    *db = work / "db";
+    fs::copy(catalogue_->root, *cat, fs::copy_options::recursive);
+    ASSERT_EQ(RunIndex(2, *cat / "manifest.jsonl", *db).exit_code, 0);
+  }
   static testing::TestCatalogue* catalogue_;
 };
 testing::TestCatalogue* IndexJob::catalogue_ = nullptr;
@@ -135,11 +144,8 @@ TEST_F(IndexJob, TwoRanksStoreEverySampleOnceWithMapsAndFeatures) {
 }
 
 TEST_F(IndexJob, RerunSkipsUnchangedReindexesEditedAndForceReindexesAll) {
-  const fs::path work = TempDir("resume");
-  const fs::path cat = work / "cat";
-  fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
-  const fs::path db = work / "db";
-  ASSERT_EQ(RunIndex(2, cat / "manifest.jsonl", db).exit_code, 0);
+  fs::path cat, db;
+  ASSERT_NO_FATAL_FAILURE(IndexEditableCopy("resume", &cat, &db));
   const std::string before = OpenStore(db)->GetSample("s003")->content_hash();
 
   IndexRun run = RunIndex(2, cat / "manifest.jsonl", db);
@@ -192,11 +198,8 @@ TEST_F(IndexJob, PruneRemovesEveryRecordOfSamplesNoLongerInTheCatalogue) {
 }
 
 TEST_F(IndexJob, BadSamplesAreRecordedWithTheirCauseAndTheJobGoesOn) {
-  const fs::path work = TempDir("bad");
-  const fs::path cat = work / "cat";
-  fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
-  const fs::path db = work / "db";
-  ASSERT_EQ(RunIndex(2, cat / "manifest.jsonl", db).exit_code, 0);
+  fs::path cat, db;
+  ASSERT_NO_FATAL_FAILURE(IndexEditableCopy("bad", &cat, &db));
   const auto good_before = Snapshot(db);
 
   testing::WriteSample(cat / "bad" / "corrupt", 32, 32, 1);

@@ -4,21 +4,28 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/testing/temp_dir.h"
+
 namespace textile {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path WriteManifest(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("textile_catalogue_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir / "a");
-  std::ofstream(dir / "manifest.jsonl") << text;
-  return dir / "manifest.jsonl";
-}
+// Each test writes its manifest (and an "a" folder beside it) into a directory of its own.
+class Catalogue : public ::testing::Test {
+ protected:
+  fs::path WriteManifest(const std::string& text) {
+    fs::create_directories(temp_ / "a");
+    std::ofstream(temp_ / "manifest.jsonl") << text;
+    return temp_ / "manifest.jsonl";
+  }
+  const testing::TempDir temp_{"catalogue"};
+};
 
-TEST(Catalogue, ResolvesRelativePathsAgainstTheManifestDirectory) {
-  const fs::path manifest = WriteManifest(
-      "relative", "{\"id\": \"x\", \"path\": \"a/x\", \"class\": \"wool\"}\n\n{\"id\": \"y\", \"path\": \"./a/../a/y\"}\n");
+TEST_F(Catalogue, ResolvesRelativePathsAgainstTheManifestDirectory) {
+  const fs::path manifest = WriteManifest(R"({"id": "x", "path": "a/x", "class": "wool"}
+
+{"id": "y", "path": "./a/../a/y"}
+)");
   const io::Catalogue c = io::ReadCatalogue(manifest);
   ASSERT_EQ(c.entries.size(), 2u);
   EXPECT_TRUE(c.issues.empty());
@@ -28,10 +35,11 @@ TEST(Catalogue, ResolvesRelativePathsAgainstTheManifestDirectory) {
   EXPECT_EQ(c.entries[1].line, 3);
 }
 
-TEST(Catalogue, PathEscapingTheRootIsAnErrorOfThatSampleUnlessAllowed) {
-  const fs::path manifest = WriteManifest(
-      "escape", "{\"id\": \"bad\", \"path\": \"../../etc\"}\n{\"id\": \"abs\", \"path\": \"/etc\"}\n"
-                "{\"id\": \"ok\", \"path\": \"a\"}\n");
+TEST_F(Catalogue, PathEscapingTheRootIsAnErrorOfThatSampleUnlessAllowed) {
+  const fs::path manifest = WriteManifest(R"({"id": "bad", "path": "../../etc"}
+{"id": "abs", "path": "/etc"}
+{"id": "ok", "path": "a"}
+)");
   const io::Catalogue c = io::ReadCatalogue(manifest);
   ASSERT_EQ(c.entries.size(), 1u);
   ASSERT_EQ(c.issues.size(), 2u);
@@ -41,15 +49,16 @@ TEST(Catalogue, PathEscapingTheRootIsAnErrorOfThatSampleUnlessAllowed) {
   EXPECT_EQ(io::ReadCatalogue(manifest, {{}, /*allow_outside_root=*/true}).entries.size(), 3u);
 }
 
-TEST(Catalogue, SymlinkOutOfTheRootCountsAsOutside) {
-  const fs::path manifest = WriteManifest("symlink", "{\"id\": \"l\", \"path\": \"link\"}\n");
+TEST_F(Catalogue, SymlinkOutOfTheRootCountsAsOutside) {
+  const fs::path manifest = WriteManifest(R"({"id": "l", "path": "link"})" "\n");
   fs::create_directory_symlink("/tmp", manifest.parent_path() / "link");
   EXPECT_EQ(io::ReadCatalogue(manifest).entries.size(), 0u);
 }
 
-TEST(Catalogue, DuplicateIdIsAnErrorForTheSecondOnly) {
-  const fs::path manifest = WriteManifest(
-      "dup", "{\"id\": \"x\", \"path\": \"a/1\"}\n{\"id\": \"x\", \"path\": \"a/2\"}\n");
+TEST_F(Catalogue, DuplicateIdIsAnErrorForTheSecondOnly) {
+  const fs::path manifest = WriteManifest(R"({"id": "x", "path": "a/1"}
+{"id": "x", "path": "a/2"}
+)");
   const io::Catalogue c = io::ReadCatalogue(manifest);
   ASSERT_EQ(c.entries.size(), 1u);
   EXPECT_EQ(c.entries[0].path.filename(), "1");
@@ -58,10 +67,15 @@ TEST(Catalogue, DuplicateIdIsAnErrorForTheSecondOnly) {
   EXPECT_NE(c.issues[0].cause.find("duplicate id"), std::string::npos);
 }
 
-TEST(Catalogue, MalformedLinesAreRecordedAndSkipped) {
-  const fs::path manifest = WriteManifest(
-      "malformed", "{\"id\": \"x\", \"path\": \"a\"\n[1, 2]\n{\"path\": \"a\"}\n{\"id\": 3, \"path\": \"a\"}\n"
-                   "{\"id\": \"y\"}\n{\"id\": \"z\", \"path\": \"a\", \"class\": 5}\n{\"id\": \"ok\", \"path\": \"a\"}\n");
+TEST_F(Catalogue, MalformedLinesAreRecordedAndSkipped) {
+  const fs::path manifest = WriteManifest(R"({"id": "x", "path": "a"
+[1, 2]
+{"path": "a"}
+{"id": 3, "path": "a"}
+{"id": "y"}
+{"id": "z", "path": "a", "class": 5}
+{"id": "ok", "path": "a"}
+)");
   const io::Catalogue c = io::ReadCatalogue(manifest);
   ASSERT_EQ(c.entries.size(), 1u);
   EXPECT_EQ(c.entries[0].id, "ok");
@@ -70,7 +84,7 @@ TEST(Catalogue, MalformedLinesAreRecordedAndSkipped) {
   EXPECT_NE(c.issues[0].cause.find("malformed JSON"), std::string::npos);
 }
 
-TEST(Catalogue, UnreadableManifestThrows) {
+TEST_F(Catalogue, UnreadableManifestThrows) {
   EXPECT_THROW(io::ReadCatalogue("/nonexistent/manifest.jsonl"), std::runtime_error);
 }
 

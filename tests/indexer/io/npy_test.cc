@@ -4,9 +4,9 @@
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+
+#include "tests/testing/temp_dir.h"
 
 namespace textile {
 namespace {
@@ -14,38 +14,38 @@ namespace {
 TEST(Npy, RoundTripsThreeChannels) {
   cv::Mat m(5, 7, CV_32FC3);
   cv::randu(m, -3.0, 3.0);
-  const auto path = std::filesystem::temp_directory_path() / "textile_npy_test.npy";
+  const testing::TempDir temp("npy_round_trip");
+  const auto path = temp / "m.npy";
   io::WriteNpy(path, m);
   const cv::Mat back = io::ReadNpy(path);
   ASSERT_EQ(back.rows, 5);
   ASSERT_EQ(back.cols, 7);
   ASSERT_EQ(back.channels(), 3);
   EXPECT_EQ(cv::norm(m, back, cv::NORM_INF), 0.0);
-  std::filesystem::remove(path);
 }
 
 TEST(Npy, HeaderIsAlignedTo64Bytes) {
   cv::Mat m = cv::Mat::ones(3, 4, CV_32FC1);
-  const auto path = std::filesystem::temp_directory_path() / "textile_npy_align.npy";
+  const testing::TempDir temp("npy_align");
+  const auto path = temp / "m.npy";
   io::WriteNpy(path, m);
   EXPECT_EQ((std::filesystem::file_size(path) - 3 * 4 * 4) % 64, 0u);
-  std::filesystem::remove(path);
 }
 
 TEST(Npy, RejectsTruncatedFile) {
   cv::Mat m = cv::Mat::ones(30, 40, CV_32FC1);
-  const auto path = std::filesystem::temp_directory_path() / "textile_npy_trunc.npy";
+  const testing::TempDir temp("npy_truncated");
+  const auto path = temp / "m.npy";
   io::WriteNpy(path, m);
   std::filesystem::resize_file(path, 200);
   EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
-  std::filesystem::remove(path);
 }
 
 // Header numbers are read whole: a shape entry with trailing garbage ("5x") or a shape larger
 // than the data the file holds is refused before anything is allocated for it.
 TEST(Npy, RefusesBadShapeNumbers) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("textile_npy_shape_" + std::to_string(::getpid()) + ".npy");
+  const testing::TempDir temp("npy_shape");
+  const auto path = temp / "m.npy";
   const auto rewrite = [&](const std::string& from, const std::string& to) {
     io::WriteNpy(path, cv::Mat::ones(5, 7, CV_32FC3));
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
@@ -65,7 +65,6 @@ TEST(Npy, RefusesBadShapeNumbers) {
   EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
   rewrite("(5, 7, 3)", "(9, 7, 3)");  // more rows than the data holds
   EXPECT_THROW(io::ReadNpy(path), std::runtime_error);
-  std::filesystem::remove(path);
 }
 
 // Real data: skipped when ../shared/data/diligent is absent, failed when it is there without the

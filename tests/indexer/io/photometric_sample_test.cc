@@ -149,9 +149,13 @@ TEST(PhotometricSample, MissingPathIsAnError) {
   EXPECT_THROW(io::ReadPhotometricSample("/nonexistent/textile", "x"), SampleError);
 }
 
+// Real data: skipped when ../shared/data/diligent is absent, failed when it is there without the
+// ball.
 TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
-  const fs::path ball = "../shared/data/diligent/ballPNG";
-  if (!fs::exists(ball)) GTEST_SKIP() << "../shared data absent";
+  const fs::path diligent = "../shared/data/diligent";
+  if (!fs::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
+  const fs::path ball = diligent / "ballPNG";
+  ASSERT_TRUE(fs::is_directory(ball)) << ball << " missing";
   const PhotometricSample s = io::ReadPhotometricSample(ball, "ball");
   EXPECT_EQ(s.num_lights(), 96);
   EXPECT_EQ(s.width(), 612);

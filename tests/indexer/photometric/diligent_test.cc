@@ -1,6 +1,8 @@
-// Accuracy on the real DiLiGenT captures in ../shared (skipped when absent).
+// Accuracy on the real DiLiGenT captures in ../shared.
 #include <filesystem>
 #include <map>
+#include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -37,9 +39,11 @@ Errors Measure(const fs::path& dir) {
   return {ls, robust};
 }
 
+// Skipped when ../shared/data/diligent is absent; fails when it is there without every object the
+// baseline names (and its ground truth).
 TEST(Diligent, EveryObjectMatchesBaselineAndRobustBeatsIt) {
-  if (!fs::exists(kDiligent)) GTEST_SKIP() << "../shared/data/diligent absent";
-  int objects = 0;
+  if (!fs::is_directory(kDiligent)) GTEST_SKIP() << kDiligent << " absent";
+  std::set<std::string> measured;
   for (const auto& entry : fs::directory_iterator(kDiligent)) {
     if (!fs::exists(entry.path() / "normal_gt.npy")) continue;
     const Errors e = Measure(entry.path());
@@ -52,9 +56,10 @@ TEST(Diligent, EveryObjectMatchesBaselineAndRobustBeatsIt) {
       EXPECT_LT(e.robust, kRobustPeer.at(object)) << object;
     }
     EXPECT_LT(e.robust, e.ls) << object;
-    ++objects;
+    measured.insert(object);
   }
-  EXPECT_GT(objects, 0);
+  for (const auto& [object, baseline] : kLeastSquaresBaseline)
+    EXPECT_TRUE(measured.count(object)) << kDiligent << " lacks " << object << "PNG/normal_gt.npy";
 }
 
 }  // namespace

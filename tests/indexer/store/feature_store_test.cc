@@ -2,11 +2,13 @@
 
 #include <filesystem>
 
+#include <string>
+
 #include <gtest/gtest.h>
-#include <rocksdb/db.h>
 
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "tests/testing/raw_rocksdb.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::store {
@@ -95,29 +97,29 @@ TEST_F(FeatureStoreTest, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
   EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
 }
 
-TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
-  const fs::path& dir = db_;
-  FeatureStore::Open(dir).reset();
-  {
-    rocksdb::DB* db = nullptr;
-    rocksdb::Options options;
-    std::vector<std::string> cfs;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
-    ASSERT_TRUE(db->Put({}, "schema", R"({"format":"textile-store","version":99})").ok());
-    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
-    delete db;
-  }
+// The message Open refuses a store with, once its schema key is `schema` ("" if it opens).
+std::string RefusalWithSchema(const fs::path& dir, const std::string& schema) {
+  if (!testing::RawRocksDb(dir)->Put({}, "schema", schema).ok()) return "cannot write the schema";
   try {
     FeatureStore::Open(dir);
-    FAIL() << "opened a version-99 store";
   } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
-        << e.what();
+    return e.what();
   }
+  return "";
+}
+
+TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
+  FeatureStore::Open(db_).reset();
+  const std::string refusal =
+      RefusalWithSchema(db_, R"({"format":"textile-store","version":99})");
+  EXPECT_NE(refusal.find("version 99 is not supported"), std::string::npos) << refusal;
+  // The version is a JSON integer exactly: 1.5 is not read as version 1.
+  for (const char* schema : {R"({"format":"textile-store","version":1.5})",
+                             R"({"format":"textile-store","version":"1"})"}) {
+    const std::string unreadable = RefusalWithSchema(db_, schema);
+    EXPECT_NE(unreadable.find("unreadable schema key"), std::string::npos) << schema << unreadable;
+  }
+  EXPECT_EQ(RefusalWithSchema(db_, R"({"format":"textile-store","version":1})"), "");
 }
 
 TEST_F(FeatureStoreTest, SecondWriterIsRefusedWithAClearMessage) {

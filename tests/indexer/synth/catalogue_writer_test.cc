@@ -7,14 +7,13 @@
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "indexer/io/npy.h"
 #include "indexer/io/diligent_format.h"
 #include "tests/testing/synth_test_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::synth {
 namespace {
@@ -62,11 +61,14 @@ class SynthCatalogue : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // One directory per process: ctest runs each test of this suite in its own process, in parallel.
-    dir_ = fs::temp_directory_path() / ("textile_synth_catalogue_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    temp_ = new ::textile::testing::TempDir("synth_catalogue");
+    dir_ = temp_->path() / "catalogue";
     summary_ = GenerateCatalogue(dir_, SmallOptions());
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static void TearDownTestSuite() {
+    delete temp_;
+    temp_ = nullptr;
+  }
 
   static std::vector<nlohmann::json> Manifest() {
     std::vector<nlohmann::json> lines;
@@ -76,6 +78,7 @@ class SynthCatalogue : public ::testing::Test {
     return lines;
   }
 
+  static inline ::textile::testing::TempDir* temp_ = nullptr;
   static inline fs::path dir_;
   static inline CatalogueSummary summary_;
 };
@@ -227,9 +230,8 @@ TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
 }
 
 TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
-  const fs::path a = fs::temp_directory_path() / "textile_synth_det_a";
-  const fs::path b = fs::temp_directory_path() / "textile_synth_det_b";
-  const fs::path c = fs::temp_directory_path() / "textile_synth_det_c";
+  const ::textile::testing::TempDir temp("synth_determinism");
+  const fs::path a = temp / "a", b = temp / "b", c = temp / "c";
   CatalogueOptions o = SmallOptions();
   o.width = o.height = 24;
   o.classes = 1;
@@ -247,7 +249,6 @@ TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
   }
   EXPECT_EQ(files, 1 + 3 * (4 + 8));  // manifest + per sample 4 images and 8 other files
   EXPECT_NE(Slurp(a / "c00_twill_2_1/r00/001.png"), Slurp(c / "c00_twill_2_1/r00/001.png"));
-  for (const fs::path& p : {a, b, c}) fs::remove_all(p);
 }
 
 TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
@@ -269,7 +270,8 @@ TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
       [] {
         CatalogueOptions bad = DefaultCatalogueOptions();
         bad.width = 4;
-        GenerateCatalogue(fs::temp_directory_path() / "textile_synth_never", bad);
+        const ::textile::testing::TempDir temp("synth_never");
+        GenerateCatalogue(temp / "catalogue", bad);
       }(),
       std::invalid_argument);
 }

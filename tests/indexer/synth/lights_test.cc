@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/testing/temp_dir.h"
+
 namespace textile::synth {
 namespace {
 namespace fs = std::filesystem;
@@ -64,8 +66,8 @@ TEST(SynthLights, ParsesListsAndRejectsBadOnes) {
 }
 
 TEST(SynthLights, ReadsDiligentFileWithIntensities) {
-  const fs::path dir = fs::temp_directory_path() / "textile_synth_lights";
-  fs::create_directories(dir);
+  const ::textile::testing::TempDir temp("synth_lights");
+  const fs::path dir = temp.path();
   std::ofstream(dir / "light_directions.txt") << "0 0 1\n0.5 0 0.866\n\n0 -0.5 0.866\n";
   std::ofstream(dir / "light_intensities.txt") << "1 1 1\n0.9 1.0 1.1\n1.2 1.2 1.2\n";
   const std::vector<Light> lights = ReadLightFile(dir / "light_directions.txt");
@@ -76,7 +78,6 @@ TEST(SynthLights, ReadsDiligentFileWithIntensities) {
   std::ofstream(dir / "light_directions.txt") << "0 0 1\n0 0 0\n";
   ExpectInvalid([&] { ReadLightFile(dir / "light_directions.txt"); }, "light 2");
   ExpectInvalid([&] { ReadLightFile(dir / "missing.txt"); }, "cannot open");
-  fs::remove_all(dir);
 }
 
 TEST(SynthLights, RandomIntensitiesStayInRange) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/testing/command_runner.h"
+#include "tests/testing/temp_dir.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -51,12 +52,12 @@ struct BadCase {
 class SynthCliErrors : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(SynthCliErrors, ExitNonZeroWithAClearMessage) {
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_bad";
+  const textile::testing::TempDir temp("synth_cli_bad");
+  const fs::path out = temp / "out";
   const Result r = RunSynth("--out " + out.string() + " " + GetParam().args);
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_NE(r.output.find(GetParam().message), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "manifest.jsonl"));
-  fs::remove_all(out);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -83,8 +84,8 @@ TEST(SynthCli, MissingOutIsAnError) {
 }
 
 TEST(SynthCli, WritesTheRequestedCatalogue) {
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_small";
-  fs::remove_all(out);
+  const textile::testing::TempDir temp("synth_cli_small");
+  const fs::path out = temp / "out";
   const Result r =
       RunSynth("--out " + out.string() +
                " --size 32x24 --weaves plain,rib_weft --classes 3 --rotations 0,45 --lights 5 "
@@ -95,24 +96,22 @@ TEST(SynthCli, WritesTheRequestedCatalogue) {
   EXPECT_NE(r.output.find("wrote 6 samples (3 classes"), std::string::npos) << r.output;
   EXPECT_EQ(CountLines(out / "c02_plain/r01/light_directions.txt"), 5);
   EXPECT_TRUE(fs::exists(out / "c01_rib_weft/r00/005.png"));
-  fs::remove_all(out);
 }
 
 TEST(SynthCli, DefaultCatalogueHas18Samples) {
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_default";
-  fs::remove_all(out);
+  const textile::testing::TempDir temp("synth_cli_default");
+  const fs::path out = temp / "out";
   const Result r = RunSynth("--out " + out.string() + " --default-catalogue");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(CountLines(out / "manifest.jsonl"), 18);
   EXPECT_EQ(CountLines(out / "c00_plain/r00/filenames.txt"), 4);
   EXPECT_NE(r.output.find("wrote 18 samples (6 classes, 128x128, 4 lights)"), std::string::npos)
       << r.output;
-  fs::remove_all(out);
 }
 
 TEST(SynthCli, PeriodicFitsTheTile) {
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_periodic";
-  fs::remove_all(out);
+  const textile::testing::TempDir temp("synth_cli_periodic");
+  const fs::path out = temp / "out";
   const Result r = RunSynth("--out " + out.string() +
                             " --size 64 --weaves satin_5 --classes 1 --rotations 0,10 --periodic");
   ASSERT_EQ(r.code, 0) << r.output;
@@ -121,17 +120,16 @@ TEST(SynthCli, PeriodicFitsTheTile) {
       b((std::istreambuf_iterator<char>(r1)), {});
   EXPECT_NE(a.find("\"periodic\": true"), std::string::npos) << a;
   EXPECT_NE(b.find("\"periodic\": false"), std::string::npos);  // rotated: not a tile any more
-  fs::remove_all(out);
 }
 
 TEST(SynthCli, WarnsWhenImagesSaturate) {
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_bright";
+  const textile::testing::TempDir temp("synth_cli_bright");
+  const fs::path out = temp / "out";
   const Result r =
       RunSynth("--out " + out.string() + " --size 16 --weaves plain --classes 1 --albedo-scale 3");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("warning: c00_plain_r00"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--albedo-scale"), std::string::npos) << r.output;
-  fs::remove_all(out);
 }
 
 TEST(SynthCli, TakesLightsFromADiligentFile) {
@@ -142,7 +140,8 @@ TEST(SynthCli, TakesLightsFromADiligentFile) {
   const fs::path lights = diligent / "ballPNG/light_directions.txt";
   ASSERT_TRUE(fs::exists(lights)) << lights << " missing";
   ASSERT_TRUE(fs::exists(lights.parent_path() / "light_intensities.txt"));
-  const fs::path out = fs::temp_directory_path() / "textile_synth_cli_diligent";
+  const textile::testing::TempDir temp("synth_cli_diligent");
+  const fs::path out = temp / "out";
   const Result r =
       RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
                lights.string());
@@ -154,7 +153,6 @@ TEST(SynthCli, TakesLightsFromADiligentFile) {
   written >> a;
   source >> b;
   EXPECT_NEAR(a, b, 1e-6);  // the file's intensities travel with its directions
-  fs::remove_all(out);
 }
 
 }  // namespace

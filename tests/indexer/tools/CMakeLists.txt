@@ -1,6 +1,6 @@
 # The indexer's programs end to end.
 textile_add_test(NAME tools_reconstruct_flags_test SRCS reconstruct_flags_test.cc
-  DEPS textile::tool_flags)
+  DEPS textile::tool_flags textile::testing)
 add_dependencies(tools_reconstruct_flags_test textile-reconstruct textile-features textile-index)
 
 # textile-store on a real store (textile-index under mpirun, RocksDB on disk).

@@ -1,12 +1,13 @@
 #include "indexer/tools/reconstruct_flags.h"
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "tests/testing/command_runner.h"
 
 namespace textile::tools {
 namespace {
@@ -57,17 +58,13 @@ TEST(ReconstructFlags, SameInEveryProgram) {
   const std::regex flag_line(R"( *(--ps-method|--integrator|--max-condition|--method)\b.*)");
   std::string first;
   for (const char* tool : {"textile-reconstruct", "textile-features", "textile-index"}) {
-    const std::string command = (bin / tool).string() + " --help 2>&1";
-    std::FILE* pipe = popen(command.c_str(), "r");
-    ASSERT_NE(pipe, nullptr);
+    const testing::CommandResult help =
+        testing::RunCommand({(bin / tool).string(), "--help"}, {.merge_stderr = true});
+    EXPECT_TRUE(testing::ExitedWith(help, 0)) << tool << " --help";
     std::string lines;
-    std::array<char, 512> buffer;
-    while (std::fgets(buffer.data(), buffer.size(), pipe)) {
-      const std::string line = buffer.data();
-      if (std::regex_match(line.substr(0, line.size() - 1), flag_line)) lines += line;
-    }
-    const int status = pclose(pipe);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << tool << " --help: " << status;
+    std::istringstream in(help.out);
+    for (std::string line; std::getline(in, line);)
+      if (std::regex_match(line, flag_line)) lines += line + "\n";
     EXPECT_NE(lines.find("--ps-method TEXT:{ls,robust}=robust"), std::string::npos) << tool << lines;
     EXPECT_NE(lines.find("--integrator TEXT:{fc,dct}=fc"), std::string::npos) << tool << lines;
     EXPECT_NE(lines.find("--max-condition FLOAT=50"), std::string::npos) << tool << lines;

@@ -11,12 +11,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <rocksdb/db.h>
 
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
+#include "tests/testing/raw_rocksdb.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -164,23 +164,9 @@ TEST_F(TextileStore, VerifyPassesThenNamesTheSamplesOfCorruptedRecords) {
   const fs::path bad = *tmp_ / "db_corrupt";
   fs::copy(*tmp_ / "db", bad, fs::copy_options::recursive);
   {
-    rocksdb::Options options;
-    std::vector<std::string> names;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, bad.string(), &names).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const auto& name : names) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    rocksdb::DB* raw = nullptr;
-    ASSERT_TRUE(rocksdb::DB::Open(options, bad.string(), descriptors, &handles, &raw).ok());
-    std::unique_ptr<rocksdb::DB> db(raw);
-    rocksdb::ColumnFamilyHandle *maps = nullptr, *features = nullptr;
-    for (auto* h : handles) {
-      if (h->GetName() == "maps") maps = h;
-      if (h->GetName() == "features") features = h;
-    }
-    ASSERT_TRUE(db->Put({}, maps, "s001/normal", "\xff\xff\xff\xff not a Map").ok());
-    ASSERT_TRUE(db->Delete({}, features, "gabor/albedo/s002").ok());
-    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
+    const testing::RawRocksDb db(bad);
+    ASSERT_TRUE(db->Put({}, db.cf("maps"), "s001/normal", "\xff\xff\xff\xff not a Map").ok());
+    ASSERT_TRUE(db->Delete({}, db.cf("features"), "gabor/albedo/s002").ok());
   }
   const auto failed = Tool("textile-store", {"verify", "--db", bad.string()});
   EXPECT_TRUE(testing::ExitedWith(failed, 1)) << failed.out;
