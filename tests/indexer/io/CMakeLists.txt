@@ -1,4 +1,4 @@
 textile_add_test(NAME npy_test SRCS npy_test.cc DEPS textile::io textile::testing)
-textile_add_test(NAME photometric_sample_test SRCS photometric_sample_test.cc DEPS textile::io textile::testing)
+textile_add_test(NAME diligent_format_test SRCS diligent_format_test.cc DEPS textile::io textile::testing)
 textile_add_test(NAME catalogue_test SRCS catalogue_test.cc DEPS textile::io textile::testing)
 textile_add_test(NAME surface_io_test SRCS surface_io_test.cc DEPS textile::io textile::testing)

@@ -1,8 +1,6 @@
 textile_add_test(NAME photometric_stereo_test SRCS photometric_stereo_test.cc DEPS textile::photometric textile::io textile::testing)
 textile_add_test(NAME integration_test SRCS integration_test.cc DEPS textile::photometric textile::io textile::testing)
 textile_add_test(NAME diligent_test SRCS diligent_test.cc DEPS textile::photometric textile::io textile::testing)
-textile_add_test(NAME reconstruct_tool_test SRCS reconstruct_tool_test.cc DEPS textile::photometric textile::io textile::testing)
-add_dependencies(reconstruct_tool_test textile-reconstruct)
 textile_add_test(NAME synthetic_textile_test SRCS synthetic_textile_test.cc DEPS textile::photometric textile::synth textile::testing)
 textile_add_test(NAME light_subset_test SRCS light_subset_test.cc DEPS textile::photometric textile::io textile::testing)
 

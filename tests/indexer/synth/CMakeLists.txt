@@ -2,5 +2,5 @@
 # (ctest -L synth, or ctest -R synth).
 textile_add_test(NAME synth_test
   SRCS weave_pattern_test.cc heightfield_test.cc lights_test.cc capture_renderer_test.cc
-       catalogue_writer_test.cc textile_synth_cli_test.cc
+       catalogue_writer_test.cc
   DEPS textile::synth textile::testing)

@@ -1,4 +1,12 @@
-# The indexer's programs end to end.
+# The indexer's programs end to end (each test runs the program it is named after).
+textile_add_test(NAME tools_textile_reconstruct_test SRCS textile_reconstruct_test.cc
+  DEPS textile::photometric textile::io textile::testing)
+add_dependencies(tools_textile_reconstruct_test textile-reconstruct)
+textile_add_test(NAME tools_textile_features_test SRCS textile_features_test.cc
+  DEPS textile::features textile::photometric textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(tools_textile_features_test textile-features)
+textile_add_test(NAME tools_textile_synth_test SRCS textile_synth_test.cc DEPS textile::testing)
+add_dependencies(tools_textile_synth_test textile-synth)
 textile_add_test(NAME tools_reconstruct_flags_test SRCS reconstruct_flags_test.cc
   DEPS textile::tool_flags textile::testing)
 add_dependencies(tools_reconstruct_flags_test textile-reconstruct textile-features textile-index)
