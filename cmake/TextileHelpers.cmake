@@ -28,7 +28,9 @@ endfunction()
 
 # Tests run from the source tree's root so they can find ../shared (real data; tests skip without).
 # Discovered test names and labels carry the module (the test folder's name, e.g. "photometric"),
-# so `ctest -R photometric` or `ctest -L photometric` selects one module.
+# so `ctest -R photometric` or `ctest -L photometric` selects one module. Value-parameterised
+# tests keep gtest's own names (NO_PRETTY_VALUES: ".../0" or a name generator's): the printed value
+# of a struct parameter is its bytes, pointers included, so names would change with every build.
 function(textile_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT;PREFIX" "SRCS;DEPS;LABELS" ${ARGN})
   get_filename_component(module ${CMAKE_CURRENT_SOURCE_DIR} NAME)
@@ -50,7 +52,7 @@ function(textile_add_test)
   target_compile_options(${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
   include(GoogleTest)
   gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${ARG_PREFIX}."
-    DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+    NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
 function(textile_add_benchmark)

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/sample_error.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile {
@@ -192,9 +193,7 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
   EXPECT_EQ(cv::countNonZero(back.mask), 29);
   EXPECT_EQ(back.filenames, s.filenames);
   // Light files exactly as written: "%.9g" triples, one line per image.
-  std::ifstream intensities(dir / "light_intensities.txt");
-  const std::string text((std::istreambuf_iterator<char>(intensities)), {});
-  EXPECT_EQ(text, "1 1.5 2\n1 1.5 2\n1 1.5 2\n");
+  EXPECT_EQ(testing::ReadFile(dir / "light_intensities.txt"), "1 1.5 2\n1 1.5 2\n1 1.5 2\n");
 }
 
 TEST(PhotometricSampleWriter, RefusesAnImageWithoutALight) {

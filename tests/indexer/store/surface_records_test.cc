@@ -2,7 +2,6 @@
 // the maps.json numbers, and every file of a surface rebuilt from the store, byte for byte.
 #include "indexer/store/surface_records.h"
 
-#include <fstream>
 #include <iterator>
 #include <string>
 
@@ -14,17 +13,13 @@
 #include "indexer/io/surface_io.h"
 #include "indexer/photometric/reconstruct.h"
 #include "indexer/store/feature_store.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/synthetic_capture.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::store {
 namespace {
 namespace fs = std::filesystem;
-
-std::string Bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 bool SamePixels(const cv::Mat& a, const cv::Mat& b) {
   return a.type() == b.type() && a.size() == b.size() && cv::norm(a, b, cv::NORM_INF) == 0;
@@ -91,7 +86,7 @@ TEST_P(SurfaceRecords, MapsReadBackEqualTheFilesAndTheSurfaceExportsByteForByte)
   EXPECT_TRUE(SamePixels(DecodeMap(*mask), png("mask.png")));
 
   // Every number of maps.json, exactly (JSON holds the float as a double, which reads back equal).
-  const auto json = nlohmann::json::parse(Bytes(files / "maps.json"));
+  const auto json = nlohmann::json::parse(testing::ReadFile(files / "maps.json"));
   const auto meta = store->GetSample("weave");
   EXPECT_EQ(json["id"], meta->id());
   EXPECT_EQ(json["has_geometry"], meta->has_geometry());
@@ -107,7 +102,8 @@ TEST_P(SurfaceRecords, MapsReadBackEqualTheFilesAndTheSurfaceExportsByteForByte)
   for (const auto& entry : fs::directory_iterator(files)) {
     const fs::path exported = tmp_ / "export" / entry.path().filename();
     ASSERT_TRUE(fs::exists(exported)) << exported;
-    EXPECT_EQ(Bytes(entry.path()), Bytes(exported)) << entry.path().filename();
+    EXPECT_EQ(testing::ReadFile(entry.path()), testing::ReadFile(exported))
+        << entry.path().filename();
     ++compared;
   }
   EXPECT_EQ(compared, albedo_only ? 5 : 10);

@@ -4,7 +4,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,19 +11,14 @@
 
 #include "indexer/io/npy.h"
 #include "indexer/io/diligent_format.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/synth_test_util.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::synth {
 namespace {
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::textile::testing::ReadFile;
 
 // A written sample read back with its ground truth (normal, albedo, height) and synth.json's
 // periodic flag.
@@ -37,7 +31,7 @@ struct WrittenSample {
 WrittenSample ReadWritten(const fs::path& d, const std::string& id) {
   return {io::ReadPhotometricSample(d, id), io::ReadNpy(d / "normal_gt.npy"), io::ReadNpy(d / "albedo_gt.npy"),
           io::ReadNpy(d / "height_gt.npy"),
-          nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>()};
+          nlohmann::json::parse(ReadFile(d / "synth.json"))["periodic"].get<bool>()};
 }
 
 // A small noise-free catalogue: 2 textiles x (0, 90 deg and one random rotation), 48 x 48,
@@ -117,7 +111,7 @@ TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
         EXPECT_LE(s.light_intensities[i][c], 1.2);
       }
     }
-    const nlohmann::json meta = nlohmann::json::parse(Slurp(dir_ / e.path / "synth.json"));
+    const nlohmann::json meta = nlohmann::json::parse(ReadFile(dir_ / e.path / "synth.json"));
     EXPECT_EQ(meta["class"], e.class_name);
     EXPECT_DOUBLE_EQ(meta["rotation_deg"].get<double>(), e.rotation_deg);
     EXPECT_EQ(meta["textile"]["weave"], e.class_name.substr(4));
@@ -244,11 +238,11 @@ TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
     if (!entry.is_regular_file()) continue;
     const fs::path rel = fs::relative(entry.path(), a);
-    EXPECT_EQ(Slurp(a / rel), Slurp(b / rel)) << rel;
+    EXPECT_EQ(ReadFile(a / rel), ReadFile(b / rel)) << rel;
     ++files;
   }
   EXPECT_EQ(files, 1 + 3 * (4 + 8));  // manifest + per sample 4 images and 8 other files
-  EXPECT_NE(Slurp(a / "c00_twill_2_1/r00/001.png"), Slurp(c / "c00_twill_2_1/r00/001.png"));
+  EXPECT_NE(ReadFile(a / "c00_twill_2_1/r00/001.png"), ReadFile(c / "c00_twill_2_1/r00/001.png"));
 }
 
 TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {

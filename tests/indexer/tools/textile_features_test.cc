@@ -13,6 +13,7 @@
 #include "indexer/photometric/surface_from_path.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/procedural_texture.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::features {
@@ -47,10 +48,7 @@ class Tool : public ::testing::Test {
     for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
     return out;
   }
-  std::string Errors() {
-    std::ifstream in(dir_ / "err.txt");
-    return {std::istreambuf_iterator<char>(in), {}};
-  }
+  std::string Errors() { return testing::ReadFile(dir_ / "err.txt"); }
   const testing::TempDir temp_{"features_tool"};
   const fs::path dir_ = temp_.path();
 };

@@ -17,6 +17,7 @@
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
 #include "tests/testing/raw_rocksdb.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -26,11 +27,6 @@ namespace fs = std::filesystem;
 using Args = std::vector<std::string>;
 
 std::string Bin(const std::string& tool) { return std::string(TEXTILE_BINARY_DIR) + "/bin/" + tool; }
-
-std::string Read(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 // Every difference between two directories' files (names and bytes); empty when equal.
 std::string Differences(const fs::path& a, const fs::path& b, const std::set<std::string>& skip = {}) {
@@ -44,7 +40,8 @@ std::string Differences(const fs::path& a, const fs::path& b, const std::set<std
       out += name + " only in " + (fs::exists(a / name) ? a : b).string() + "\n";
     else if (fs::is_directory(a / name) != fs::is_directory(b / name))
       out += name + " is a directory in one of them only\n";
-    else if (!fs::is_directory(a / name) && Read(a / name) != Read(b / name))
+    else if (!fs::is_directory(a / name) &&
+             testing::ReadFile(a / name) != testing::ReadFile(b / name))
       out += name + " differs\n";
   }
   return out;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/testing/command_runner.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 
 namespace {
@@ -115,9 +116,8 @@ TEST(SynthCli, PeriodicFitsTheTile) {
   const Result r = RunSynth("--out " + out.string() +
                             " --size 64 --weaves satin_5 --classes 1 --rotations 0,10 --periodic");
   ASSERT_EQ(r.code, 0) << r.output;
-  std::ifstream r0(out / "c00_satin_5/r00/synth.json"), r1(out / "c00_satin_5/r01/synth.json");
-  std::string a((std::istreambuf_iterator<char>(r0)), {}),
-      b((std::istreambuf_iterator<char>(r1)), {});
+  const std::string a = textile::testing::ReadFile(out / "c00_satin_5/r00/synth.json"),
+                    b = textile::testing::ReadFile(out / "c00_satin_5/r01/synth.json");
   EXPECT_NE(a.find("\"periodic\": true"), std::string::npos) << a;
   EXPECT_NE(b.find("\"periodic\": false"), std::string::npos);  // rotated: not a tile any more
 }
