@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace textile::synth::testing {
+namespace textile::testing {
 
 // Angle (deg) between a ground-truth normal and the one from central differences of the height
 // map at every interior pixel (q = dh/dy with y up = (h[r-1] - h[r+1]) / 2).
@@ -44,21 +44,9 @@ inline std::vector<double> GradientResiduals(const cv::Mat& h, const cv::Mat& p,
   return out;
 }
 
-// p and q from unit normals: p = -n_x / n_z, q = -n_y / n_z.
-inline void GradientsFromNormals(const cv::Mat& n, cv::Mat* p, cv::Mat* q) {
-  *p = cv::Mat(n.size(), CV_32FC1);
-  *q = cv::Mat(n.size(), CV_32FC1);
-  for (int r = 0; r < n.rows; ++r)
-    for (int c = 0; c < n.cols; ++c) {
-      const cv::Vec3f v = n.at<cv::Vec3f>(r, c);
-      p->at<float>(r, c) = -v[0] / v[2];
-      q->at<float>(r, c) = -v[1] / v[2];
-    }
-}
-
 inline double Percentile(std::vector<double> v, double fraction) {
   std::sort(v.begin(), v.end());
   return v[static_cast<size_t>(fraction * (v.size() - 1))];
 }
 
-}  // namespace textile::synth::testing
+}  // namespace textile::testing

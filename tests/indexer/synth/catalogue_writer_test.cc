@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/surface.h"
 #include "indexer/io/npy.h"
 #include "indexer/io/diligent_format.h"
 #include "tests/testing/read_file.h"
@@ -140,8 +141,8 @@ TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
     const std::vector<double> errors = testing::NormalVsHeightErrors(h, n);
     EXPECT_LT(testing::Percentile(errors, 0.5), 4.0) << e.id;
     EXPECT_LT(testing::Percentile(errors, 0.9), 6.5) << e.id;
-    cv::Mat p, q;
-    testing::GradientsFromNormals(n, &p, &q);
+    cv::Mat p, q, g;  // the gradients every tool derives (clamped to ±kMaxSlope)
+    NormalsToGradients(n, cv::Mat(n.size(), CV_8UC1, cv::Scalar(255)), &p, &q, &g);
     const std::vector<double> residuals = testing::GradientResiduals(h, p, q);
     EXPECT_LT(testing::Percentile(residuals, 0.5), 0.005) << e.id;
     EXPECT_LT(testing::Percentile(residuals, 0.99), 0.025) << e.id;
