@@ -39,7 +39,7 @@ std::vector<T> NumberArray(const nlohmann::json& j, const char* key) {
   out.reserve(a.size());
   for (const nlohmann::json& v : a) {
     const double d = v.is_number() ? v.get<double>() : NAN;
-    if (!std::isfinite(d) || !std::isfinite(static_cast<T>(d)))
+    if (!(std::abs(d) <= std::numeric_limits<T>::max()))  // NaN (not a number) fails too
       throw std::invalid_argument(std::string("\"") + key + "\" holds " + v.dump() +
                                   ", not a finite number");
     out.push_back(static_cast<T>(d));
