@@ -1,0 +1,12 @@
+# Each file is one gtest executable; cases are discovered as ctest tests labelled "query".
+foreach(name retrieval_metrics distance_transform fusion_defaults)
+  textile_add_test(NAME query_${name}_test SRCS ${name}_test.cc DEPS textile::query_eval)
+endforeach()
+# The tool test runs textile-synth and textile-fusion-study.
+textile_add_test(NAME query_fusion_study_tool_test SRCS fusion_study_tool_test.cc
+  DEPS textile::query_eval textile::features textile::photometric textile::io
+       nlohmann_json::nlohmann_json)
+add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth)
+# Real data (../shared/data): the default fusion's figures against issue 8's goals.
+textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc DEPS nlohmann_json::nlohmann_json)
+add_dependencies(query_accuracy_test textile-fusion-study)
