@@ -68,6 +68,9 @@ struct Set {
   bool exclude_self = true;
 };
 
+// Samples that could not be read or featurised (reported on stderr; the exit status is then 1).
+int sample_errors = 0;
+
 // A job yields the items of one file (Brodatz: its 16 tiles).
 using Job = std::function<std::vector<Item>()>;
 
@@ -124,6 +127,7 @@ std::vector<Item> RunJobs(const std::vector<Job>& jobs, int threads, const std::
   for (size_t i = 0; i < jobs.size(); ++i) {
     if (!errors[i].empty()) {
       std::cerr << "textile-fusion-study: error: " << errors[i] << "\n";
+      ++sample_errors;
       continue;
     }
     for (Item& item : out[i]) items.push_back(std::move(item));
@@ -207,9 +211,11 @@ Set LoadCatalogue(const fs::path& manifest, bool allow_outside_root,
   io::CatalogueOptions options;
   options.allow_outside_root = allow_outside_root;
   const io::Catalogue catalogue = io::ReadCatalogue(manifest, options);
-  for (const io::CatalogueIssue& issue : catalogue.issues)
+  for (const io::CatalogueIssue& issue : catalogue.issues) {
     std::cerr << "textile-fusion-study: " << manifest.string() << " line " << issue.line << ": "
               << issue.cause << "\n";
+    ++sample_errors;
+  }
   // Named by its folder (DIR/manifest.jsonl) or else by the file's stem.
   const std::string name = manifest.filename() == "manifest.jsonl"
                                ? fs::absolute(manifest).parent_path().filename().string()
@@ -221,6 +227,7 @@ Set LoadCatalogue(const fs::path& manifest, bool allow_outside_root,
     if (entry.class_name.empty()) {
       std::cerr << "textile-fusion-study: error: sample '" << entry.id
                 << "': no class in the manifest (needed to judge rankings)\n";
+      ++sample_errors;
       continue;
     }
     const auto [it, added] = labels.emplace(entry.class_name, int(set.classes.size()));
@@ -445,6 +452,15 @@ void AddFused(Study& s, const std::string& name, std::span<const FusionEntry> en
                                {"map", r.map},
                                {"map_gain_over_best_single", r.map - s.best_single_map},
                                {"per_class", PerClass(s.set, s.m, rankings)}});
+  if (name.starts_with("default")) {  // recall-precision and ROC points of the defaults
+    json curve = json::array();
+    for (const query::CurvePoint& p : query::CutoffCurve(rankings))
+      curve.push_back({{"k", p.cutoff},
+                       {"precision", p.precision},
+                       {"recall", p.recall},
+                       {"fallout", p.fallout}});
+    s.result["fused"].back()["curve"] = curve;
+  }
 }
 
 }  // namespace
@@ -624,6 +640,10 @@ int main(int argc, char** argv) {
       std::cerr << "textile-fusion-study: cannot write " << out_json << "\n";
       return 2;
     }
+  }
+  if (sample_errors > 0) {
+    std::cerr << "textile-fusion-study: " << sample_errors << " samples left out (errors above)\n";
+    return 1;
   }
   return 0;
 }
