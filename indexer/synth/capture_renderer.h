@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "indexer/synth/heightfield.h"
 #include "indexer/synth/lights.h"
 
@@ -17,7 +18,16 @@ enum class SpecularModel {
                      // in Cook & Torrance's form), Schlick F with F0 = 1 at normal incidence
 };
 
-SpecularModel ParseSpecularModel(const std::string& name);  // "blinn-phong" | "torrance-sparrow"
+// Parse also accepts "blinn_phong", "phong", "torrance_sparrow" and "cook-torrance".
+inline constexpr auto kSpecularModelNames = MakeEnumNames<SpecularModel>(
+    "specular model",
+    {{SpecularModel::kBlinnPhong, "blinn-phong"},
+     {SpecularModel::kTorranceSparrow, "torrance-sparrow"}},
+    {{SpecularModel::kBlinnPhong, "blinn_phong"},
+     {SpecularModel::kBlinnPhong, "phong"},
+     {SpecularModel::kTorranceSparrow, "torrance_sparrow"},
+     {SpecularModel::kTorranceSparrow, "cook-torrance"}});
+SpecularModel ParseSpecularModel(const std::string& name);  // kSpecularModelNames; throws
 std::string ToString(SpecularModel model);
 
 struct RenderOptions {
@@ -58,8 +68,5 @@ cv::Mat CastShadowVisibility(const cv::Mat& height, const cv::Vec3d& light_direc
 // a given noise_seed; `stats` (optional) receives clipping and shadow fractions.
 std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<Light>& lights,
                                     const RenderOptions& options, RenderStats* stats = nullptr);
-
-// Linear RGB float -> 16-bit BGR for cv::imwrite (round to nearest, clipped to [0, 65535]).
-cv::Mat QuantiseToPng16(const cv::Mat& rgb);
 
 }  // namespace textile::synth

@@ -1,12 +1,10 @@
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "tests/testing/command_runner.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -18,16 +16,13 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
+// A crash (signal) or a hang fails the calling test whatever exit status it expects.
 Result RunSynth(const std::string& args) {
-  const std::string command = kBinary + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  textile::testing::CommandOptions options;
+  options.merge_stderr = true;
+  const auto r = textile::testing::RunShellCommand(kBinary + " " + args, options);
+  EXPECT_FALSE(r.crashed() || r.timed_out) << r.Describe() << "\n" << r.out;
+  return {r.exit_code, r.out};
 }
 
 int CountLines(const fs::path& path) {
@@ -75,6 +70,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"--light-file /nonexistent/light_directions.txt", "cannot open"},
         BadCase{"--lights 4 --tilt-slant \"0,45\"", "excludes"},
         BadCase{"--rotations 0,abc", "'abc' is not a number"},
+        BadCase{"--rotations 0,30x", "'30x' is not a number"},
+        BadCase{"--light-vectors \"0,0,1x\"", "'1x' is not a number"},
+        BadCase{"--size 64x64y", "expected N or WxH"}, BadCase{"--noise 0.1x", "--noise"},
         BadCase{"--noise -0.1", "--noise must be in [0, 1)"}, BadCase{"--classes 0", "--classes"},
         BadCase{"--specular-model mirror", "unknown specular model"}));
 
@@ -137,9 +135,13 @@ TEST(SynthCli, WarnsWhenImagesSaturate) {
 }
 
 TEST(SynthCli, TakesLightsFromADiligentFile) {
-  // Real DiLiGenT lights (96, with intensities) when ../shared is present.
-  const fs::path lights = "../shared/data/diligent/ballPNG/light_directions.txt";
-  if (!fs::exists(lights)) GTEST_SKIP() << "no " << lights;
+  // Real DiLiGenT lights (96, with intensities): skipped without ../shared/data/diligent, failed
+  // when that directory is there without the ball's light files.
+  const fs::path diligent = "../shared/data/diligent";
+  if (!fs::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
+  const fs::path lights = diligent / "ballPNG/light_directions.txt";
+  ASSERT_TRUE(fs::exists(lights)) << lights << " missing";
+  ASSERT_TRUE(fs::exists(lights.parent_path() / "light_intensities.txt"));
   const fs::path out = fs::temp_directory_path() / "textile_synth_cli_diligent";
   const Result r =
       RunSynth("--out " + out.string() + " --size 16 --weaves satin --classes 1 --light-file " +
