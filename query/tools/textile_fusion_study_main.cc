@@ -31,11 +31,12 @@
 #include <nlohmann/json.hpp>
 
 #include "indexer/core/sample_error.h"
-#include "indexer/core/timing.h"
+#include "indexer/core/progress_reporter.h"
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
 #include "indexer/io/catalogue.h"
 #include "indexer/photometric/surface_from_path.h"
+#include "indexer/tools/reconstruct_flags.h"
 #include "query/distance_transform.h"
 #include "query/fusion_defaults.h"
 #include "query/retrieval_metrics.h"
@@ -74,31 +75,26 @@ int sample_errors = 0;
 // A job yields the items of one file (Brodatz: its 16 tiles).
 using Job = std::function<std::vector<Item>()>;
 
-// Runs fn(i) for i in [0, n) on `threads` threads, printing done/total, rate and ETA at most
-// once a second.
+// Runs fn(i) for i in [0, n) on `threads` threads (fn returns false for a failed item), with
+// the progress line of every tool (done/total, rate, ETA, failures) at most once a second.
 void ParallelFor(size_t n, int threads, const std::string& what,
-                 const std::function<void(size_t)>& fn) {
-  std::atomic<size_t> next{0}, done{0};
-  std::mutex print_mutex;
-  const auto start = SteadyClock::now();
-  auto last = start;
+                 const std::function<bool(size_t)>& fn) {
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  ProgressReporter progress("textile-fusion-study " + what, int64_t(n));
   const auto worker = [&] {
     for (size_t i; (i = next++) < n;) {
-      fn(i);
-      const size_t d = ++done;
-      std::lock_guard lock(print_mutex);
-      if (MsSince(last) > 1000 || d == n) {
-        last = SteadyClock::now();
-        const double rate = d / std::max(MsSince(start) / 1000, 1e-9);
-        std::fprintf(stderr, "textile-fusion-study: %s %zu/%zu, %.1f/s, ETA %.0f s\n",
-                     what.c_str(), d, n, rate, (n - d) / rate);
-      }
+      const bool ok = fn(i);
+      std::lock_guard lock(progress_mutex);
+      progress.Add(!ok);
+      progress.MaybePrint();
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (n > 1) progress.PrintNow();
 }
 
 // The indexer's extractor with the methods a study needs (all unless --tables names fewer).
@@ -119,8 +115,10 @@ std::vector<Item> RunJobs(const std::vector<Job>& jobs, int threads, const std::
   ParallelFor(jobs.size(), threads, what, [&](size_t i) {
     try {
       out[i] = jobs[i]();
+      return true;
     } catch (const std::exception& e) {
       errors[i] = e.what();
+      return false;
     }
   });
   std::vector<Item> items;
@@ -142,64 +140,65 @@ std::vector<fs::path> SortedEntries(const fs::path& dir) {
   return out;
 }
 
-// Rotated Brodatz (../shared/README.md): every D*/NAME.ANGLE.tiff cut into tiles of tile x tile;
-// gallery = the 0 deg tiles, queries = every rotated tile, relevant = the texture's gallery
-// tiles.
-Set LoadBrodatz(const fs::path& root, int tile, const Featuriser& extractor,
-                int threads) {
-  Set set{"brodatz-rotated", {}, {}, false};
-  const std::regex name(R"((.+)\.(\d{3})\.tiff?)");
-  std::vector<Job> jobs;
+// Calls fn(class folder, file, label) for every file of every class folder under root, in name
+// order, adding the folders to set.classes.
+void ForEachClassFile(const fs::path& root, Set& set,
+                      const std::function<void(const fs::path&, const fs::path&, int)>& fn) {
   for (const fs::path& dir : SortedEntries(root)) {
     if (!fs::is_directory(dir)) continue;
     const int label = int(set.classes.size());
     set.classes.push_back(dir.filename().string());
-    for (const fs::path& file : SortedEntries(dir)) {
-      std::smatch m;
-      const std::string fname = file.filename().string();
-      if (!std::regex_match(fname, m, name)) continue;
-      const bool rotated = std::stoi(m[2]) != 0;
-      jobs.push_back([=, &extractor] {
-        const std::string id = dir.filename().string() + "/" + file.stem().string();
-        const Surface whole = photometric::SurfaceFromPath(file, id);
-        std::vector<Item> tiles;
-        for (int y = 0; y + tile <= whole.height_px(); y += tile) {
-          for (int x = 0; x + tile <= whole.width(); x += tile) {
-            Surface s;
-            s.id = id + "/" + std::to_string(y / tile) + "_" + std::to_string(x / tile);
-            const cv::Rect roi(x, y, tile, tile);
-            s.albedo = whole.albedo(roi).clone();
-            s.mask = whole.mask(roi).clone();
-            tiles.push_back({s.id, label, !rotated, rotated, extractor(s)});
-          }
-        }
-        if (tiles.empty()) throw SampleError(id, "smaller than one tile");
-        return tiles;
-      });
-    }
+    for (const fs::path& file : SortedEntries(dir)) fn(dir, file, label);
   }
+}
+
+// Rotated Brodatz (../shared/README.md): every D*/NAME.ANGLE.tiff cut into tiles of tile x tile;
+// gallery = the 0 deg tiles, queries = every rotated tile, relevant = the texture's gallery
+// tiles.
+Set LoadBrodatz(const fs::path& root, int tile, const Featuriser& extractor, int threads) {
+  Set set{"brodatz-rotated", {}, {}, false};
+  const std::regex name(R"((.+)\.(\d{3})\.tiff?)");
+  std::vector<Job> jobs;
+  ForEachClassFile(root, set, [&](const fs::path& dir, const fs::path& file, int label) {
+    std::smatch m;
+    const std::string fname = file.filename().string();
+    if (!std::regex_match(fname, m, name)) return;
+    const bool rotated = std::stoi(m[2]) != 0;
+    jobs.push_back([=, &extractor] {
+      const std::string id = dir.filename().string() + "/" + file.stem().string();
+      const Surface whole = photometric::SurfaceFromPath(file, id);
+      std::vector<Item> tiles;
+      for (int y = 0; y + tile <= whole.height_px(); y += tile) {
+        for (int x = 0; x + tile <= whole.width(); x += tile) {
+          Surface s;
+          s.id = id + "/" + std::to_string(y / tile) + "_" + std::to_string(x / tile);
+          const cv::Rect roi(x, y, tile, tile);
+          s.albedo = whole.albedo(roi).clone();
+          s.mask = whole.mask(roi).clone();
+          tiles.push_back({s.id, label, !rotated, rotated, extractor(s)});
+        }
+      }
+      if (tiles.empty()) throw SampleError(id, "smaller than one tile");
+      return tiles;
+    });
+  });
   set.items = RunJobs(jobs, threads, "brodatz images");
   return set;
 }
 
 // A folder of class folders of images (KTH-TIPS): all against all.
-Set LoadClassFolders(const std::string& name, const fs::path& root,
-                     const Featuriser& extractor, int threads) {
+Set LoadClassFolders(const std::string& name, const fs::path& root, const Featuriser& extractor,
+                     int threads) {
   Set set{name, {}, {}, true};
   std::vector<Job> jobs;
-  for (const fs::path& dir : SortedEntries(root)) {
-    if (!fs::is_directory(dir)) continue;
-    const int label = int(set.classes.size());
-    set.classes.push_back(dir.filename().string());
-    for (const fs::path& file : SortedEntries(dir)) {
-      if (!io::IsImageFile(file)) continue;
-      jobs.push_back([=, &extractor] {
-        const std::string id = dir.filename().string() + "/" + file.stem().string();
-        return std::vector<Item>{
-            {id, label, true, true, extractor(photometric::SurfaceFromPath(file, id))}};
-      });
-    }
-  }
+  ForEachClassFile(root, set, [&](const fs::path& dir, const fs::path& file, int label) {
+    if (!io::IsImageFile(file)) return;
+    jobs.push_back([=, &extractor] {
+      const std::string id = dir.filename().string() + "/" + file.stem().string();
+      return std::vector<Item>{
+          {id, label, true, true, extractor(photometric::SurfaceFromPath(file, id))}};
+    });
+  });
   set.items = RunJobs(jobs, threads, name + " images");
   return set;
 }
@@ -310,6 +309,7 @@ Matrices ComputeMatrices(const Set& set, bool with_transforms, const std::set<st
       const FeatureVector& a = table[m.queries[q]];
       for (size_t g = 0; g < G; ++g)
         m.d[t][q * G + g] = features::OffsetInvariantDistance(a, table[m.gallery[g]]).distance;
+      return true;
     });
     std::vector<const FeatureVector*> stored;
     for (int g : m.gallery) stored.push_back(&table[g]);
@@ -493,13 +493,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-transforms", no_transforms, "stored tables only (no centred / sqrt tables)");
   app.add_flag("--no-window", no_window, "no circular window before the FFT (thesis)");
   app.add_option("--json", out_json, "write every figure as JSON to this file");
-  std::string ps_method = "robust", integrate = "fc";
-  app.add_option("--method", ps_method, "photometric stereo for photometric directories")
-      ->check(CLI::IsMember({"ls", "robust"}))
-      ->capture_default_str();
-  app.add_option("--integrate", integrate, "integration for photometric directories")
-      ->check(CLI::IsMember({"fc", "dct"}))
-      ->capture_default_str();
+  photometric::ReconstructOptions reconstruct;  // for photometric directories in --catalogue
+  tools::AddReconstructFlags(app, &reconstruct);
   CLI11_PARSE(app, argc, argv);
   if (brodatz.empty() && kth.empty() && catalogues.empty()) {
     std::cerr << app.help();
@@ -535,9 +530,6 @@ int main(int argc, char** argv) {
   // second of FFTW_MEASURE planning.
   fftw_set_timelimit(0);
   threads = threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency()));
-  photometric::ReconstructOptions reconstruct;
-  reconstruct.ps.method = photometric::ParsePsMethod(ps_method);
-  reconstruct.integrator = photometric::ParseIntegrator(integrate);
   features::ExtractorOptions options;
   if (no_window) options.window = features::Window::kNone;
   Featuriser extractor{features::FeatureExtractor(options)};

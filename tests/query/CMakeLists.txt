@@ -4,9 +4,10 @@ foreach(name retrieval_metrics distance_transform fusion_defaults)
 endforeach()
 # The tool test runs textile-synth and textile-fusion-study.
 textile_add_test(NAME query_fusion_study_tool_test SRCS fusion_study_tool_test.cc
-  DEPS textile::query_eval textile::features textile::photometric textile::io
+  DEPS textile::query_eval textile::features textile::photometric textile::io textile::testing
        nlohmann_json::nlohmann_json)
 add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth)
 # Real data (../shared/data): the default fusion's figures against issue 8's goals.
-textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc DEPS nlohmann_json::nlohmann_json)
+textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_accuracy_test textile-fusion-study)

@@ -1,8 +1,5 @@
 // textile-fusion-study end to end on a small textile-synth catalogue: its per-table and fused
 // scores must equal a ranking computed here from the same samples with the libraries.
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +16,8 @@
 #include "query/distance_transform.h"
 #include "query/fusion_defaults.h"
 #include "query/retrieval_metrics.h"
+#include "tests/testing/command_runner.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::query {
 namespace {
@@ -26,26 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kBin = fs::path(TEXTILE_BINARY_DIR) / "bin";
 
-// Exit status of a shell command; -1 when it did not exit normally (a crash or a signal).
-int RunCommand(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 class FusionStudyTool : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "textile_fusion_study_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+  textile::testing::CommandResult RunTool(const std::vector<std::string>& args) {
+    return textile::testing::RunCommand(args);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Errors() const {
-    std::ifstream in(dir_ / "err.txt");
-    return {std::istreambuf_iterator<char>(in), {}};
-  }
-  fs::path dir_;
+  textile::testing::TempDir dir_{"fusion_study"};
 };
 
 // Rankings of the catalogue, all against all, for a fusion computed with the libraries.
@@ -81,17 +66,17 @@ RetrievalScores Independent(const std::vector<std::vector<features::FeatureVecto
 
 TEST_F(FusionStudyTool, ScoresEqualAnIndependentRanking) {
   const fs::path cat = dir_ / "cat";
-  ASSERT_EQ(RunCommand((kBin / "textile-synth").string() + " --out " + cat.string() +
-                " --size 48 --classes 3 --rotations 0,90 --random-rotations 1 --lights 4 "
-                "--seed 3 -q"),
-            0);
+  ASSERT_TRUE(textile::testing::ExitedWith(
+      RunTool({(kBin / "textile-synth").string(), "--out", cat.string(), "--size", "48", "--classes",
+           "3", "--rotations", "0,90", "--random-rotations", "1", "--lights", "4", "--seed", "3",
+           "-q"}),
+      0));
   const fs::path json_path = dir_ / "study.json";
-  ASSERT_EQ(RunCommand((kBin / "textile-fusion-study").string() + " --catalogue " +
-                (cat / "manifest.jsonl").string() + " --threads 2 --greedy-units 1 --json " +
-                json_path.string() + " > " + (dir_ / "out.txt").string() + " 2> " +
-                (dir_ / "err.txt").string()),
-            0)
-      << Errors();
+  ASSERT_TRUE(textile::testing::ExitedWith(
+      RunTool({(kBin / "textile-fusion-study").string(), "--catalogue",
+           (cat / "manifest.jsonl").string(), "--threads", "2", "--greedy-units", "1", "--json",
+           json_path.string()}),
+      0));
   const nlohmann::json study = nlohmann::json::parse(std::ifstream(json_path));
   EXPECT_EQ(study["default_albedo"], ToString(DefaultAlbedoFusion()));
   ASSERT_EQ(study["sets"].size(), 1u);
@@ -134,12 +119,13 @@ TEST_F(FusionStudyTool, ScoresEqualAnIndependentRanking) {
 
 TEST_F(FusionStudyTool, BadArgumentsAndUnlabelledSamplesAreNamed) {
   const std::string tool = (kBin / "textile-fusion-study").string();
-  const std::string err = " 2> " + (dir_ / "err.txt").string();
-  EXPECT_EQ(RunCommand(tool + " --catalogue x.jsonl --fuse gabor/albedo:zero" + err), 2);
-  EXPECT_NE(Errors().find("gabor/albedo:zero"), std::string::npos) << Errors();
+  const auto bad_weight = RunTool({tool, "--catalogue", "x.jsonl", "--fuse", "gabor/albedo:zero"});
+  EXPECT_TRUE(textile::testing::ExitedWith(bad_weight, 2));
+  EXPECT_NE(bad_weight.err.find("gabor/albedo:zero"), std::string::npos) << bad_weight.err;
   std::ofstream(dir_ / "m.jsonl") << R"({"id": "s1", "path": "nowhere.png"})" << "\n";
-  EXPECT_EQ(RunCommand(tool + " --catalogue " + (dir_ / "m.jsonl").string() + err), 2);
-  EXPECT_NE(Errors().find("sample 's1': no class"), std::string::npos) << Errors();
+  const auto unlabelled = RunTool({tool, "--catalogue", (dir_ / "m.jsonl").string()});
+  EXPECT_TRUE(textile::testing::ExitedWith(unlabelled, 2));
+  EXPECT_NE(unlabelled.err.find("sample 's1': no class"), std::string::npos) << unlabelled.err;
 }
 
 }  // namespace
