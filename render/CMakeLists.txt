@@ -1,0 +1,8 @@
+# textile::render: the render worker (README "Render worker"): headless EGL, Bezier geometry,
+# relief and shadow mapping, a CPU reference, the render cache and queue, the gRPC service.
+textile_add_library(NAME render
+  SRCS egl_context.cc bezier_patch.cc teapot_data.cc geometry.cc tessellation.cc camera.cc
+       scene.cc sample_maps.cc shader_program.cc relief_mapping.cc shaders.cc shadow_map.cc
+       renderer.cc cpu_reference.cc
+  DEPS textile::store textile::render_proto opencv_core glm::glm
+  PRIVATE_DEPS OpenGL::EGL OpenGL::OpenGL opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
