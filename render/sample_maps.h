@@ -19,6 +19,12 @@ class SampleNotFound : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A sample's maps are missing, corrupt or inconsistent (gRPC DATA_LOSS for stored maps).
+class MapsUnreadable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The GPU maps of one sample (SPEC §1, indexer/store/gpu_maps.h), RGBA8, row 0 at the top:
 // albedo rgb (255 = 1.0) + gloss in a; normalmap rgb = (n + 1) * 127.5 + height in a, the height
 // in pixels being height_offset + height_scale * a / 255.
@@ -35,15 +41,15 @@ struct SampleMaps {
 };
 
 // From the feature store's maps column family (PNG or raw RGBA8 Maps). Throws SampleNotFound for
-// an unknown id and std::runtime_error naming the sample for missing or corrupt maps.
+// an unknown id and MapsUnreadable naming the sample for missing or corrupt maps.
 std::shared_ptr<const SampleMaps> LoadMapsFromStore(const store::FeatureStore& store,
                                                     const std::string& id);
 
 // From a textile-reconstruct output directory: albedo.png, normalmap.png and maps.json
-// (README, "textile-reconstruct"). Throws std::runtime_error naming the directory and the file.
+// (README, "textile-reconstruct"). Throws MapsUnreadable naming the directory and the file.
 std::shared_ptr<const SampleMaps> LoadMapsFromDirectory(const std::filesystem::path& dir);
 
-// Checks the pair: both CV_8UC4 and of one size; throws std::runtime_error naming the sample.
+// Checks the pair: both CV_8UC4 and of one size; throws MapsUnreadable naming the sample.
 void CheckMaps(const SampleMaps& maps);
 
 }  // namespace textile::render

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include "proto/textile/v1/render.grpc.pb.h"
+#include "render/previewer.h"
+
+namespace textile::render {
+
+// textile.v1.RenderService over a Previewer. Status codes: INVALID_ARGUMENT (bad request),
+// NOT_FOUND (unknown sample), UNAVAILABLE (no EGL display), RESOURCE_EXHAUSTED (queue full),
+// DEADLINE_EXCEEDED or CANCELLED (abandoned render), DATA_LOSS (unreadable stored maps),
+// INTERNAL (a renderer failure). Messages name the sample and the cause.
+class RenderServiceImpl final : public v1::RenderService::Service {
+ public:
+  explicit RenderServiceImpl(Previewer& previewer) : previewer_(previewer) {}
+
+  grpc::Status Render(grpc::ServerContext* context, const v1::RenderRequest* request,
+                      v1::RenderResponse* response) override;
+  grpc::Status RenderSideBySide(grpc::ServerContext* context, const v1::SideBySideRequest* request,
+                                v1::RenderResponse* response) override;
+
+ private:
+  template <typename Call>
+  grpc::Status Serve(grpc::ServerContext* context, Call&& call);
+  Previewer& previewer_;
+};
+
+}  // namespace textile::render
