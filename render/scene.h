@@ -30,7 +30,7 @@ struct SceneLight {
 // self-shadow ray towards each light is sampled the same way. Defaults chosen from the
 // step-count sweep (README, "Render worker").
 struct ReliefSteps {
-  double steps_per_texel = 1.0;
+  double steps_per_texel = 2.0;
   int min_steps = 8;
   int max_steps = 48;
   int binary_steps = 6;

@@ -1,0 +1,66 @@
+#include "tests/testing/render_maps.h"
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string_view>
+
+#include <unistd.h>
+
+#include "indexer/store/feature_store.h"
+#include "indexer/store/gpu_maps.h"
+#include "indexer/store/map_codec.h"
+#include "tests/testing/procedural_texture.h"
+
+namespace textile::testing {
+
+Surface ProceduralSurface(uint32_t seed, int size, double height_gain, const std::string& id) {
+  ProceduralTexture texture = RandomTexture(seed);
+  for (Wave& w : texture.height) w.amplitude *= height_gain;
+  return RenderTexture(texture, size, size, 0, id);
+}
+
+render::SampleMaps MapsOf(const Surface& surface) {
+  const store::GpuMaps gpu = store::EncodeGpuMaps(surface);
+  render::SampleMaps maps;
+  maps.id = surface.id;
+  // The renderer keeps textures by key: a version from the bytes keeps different maps apart.
+  const std::string_view a(reinterpret_cast<const char*>(gpu.albedo_rgba.data), gpu.albedo_rgba.total() * 4);
+  const std::string_view n(reinterpret_cast<const char*>(gpu.normalmap_rgba.data), gpu.normalmap_rgba.total() * 4);
+  maps.version = std::to_string(std::hash<std::string_view>{}(a)) + "-" +
+                 std::to_string(std::hash<std::string_view>{}(n));
+  maps.albedo = gpu.albedo_rgba;
+  maps.normalmap = gpu.normalmap_rgba;
+  maps.height_scale = gpu.height_scale;
+  maps.height_offset = gpu.height_offset;
+  return maps;
+}
+
+void CommitSurface(store::FeatureStore& store, const Surface& surface, bool raw_maps) {
+  const store::GpuMaps gpu = store::EncodeGpuMaps(surface);
+  const auto encoding = raw_maps ? store::MapEncoding::kRaw : store::MapEncoding::kPng;
+  store::SampleRecords records;
+  records.meta.set_id(surface.id);
+  records.meta.set_content_hash("test-" + surface.id);
+  records.meta.set_width(surface.width());
+  records.meta.set_height(surface.height_px());
+  records.meta.set_has_geometry(surface.has_geometry);
+  records.maps.push_back(store::EncodeMap(gpu.albedo_rgba, "albedo", encoding));
+  proto::Map normalmap = store::EncodeMap(gpu.normalmap_rgba, "normalmap", encoding);
+  normalmap.set_height_scale(gpu.height_scale);
+  normalmap.set_height_offset(gpu.height_offset);
+  records.maps.push_back(std::move(normalmap));
+  store.Commit(std::move(records));
+}
+
+std::filesystem::path UniqueTempDir(const std::string& prefix) {
+  static std::atomic<int> counter{0};
+  const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    (prefix + "-" + std::to_string(getpid()) + "-" +
+                                     std::to_string(now) + "-" + std::to_string(counter++));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace textile::testing
