@@ -37,11 +37,12 @@ class MapSampler {
     return ((1 - ay) * ((1 - ax) * At(y0, x0) + ax * At(y0, x1)) +
             ay * ((1 - ax) * At(y1, x0) + ax * At(y1, x1))) / 255.0;
   }
-  // The normal in the surface's frame: the map's normal turned with the sample.
-  glm::dvec3 Normal(glm::dvec2 p) const {
+  // The normal in the surface's frame: the map's normal turned with the sample, its slope
+  // scaled with the relief.
+  glm::dvec3 Normal(glm::dvec2 p, double relief_scale) const {
     const glm::dvec4 v = (*this)(p);
     glm::dvec3 n(2 * v.r - 1, 2 * v.g - 1, 2 * v.b - 1);
-    n = glm::dvec3(cos_ * n.x - sin_ * n.y, sin_ * n.x + cos_ * n.y, n.z);
+    n = glm::dvec3(relief_scale * (cos_ * n.x - sin_ * n.y), relief_scale * (sin_ * n.x + cos_ * n.y), n.z);
     return glm::dot(n, n) < 1e-8 ? glm::dvec3(0, 0, 1) : glm::normalize(n);
   }
 
@@ -124,7 +125,7 @@ cv::Mat RenderReference(const Scene& scene, const SampleMaps& maps, const Refere
       if (scene.mode == ShadingMode::kTexture) {
         color = glm::dvec3(albedo);
       } else {
-        const glm::dvec3 n = scene.mode == ShadingMode::kDiffuse ? glm::dvec3(0, 0, 1) : normal_map.Normal(p);
+        const glm::dvec3 n = scene.mode == ShadingMode::kDiffuse ? glm::dvec3(0, 0, 1) : normal_map.Normal(p, scene.relief_scale);
         color = scene.ambient * glm::dvec3(albedo);
         for (const SceneLight& light : scene.lights) {
           glm::dvec3 l;

@@ -5,6 +5,7 @@ namespace textile::render {
 const std::string& ReliefMappingGlsl() {
   static const std::string kSource = R"glsl(
 uniform sampler2D u_normalmap;
+uniform sampler2D u_height;     // the normalmap's alpha as 16-bit red: filtered in full precision
 uniform vec2 u_map_size;        // W, H in texels
 uniform mat2 u_unrotate;        // R(-rotation): a surface point to the sample's own frame
 uniform vec2 u_tile_centre;     // (W / 2, H / 2)
@@ -27,7 +28,7 @@ vec2 MapCoord(vec2 p) {
 }
 
 float ReliefDepth(vec2 p) {
-  return (1.0 - textureLod(u_normalmap, MapCoord(p), g_march_lod).a) * u_depth_range;
+  return (1.0 - textureLod(u_height, MapCoord(p), g_march_lod).r) * u_depth_range;
 }
 
 int StepCount(float footprint_texels, int least) {
@@ -59,7 +60,7 @@ vec3 ReliefIntersect(vec2 p0, vec2 travel) {
 // of tolerance absorbs the filtering of 8-bit heights.
 float ReliefVisibility(vec2 p, float depth, vec2 travel) {
   int n = StepCount(length(travel) * depth, 1) + 1;
-  float bias = u_depth_range / 255.0;
+  float bias = u_depth_range / 1024.0;
   for (int k = 1; k < n; ++k) {
     float rise = depth * float(k) / float(n);
     if (ReliefDepth(p + travel * rise) < depth - rise - bias) return 0.0;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #define GL_GLEXT_PROTOTYPES
@@ -9,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "render/camera.h"
 #include "render/shader_program.h"
@@ -26,20 +28,31 @@ double Ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
-GLuint UploadTexture(const cv::Mat& rgba) {
+// RGBA8 maps as GL_RGBA8; a single 16-bit channel (the height) as GL_R16.
+GLuint UploadTexture(const cv::Mat& image) {
   GLuint texture = 0;
   glGenTextures(1, &texture);
   glBindTexture(GL_TEXTURE_2D, texture);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  const cv::Mat dense = rgba.isContinuous() ? rgba : rgba.clone();
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, dense.cols, dense.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-               dense.data);
+  const cv::Mat dense = image.isContinuous() ? image : image.clone();
+  if (dense.type() == CV_16UC1) {
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R16, dense.cols, dense.rows, 0, GL_RED, GL_UNSIGNED_SHORT, dense.data);
+  } else {
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, dense.cols, dense.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE, dense.data);
+  }
   glGenerateMipmap(GL_TEXTURE_2D);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   return texture;
+}
+
+// "name[i]" (snprintf: GCC 12 warns falsely on string concatenation here).
+std::string Indexed(const char* name, int i) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%s[%d]", name, i);
+  return buffer;
 }
 
 void SetVec3(int location, const glm::dvec3& v) {
@@ -49,11 +62,12 @@ void SetVec3(int location, const glm::dvec3& v) {
 }  // namespace
 
 struct Renderer::GpuSample {
-  GLuint albedo = 0, normalmap = 0;
+  GLuint albedo = 0, normalmap = 0, height_map = 0;
   int width = 0, height = 0;
   ~GpuSample() {
     glDeleteTextures(1, &albedo);
     glDeleteTextures(1, &normalmap);
+    glDeleteTextures(1, &height_map);
   }
 };
 
@@ -107,6 +121,7 @@ ShaderProgram& Renderer::SceneProgram(ShadingMode mode, bool specular) {
     glUniform1i(program->Uniform("u_albedo"), 0);
     glUniform1i(program->Uniform("u_normalmap"), 1);
     glUniform1i(program->Uniform("u_shadow_maps"), 2);
+    glUniform1i(program->Uniform("u_height"), 3);
   }
   return *program;
 }
@@ -123,6 +138,13 @@ Renderer::GpuSample& Renderer::Textures(const SampleMaps& maps, RenderTimings* t
   auto sample = std::make_unique<GpuSample>();
   sample->albedo = UploadTexture(maps.albedo);
   sample->normalmap = UploadTexture(maps.normalmap);
+  // Software rasterisers filter RGBA8 in 8-bit fixed point, which steps the interpolated height
+  // in 1/255 of its range; the marches read the same heights from a 16-bit copy instead
+  // (measured: relief vs the CPU reference 23 -> see README).
+  cv::Mat alpha, height16;
+  cv::extractChannel(maps.normalmap, alpha, 3);
+  alpha.convertTo(height16, CV_16U, 257.0);
+  sample->height_map = UploadTexture(height16);
   sample->width = maps.albedo.cols;
   sample->height = maps.albedo.rows;
   samples_.emplace_front(key, std::move(sample));
@@ -291,7 +313,11 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   const float unrotate[4] = {c, -s, s, c};  // column-major R(-angle)
   glUniformMatrix2fv(p.Uniform("u_unrotate"), 1, GL_FALSE, unrotate);
   glUniform1f(p.Uniform("u_depth_range"), static_cast<float>(maps.height_scale * scene.relief_scale));
-  glUniform1f(p.Uniform("u_steps_per_texel"), static_cast<float>(scene.steps.steps_per_texel));
+  glUniform1f(p.Uniform("u_relief_scale"), static_cast<float>(scene.relief_scale));
+  // An exaggerated relief has proportionally steeper slopes and sharper ridges: sample it as
+  // densely relative to its features.
+  glUniform1f(p.Uniform("u_steps_per_texel"),
+              static_cast<float>(scene.steps.steps_per_texel * std::max(1.0, scene.relief_scale)));
   glUniform1i(p.Uniform("u_min_steps"), scene.steps.min_steps);
   glUniform1i(p.Uniform("u_max_steps"), scene.steps.max_steps);
   glUniform1i(p.Uniform("u_binary_steps"), scene.steps.binary_steps);
@@ -299,13 +325,12 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   glUniform1i(p.Uniform("u_light_count"), light_count);
   for (int i = 0; i < light_count; ++i) {
     const SceneLight& l = scene.lights[i];
-    const std::string index = "[" + std::to_string(i) + "]";
-    glUniform4f(p.Uniform("u_lights" + index), static_cast<float>(l.vector.x),
+    glUniform4f(p.Uniform(Indexed("u_lights", i)), static_cast<float>(l.vector.x),
                 static_cast<float>(l.vector.y), static_cast<float>(l.vector.z), l.point ? 1.f : 0.f);
-    SetVec3(p.Uniform("u_light_colors" + index), l.color);
-    glUniform1f(p.Uniform("u_light_reference2" + index), static_cast<float>(glm::dot(l.vector, l.vector)));
+    SetVec3(p.Uniform(Indexed("u_light_colors", i)), l.color);
+    glUniform1f(p.Uniform(Indexed("u_light_reference2", i)), static_cast<float>(glm::dot(l.vector, l.vector)));
     if (scene.mode == ShadingMode::kReliefShadow)
-      glUniformMatrix4fv(p.Uniform("u_shadow_matrices" + index), 1, GL_FALSE,
+      glUniformMatrix4fv(p.Uniform(Indexed("u_shadow_matrices", i)), 1, GL_FALSE,
                          glm::value_ptr(shadow_maps_->matrices()[i]));
   }
   glUniform1f(p.Uniform("u_shadow_texel"), 1.0f / shadow_maps_->size());
@@ -317,6 +342,8 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   glBindTexture(GL_TEXTURE_2D, sample.normalmap);
   glActiveTexture(GL_TEXTURE2);
   glBindTexture(GL_TEXTURE_2D_ARRAY, shadow_maps_->texture());
+  glActiveTexture(GL_TEXTURE3);
+  glBindTexture(GL_TEXTURE_2D, sample.height_map);
   glActiveTexture(GL_TEXTURE0);
   mesh.Draw();
   glFinish();

@@ -27,11 +27,12 @@ struct SceneLight {
 // steps_per_texel samples per texel of the ray's footprint on the texture between the top and the
 // bottom of the relief (so the count follows the view angle: one step straight down, many at
 // grazing angles), at least min_steps and at most max_steps, then binary_steps bisections. The
-// self-shadow ray towards each light is sampled the same way. Defaults chosen from the
-// step-count sweep (README, "Render worker").
+// self-shadow ray towards each light is sampled the same way. With relief_scale s > 1 the density
+// is s times higher (slopes and ridges are s times sharper). Defaults chosen from the step-count
+// sweep (README, "Render worker").
 struct ReliefSteps {
-  double steps_per_texel = 2.0;
-  int min_steps = 8;
+  double steps_per_texel = 4.0;
+  int min_steps = 4;
   int max_steps = 48;
   int binary_steps = 6;
 };

@@ -56,6 +56,7 @@ uniform float u_light_reference2[4];  // point lights: |position|^2, so f_att = 
 uniform mat4 u_shadow_matrices[4];    // world -> shadow map [0, 1]^3
 uniform float u_shadow_texel;         // one shadow-map texel in map coordinates
 uniform float u_shadow_normal_offset; // world units along the normal before the lookup
+uniform float u_relief_scale;
 )glsl") + ReliefMappingGlsl() + R"glsl(
 // The tangent frame: T along texture x, U along texture y (up), N the unit normal.
 vec3 T;
@@ -77,9 +78,10 @@ vec3 ToTexel(vec3 d) {
 }
 
 // The normalmap's normal (x right, y up on the map) at p, turned with the sample, in world space.
+// A relief scaled by s has normals (-s h_x, -s h_y, 1): x and y scale with it.
 vec3 MapNormal(vec2 p) {
   vec3 n = textureLod(u_normalmap, MapCoord(p), g_lod).rgb * 2.0 - 1.0;
-  n.xy = transpose(u_unrotate) * n.xy;
+  n.xy = transpose(u_unrotate) * n.xy * u_relief_scale;
   if (dot(n, n) < 1e-8) n = vec3(0.0, 0.0, 1.0);
   n = normalize(n);
   return normalize(n.x * Tn + n.y * Un + n.z * N);

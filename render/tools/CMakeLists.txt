@@ -3,3 +3,5 @@ textile_add_executable(NAME textile-render-server SRCS textile_render_server_mai
   DEPS textile::render gRPC::grpc++_reflection CLI11::CLI11)
 textile_add_executable(NAME textile-render SRCS textile_render_main.cc
   DEPS textile::render CLI11::CLI11)
+textile_add_executable(NAME textile-render-bench SRCS textile_render_bench_main.cc
+  DEPS textile::render textile::testing_render CLI11::CLI11 nlohmann_json::nlohmann_json)

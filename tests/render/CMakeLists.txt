@@ -1,1 +1,2 @@
 textile_add_test(NAME render_top_view_test SRCS top_view_test.cc DEPS textile::render textile::testing_render)
+textile_add_test(NAME render_cpu_reference_test SRCS cpu_reference_test.cc DEPS textile::render textile::testing_render)

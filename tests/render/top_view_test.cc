@@ -153,7 +153,7 @@ TEST_F(TopView, ReliefShadowIsBumpTimesHeightfieldVisibility) {
     }
   }
   const int total = kSize * kSize;
-  // A ray march samples the light ray (twice per texel by default): a ridge thinner than that,
+  // A ray march samples the light ray (4 times per texel by default): a ridge thinner than that,
   // grazed by the ray, can be missed. Such pixels are rare and their clearance small.
   EXPECT_LE(wrong, (lit + shadowed) / 1000) << "of " << lit << " lit and " << shadowed << " shadowed pixels";
   EXPECT_LT(worst_clearance, 0.25) << "a pixel decided by more than a grazing ray is wrong";

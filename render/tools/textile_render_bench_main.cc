@@ -1,0 +1,266 @@
+// textile-render-bench: render latency through the real gRPC service (README, "Render worker").
+// Starts textile.v1.RenderService in process on 127.0.0.1:0 over a temporary feature store that
+// holds one sample (a procedural 256 x 256 surface, or --maps DIR), then for every geometry and
+// mode: one warm-up call (shader compile, texture upload, tessellation), --repeat uncached calls
+// (each a new cache key: the orbit azimuth moves by 1e-3 degrees, the same work) and --cached
+// calls of one request. Latency is the client's wall time per call.
+//   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
+//   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+#include <nlohmann/json.hpp>
+
+#include "indexer/store/feature_store.h"
+#include "indexer/store/gpu_maps.h"
+#include "indexer/store/map_codec.h"
+#include "render/cpu_reference.h"
+#include "render/egl_context.h"
+#include "render/geometry.h"
+#include "render/map_source.h"
+#include "render/previewer.h"
+#include "render/render_service.h"
+#include "render/renderer.h"
+#include "tests/testing/render_maps.h"
+
+using namespace textile;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
+  return v[k];
+}
+
+// Step count against accuracy and time (issue 9, Accuracy): the plane from an oblique camera at
+// the map's true relief and at 4 times it, every linear-search count fixed (min = max), and the
+// adaptive default.
+int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
+  fs::create_directories(dir);
+  render::EglContext context;
+  render::Renderer renderer;
+  std::ofstream csv(dir / "steps.csv");
+  csv << "label,relief_scale,linear_steps,binary_steps,psnr_db,draw_ms\n";
+  std::printf("map %dx%d, relief %.2f px deep (height_scale); images %dx%d\n", maps.albedo.cols, maps.albedo.rows,
+              maps.height_scale, size, size);
+  for (double relief_scale : {1.0, 4.0}) {
+    render::Scene base;
+    base.geometry = render::Geometry::kPlane;
+    base.camera = {false, 20, 45, 2.4, 35};
+    base.mode = render::ShadingMode::kRelief;
+    base.relief_scale = relief_scale;
+    base.width = base.height = size;
+    base.samples = 1;
+    base.lights = {{false, {-1, -0.5, 0.8}, {1, 1, 1}}};
+    const cv::Mat reference = render::RenderReference(base, maps);
+    auto measure = [&](const render::Scene& scene, const std::string& label) {
+      renderer.Render(scene, maps);  // compile, upload
+      std::vector<double> ms;
+      cv::Mat image;
+      for (int i = 0; i < 7; ++i) {
+        const render::RenderOutput out = renderer.Render(scene, maps);
+        ms.push_back(out.timings.draw_ms);
+        image = out.rgba;
+      }
+      const double psnr = render::Psnr(image, reference);
+      const double p50 = Percentile(ms, 0.5);
+      csv << label << "," << relief_scale << "," << scene.steps.max_steps << "," << scene.steps.binary_steps << ","
+          << psnr << "," << p50 << "\n";
+      std::printf("relief x%g %-8s linear %3d binary %d: PSNR %6.2f dB, draw %6.2f ms\n", relief_scale, label.c_str(),
+                  scene.steps.max_steps, scene.steps.binary_steps, psnr, p50);
+    };
+    for (int steps : {1, 2, 4, 8, 16, 32, 64, 128}) {
+      render::Scene s = base;
+      s.steps = {1000.0, steps, steps, base.steps.binary_steps};
+      measure(s, "fixed");
+    }
+    measure(base, "default");
+  }
+  csv.close();
+  const std::string data = "'" + (dir / "steps.csv").string() + "'";
+  auto series = [&](const char* label, double scale, int column) {
+    return "(strcol(1) eq \"" + std::string(label) + "\" && $2 == " + std::to_string(scale) + " ? $3 : 1/0):" +
+           std::to_string(column);
+  };
+  const std::string script =
+      "set terminal pngcairo size 800,480 font 'sans,10'\n"
+      "set output '" + (dir / "steps.png").string() + "'\n"
+      "set datafile separator ','\n"
+      "set title 'Relief mapping on the plane vs the CPU reference (" + std::to_string(size) + " px, then 6 bisections)'\n"
+      "set logscale x 2\nset xlabel 'linear-search steps per ray (fixed)'\nset ylabel 'PSNR (dB)'\n"
+      "set y2label 'draw time (ms)'\nset ytics nomirror\nset y2tics\nset grid\nset key outside bottom center horizontal maxrows 3\n"
+      "set arrow from graph 0, first 35 to graph 1, first 35 nohead dt 2 lc rgb '#888888'\n"
+      "plot " + data + " using " + series("fixed", 1, 5) + " with linespoints lw 2 lc 1 title 'PSNR, true relief', " +
+      data + " using " + series("fixed", 4, 5) + " with linespoints lw 2 lc 2 title 'PSNR, relief x4', " +
+      data + " using " + series("fixed", 1, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 1 title 'ms, true relief', " +
+      data + " using " + series("fixed", 4, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 2 title 'ms, relief x4', " +
+      data + " using " + series("default", 1, 5) + " with points pt 7 ps 2 lc 1 title 'PSNR, default (adaptive: 4 per texel, 4..48 steps)', " +
+      data + " using " + series("default", 4, 5) + " with points pt 7 ps 2 lc 2 title 'PSNR, default (x4)'\n";
+  FILE* gnuplot = popen("gnuplot", "w");
+  if (!gnuplot) {
+    std::cerr << "textile-render-bench: gnuplot not found (deploy/install_deps.sh installs gnuplot-nox)\n";
+    return 1;
+  }
+  std::fputs(script.c_str(), gnuplot);
+  if (pclose(gnuplot) != 0) {
+    std::cerr << "textile-render-bench: gnuplot failed\n";
+    return 1;
+  }
+  std::printf("wrote %s and %s\n", (dir / "steps.csv").c_str(), (dir / "steps.png").c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"textile-render-bench: render latency per geometry and mode through the gRPC service"};
+  std::string size = "512x512", maps_dir, steps_dir;
+  std::vector<std::string> geometries = render::GeometryNames(), modes = render::ShadingModeNames();
+  int repeat = 20, cached = 100, sample_size = 256, chart_size = 256;
+  bool json = false;
+  app.add_option("--size", size, "image WxH")->capture_default_str();
+  app.add_option("--geometries", geometries, "geometries to run")->capture_default_str();
+  app.add_option("--modes", modes, "modes to run")->capture_default_str();
+  app.add_option("--repeat", repeat, "uncached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--cached", cached, "cached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--maps", maps_dir, "a textile-reconstruct directory to render (default: a procedural surface)");
+  app.add_option("--sample-size", sample_size, "side of the procedural surface")->capture_default_str();
+  app.add_option("--steps-chart", steps_dir, "write the step-count chart into this directory instead");
+  app.add_option("--chart-size", chart_size, "image side of the step-count chart's renders")->capture_default_str();
+  app.add_flag("--json", json, "print {\"device\", \"results\": [...]} on stdout");
+  CLI11_PARSE(app, argc, argv);
+
+  const Surface surface = testing::ProceduralSurface(21, sample_size, 3, "bench");
+  if (!steps_dir.empty()) {
+    render::SampleMaps maps = maps_dir.empty() ? testing::MapsOf(testing::ProceduralSurface(21, 128, 3, "chart"))
+                                               : *render::LoadMapsFromDirectory(maps_dir);
+    return StepsChart(maps, steps_dir, chart_size);
+  }
+  int width = 0, height = 0;
+  if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2) {
+    std::cerr << "textile-render-bench: --size WxH\n";
+    return 2;
+  }
+
+  const fs::path store_dir = testing::UniqueTempDir("textile-render-bench");
+  int status = 0;
+  {
+    auto store = store::FeatureStore::Open(store_dir);
+    if (maps_dir.empty()) {
+      testing::CommitSurface(*store, surface);
+    } else {
+      const auto maps = render::LoadMapsFromDirectory(maps_dir);
+      store::SampleRecords records;
+      records.meta.set_id("bench");
+      records.meta.set_content_hash("bench");
+      records.maps.push_back(store::EncodeMap(maps->albedo, "albedo", store::MapEncoding::kPng));
+      proto::Map normalmap = store::EncodeMap(maps->normalmap, "normalmap", store::MapEncoding::kPng);
+      normalmap.set_height_scale(maps->height_scale);
+      normalmap.set_height_offset(maps->height_offset);
+      records.maps.push_back(normalmap);
+      store->Commit(std::move(records));
+    }
+    render::RenderQueue queue({});
+    if (!queue.available()) {
+      std::cerr << "textile-render-bench: " << queue.unavailable_reason() << "\n";
+      fs::remove_all(store_dir);
+      return 1;
+    }
+    render::StoreMapSource maps(*store);
+    render::Previewer previewer(maps, queue);
+    render::RenderServiceImpl service(previewer);
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(&service);
+    auto server = builder.BuildAndStart();
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(256 << 20);
+    auto stub = v1::RenderService::NewStub(
+        grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials(), args));
+
+    const std::string load_before = LoadAverage();
+    std::fprintf(stderr, "textile-render-bench: %s; %dx%d; load average %s\n", queue.device().c_str(), width, height,
+                 load_before.c_str());
+    // With --json the table goes to stderr, so stdout is the JSON alone.
+    FILE* table = json ? stderr : stdout;
+    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
+                "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms");
+    nlohmann::json results = nlohmann::json::array();
+    for (const std::string& geometry : geometries) {
+      for (const std::string& mode : modes) {
+        v1::RenderRequest request;
+        request.set_sample_id("bench");
+        request.set_geometry(geometry);
+        request.set_mode(mode);
+        request.set_width(width);
+        request.set_height(height);
+        request.set_tiling(2);
+        auto call = [&](const v1::RenderRequest& r, v1::RenderResponse* response) {
+          grpc::ClientContext context;
+          const auto start = std::chrono::steady_clock::now();
+          const grpc::Status s = stub->Render(&context, r, response);
+          if (!s.ok()) throw std::runtime_error(geometry + "/" + mode + ": " + s.error_message());
+          return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        };
+        v1::RenderResponse response;
+        std::vector<double> uncached_ms, cached_ms;
+        double draw = 0, shadow = 0, encode = 0;
+        try {
+          call(request, &response);  // warm-up
+          for (int i = 0; i < repeat; ++i) {
+            v1::RenderRequest r = request;
+            r.mutable_camera()->set_azimuth_deg(30 + 1e-3 * (i + 1));
+            uncached_ms.push_back(call(r, &response));
+            if (response.cached()) throw std::runtime_error("an uncached call was served from the cache");
+            draw += response.timings().draw_ms() / repeat;
+            shadow += response.timings().shadow_ms() / repeat;
+            encode += response.timings().encode_ms() / repeat;
+          }
+          for (int i = 0; i < cached; ++i) {
+            cached_ms.push_back(call(request, &response));
+            if (!response.cached()) throw std::runtime_error("a repeated call missed the cache");
+          }
+        } catch (const std::exception& e) {
+          std::cerr << "textile-render-bench: " << e.what() << "\n";
+          status = 1;
+          continue;
+        }
+        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f\n", geometry.c_str(), mode.c_str(),
+                    static_cast<long long>(response.triangles()), Percentile(uncached_ms, 0.5),
+                    Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5), Percentile(cached_ms, 0.99), draw,
+                    shadow, encode);
+        std::fflush(table);
+        for (bool is_cached : {false, true}) {
+          const auto& ms = is_cached ? cached_ms : uncached_ms;
+          results.push_back({{"geometry", geometry}, {"mode", mode}, {"width", width}, {"height", height},
+                             {"cached", is_cached}, {"triangles", response.triangles()},
+                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)}});
+        }
+      }
+    }
+    std::fprintf(stderr, "textile-render-bench: load average before %s, after %s\n", load_before.c_str(),
+                 LoadAverage().c_str());
+    if (json) std::cout << nlohmann::json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
+    server->Shutdown();
+  }
+  fs::remove_all(store_dir);
+  return status;
+}
