@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Patches of a smooth parametric surface f over [u0, u1] x [v0, v1] split nu x nv. Texture
+// Patches of a smooth parametric surface f over [u0, u1] x [v0, v1] split nu x nv (a bicubic
+// Hermite patch follows a circular arc of 45 degrees within 0.2 % of its radius, of 90 degrees
+// only within 2.4 %, hence 8 patches around the round models). Texture
 // coordinates follow the parameters, scaled so one unit of texture is one world unit of mean arc
 // length: continuous across every patch boundary (and around closed rings).
 std::vector<Patch> ParametricPatches(const std::function<glm::dvec3(double, double)>& f, double u0,
@@ -99,8 +101,8 @@ void FitUnitSphere(std::vector<Patch>* patches) {
   glm::dvec3 lo(1e300), hi(-1e300);
   std::vector<glm::dvec3> samples;
   for (const Patch& patch : *patches)
-    for (int j = 0; j <= 16; ++j)
-      for (int i = 0; i <= 16; ++i) samples.push_back(patch.bezier.Position(i / 16.0, j / 16.0));
+    for (int j = 0; j <= 40; ++j)
+      for (int i = 0; i <= 40; ++i) samples.push_back(patch.bezier.Position(i / 40.0, j / 40.0));
   for (const glm::dvec3& p : samples) {
     lo = glm::min(lo, p);
     hi = glm::max(hi, p);
@@ -178,14 +180,14 @@ Model BuildModel(Geometry geometry, double aspect) {
     case Geometry::kCylinder:  // a sleeve: radius 0.6, height 1.6 (corners on the unit sphere)
       model.patches = ParametricPatches(
           [](double a, double z) { return glm::dvec3(0.6 * std::cos(a), 0.6 * std::sin(a), z); },
-          0, 2 * kPi, 4, -0.8, 0.8, 1);
+          0, 2 * kPi, 8, -0.8, 0.8, 1);
       return model;
     case Geometry::kSphere:
       model.patches = ParametricPatches(
           [](double a, double b) {
             return glm::dvec3(std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b));
           },
-          0, 2 * kPi, 4, -kPi / 2, kPi / 2, 2);
+          0, 2 * kPi, 8, -kPi / 2, kPi / 2, 4);
       model.closed = true;
       return model;
     case Geometry::kTorus:  // a cushion ring: R 0.7, r 0.3 (outer radius 1)
@@ -194,7 +196,7 @@ Model BuildModel(Geometry geometry, double aspect) {
             const double ring = 0.7 + 0.3 * std::cos(b);
             return glm::dvec3(ring * std::cos(a), ring * std::sin(a), 0.3 * std::sin(b));
           },
-          0, 2 * kPi, 4, -kPi, kPi, 4);
+          0, 2 * kPi, 8, -kPi, kPi, 8);
       model.closed = true;
       return model;
     case Geometry::kTeapot:

@@ -132,6 +132,12 @@ int main(int argc, char** argv) {
                   bad_request ? 2 : 1);
     }
   } else {
+    try {  // refuse a bad request before opening a store or an EGL context
+      for (const v1::RenderRequest& r : {request, pair.view()})
+        if (!r.sample_id().empty()) render::SceneFromRequest(r, render::RequestLimits{});
+    } catch (const render::InvalidRequest& e) {
+      return Fail(e.what(), 2);
+    }
     std::unique_ptr<store::FeatureStore> store;
     std::unique_ptr<render::MapSource> source;
     try {

@@ -19,6 +19,10 @@ struct Case {
   double min_psnr;
 };
 
+void PrintTo(const Case& c, std::ostream* out) {
+  *out << ShadingModeName(c.mode) << (c.specular ? " + specular" : "") << " >= " << c.min_psnr << " dB";
+}
+
 class CpuReference : public ::testing::TestWithParam<Case> {
  protected:
   static void SetUpTestSuite() {

@@ -142,40 +142,32 @@ TEST_F(RenderService, IdenticalRequestsComeFromTheCache) {
   EXPECT_NE(third.png(), first.png());
 }
 
-struct BadRequest {
-  const char* name;
-  std::function<void(v1::RenderRequest*)> edit;
-  grpc::StatusCode code;
-  const char* message;
-};
-
-class RefusedRequest : public RenderService, public ::testing::WithParamInterface<BadRequest> {};
-
-TEST_P(RefusedRequest, AnswersWithACodeAndAClearMessage) {
-  v1::RenderRequest request = Request("a");
-  GetParam().edit(&request);
-  v1::RenderResponse response;
-  const grpc::Status status = Call(server_->stub(), request, &response);
-  EXPECT_EQ(status.error_code(), GetParam().code) << status.error_message();
-  EXPECT_NE(status.error_message().find(GetParam().message), std::string::npos) << status.error_message();
+// Every refused request gets its code and a message naming the cause (one server for the table).
+TEST_F(RenderService, RefusedRequestsGetACodeAndAClearMessage) {
+  struct Case {
+    std::function<void(v1::RenderRequest*)> edit;
+    grpc::StatusCode code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {[](auto* r) { r->set_sample_id("nope"); }, grpc::StatusCode::NOT_FOUND, "sample 'nope' is not in the store"},
+      {[](auto* r) { r->set_width(5000); }, grpc::StatusCode::INVALID_ARGUMENT, "size 5000x96 over the limit 2048x2048"},
+      {[](auto* r) { r->mutable_camera()->set_elevation_deg(std::nan("")); }, grpc::StatusCode::INVALID_ARGUMENT,
+       "camera elevation_deg is NaN"},
+      {[](auto* r) { r->add_lights(); }, grpc::StatusCode::INVALID_ARGUMENT, "light 0: zero direction"},
+      {[](auto* r) { r->set_geometry("cube"); }, grpc::StatusCode::INVALID_ARGUMENT, "unknown geometry 'cube'"},
+      {[](auto* r) { r->set_mode("wireframe"); }, grpc::StatusCode::INVALID_ARGUMENT, "unknown mode 'wireframe'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.message);
+    v1::RenderRequest request = Request("a");
+    c.edit(&request);
+    v1::RenderResponse response;
+    const grpc::Status status = Call(server_->stub(), request, &response);
+    EXPECT_EQ(status.error_code(), c.code) << status.error_message();
+    EXPECT_NE(status.error_message().find(c.message), std::string::npos) << status.error_message();
+  }
 }
-
-INSTANTIATE_TEST_SUITE_P(
-    Cases, RefusedRequest,
-    ::testing::Values(
-        BadRequest{"unknown_sample", [](auto* r) { r->set_sample_id("nope"); }, grpc::StatusCode::NOT_FOUND,
-                   "sample 'nope' is not in the store"},
-        BadRequest{"size_over_limit", [](auto* r) { r->set_width(5000); }, grpc::StatusCode::INVALID_ARGUMENT,
-                   "size 5000x96 over the limit 2048x2048"},
-        BadRequest{"nan_camera", [](auto* r) { r->mutable_camera()->set_elevation_deg(std::nan("")); },
-                   grpc::StatusCode::INVALID_ARGUMENT, "camera elevation_deg is NaN"},
-        BadRequest{"zero_light", [](auto* r) { r->add_lights(); }, grpc::StatusCode::INVALID_ARGUMENT,
-                   "light 0: zero direction"},
-        BadRequest{"unknown_geometry", [](auto* r) { r->set_geometry("cube"); }, grpc::StatusCode::INVALID_ARGUMENT,
-                   "unknown geometry 'cube'"},
-        BadRequest{"unknown_mode", [](auto* r) { r->set_mode("wireframe"); }, grpc::StatusCode::INVALID_ARGUMENT,
-                   "unknown mode 'wireframe'"}),
-    [](const auto& info) { return std::string(info.param.name); });
 
 TEST_F(RenderService, SideBySideShowsTheMatchTurned) {
   v1::SideBySideRequest pair;
