@@ -13,7 +13,7 @@ struct CameraSpec {
   double azimuth_deg = 30;    // 0: from -y; counter-clockwise seen from +z
   double elevation_deg = 35;  // 90: from +z
   double distance = 3.2;      // from the origin; every geometry fits the unit sphere
-  double fov_deg = 35;        // vertical
+  double fov_deg = 40;        // vertical; frames the unit sphere from the default distance
 };
 
 // View and projection for an image of width x height pixels. The top view is orthographic from

@@ -25,7 +25,7 @@ struct RequestLimits {
 };
 
 // Defaults (README, "Render worker"): teapot (the plane with the top camera), relief-shadow, one
-// white directional light from (-1, -1, 2), the orbit camera (30, 35, 3.2, fov 35), 512 x 512,
+// white directional light from (-1, -1, 2), the orbit camera (30, 35, 3.2, fov 40), 512 x 512,
 // tiling 1, mid-grey background, display (sRGB) output.
 Scene SceneFromRequest(const v1::RenderRequest& request, const RequestLimits& limits);
 

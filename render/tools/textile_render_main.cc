@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output PNG")->required();
   app.add_option("--geometry", geometry, "plane|sheet|cylinder|sphere|torus|teapot (default teapot; plane with --camera top)");
   app.add_option("--camera", camera, "orbit:AZ,EL,DIST (degrees, degrees, units) or top");
-  app.add_option("--fov", fov, "vertical field of view in degrees (default 35)");
+  app.add_option("--fov", fov, "vertical field of view in degrees (default 40)");
   app.add_option("--light", lights, "dir:X,Y,Z[,R,G,B] or point:X,Y,Z[,R,G,B] (repeatable; default dir:-1,-1,2)");
   app.add_option("--mode", mode, "texture|diffuse|bump|relief|relief-shadow (default relief-shadow)");
   app.add_flag("--specular", specular, "add Phong's specular term (k_s from the gloss map)");
