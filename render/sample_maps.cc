@@ -1,14 +1,12 @@
 #include "render/sample_maps.h"
 
 #include <cmath>
-#include <fstream>
+#include <string_view>
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
+#include "indexer/io/surface_io.h"
 #include "indexer/store/feature_store.h"
-#include "indexer/store/map_codec.h"
+#include "indexer/store/gpu_maps.h"
+#include "indexer/store/surface_records.h"
 
 namespace textile::render {
 namespace fs = std::filesystem;
@@ -34,16 +32,16 @@ std::shared_ptr<const SampleMaps> LoadMapsFromStore(const store::FeatureStore& s
   auto maps = std::make_shared<SampleMaps>();
   maps->id = id;
   maps->version = meta->content_hash() + "/" + std::to_string(meta->indexed_unix_ms());
-  for (const char* kind : {"albedo", "normalmap"}) {
-    const auto map = store.GetMap(id, kind);
-    if (!map) throw MapsUnreadable("sample '" + id + "': no " + kind + " map in the store");
+  for (const std::string_view kind : {store::kAlbedoKind, store::kNormalmapKind}) {
+    const auto map = store.GetMap(id, std::string(kind));
+    if (!map) throw MapsUnreadable("sample '" + id + "': no " + std::string(kind) + " map in the store");
     cv::Mat rgba;
     try {
-      rgba = store::DecodeMap(*map);
+      rgba = store::DecodeSampleMap(*meta, *map);  // PNG or raw, checked against the sample
     } catch (const std::exception& e) {
       throw MapsUnreadable("sample '" + id + "': " + e.what());
     }
-    if (std::string(kind) == "albedo") {
+    if (kind == store::kAlbedoKind) {
       maps->albedo = rgba;
     } else {
       maps->normalmap = rgba;
@@ -56,40 +54,30 @@ std::shared_ptr<const SampleMaps> LoadMapsFromStore(const store::FeatureStore& s
 }
 
 std::shared_ptr<const SampleMaps> LoadMapsFromDirectory(const fs::path& dir) {
-  auto maps = std::make_shared<SampleMaps>();
-  maps->id = dir.string();
   const std::string what = "maps directory " + dir.string() + ": ";
   if (!fs::is_directory(dir)) throw MapsUnreadable(what + "not a directory");
-  std::string version;
-  for (const char* name : {"albedo.png", "normalmap.png", "maps.json"}) {
-    const fs::path path = dir / name;
+  auto maps = std::make_shared<SampleMaps>();
+  maps->id = dir.string();
+  // The files' sizes and times: a rewritten directory is another version.
+  for (const std::string_view name : io::kSurfaceFiles) {
     std::error_code error;
-    const auto time = fs::last_write_time(path, error);
-    if (error) throw MapsUnreadable(what + "no " + name + " (textile-reconstruct writes it)");
-    version += std::to_string(time.time_since_epoch().count()) + "," +
-               std::to_string(fs::file_size(path)) + ";";
+    const auto time = fs::last_write_time(dir / name, error);
+    if (!error)
+      maps->version += std::to_string(time.time_since_epoch().count()) + "," +
+                       std::to_string(fs::file_size(dir / name, error)) + ";";
   }
-  maps->version = version;
-  for (const char* name : {"albedo.png", "normalmap.png"}) {
-    const cv::Mat image = cv::imread((dir / name).string(), cv::IMREAD_UNCHANGED);
-    if (image.empty()) throw MapsUnreadable(what + name + " does not decode");
-    if (image.depth() != CV_8U || (image.channels() != 4 && image.channels() != 3))
-      throw MapsUnreadable(what + name + " is not 8-bit RGB(A)");
-    cv::Mat rgba;
-    cv::cvtColor(image, rgba, image.channels() == 4 ? cv::COLOR_BGRA2RGBA : cv::COLOR_BGR2RGBA);
-    (std::string(name) == "albedo.png" ? maps->albedo : maps->normalmap) = rgba;
-  }
-  nlohmann::json json;
+  // The one reader of the layout, and the GPU maps exactly as the writer made albedo.png and
+  // normalmap.png from the same surface.
+  store::GpuMaps gpu;
   try {
-    std::ifstream in(dir / "maps.json");
-    json = nlohmann::json::parse(in);
-    maps->height_scale = json.at("height_scale_px").get<float>();
-    maps->height_offset = json.at("height_offset_px").get<float>();
-    if (json.contains("id") && json["id"].is_string() && !json["id"].get<std::string>().empty())
-      maps->id = json["id"].get<std::string>();
+    gpu = store::EncodeGpuMaps(io::ReadSurface(dir, dir.filename().string()));
   } catch (const std::exception& e) {
-    throw MapsUnreadable(what + "maps.json: " + e.what());
+    throw MapsUnreadable(what + e.what());
   }
+  maps->albedo = gpu.albedo_rgba;
+  maps->normalmap = gpu.normalmap_rgba;
+  maps->height_scale = gpu.height_scale;
+  maps->height_offset = gpu.height_offset;
   CheckMaps(*maps);
   return maps;
 }

@@ -45,8 +45,9 @@ struct SampleMaps {
 std::shared_ptr<const SampleMaps> LoadMapsFromStore(const store::FeatureStore& store,
                                                     const std::string& id);
 
-// From a textile-reconstruct output directory: albedo.png, normalmap.png and maps.json
-// (README, "textile-reconstruct"). Throws MapsUnreadable naming the directory and the file.
+// From a textile-reconstruct output directory (io::ReadSurface, README "textile-reconstruct"),
+// encoded as its albedo.png and normalmap.png are (store::EncodeGpuMaps). Throws MapsUnreadable
+// naming the directory and the file.
 std::shared_ptr<const SampleMaps> LoadMapsFromDirectory(const std::filesystem::path& dir);
 
 // Checks the pair: both CV_8UC4 and of one size; throws MapsUnreadable naming the sample.

@@ -13,10 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "indexer/core/progress_reporter.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/io/catalogue.h"
-#include "indexer/index/distributed_integration.h"
-#include "indexer/index/progress.h"
+#include "indexer/photometric/distributed_reconstruct.h"
+#include "indexer/photometric/reconstruct_error.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
@@ -63,7 +64,7 @@ class Writer {
   Writer(store::FeatureStore* store, const io::Catalogue* catalogue, const JobOptions* options,
          const std::string& job_id)
       : store_(store), catalogue_(catalogue), options_(options), job_id_(job_id),
-        progress_(static_cast<int64_t>(catalogue->entries.size()), stderr,
+        progress_("textile-index", static_cast<int64_t>(catalogue->entries.size()), stderr,
                   std::chrono::milliseconds(static_cast<int>(options->progress_interval_s * 1000))) {}
 
   void Fail(const io::CatalogueEntry& entry, const std::string& stage, const std::string& cause) {
@@ -116,7 +117,7 @@ class Writer {
     progress_.Add(failed, false);
   }
 
-  Progress& progress() { return progress_; }
+  ProgressReporter& progress() { return progress_; }
   std::vector<WorkResult>& deferred() { return deferred_; }
 
   json Summary(const io::Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
@@ -153,7 +154,7 @@ class Writer {
   const io::Catalogue* catalogue_;
   const JobOptions* options_;
   std::string job_id_;
-  Progress progress_;
+  ProgressReporter progress_;
   StageTimes times_;
   double commit_ms_ = 0;
   int64_t indexed_ = 0, skipped_ = 0;
@@ -296,8 +297,8 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       photometric::ReconstructReport report;
       PhotometricSample sample;
       const auto start = SteadyClock::now();
-      Surface surface = DistributedReconstruct(entry.path, entry.id, index_options.reconstruct,
-                                               comm, &report, &sample);
+      Surface surface = photometric::DistributedReconstruct(
+          entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
       if (rank == 0) {
         r.times.solve_ms += report.solve_ms;
         r.times.integrate_ms += std::max(0.0, MsSince(start) - report.solve_ms);
@@ -307,6 +308,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
         stage = "store";
         writer->Commit(entry, std::move(records), &r.times);
       }
+    } catch (const photometric::ReconstructError& e) {
+      // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
+      const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
+      if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
     } catch (const SampleError& e) {
       if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
     } catch (const std::exception& e) {

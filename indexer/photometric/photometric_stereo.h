@@ -5,7 +5,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "indexer/core/photometric_sample.h"
+#include "indexer/photometric/sample_reduction.h"
 
 namespace textile::photometric {
 
@@ -14,7 +16,9 @@ enum class PsMethod {
   kRobust,        // per-pixel rejection of shadowed and specular observations (see .cc)
 };
 
-PsMethod ParsePsMethod(const std::string& name);  // "ls" | "robust"; throws on anything else
+inline constexpr auto kPsMethodNames = MakeEnumNames<PsMethod>(
+    "photometric stereo method", {{PsMethod::kLeastSquares, "ls"}, {PsMethod::kRobust, "robust"}});
+PsMethod ParsePsMethod(const std::string& name);  // kPsMethodNames; throws std::invalid_argument
 std::string ToString(PsMethod method);
 
 struct PsOptions {
@@ -33,7 +37,7 @@ struct PsResult {
   double condition_number = 0;
   double rms_residual = 0;      // over used observations, luminance, intensity units
   double rejected_fraction = 0; // observations rejected by the robust mode
-  int pixels = 0;               // solved pixels
+  int pixels = 0;               // solved pixels (of the whole sample when solved in parts)
   // Robust mode: images dropped whole as inconsistent with the rest (wrong light direction or
   // intensity, corrupt exposure), by index into the sample's lights; the fit excludes them.
   std::vector<int> dropped_images;
@@ -42,8 +46,13 @@ struct PsResult {
 // Condition number (sigma_max / sigma_min) of the lights' N x 3 matrix.
 double LightConditionNumber(const std::vector<cv::Vec3d>& lights);
 
-// Solves for normals and albedo. Throws SampleError for fewer than 3 lights, ill-conditioned
-// (near-coplanar) lights (reporting the condition number), or an albedo-only sample.
-PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options);
+// Solves for normals and albedo. Throws ReconstructError (reconstruct_error.h) for an albedo-only
+// sample or fewer than 3 lights (kBadInput), ill-conditioned, near-coplanar lights (kIllConditioned,
+// reporting the condition number) or when no pixel solves (kNoSolvablePixel).
+// `sample` may be one part of a larger sample (a row slab): `whole` then combines what is decided
+// over the whole sample, and the result's statistics (pixels, rms_residual, rejected_fraction)
+// and dropped_images are the whole sample's, equal on every part. Collective over the parts.
+PsResult SolvePhotometricStereo(const PhotometricSample& sample, const PsOptions& options,
+                                const SampleReduction& whole = WholeSampleHere());
 
 }  // namespace textile::photometric

@@ -55,18 +55,9 @@ double Specular(const RenderOptions& o, const cv::Vec3d& n, const cv::Vec3d& l) 
 
 }  // namespace
 
-SpecularModel ParseSpecularModel(const std::string& name) {
-  if (name == "blinn-phong" || name == "blinn_phong" || name == "phong")
-    return SpecularModel::kBlinnPhong;
-  if (name == "torrance-sparrow" || name == "torrance_sparrow" || name == "cook-torrance")
-    return SpecularModel::kTorranceSparrow;
-  throw std::invalid_argument("unknown specular model '" + name +
-                              "' (known: blinn-phong, torrance-sparrow)");
-}
+SpecularModel ParseSpecularModel(const std::string& name) { return kSpecularModelNames.Parse(name); }
 
-std::string ToString(SpecularModel model) {
-  return model == SpecularModel::kBlinnPhong ? "blinn-phong" : "torrance-sparrow";
-}
+std::string ToString(SpecularModel model) { return std::string(kSpecularModelNames.Name(model)); }
 
 double RenderStats::max_saturated_fraction() const {
   return saturated_fraction.empty()
@@ -167,14 +158,6 @@ std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<
     images.push_back(image);
   }
   return images;
-}
-
-cv::Mat QuantiseToPng16(const cv::Mat& rgb) {
-  CV_Assert(rgb.type() == CV_32FC3);
-  cv::Mat bgr, out;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  bgr.convertTo(out, CV_16UC3, 65535.0);  // saturate_cast rounds to nearest and clips
-  return out;
 }
 
 }  // namespace textile::synth

@@ -20,8 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "indexer/store/feature_store.h"
-#include "indexer/store/gpu_maps.h"
-#include "indexer/store/map_codec.h"
+#include "indexer/io/surface_io.h"
 #include "render/cpu_reference.h"
 #include "render/egl_context.h"
 #include "render/geometry.h"
@@ -30,6 +29,7 @@
 #include "render/render_service.h"
 #include "render/renderer.h"
 #include "tests/testing/render_maps.h"
+#include "tests/testing/temp_dir.h"
 
 using namespace textile;
 namespace fs = std::filesystem;
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print {\"device\", \"results\": [...]} on stdout");
   CLI11_PARSE(app, argc, argv);
 
-  const Surface surface = testing::ProceduralSurface(21, sample_size, 3, "bench");
+  Surface surface = testing::ProceduralSurface(21, sample_size, 3, "bench");
   if (!steps_dir.empty()) {
     render::SampleMaps maps = maps_dir.empty() ? testing::MapsOf(testing::ProceduralSurface(21, 128, 3, "chart"))
                                                : *render::LoadMapsFromDirectory(maps_dir);
@@ -159,28 +159,14 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  const fs::path store_dir = testing::UniqueTempDir("textile-render-bench");
+  const testing::TempDir store_dir("textile_render_bench");
   int status = 0;
   {
-    auto store = store::FeatureStore::Open(store_dir);
-    if (maps_dir.empty()) {
-      testing::CommitSurface(*store, surface);
-    } else {
-      const auto maps = render::LoadMapsFromDirectory(maps_dir);
-      store::SampleRecords records;
-      records.meta.set_id("bench");
-      records.meta.set_content_hash("bench");
-      records.maps.push_back(store::EncodeMap(maps->albedo, "albedo", store::MapEncoding::kPng));
-      proto::Map normalmap = store::EncodeMap(maps->normalmap, "normalmap", store::MapEncoding::kPng);
-      normalmap.set_height_scale(maps->height_scale);
-      normalmap.set_height_offset(maps->height_offset);
-      records.maps.push_back(normalmap);
-      store->Commit(std::move(records));
-    }
+    auto store = store::FeatureStore::Open(store_dir.path());
+    testing::CommitSurface(*store, maps_dir.empty() ? surface : io::ReadSurface(maps_dir, "bench"));
     render::RenderQueue queue({});
     if (!queue.available()) {
       std::cerr << "textile-render-bench: " << queue.unavailable_reason() << "\n";
-      fs::remove_all(store_dir);
       return 1;
     }
     render::StoreMapSource maps(*store);
@@ -261,6 +247,5 @@ int main(int argc, char** argv) {
     if (json) std::cout << nlohmann::json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
     server->Shutdown();
   }
-  fs::remove_all(store_dir);
   return status;
 }

@@ -16,6 +16,7 @@
 #include "proto/textile/v1/render.grpc.pb.h"
 #include "tests/testing/child_process.h"
 #include "tests/testing/render_maps.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::render {
 namespace {
@@ -24,10 +25,10 @@ namespace fs = std::filesystem;
 using std::chrono_literals::operator""s;
 using std::chrono_literals::operator""ms;
 
-// A store with two samples, "a" and "b".
-fs::path MakeStore() {
-  const fs::path dir = testing::UniqueTempDir("render-service-test");
-  auto store = store::FeatureStore::Open(dir / "store");
+// A store with two samples, "a" and "b", in a directory of its own.
+std::unique_ptr<testing::TempDir> MakeStore() {
+  auto dir = std::make_unique<testing::TempDir>("render_service");
+  auto store = store::FeatureStore::Open(*dir / "store");
   testing::CommitSurface(*store, testing::ProceduralSurface(31, 64, 3, "a"));
   testing::CommitSurface(*store, testing::ProceduralSurface(32, 64, 3, "b"), /*raw_maps=*/true);
   return dir;
@@ -86,18 +87,17 @@ cv::Mat Decode(const v1::RenderResponse& response) {
 class RenderService : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(MakeStore());
+    dir_ = MakeStore().release();
     server_ = new Server(*dir_ / "store");
   }
   static void TearDownTestSuite() {
     delete server_;
-    fs::remove_all(*dir_);
     delete dir_;
   }
-  static fs::path* dir_;
+  static testing::TempDir* dir_;
   static Server* server_;
 };
-fs::path* RenderService::dir_ = nullptr;
+testing::TempDir* RenderService::dir_ = nullptr;
 Server* RenderService::server_ = nullptr;
 
 TEST_F(RenderService, RendersAPngWithItsTriangleCount) {
@@ -230,9 +230,9 @@ TEST_F(RenderService, HealthAndReflection) {
 }
 
 TEST(RenderServer, BoundedQueueRefusesTheOverflow) {
-  const fs::path dir = MakeStore();
+  const auto dir = MakeStore();
   {
-    Server server(dir / "store", {"--queue", "1"});
+    Server server(*dir / "store", {"--queue", "1"});
     std::vector<std::future<grpc::Status>> calls;
     for (int i = 0; i < 4; ++i) {
       calls.push_back(std::async(std::launch::async, [&, i] {
@@ -255,13 +255,12 @@ TEST(RenderServer, BoundedQueueRefusesTheOverflow) {
     EXPECT_GE(refused, 1);
     EXPECT_EQ(ok + refused, 4);
   }
-  fs::remove_all(dir);
 }
 
 TEST(RenderServer, SigtermDrainsTheCallInFlightAndExitsZero) {
-  const fs::path dir = MakeStore();
+  const auto dir = MakeStore();
   {
-    Server server(dir / "store");
+    Server server(*dir / "store");
     auto call = std::async(std::launch::async, [&] {
       v1::RenderResponse response;
       const grpc::Status status = Call(server.stub(), Request("a", "teapot", 768), &response);
@@ -275,13 +274,12 @@ TEST(RenderServer, SigtermDrainsTheCallInFlightAndExitsZero) {
     EXPECT_EQ(server.process().Wait(), 0) << server.process().Stderr();
     EXPECT_NE(server.process().Stderr().find("draining"), std::string::npos);
   }
-  fs::remove_all(dir);
 }
 
 TEST(RenderServer, AbandonedRendersAreCounted) {
-  const fs::path dir = MakeStore();
+  const auto dir = MakeStore();
   {
-    Server server(dir / "store");
+    Server server(*dir / "store");
     v1::RenderResponse response;
     EXPECT_EQ(Call(server.stub(), Request("a", "teapot", 1024), &response, 50ms).error_code(),
               grpc::StatusCode::DEADLINE_EXCEEDED);
@@ -290,14 +288,13 @@ TEST(RenderServer, AbandonedRendersAreCounted) {
     EXPECT_EQ(server.process().Wait(), 0);
     EXPECT_NE(server.process().Stderr().find("0 renders, 1 abandoned"), std::string::npos) << server.process().Stderr();
   }
-  fs::remove_all(dir);
 }
 
 TEST(RenderServer, WithoutEglRendersAreUnavailable) {
-  const fs::path dir = MakeStore();
+  const auto dir = MakeStore();
   {
     // No EGL vendor library: glvnd finds no driver, so no display can be opened.
-    Server server(dir / "store", {}, {"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json"});
+    Server server(*dir / "store", {}, {"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json"});
     v1::RenderResponse response;
     const grpc::Status status = Call(server.stub(), Request("a"), &response);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
@@ -310,7 +307,6 @@ TEST(RenderServer, WithoutEglRendersAreUnavailable) {
     ASSERT_TRUE(health->Check(&context, request, &check).ok());
     EXPECT_EQ(check.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -9,10 +9,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "indexer/io/surface_writer.h"
+#include "indexer/io/surface_io.h"
 #include "indexer/store/feature_store.h"
 #include "tests/testing/child_process.h"
+#include "tests/testing/command_runner.h"
 #include "tests/testing/render_maps.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::render {
 namespace {
@@ -23,16 +25,22 @@ const std::string kRender = TEXTILE_BINARY_DIR "/bin/textile-render";
 class TextileRender : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::UniqueTempDir("textile-render-test");
     io::WriteSurface(testing::ProceduralSurface(41, 64, 3, "m1"), dir_ / "m1");
     io::WriteSurface(testing::ProceduralSurface(42, 64, 3, "m2"), dir_ / "m2");
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  // textile-render with `args`, stderr merged into out; `env` entries (NAME=VALUE) through env(1).
   testing::CommandResult Run(std::vector<std::string> args, const std::vector<std::string>& env = {}) {
     args.insert(args.begin(), kRender);
-    return testing::RunCommand(args, env);
+    if (!env.empty()) {
+      args.insert(args.begin(), env.begin(), env.end());
+      args.insert(args.begin(), "env");
+    }
+    testing::CommandOptions options;
+    options.merge_stderr = true;
+    options.timeout_s = 120;
+    return testing::RunCommand(args, options);
   }
-  fs::path dir_;
+  testing::TempDir dir_{"textile_render"};
 };
 
 cv::Mat ReadRgb(const fs::path& path) {
@@ -47,8 +55,8 @@ TEST_F(TextileRender, TopViewBumpFromTheMapsDirectoryIsExact) {
   const fs::path out = dir_ / "top.png";
   const auto run = Run({"--maps", (dir_ / "m1").string(), "--out", out.string(), "--camera", "top", "--mode", "bump",
                         "--linear", "--light", "dir:0.3,0.4,0.85"});
-  ASSERT_EQ(run.status, 0) << run.output;
-  EXPECT_NE(run.output.find("wrote " + out.string() + ": 64x64, 2 triangles"), std::string::npos) << run.output;
+  ASSERT_TRUE(testing::ExitedWith(run, 0));
+  EXPECT_NE(run.out.find("wrote " + out.string() + ": 64x64, 2 triangles"), std::string::npos) << run.out;
   const cv::Mat image = ReadRgb(out), albedo = ReadRgb(dir_ / "m1" / "albedo.png"),
                 normals = ReadRgb(dir_ / "m1" / "normalmap.png");
   const glm::dvec3 l = glm::normalize(glm::dvec3(0.3, 0.4, 0.85));
@@ -68,7 +76,7 @@ TEST_F(TextileRender, SideBySideFromTwoDirectories) {
   const fs::path out = dir_ / "pair.png";
   const auto run = Run({"--maps", (dir_ / "m1").string(), "--match-maps", (dir_ / "m2").string(), "--rotation", "30",
                         "--geometry", "sheet", "--size", "96x64", "--out", out.string()});
-  ASSERT_EQ(run.status, 0) << run.output;
+  ASSERT_TRUE(testing::ExitedWith(run, 0));
   const cv::Mat image = cv::imread(out.string());
   EXPECT_EQ(image.cols, 192);
   EXPECT_EQ(image.rows, 64);
@@ -82,11 +90,11 @@ TEST_F(TextileRender, FromAStoreAndFromAServer) {
   const fs::path local = dir_ / "local.png", remote = dir_ / "remote.png";
   const auto run = Run({"--db", (dir_ / "store").string(), "--id", "s1", "--out", local.string(), "--size", "80x60",
                         "--geometry", "cylinder", "--light", "point:2,-2,2,1,0.9,0.8", "--light", "dir:-1,0,1"});
-  ASSERT_EQ(run.status, 0) << run.output;
+  ASSERT_TRUE(testing::ExitedWith(run, 0));
   EXPECT_EQ(cv::imread(local.string()).cols, 80);
   const auto missing = Run({"--db", (dir_ / "store").string(), "--id", "nope", "--out", local.string()});
-  EXPECT_EQ(missing.status, 2);
-  EXPECT_NE(missing.output.find("sample 'nope' is not in the store"), std::string::npos) << missing.output;
+  EXPECT_TRUE(testing::ExitedWith(missing, 2));
+  EXPECT_NE(missing.out.find("sample 'nope' is not in the store"), std::string::npos) << missing.out;
 
   testing::ChildProcess server({TEXTILE_BINARY_DIR "/bin/textile-render-server", "--db", (dir_ / "store").string(),
                                 "--listen", "127.0.0.1:0"});
@@ -94,12 +102,12 @@ TEST_F(TextileRender, FromAStoreAndFromAServer) {
   const std::string address = line.substr(std::string("listening on ").size());
   const auto served = Run({"--server", address, "--id", "s1", "--out", remote.string(), "--size", "80x60",
                            "--geometry", "cylinder", "--light", "point:2,-2,2,1,0.9,0.8", "--light", "dir:-1,0,1"});
-  ASSERT_EQ(served.status, 0) << served.output;
+  ASSERT_TRUE(testing::ExitedWith(served, 0));
   // The same request renders the same image locally and in the server.
   EXPECT_EQ(cv::norm(cv::imread(local.string()), cv::imread(remote.string()), cv::NORM_INF), 0);
   const auto unknown = Run({"--server", address, "--id", "nope", "--out", remote.string()});
-  EXPECT_EQ(unknown.status, 2);
-  EXPECT_NE(unknown.output.find("not in the store"), std::string::npos);
+  EXPECT_TRUE(testing::ExitedWith(unknown, 2));
+  EXPECT_NE(unknown.out.find("not in the store"), std::string::npos);
   server.Signal(SIGTERM);
   EXPECT_EQ(server.Wait(), 0);
 }
@@ -119,17 +127,17 @@ TEST_F(TextileRender, BadArgumentsExitTwoWithTheReason) {
   };
   for (const auto& [args, message] : cases) {
     const auto run = Run(args);
-    EXPECT_NE(run.status, 0) << message;
-    EXPECT_NE(run.output.find(message), std::string::npos) << run.output;
+    EXPECT_TRUE(testing::ExitedWithFailure(run)) << message;
+    EXPECT_NE(run.out.find(message), std::string::npos) << run.out;
   }
-  EXPECT_EQ(Run({"--maps", maps, "--out", out, "--size", "512"}).status, 2);
+  EXPECT_TRUE(testing::ExitedWith(Run({"--maps", maps, "--out", out, "--size", "512"}), 2));
 }
 
 TEST_F(TextileRender, WithoutEglItSaysSo) {
   const auto run = Run({"--maps", (dir_ / "m1").string(), "--out", (dir_ / "x.png").string()},
                        {"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json"});
-  EXPECT_EQ(run.status, 1);
-  EXPECT_NE(run.output.find("no EGL display gives OpenGL"), std::string::npos) << run.output;
+  EXPECT_TRUE(testing::ExitedWith(run, 1));
+  EXPECT_NE(run.out.find("no EGL display gives OpenGL"), std::string::npos) << run.out;
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 # textile::testing: code only tests and benchmarks use (exact procedural textures, synthetic
-# captures, MPI and catalogue helpers), never linked into a product.
+# captures, a command runner, MPI and catalogue helpers), never linked into a product.
 textile_add_library(NAME testing
-  SRCS procedural_texture.cc
-  DEPS textile::core opencv_core)
-# Maps, stores and child processes for the render tests.
+  SRCS procedural_texture.cc command_runner.cc temp_dir.cc
+  DEPS textile::core opencv_core GTest::gtest)
+textile_add_test(NAME command_runner_test SRCS command_runner_test.cc DEPS textile::testing)
+# Maps and stores for the render tests, and servers they start (child_process: read its stdout,
+# signal it).
 textile_add_library(NAME testing_render
   SRCS render_maps.cc child_process.cc
   DEPS textile::testing textile::store textile::render)

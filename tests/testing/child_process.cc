@@ -104,11 +104,4 @@ std::string ChildProcess::Stderr() const {
   return text.str();
 }
 
-CommandResult RunCommand(const std::vector<std::string>& argv, const std::vector<std::string>& environment) {
-  ChildProcess child(argv, environment);
-  std::string out = child.ReadAll();
-  const int status = child.Wait();
-  return {status, out + child.Stderr()};
-}
-
 }  // namespace textile::testing

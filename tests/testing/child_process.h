@@ -8,9 +8,10 @@
 
 namespace textile::testing {
 
-// A program started by a test (a server, a command-line tool): stdout is read line by line,
-// stderr collected in a file; signals and exit status are the test's to check. The destructor
-// kills and reaps a child still running.
+// A program a test starts and talks to while it runs (a server): stdout read line by line (the
+// `listening on HOST:PORT` line), stderr collected in a file, signals sent (SIGTERM drain) and the
+// exit status checked. The destructor kills and reaps a child still running. For programs run to
+// the end use command_runner.h.
 class ChildProcess {
  public:
   // argv[0] is the program's path; `environment` entries (NAME=VALUE) are added to the test's.
@@ -38,13 +39,5 @@ class ChildProcess {
   bool reaped_ = false;
   int status_ = 0;
 };
-
-// Runs a program to the end: {status as above, stdout + stderr}.
-struct CommandResult {
-  int status;
-  std::string output;
-};
-CommandResult RunCommand(const std::vector<std::string>& argv,
-                         const std::vector<std::string>& environment = {});
 
 }  // namespace textile::testing

@@ -20,11 +20,8 @@ Surface ProceduralSurface(uint32_t seed, int size, double height_gain, const std
 // Its GPU maps, encoded as the indexer stores them (store::EncodeGpuMaps).
 render::SampleMaps MapsOf(const Surface& surface);
 
-// The surface committed to a store the way textile-index commits a sample (metadata and the two
-// Maps, PNG or raw).
+// The surface committed to a store the way textile-index commits a sample (its metadata and
+// store::EncodeSurfaceMaps, the 8-bit maps PNG or raw).
 void CommitSurface(store::FeatureStore& store, const Surface& surface, bool raw_maps = false);
-
-// A unique empty directory under the system temp dir, e.g. for a store or a maps directory.
-std::filesystem::path UniqueTempDir(const std::string& prefix);
 
 }  // namespace textile::testing
