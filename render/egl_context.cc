@@ -151,13 +151,6 @@ const Display& SharedDisplay(EglPlatform platform) {
 
 }  // namespace
 
-EglPlatform ParseEglPlatform(const std::string& name) {
-  if (name == "auto") return EglPlatform::kAuto;
-  if (name == "device") return EglPlatform::kDevice;
-  if (name == "surfaceless") return EglPlatform::kSurfaceless;
-  throw std::invalid_argument("unknown EGL platform '" + name + "' (expected auto, device or surfaceless)");
-}
-
 EglContext::EglContext(EglPlatform platform) {
   const Display& shared = SharedDisplay(platform);
   if (shared.display == EGL_NO_DISPLAY)

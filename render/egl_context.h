@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "indexer/core/enum_names.h"
+
 namespace textile::render {
 
 // No EGL display could give an OpenGL 3.3 core context; what() lists every platform tried and
@@ -17,7 +19,9 @@ enum class EglPlatform {
   kDevice,       // EGL_EXT_device_enumeration + EGL_EXT_platform_device only
   kSurfaceless,  // EGL_MESA_platform_surfaceless only (llvmpipe without a GPU)
 };
-EglPlatform ParseEglPlatform(const std::string& name);  // "auto" | "device" | "surfaceless"
+inline constexpr auto kEglPlatformNames = MakeEnumNames<EglPlatform>(
+    "EGL platform",
+    {{EglPlatform::kAuto, "auto"}, {EglPlatform::kDevice, "device"}, {EglPlatform::kSurfaceless, "surfaceless"}});
 
 // A headless OpenGL 3.3+ core context (DESIGN.md, Stack): no window, no EGL config
 // (EGL_KHR_no_config_context), no surface (EGL_KHR_surfaceless_context); rendering goes into

@@ -121,24 +121,6 @@ void FitUnitSphere(std::vector<Patch>* patches) {
 
 }  // namespace
 
-const std::vector<std::string>& GeometryNames() {
-  static const std::vector<std::string> kNames = {"plane", "sheet", "cylinder", "sphere", "torus", "teapot"};
-  return kNames;
-}
-
-Geometry ParseGeometry(const std::string& name) {
-  const auto& names = GeometryNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end())
-    throw std::invalid_argument("unknown geometry '" + name +
-                                "' (expected plane, sheet, cylinder, sphere, torus or teapot)");
-  return static_cast<Geometry>(it - names.begin());
-}
-
-const char* GeometryName(Geometry geometry) {
-  return GeometryNames()[static_cast<int>(geometry)].c_str();
-}
-
 Model BuildModel(Geometry geometry, double aspect) {
   Model model;
   model.geometry = geometry;

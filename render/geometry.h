@@ -5,6 +5,7 @@
 
 #include <glm/vec2.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "render/bezier_patch.h"
 
 namespace textile::render {
@@ -12,10 +13,9 @@ namespace textile::render {
 // The geometry library (SPEC §5; issue 9): every model is made of bicubic Bezier patches and is
 // scaled to fit the unit sphere at the origin, z up.
 enum class Geometry { kPlane, kSheet, kCylinder, kSphere, kTorus, kTeapot };
-
-Geometry ParseGeometry(const std::string& name);  // throws std::invalid_argument naming the choices
-const char* GeometryName(Geometry geometry);
-const std::vector<std::string>& GeometryNames();  // plane sheet cylinder sphere torus teapot
+inline constexpr auto kGeometryNames = MakeEnumNames<Geometry>(
+    "geometry", {{Geometry::kPlane, "plane"}, {Geometry::kSheet, "sheet"}, {Geometry::kCylinder, "cylinder"},
+                 {Geometry::kSphere, "sphere"}, {Geometry::kTorus, "torus"}, {Geometry::kTeapot, "teapot"}});
 
 // A patch and where it lies on the texture, in world units: texture point (u, v) is
 // tex_origin + (u * tex_extent.x, v * tex_extent.y), +v being "up" on the texture (towards row 0

@@ -46,13 +46,13 @@ Scene SceneFromRequest(const v1::RenderRequest& r, const RequestLimits& limits) 
   scene.camera.top = camera.top();
   try {
     scene.geometry = r.geometry().empty() ? (camera.top() ? Geometry::kPlane : Geometry::kTeapot)
-                                          : ParseGeometry(r.geometry());
-    if (!r.mode().empty()) scene.mode = ParseShadingMode(r.mode());
+                                          : kGeometryNames.Parse(r.geometry());
+    if (!r.mode().empty()) scene.mode = kShadingModeNames.Parse(r.mode());
   } catch (const std::invalid_argument& e) {
     check.Fail(e.what());
   }
   if (camera.top() && scene.geometry != Geometry::kPlane)
-    check.Fail(std::string("the top camera views the plane only, not the ") + GeometryName(scene.geometry));
+    check.Fail(std::string("the top camera views the plane only, not the ") + std::string(kGeometryNames.Name(scene.geometry)));
   if (camera.has_azimuth_deg()) scene.camera.azimuth_deg = check.Finite(camera.azimuth_deg(), "camera azimuth_deg");
   if (camera.has_elevation_deg())
     scene.camera.elevation_deg = check.InRange(camera.elevation_deg(), -90, 90, "camera elevation_deg");

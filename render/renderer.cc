@@ -113,7 +113,7 @@ Renderer::~Renderer() = default;
 ShaderProgram& Renderer::SceneProgram(ShadingMode mode, bool specular) {
   auto& program = scene_programs_[{static_cast<int>(mode), specular}];
   if (!program) {
-    program = std::make_unique<ShaderProgram>(std::string("scene/") + ShadingModeName(mode),
+    program = std::make_unique<ShaderProgram>("scene/" + std::string(kShadingModeNames.Name(mode)),
                                               SceneVertexShader(),
                                               SceneFragmentShader(static_cast<int>(mode), specular));
     program->Use();

@@ -1,39 +1,18 @@
 #include "render/scene.h"
 
-#include <algorithm>
 #include <sstream>
-#include <stdexcept>
 
 namespace textile::render {
-
-const std::vector<std::string>& ShadingModeNames() {
-  static const std::vector<std::string> kNames = {"texture", "diffuse", "bump", "relief",
-                                                  "relief-shadow"};
-  return kNames;
-}
-
-ShadingMode ParseShadingMode(const std::string& name) {
-  const auto& names = ShadingModeNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end())
-    throw std::invalid_argument("unknown mode '" + name +
-                                "' (expected texture, diffuse, bump, relief or relief-shadow)");
-  return static_cast<ShadingMode>(it - names.begin());
-}
-
-const char* ShadingModeName(ShadingMode mode) {
-  return ShadingModeNames()[static_cast<int>(mode)].c_str();
-}
 
 std::string SceneKey(const Scene& s) {
   std::ostringstream key;
   key.precision(17);
-  key << GeometryName(s.geometry) << '|' << s.camera.top << ',' << s.camera.azimuth_deg << ','
+  key << kGeometryNames.Name(s.geometry) << '|' << s.camera.top << ',' << s.camera.azimuth_deg << ','
       << s.camera.elevation_deg << ',' << s.camera.distance << ',' << s.camera.fov_deg << '|';
   for (const SceneLight& l : s.lights)
     key << l.point << ',' << l.vector.x << ',' << l.vector.y << ',' << l.vector.z << ','
         << l.color.x << ',' << l.color.y << ',' << l.color.z << ';';
-  key << '|' << ShadingModeName(s.mode) << '|' << s.specular << ',' << s.shininess << ','
+  key << '|' << kShadingModeNames.Name(s.mode) << '|' << s.specular << ',' << s.shininess << ','
       << s.specular_strength << ',' << s.ambient << '|' << s.tiling << ',' << s.relief_scale << ','
       << s.rotation_deg << '|' << s.steps.steps_per_texel << ',' << s.steps.min_steps << ','
       << s.steps.max_steps << ',' << s.steps.binary_steps << '|' << s.background.r << ','

@@ -6,6 +6,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "indexer/core/enum_names.h"
 #include "render/camera.h"
 #include "render/geometry.h"
 
@@ -13,9 +14,9 @@ namespace textile::render {
 
 // The thesis's five modes in rising realism (SPEC §5).
 enum class ShadingMode { kTexture, kDiffuse, kBump, kRelief, kReliefShadow };
-ShadingMode ParseShadingMode(const std::string& name);  // "texture" ... "relief-shadow"
-const char* ShadingModeName(ShadingMode mode);
-const std::vector<std::string>& ShadingModeNames();
+inline constexpr auto kShadingModeNames = MakeEnumNames<ShadingMode>(
+    "mode", {{ShadingMode::kTexture, "texture"}, {ShadingMode::kDiffuse, "diffuse"}, {ShadingMode::kBump, "bump"},
+             {ShadingMode::kRelief, "relief"}, {ShadingMode::kReliefShadow, "relief-shadow"}});
 
 struct SceneLight {
   bool point = false;

@@ -1,5 +1,6 @@
 #include "render/shader_program.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -9,6 +10,16 @@
 namespace textile::render {
 namespace {
 
+// The driver's log of a shader or program (glGetShaderInfoLog or glGetProgramInfoLog).
+template <typename GetIv, typename GetLog>
+std::string InfoLog(GLuint object, GetIv get_iv, GetLog get_log) {
+  GLint length = 0;
+  get_iv(object, GL_INFO_LOG_LENGTH, &length);
+  std::vector<char> log(std::max(length, 1));
+  get_log(object, length, nullptr, log.data());
+  return log.data();
+}
+
 GLuint Compile(const std::string& name, GLenum type, const std::string& source) {
   const GLuint shader = glCreateShader(type);
   const char* text = source.c_str();
@@ -17,13 +28,10 @@ GLuint Compile(const std::string& name, GLenum type, const std::string& source) 
   GLint ok = 0;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok) {
-    GLint length = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-    std::vector<char> log(std::max(length, 1));
-    glGetShaderInfoLog(shader, length, nullptr, log.data());
+    const std::string log = InfoLog(shader, glGetShaderiv, glGetShaderInfoLog);
     glDeleteShader(shader);
     throw std::runtime_error("shader " + name + (type == GL_VERTEX_SHADER ? " (vertex)" : " (fragment)") +
-                             " does not compile: " + log.data());
+                             " does not compile: " + log);
   }
   return shader;
 }
@@ -44,12 +52,9 @@ ShaderProgram::ShaderProgram(const std::string& name, const std::string& vertex_
   GLint ok = 0;
   glGetProgramiv(program_, GL_LINK_STATUS, &ok);
   if (!ok) {
-    GLint length = 0;
-    glGetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
-    std::vector<char> log(std::max(length, 1));
-    glGetProgramInfoLog(program_, length, nullptr, log.data());
+    const std::string log = InfoLog(program_, glGetProgramiv, glGetProgramInfoLog);
     glDeleteProgram(program_);
-    throw std::runtime_error("shader " + name + " does not link: " + log.data());
+    throw std::runtime_error("shader " + name + " does not link: " + log);
   }
 }
 

@@ -132,7 +132,7 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
 int main(int argc, char** argv) {
   CLI::App app{"textile-render-bench: render latency per geometry and mode through the gRPC service"};
   std::string size = "512x512", maps_dir, steps_dir;
-  std::vector<std::string> geometries = render::GeometryNames(), modes = render::ShadingModeNames();
+  std::vector<std::string> geometries = render::kGeometryNames.Names(), modes = render::kShadingModeNames.Names();
   int repeat = 20, cached = 100, sample_size = 256, chart_size = 256;
   bool json = false;
   app.add_option("--size", size, "image WxH")->capture_default_str();

@@ -17,10 +17,12 @@
 #include "indexer/store/feature_store.h"
 #include "proto/textile/v1/render.grpc.pb.h"
 #include "render/egl_context.h"
+#include "render/geometry.h"
 #include "render/map_source.h"
 #include "render/previewer.h"
 #include "render/render_queue.h"
 #include "render/request_text.h"
+#include "render/scene.h"
 
 using namespace textile;
 namespace fs = std::filesystem;
@@ -50,11 +52,12 @@ int main(int argc, char** argv) {
   db_option->excludes(server_option);
   app.add_option("--id", id, "sample id (with --db or --server)");
   app.add_option("--out", out, "output PNG")->required();
-  app.add_option("--geometry", geometry, "plane|sheet|cylinder|sphere|torus|teapot (default teapot; plane with --camera top)");
+  app.add_option("--geometry", geometry,
+                 render::kGeometryNames.Joined("|") + " (default teapot; plane with --camera top)");
   app.add_option("--camera", camera, "orbit:AZ,EL,DIST (degrees, degrees, units) or top");
   app.add_option("--fov", fov, "vertical field of view in degrees (default 40)");
   app.add_option("--light", lights, "dir:X,Y,Z[,R,G,B] or point:X,Y,Z[,R,G,B] (repeatable; default dir:-1,-1,2)");
-  app.add_option("--mode", mode, "texture|diffuse|bump|relief|relief-shadow (default relief-shadow)");
+  app.add_option("--mode", mode, render::kShadingModeNames.Joined("|") + " (default relief-shadow)");
   app.add_flag("--specular", specular, "add Phong's specular term (k_s from the gloss map)");
   app.add_option("--tiling", tiling, "repeats of the sample across the plane's side")->capture_default_str();
   app.add_option("--size", size, "WxH (default 512x512; with --camera top the map's size times --tiling)");
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--match-id", match_id, "side by side: the match's sample id (with --db or --server)");
   app.add_option("--match-maps", match_maps, "side by side: the match's textile-reconstruct directory (with --maps)");
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0: never)");
-  app.add_option("--egl", egl, "EGL platform (local renders)")->check(CLI::IsMember({"auto", "device", "surfaceless"}))
+  app.add_option("--egl", egl, "EGL platform (local renders)")->check(CLI::IsMember(render::kEglPlatformNames.Names()))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -151,7 +154,7 @@ int main(int argc, char** argv) {
         source = std::make_unique<render::DirectoryMapSource>();
       }
       render::RenderQueueOptions queue_options;
-      queue_options.platform = render::ParseEglPlatform(egl);
+      queue_options.platform = render::kEglPlatformNames.Parse(egl);
       render::RenderQueue queue(queue_options);
       render::Previewer previewer(*source, queue);
       const auto deadline = timeout_s > 0 ? render::Clock::now() + std::chrono::milliseconds(

@@ -40,13 +40,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 16384))->capture_default_str();
   app.add_option("--msaa", previewer_options.samples, "multisampling (0: 1 on llvmpipe, 4 on a GPU)")
       ->check(CLI::IsMember({0, 1, 2, 4, 8}))->capture_default_str();
-  app.add_option("--egl", egl, "EGL platform")->check(CLI::IsMember({"auto", "device", "surfaceless"}))
+  app.add_option("--egl", egl, "EGL platform")->check(CLI::IsMember(render::kEglPlatformNames.Names()))
       ->capture_default_str();
   app.add_option("--drain-seconds", drain_s, "on SIGTERM, how long calls in flight may take")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   previewer_options.limits.max_height = previewer_options.limits.max_width;
   previewer_options.cache_bytes = cache_mb << 20;
-  queue_options.platform = render::ParseEglPlatform(egl);
+  queue_options.platform = render::kEglPlatformNames.Parse(egl);
 
   // Every thread inherits the blocked set; one thread takes the signals with sigwait.
   sigset_t signals;

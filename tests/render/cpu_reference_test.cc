@@ -20,7 +20,7 @@ struct Case {
 };
 
 void PrintTo(const Case& c, std::ostream* out) {
-  *out << ShadingModeName(c.mode) << (c.specular ? " + specular" : "") << " >= " << c.min_psnr << " dB";
+  *out << kShadingModeNames.Name(c.mode) << (c.specular ? " + specular" : "") << " >= " << c.min_psnr << " dB";
 }
 
 class CpuReference : public ::testing::TestWithParam<Case> {
@@ -59,7 +59,7 @@ TEST_P(CpuReference, GpuMatchesTheReference) {
   const cv::Mat gpu = renderer_->Render(scene, *maps_).rgba;
   const cv::Mat cpu = RenderReference(scene, *maps_);
   const double psnr = Psnr(gpu, cpu);
-  std::printf("%s%s: PSNR %.2f dB\n", ShadingModeName(scene.mode), scene.specular ? " + specular" : "", psnr);
+  std::printf("%s%s: PSNR %.2f dB\n", std::string(kShadingModeNames.Name(scene.mode)).c_str(), scene.specular ? " + specular" : "", psnr);
   EXPECT_GE(psnr, GetParam().min_psnr);
 }
 
@@ -69,7 +69,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, CpuReference,
                                            Case{ShadingMode::kReliefShadow, false, 35},
                                            Case{ShadingMode::kReliefShadow, true, 35}),
                          [](const auto& info) {
-                           std::string name = ShadingModeName(info.param.mode);
+                           std::string name(kShadingModeNames.Name(info.param.mode));
                            for (char& c : name)
                              if (c == '-') c = '_';
                            return name + (info.param.specular ? "_specular" : "");

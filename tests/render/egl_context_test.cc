@@ -46,8 +46,8 @@ TEST(EglContext, ContextsOnSeveralThreads) {
 }
 
 TEST(EglContext, PlatformNames) {
-  EXPECT_EQ(ParseEglPlatform("device"), EglPlatform::kDevice);
-  EXPECT_THROW(ParseEglPlatform("x11"), std::invalid_argument);
+  EXPECT_EQ(kEglPlatformNames.Parse("device"), EglPlatform::kDevice);
+  EXPECT_THROW(kEglPlatformNames.Parse("x11"), std::invalid_argument);
 }
 
 }  // namespace

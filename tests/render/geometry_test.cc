@@ -54,7 +54,7 @@ double DistanceToBoundary(const BezierPatch& patch, const glm::dvec3& p) {
 
 // Every model fits the unit sphere at the origin and touches it (scaled to fit, not smaller).
 TEST_P(EveryGeometry, FitsTheUnitSphere) {
-  const Model model = BuildModel(ParseGeometry(GetParam()));
+  const Model model = BuildModel(kGeometryNames.Parse(GetParam()));
   double farthest = 0;
   for (const Patch& patch : model.patches)
     for (int j = 0; j <= 20; ++j)
@@ -67,7 +67,7 @@ TEST_P(EveryGeometry, FitsTheUnitSphere) {
 // The analytic frame: du, dv agree with finite differences, the normal is their unit cross
 // product, and the texture frame (Vertex::tangent, up) is du, dv over the patch's texture extent.
 TEST_P(EveryGeometry, TangentFramesAreAnalytic) {
-  const Model model = BuildModel(ParseGeometry(GetParam()));
+  const Model model = BuildModel(kGeometryNames.Parse(GetParam()));
   constexpr double h = 1e-6;
   for (const Patch& patch : model.patches) {
     for (double u : {0.2, 0.5, 0.9}) {
@@ -87,7 +87,7 @@ TEST_P(EveryGeometry, TangentFramesAreAnalytic) {
 // Closed models enclose a positive volume with outward normals (divergence theorem:
 // V = 1/3 sum of p . n dA); the teapot is closed up to its spout's mouth and the lid's gap.
 TEST_P(EveryGeometry, NormalsFaceOutwards) {
-  const Model model = BuildModel(ParseGeometry(GetParam()));
+  const Model model = BuildModel(kGeometryNames.Parse(GetParam()));
   if (model.geometry == Geometry::kPlane || model.geometry == Geometry::kSheet ||
       model.geometry == Geometry::kCylinder) {
     // Open surfaces: the plane and the cloth face up on top, the sleeve outwards.
@@ -119,7 +119,7 @@ TEST_P(EveryGeometry, NormalsFaceOutwards) {
 // Shared patch edges are split alike: every boundary vertex of the mesh lies on a vertex of each
 // neighbour (no T-junctions, so no cracks), and the model needs more triangles close up.
 TEST_P(EveryGeometry, TessellationIsCrackFreeAndFollowsTheView) {
-  const Model model = BuildModel(ParseGeometry(GetParam()));
+  const Model model = BuildModel(kGeometryNames.Parse(GetParam()));
   ViewScale near_view, far_view;
   near_view.eye = {0, -2, 1};
   far_view.eye = {0, -20, 10};
@@ -156,7 +156,7 @@ TEST_P(EveryGeometry, TessellationIsCrackFreeAndFollowsTheView) {
 // On screen the triangles stay within the tolerance of the surface (1 px by default) and not far
 // inside it: the model has the triangles the view needs, not many more.
 TEST_P(EveryGeometry, TessellationErrorOnScreenIsNearTheTolerance) {
-  const Model model = BuildModel(ParseGeometry(GetParam()));
+  const Model model = BuildModel(kGeometryNames.Parse(GetParam()));
   if (model.geometry == Geometry::kPlane) return;  // exact with two triangles
   ViewScale view;
   view.eye = {1.2, -2.6, 1.6};
@@ -183,11 +183,11 @@ TEST_P(EveryGeometry, TessellationErrorOnScreenIsNearTheTolerance) {
   EXPECT_GE(worst_px, 0.25 * options.tolerance_px) << "over-tessellated";
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, EveryGeometry, ::testing::ValuesIn(GeometryNames()));
+INSTANTIATE_TEST_SUITE_P(Models, EveryGeometry, ::testing::ValuesIn(kGeometryNames.Names()));
 
 TEST(Geometry, NamesRoundTripAndUnknownNamesAreRefused) {
-  for (const std::string& name : GeometryNames()) EXPECT_EQ(GeometryName(ParseGeometry(name)), name);
-  EXPECT_THROW(ParseGeometry("cube"), std::invalid_argument);
+  for (const std::string& name : kGeometryNames.Names()) EXPECT_EQ(kGeometryNames.Name(kGeometryNames.Parse(name)), name);
+  EXPECT_THROW(kGeometryNames.Parse("cube"), std::invalid_argument);
 }
 
 TEST(Geometry, TheTeapotIsNewells32Patches) {

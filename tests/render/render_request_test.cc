@@ -80,8 +80,8 @@ TEST(RenderRequest, BadRequestsNameTheSampleAndTheCause) {
   EXPECT_EQ(with([](auto* r) { r->set_height(3000); }),
             "render request for sample 's1': size 0x3000 over the limit 2048x2048");
   EXPECT_NE(with([](auto* r) { r->set_width(-5); }).find("negative size"), std::string::npos);
-  EXPECT_NE(with([](auto* r) { r->set_geometry("cube"); }).find("unknown geometry 'cube' (expected plane, sheet"), std::string::npos);
-  EXPECT_NE(with([](auto* r) { r->set_mode("x-ray"); }).find("unknown mode 'x-ray' (expected texture, diffuse"), std::string::npos);
+  EXPECT_NE(with([](auto* r) { r->set_geometry("cube"); }).find("unknown geometry 'cube' (known: plane, sheet"), std::string::npos);
+  EXPECT_NE(with([](auto* r) { r->set_mode("x-ray"); }).find("unknown mode 'x-ray' (known: texture, diffuse"), std::string::npos);
   EXPECT_NE(with([](auto* r) { r->set_tiling(0); }).find("tiling 0 is outside"), std::string::npos);
   EXPECT_NE(with([](auto* r) { r->set_rotation_deg(NAN); }).find("rotation_deg is NaN"), std::string::npos);
   EXPECT_NE(with([](auto* r) { r->set_max_linear_steps(100000); }).find("max_linear_steps"), std::string::npos);
