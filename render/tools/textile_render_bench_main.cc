@@ -3,7 +3,9 @@
 // holds one sample (a procedural 256 x 256 surface, or --maps DIR), then for every geometry and
 // mode: one warm-up call (shader compile, texture upload, tessellation), --repeat uncached calls
 // (each a new cache key: the orbit azimuth moves by 1e-3 degrees, the same work) and --cached
-// calls of one request. Latency is the client's wall time per call.
+// calls of one request. Latency is the client's wall time per call; cpu_ms is the process's CPU
+// time per uncached call (every thread: gRPC, llvmpipe's rasterisers, PNG), which other load on
+// the machine does not inflate.
 //   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
 //   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
 #include <algorithm>
@@ -14,6 +16,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
@@ -41,6 +45,13 @@ std::string LoadAverage() {
   std::string a, b, c;
   in >> a >> b >> c;
   return a + " " + b + " " + c;
+}
+
+// CPU time of this process (server, llvmpipe's threads and the client), ms.
+double ProcessCpuMs() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -100,19 +111,21 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
            std::to_string(column);
   };
   const std::string script =
-      "set terminal pngcairo size 800,480 font 'sans,10'\n"
+      "set terminal pngcairo size 800,560 font 'sans,10'\n"
       "set output '" + (dir / "steps.png").string() + "'\n"
       "set datafile separator ','\n"
       "set title 'Relief mapping on the plane vs the CPU reference (" + std::to_string(size) + " px, then 6 bisections)'\n"
       "set logscale x 2\nset xlabel 'linear-search steps per ray (fixed)'\nset ylabel 'PSNR (dB)'\n"
-      "set y2label 'draw time (ms)'\nset ytics nomirror\nset y2tics\nset grid\nset key outside bottom center horizontal maxrows 3\n"
+      "set y2label 'draw time (ms)'\nset ytics nomirror\nset y2tics\nset grid\nset key below maxcols 2\n"
       "set arrow from graph 0, first 35 to graph 1, first 35 nohead dt 2 lc rgb '#888888'\n"
       "plot " + data + " using " + series("fixed", 1, 5) + " with linespoints lw 2 lc 1 title 'PSNR, true relief', " +
       data + " using " + series("fixed", 4, 5) + " with linespoints lw 2 lc 2 title 'PSNR, relief x4', " +
       data + " using " + series("fixed", 1, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 1 title 'ms, true relief', " +
       data + " using " + series("fixed", 4, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 2 title 'ms, relief x4', " +
       data + " using " + series("default", 1, 5) + " with points pt 7 ps 2 lc 1 title 'PSNR, default (adaptive: 4 per texel, 4..48 steps)', " +
-      data + " using " + series("default", 4, 5) + " with points pt 7 ps 2 lc 2 title 'PSNR, default (x4)'\n";
+      data + " using " + series("default", 4, 5) + " with points pt 7 ps 2 lc 2 title 'PSNR, default (x4)', " +
+      data + " using " + series("default", 1, 6) + " axes x1y2 with points pt 5 ps 1.5 lc 1 title 'ms, default', " +
+      data + " using " + series("default", 4, 6) + " axes x1y2 with points pt 5 ps 1.5 lc 2 title 'ms, default (x4)'\n";
   FILE* gnuplot = popen("gnuplot", "w");
   if (!gnuplot) {
     std::cerr << "textile-render-bench: gnuplot not found (deploy/install_deps.sh installs gnuplot-nox)\n";
@@ -187,8 +200,8 @@ int main(int argc, char** argv) {
                  load_before.c_str());
     // With --json the table goes to stderr, so stdout is the JSON alone.
     FILE* table = json ? stderr : stdout;
-    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
-                "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms");
+    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
+                "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms");
     nlohmann::json results = nlohmann::json::array();
     for (const std::string& geometry : geometries) {
       for (const std::string& mode : modes) {
@@ -208,9 +221,10 @@ int main(int argc, char** argv) {
         };
         v1::RenderResponse response;
         std::vector<double> uncached_ms, cached_ms;
-        double draw = 0, shadow = 0, encode = 0;
+        double draw = 0, shadow = 0, encode = 0, cpu = 0;
         try {
           call(request, &response);  // warm-up
+          const double cpu_start = ProcessCpuMs();
           for (int i = 0; i < repeat; ++i) {
             v1::RenderRequest r = request;
             r.mutable_camera()->set_azimuth_deg(30 + 1e-3 * (i + 1));
@@ -220,6 +234,7 @@ int main(int argc, char** argv) {
             shadow += response.timings().shadow_ms() / repeat;
             encode += response.timings().encode_ms() / repeat;
           }
+          cpu = (ProcessCpuMs() - cpu_start) / repeat;
           for (int i = 0; i < cached; ++i) {
             cached_ms.push_back(call(request, &response));
             if (!response.cached()) throw std::runtime_error("a repeated call missed the cache");
@@ -229,16 +244,17 @@ int main(int argc, char** argv) {
           status = 1;
           continue;
         }
-        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f\n", geometry.c_str(), mode.c_str(),
-                    static_cast<long long>(response.triangles()), Percentile(uncached_ms, 0.5),
-                    Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5), Percentile(cached_ms, 0.99), draw,
-                    shadow, encode);
+        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f\n", geometry.c_str(),
+                     mode.c_str(), static_cast<long long>(response.triangles()), Percentile(uncached_ms, 0.5),
+                     Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5), Percentile(cached_ms, 0.99), draw,
+                     shadow, encode, cpu);
         std::fflush(table);
         for (bool is_cached : {false, true}) {
           const auto& ms = is_cached ? cached_ms : uncached_ms;
           results.push_back({{"geometry", geometry}, {"mode", mode}, {"width", width}, {"height", height},
                              {"cached", is_cached}, {"triangles", response.triangles()},
-                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)}});
+                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)},
+                             {"cpu_ms", is_cached ? nullptr : nlohmann::json(cpu)}});
         }
       }
     }
