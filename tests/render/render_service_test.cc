@@ -50,6 +50,7 @@ class Server {
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(64 << 20);
     channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
+    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(30)));
     stub_ = v1::RenderService::NewStub(channel_);
   }
   v1::RenderService::Stub& stub() { return *stub_; }
