@@ -153,8 +153,11 @@ const Display& SharedDisplay(EglPlatform platform) {
 
 EglContext::EglContext(EglPlatform platform) {
   const Display& shared = SharedDisplay(platform);
-  if (shared.display == EGL_NO_DISPLAY)
-    throw EglUnavailable("no EGL display gives OpenGL: " + shared.failures);
+  if (shared.display == EGL_NO_DISPLAY) {
+    std::string failures = shared.failures;
+    while (!failures.empty() && (failures.back() == ' ' || failures.back() == ';')) failures.pop_back();
+    throw EglUnavailable("no EGL display gives OpenGL: " + failures);
+  }
   display_ = shared.display;
   if (!eglBindAPI(EGL_OPENGL_API))
     throw EglUnavailable(shared.platform + ": eglBindAPI(EGL_OPENGL_API) failed (" +
