@@ -7,22 +7,28 @@ target_include_directories(textile_proto PUBLIC ${PROJECT_BINARY_DIR})
 protobuf_generate(TARGET textile_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
 
-# textile::query_proto: the public query service (textile/v1/query.proto, package textile.v1)
-# with its gRPC C++ stubs, and the messages between an MPI server's ranks (query_shard.proto);
-# Python stubs for the example client land in build/python/.
-add_library(textile_query_proto textile/v1/query.proto query_shard.proto)
-add_library(textile::query_proto ALIAS textile_query_proto)
-target_link_libraries(textile_query_proto PUBLIC textile::proto protobuf::libprotobuf gRPC::grpc++)
-# The generated files include each other as "textile/v1/...".
-target_include_directories(textile_query_proto PUBLIC ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/proto)
-protobuf_generate(TARGET textile_query_proto LANGUAGE cpp
+# gRPC services (package textile.v1): messages and stubs of one service per library.
+function(textile_add_grpc_proto NAME PROTO)
+  add_library(textile_${NAME}_proto ${PROTO})
+  add_library(textile::${NAME}_proto ALIAS textile_${NAME}_proto)
+  target_link_libraries(textile_${NAME}_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+  target_include_directories(textile_${NAME}_proto PUBLIC ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/proto)
+  protobuf_generate(TARGET textile_${NAME}_proto LANGUAGE cpp
+    IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
+  protobuf_generate(TARGET textile_${NAME}_proto LANGUAGE grpc
+    GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+    PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+    IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
+endfunction()
+textile_add_grpc_proto(render textile/v1/render.proto)
+textile_add_grpc_proto(query textile/v1/query.proto)
+# Messages between an MPI query server's ranks (query_shard.proto: internal, no service).
+add_library(textile_query_shard_proto query_shard.proto)
+add_library(textile::query_shard_proto ALIAS textile_query_shard_proto)
+target_link_libraries(textile_query_shard_proto PUBLIC textile::proto textile::query_proto)
+protobuf_generate(TARGET textile_query_shard_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
-# gRPC stubs for the service file only (query_shard.proto has no service).
-protobuf_generate(TARGET textile_query_proto LANGUAGE grpc PROTOS textile/v1/query.proto
-  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
-  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
-  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
-
+# Python stubs of the query service for the example client (build/python/).
 find_program(TEXTILE_GRPC_PYTHON_PLUGIN grpc_python_plugin)
 if(TEXTILE_GRPC_PYTHON_PLUGIN)
   set(python_out ${PROJECT_BINARY_DIR}/python)

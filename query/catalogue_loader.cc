@@ -53,9 +53,12 @@ void CatalogueLoader::Log(const std::string& line) const {
   if (options_.log) options_.log(line);
 }
 
-bool CatalogueLoader::Wanted(const TableKey& key) const {
-  return options_.tables.empty() ||
-         std::find(options_.tables.begin(), options_.tables.end(), key) != options_.tables.end();
+std::vector<TableKey> CatalogueLoader::KeysFrom(const TableKey& store_table) const {
+  if (options_.tables.empty()) return DefaultTables({store_table});
+  std::vector<TableKey> out;
+  for (const TableKey& key : options_.tables)
+    if (key.Base() == store_table) out.push_back(key);
+  return out;
 }
 
 std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
@@ -77,37 +80,47 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
            " s, " + std::to_string(double(std::clock()) / CLOCKS_PER_SEC) + " s CPU";
   };
   Log("loading: " + std::to_string(slot_of.size()) + " samples listed");
-  std::vector<TableKey> tables;
-  for (const auto& [method, data] : store_.ListFeatureTables()) {
-    const TableKey key{method, data};
-    if (Wanted(key)) tables.push_back(key);
+  // The store tables to read, each with the tables loaded from it (its own, transformed ones).
+  std::vector<TableKey> store_tables;
+  for (const auto& [method, data] : store_.ListFeatureTables()) store_tables.push_back({method, data});
+  std::vector<TableKey> tables;  // loaded
+  std::vector<std::pair<TableKey, std::vector<size_t>>> groups;  // store table, loaded indices
+  for (const TableKey& base : store_tables) {
+    std::vector<size_t> loaded;
+    for (const TableKey& key : KeysFrom(base)) {
+      loaded.push_back(tables.size());
+      tables.push_back(key);
+    }
+    if (!loaded.empty()) groups.emplace_back(base, std::move(loaded));
   }
   for (const TableKey& key : options_.tables)
     if (std::find(tables.begin(), tables.end(), key) == tables.end())
       Log("table " + key.ToString() + " is not in the store (yet)");
 
-  // Each table is read in id ranges, several threads at once (RocksDB iterators read
+  // Each store table is read in id ranges, several threads at once (RocksDB iterators read
   // concurrently): a range's rows go to the table rows of its slots (slots follow id order),
-  // and the rows of samples without the table are closed up afterwards.
+  // and the rows of samples without the table are closed up afterwards. A transformed table
+  // gets the transformed values (the stored bytes never change).
   std::vector<std::string> ids(slot_of.size());
   for (const auto& [id, slot] : slot_of) ids[slot] = id;
   const int threads = std::max(1, options_.threads);
   const size_t ranges = ids.size() < 1000 ? 1 : size_t(threads);
   struct Part {
-    size_t table;
+    size_t group;
     uint32_t first, end;  // slots
     uint32_t rows = 0;
   };
   std::vector<Part> parts;
-  for (size_t t = 0; t < tables.size(); ++t)
+  for (size_t g = 0; g < groups.size(); ++g)
     for (size_t r = 0; r < ranges; ++r)
-      parts.push_back({t, uint32_t(ids.size() * r / ranges), uint32_t(ids.size() * (r + 1) / ranges)});
+      parts.push_back({g, uint32_t(ids.size() * r / ranges), uint32_t(ids.size() * (r + 1) / ranges)});
   std::vector<std::optional<FeatureTable>> built(tables.size());
-  std::vector<size_t> skipped(tables.size(), 0);
+  std::vector<size_t> skipped(groups.size(), 0);
   std::mutex mutex;
   std::vector<std::string> errors;
   size_t next = 0;
   auto worker = [&]() {
+    std::vector<float> transformed;
     for (;;) {
       Part* part;
       {
@@ -115,40 +128,52 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         if (next >= parts.size()) return;
         part = &parts[next++];
       }
-      const TableKey& key = tables[part->table];
-      FeatureTable* table = nullptr;
+      const auto& [base, loaded] = groups[part->group];
+      std::vector<FeatureTable*> out;
       size_t part_skipped = 0;
       try {
         store_.ForEachFeature(
-            key.method, key.data,
+            base.method, base.data,
             [&](const proto::FeatureVector& p) {
               auto slot = slot_of.find(p.sample_id());
               if (slot == slot_of.end()) return;  // another shard's, or no sample record
-              if (!table) {
+              if (out.empty()) {
                 std::lock_guard<std::mutex> lock(mutex);
-                auto& t = built[part->table];
-                if (!t) {
-                  t.emplace(std::make_shared<const TableLayout>(index::FromProto(p)));
-                  t->Allocate(ids.size());
+                const features::FeatureVector example = index::FromProto(p);
+                for (size_t t : loaded) {
+                  auto& table = built[t];
+                  if (!table) {
+                    table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
+                    table->Allocate(ids.size());
+                  }
+                  out.push_back(&*table);
                 }
-                table = &*t;
               }
-              if (!SameShape(p, table->layout())) {
+              if (!SameShape(p, out.front()->layout())) {
                 ++part_skipped;
                 return;
               }
-              table->Set(part->first + part->rows++, slot->second,
-                         {p.values().data(), size_t(p.values_size())});
+              const std::span<const float> values(p.values().data(), size_t(p.values_size()));
+              const uint32_t row = part->first + part->rows++;
+              for (FeatureTable* table : out) {
+                if (table->layout().transform() == Transform::kNone) {
+                  table->Set(row, slot->second, values);
+                  continue;
+                }
+                transformed.assign(values.begin(), values.end());
+                table->layout().ApplyTransform(transformed, p.sample_id());
+                table->Set(row, slot->second, transformed);
+              }
             },
             part->first < ids.size() ? std::string_view(ids[part->first]) : std::string_view(),
             part->end < ids.size() ? std::string_view(ids[part->end]) : std::string_view());
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
-        errors.push_back(key.ToString() + ": " + e.what());
+        errors.push_back(base.ToString() + ": " + e.what());
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex);
-      skipped[part->table] += part_skipped;
+      skipped[part->group] += part_skipped;
     }
   };
   std::vector<std::thread> pool;
@@ -156,18 +181,20 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
     pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!errors.empty()) throw store::StoreError("loading the catalogue: " + errors.front());
-  for (size_t t = 0; t < tables.size(); ++t) {
-    if (skipped[t])
-      Log("table " + tables[t].ToString() + ": " + std::to_string(skipped[t]) +
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (skipped[g])
+      Log("table " + groups[g].first.ToString() + ": " + std::to_string(skipped[g]) +
           " vectors with another layout skipped");
-    if (!built[t]) continue;
     std::vector<std::pair<uint32_t, uint32_t>> runs;
     for (const Part& p : parts)
-      if (p.table == t) runs.emplace_back(p.first, p.rows);
-    built[t]->KeepRuns(runs);
-    Log("loading: table " + tables[t].ToString() + ", " + std::to_string(built[t]->rows()) +
-        " vectors read (" + elapsed() + ")");
-    builder.AddTable(std::move(*built[t]));
+      if (p.group == g) runs.emplace_back(p.first, p.rows);
+    for (size_t t : groups[g].second) {
+      if (!built[t]) continue;
+      built[t]->KeepRuns(runs);
+      Log("loading: table " + tables[t].ToString() + ", " + std::to_string(built[t]->rows()) +
+          " vectors read (" + elapsed() + ")");
+      builder.AddTable(std::move(*built[t]));
+    }
   }
 
   snapshot->segments.push_back(builder.Build(options_.segment));
@@ -222,26 +249,32 @@ std::shared_ptr<Snapshot> CatalogueLoader::Update(const std::shared_ptr<const Sn
   for (const proto::SampleMeta& meta : fresh) {
     const uint32_t slot = builder.AddSample(meta.id(), meta.class_name());
     for (const std::string& feature_key : meta.feature_keys()) {
-      TableKey key;
-      if (!TableOfFeatureKey(feature_key, &key) || !Wanted(key)) continue;
-      const auto p = store_.GetFeature(key.method, key.data, meta.id());
+      TableKey base;
+      if (!TableOfFeatureKey(feature_key, &base)) continue;
+      const std::vector<TableKey> keys = KeysFrom(base);
+      if (keys.empty()) continue;
+      const auto p = store_.GetFeature(base.method, base.data, meta.id());
       if (!p) {
         Log("sample '" + meta.id() + "': " + feature_key + " listed but absent");
         continue;
       }
-      try {
-        const features::FeatureVector v = index::FromProto(*p);
-        auto layout = layouts.find(key);
-        std::shared_ptr<const TableLayout> l =
-            layout != layouts.end() ? layout->second : std::make_shared<const TableLayout>(v);
-        if (!l->Matches(v)) {
-          Log("sample '" + meta.id() + "': " + key.ToString() +
-              " vector's layout differs from the table's; skipped");
-          continue;
+      for (const TableKey& key : keys) {
+        try {
+          features::FeatureVector v = index::FromProto(*p);
+          auto layout = layouts.find(key);
+          std::shared_ptr<const TableLayout> l =
+              layout != layouts.end() ? layout->second
+                                      : std::make_shared<const TableLayout>(v, key.transform);
+          if (!l->Matches(v)) {
+            Log("sample '" + meta.id() + "': " + key.ToString() +
+                " vector's layout differs from the table's; skipped");
+            continue;
+          }
+          l->ApplyTransform(v.values, meta.id());
+          builder.AddVector(slot, l, v.values);
+        } catch (const std::exception& e) {
+          Log("sample '" + meta.id() + "': " + key.ToString() + ": " + e.what());
         }
-        builder.AddVector(slot, l, v.values);
-      } catch (const std::exception& e) {
-        Log("sample '" + meta.id() + "': " + key.ToString() + ": " + e.what());
       }
     }
   }

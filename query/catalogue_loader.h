@@ -13,7 +13,9 @@
 namespace textile::query {
 
 struct CatalogueOptions {
-  std::vector<TableKey> tables;  // empty: every table the store holds
+  // Tables to load, transformed ones included ("ring/albedo~centred"); empty: every table the
+  // store holds and the transformed tables of the default fused rankings (DefaultTables).
+  std::vector<TableKey> tables;
   int shard = 0;                 // this process holds the samples with ShardOf(id) == shard
   int shards = 1;
   SegmentOptions segment;
@@ -40,7 +42,8 @@ class CatalogueLoader {
 
  private:
   std::shared_ptr<Snapshot> FullLoad();
-  bool Wanted(const TableKey& key) const;
+  // The tables loaded from one store table (its own, transformed ones).
+  std::vector<TableKey> KeysFrom(const TableKey& store_table) const;
   void Log(const std::string& line) const;
 
   const store::FeatureStore& store_;

@@ -89,8 +89,10 @@ void ToShard(const SearchPlan& plan, uint64_t id, const StopToken& stop, proto::
     auto* term = q->add_terms();
     term->set_method(t.key.method);
     term->set_data(t.key.data);
+    if (t.key.transform != Transform::kNone) term->set_transform(ToString(t.key.transform));
     term->set_weight(t.weight);
   }
+  for (const TableKey& key : plan.catalogue) q->add_catalogue(key.ToString());
   q->set_fused(plan.fused);
   q->set_default_fusion(plan.default_fusion);
   q->set_k(plan.spec.k);
@@ -103,8 +105,7 @@ void ToShard(const SearchPlan& plan, uint64_t id, const StopToken& stop, proto::
   q->set_query_id(plan.query_id);
   for (const auto& [key, values] : plan.vectors) {
     auto* v = q->add_vectors();
-    v->set_method(key.method);
-    v->set_data(key.data);
+    v->set_table(key.ToString());
     v->mutable_values()->Assign(values.begin(), values.end());
   }
   const auto remaining = stop.deadline() - Clock::now();
@@ -115,7 +116,9 @@ void ToShard(const SearchPlan& plan, uint64_t id, const StopToken& stop, proto::
 
 SearchPlan FromShard(const proto::ShardQuery& q) {
   SearchPlan plan;
-  for (const auto& t : q.terms()) plan.spec.terms.push_back({{t.method(), t.data()}, t.weight(), 1.0});
+  for (const auto& t : q.terms())
+    plan.spec.terms.push_back({MakeTableKey(t.method(), t.data(), t.transform()), t.weight(), 1.0});
+  for (const std::string& table : q.catalogue()) plan.catalogue.push_back(ParseTableKey(table));
   plan.fused = q.fused();
   plan.default_fusion = q.default_fusion();
   plan.spec.k = q.k();
@@ -127,19 +130,18 @@ SearchPlan FromShard(const proto::ShardQuery& q) {
   plan.sample_id = q.sample_id();
   plan.query_id = q.query_id();
   for (const auto& v : q.vectors())
-    plan.vectors[{v.method(), v.data()}].assign(v.values().begin(), v.values().end());
+    plan.vectors[ParseTableKey(v.table())].assign(v.values().begin(), v.values().end());
   return plan;
 }
 
 void AddVectors(const Snapshot& snapshot, const SampleLocation& where,
-                google::protobuf::RepeatedPtrField<v1::FeatureQuery>* out) {
+                google::protobuf::RepeatedPtrField<proto::ShardVector>* out) {
   const Segment& segment = *snapshot.segments[where.segment];
   for (const auto& [key, table] : segment.tables()) {
     const int32_t row = segment.row(key, where.slot);
     if (row < 0) continue;
     auto* v = out->Add();
-    v->set_method(key.method);
-    v->set_data(key.data);
+    v->set_table(key.ToString());
     v->mutable_values()->Assign(table.row_values(row).begin(), table.row_values(row).end());
   }
 }
@@ -186,6 +188,7 @@ class ShardNode {
       auto* t = mine.add_tables();
       t->set_method(key.method);
       t->set_data(key.data);
+      if (key.transform != Transform::kNone) t->set_transform(ToString(key.transform));
       t->set_vectors(table.rows);
       t->set_dimensions(table.dims);
       t->set_directional(table.directional);
@@ -236,7 +239,7 @@ class ShardNode {
           SearchPlan& plan = plans[item.id()];
           if (!plan.vectors.empty()) continue;
           for (const auto& v : item.vectors())
-            plan.vectors[{v.method(), v.data()}].assign(v.values().begin(), v.values().end());
+            plan.vectors[ParseTableKey(v.table())].assign(v.values().begin(), v.values().end());
         }
       }
       for (int i = 0; i < n; ++i)
@@ -277,40 +280,56 @@ class ShardNode {
   }
 
  private:
-  // The fusion scales from the global lowest-hash rows of each table (every rank computes the
-  // same from the same allgathered rows, equal to a single process's).
+  // The fusion scales over every rank's rows (query/fusion.h): the same on every rank and the
+  // same as a single process's.
   std::map<TableKey, double> GlobalScales(const Snapshot& snapshot) {
-    proto::ScaleTables mine;
-    for (const auto& [key, layout] : snapshot.Layouts()) {
+    const LocalScaleRows local = CollectScaleRows(snapshot);
+    const auto layouts = snapshot.Layouts();
+    proto::ScaleIds mine;
+    for (const std::string& id : local.shard.ids) mine.add_ids(id);
+    for (const auto& [key, has] : local.shard.has) {
       auto* t = mine.add_tables();
-      *t->mutable_layout() = index::ToProto(layout->Example(), "");
-      for (const ScaleRow& row : ScaleRows(snapshot, key)) {
-        t->add_hashes(row.hash);
-        t->add_ids(row.id);
-        t->mutable_values()->Add(row.values.begin(), row.values.end());
-      }
+      t->set_table(key.ToString());
+      *t->mutable_layout() = index::ToProto(layouts.at(key)->Example(), "");
+      std::string bytes(has.size(), '\0');
+      for (size_t i = 0; i < has.size(); ++i) bytes[i] = has[i] ? 1 : 0;
+      t->set_has(std::move(bytes));
     }
-    std::map<TableKey, std::vector<ScaleRow>> rows;
-    std::map<TableKey, std::shared_ptr<const TableLayout>> layouts;
+    std::vector<ScaleShard> shards;
+    std::map<TableKey, std::shared_ptr<const TableLayout>> all_layouts = layouts;
     for (const std::string& bytes : Gather(comm_, mine.SerializeAsString(), false)) {
-      proto::ScaleTables theirs;
+      proto::ScaleIds theirs;
       theirs.ParseFromString(bytes);
+      ScaleShard& shard = shards.emplace_back();
+      shard.ids.assign(theirs.ids().begin(), theirs.ids().end());
       for (const auto& t : theirs.tables()) {
-        const TableKey key{t.layout().method(), t.layout().data()};
-        if (!layouts.count(key))
-          layouts[key] = std::make_shared<const TableLayout>(index::FromProto(t.layout()));
-        const size_t dims = size_t(layouts[key]->dims());
-        for (int i = 0; i < t.ids_size(); ++i)
-          rows[key].push_back({t.hashes(i), t.ids(i),
-                               {t.values().begin() + i * dims, t.values().begin() + (i + 1) * dims}});
+        const TableKey key = ParseTableKey(t.table());
+        if (!all_layouts.count(key))
+          all_layouts[key] =
+              std::make_shared<const TableLayout>(index::FromProto(t.layout()), key.transform);
+        std::vector<bool>& has = shard.has[key];
+        has.resize(t.has().size());
+        for (size_t i = 0; i < has.size(); ++i) has[i] = t.has()[i] != 0;
       }
     }
-    std::map<TableKey, double> scales;
-    for (auto& [key, r] : rows) {
-      MergeScaleRows(&r);
-      scales[key] = FusionScale(*layouts[key], r);
+    const ScaleDraw draw = DrawScalePairs(shards);
+    std::vector<std::map<TableKey, std::vector<uint32_t>>> needed;
+    for (int r = 0; r < size_; ++r) needed.push_back(NeededScaleRows(draw, r));
+    proto::ScaleRows rows;
+    for (const auto& [key, values] : ScaleRowValues(snapshot, local, needed[rank_])) {
+      auto* t = rows.add_tables();
+      t->set_table(key.ToString());
+      t->mutable_values()->Assign(values.begin(), values.end());
     }
-    return scales;
+    std::vector<std::map<TableKey, std::vector<float>>> values;
+    for (const std::string& bytes : Gather(comm_, rows.SerializeAsString(), false)) {
+      proto::ScaleRows theirs;
+      theirs.ParseFromString(bytes);
+      auto& v = values.emplace_back();
+      for (const auto& t : theirs.tables())
+        v[ParseTableKey(t.table())].assign(t.values().begin(), t.values().end());
+    }
+    return ScalesFromDraw(draw, all_layouts, needed, values);
   }
 
   MPI_Comm comm_;
@@ -357,7 +376,7 @@ bool MpiEngine::CatchUp() {
   info->last_catch_up_unix_ms = node_->catalogue().last_catch_up_unix_ms();
   for (const proto::ShardStats& s : stats) {
     for (const auto& t : s.tables()) {
-      TableInfo& table = info->tables[{t.method(), t.data()}];
+      TableInfo& table = info->tables[MakeTableKey(t.method(), t.data(), t.transform())];
       table.rows += t.vectors();
       table.dims = t.dimensions();
       table.directional = t.directional();
@@ -369,9 +388,6 @@ bool MpiEngine::CatchUp() {
     info->segments = std::max(info->segments, s.segments());
     info->load_s = std::max(info->load_s, s.load_s());
   }
-  std::vector<TableKey> keys;
-  for (const auto& [key, table] : info->tables) keys.push_back(key);
-  info->default_fusion = DefaultFusion(keys);
   std::lock_guard<std::mutex> lock(mutex_);
   info_ = std::move(info);
   return true;

@@ -21,9 +21,17 @@ class SearchReactor : public grpc::ServerUnaryReactor {
 
 }  // namespace
 
-void FillTable(const TableKey& key, const TableInfo& table, v1::Table* out) {
+double ScaleOf(const CatalogueInfo& info, const TableKey& key) {
+  auto scale = info.scales.find(key);
+  return scale == info.scales.end() ? 1.0 : scale->second;
+}
+
+void FillTable(const CatalogueInfo& info, const TableKey& key, const TableInfo& table,
+               v1::Table* out) {
   out->set_method(key.method);
   out->set_data(key.data);
+  if (key.transform != Transform::kNone) out->set_transform(ToString(key.transform));
+  out->set_scale(ScaleOf(info, key));
   out->set_vectors(table.rows);
   out->set_dimensions(table.dims);
   out->set_directional(table.directional);
@@ -133,14 +141,24 @@ grpc::ServerUnaryReactor* QueryService::ListMethods(grpc::CallbackServerContext*
   for (const std::string& name : features::kMethodNames.Names()) response->add_methods(name);
   for (const std::string& name : features::kDataTypeNames.Names()) response->add_data_types(name);
   const auto info = engine_.Info();
-  for (const auto& [key, table] : info->tables) FillTable(key, table, response->add_tables());
-  for (const FusionEntry& e : info->default_fusion) {
-    auto* w = response->add_default_fusion();
-    w->set_method(e.key.method);
-    w->set_data(e.key.data);
-    w->set_weight(e.weight);
-    auto scale = info->scales.find(e.key);
-    w->set_scale(scale == info->scales.end() ? 1.0 : scale->second);
+  for (const auto& [key, table] : info->tables) FillTable(*info, key, table, response->add_tables());
+  std::vector<TableKey> loaded;
+  for (const auto& [key, table] : info->tables) loaded.push_back(key);
+  const auto fill = [&](std::span<const FusionEntry> entries,
+                        google::protobuf::RepeatedPtrField<v1::FusionWeight>* out) {
+    for (const FusionEntry& e : entries) {
+      const TableKey key = KeyOf(e);
+      auto* w = out->Add();
+      w->set_method(key.method);
+      w->set_data(key.data);
+      if (key.transform != Transform::kNone) w->set_transform(ToString(key.transform));
+      w->set_weight(e.weight);
+      w->set_scale(ScaleOf(*info, key));
+    }
+  };
+  if (!loaded.empty()) {
+    fill(DefaultFusion(DataTypesOf(loaded)), response->mutable_default_fusion());
+    fill(DefaultAlbedoFusion(), response->mutable_plain_image_fusion());
   }
   auto* reactor = context->DefaultReactor();
   reactor->Finish(grpc::Status::OK);
@@ -152,7 +170,7 @@ grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* conte
                                               v1::StatsResponse* response) {
   const auto info = engine_.Info();
   response->set_samples(info->samples);
-  for (const auto& [key, table] : info->tables) FillTable(key, table, response->add_tables());
+  for (const auto& [key, table] : info->tables) FillTable(*info, key, table, response->add_tables());
   response->set_snapshot(info->sequence);
   response->set_segments(info->segments);
   response->set_ranks(info->ranks);

@@ -19,7 +19,7 @@ SearchOutcome RunOnSnapshot(const Snapshot& snapshot, SearchPlan plan, const Sto
 SearchOutcome SearchResolved(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop) {
   SearchOutcome out;
   out.snapshot = snapshot.sequence;
-  out.status = FinishPlan(&plan);
+  out.status = FinishPlan(snapshot, &plan);
   if (out.status.ok()) {
     ApplyScales(snapshot.scales, plan.fused, &plan.spec);
     const auto layouts = snapshot.Layouts();

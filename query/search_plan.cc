@@ -1,6 +1,7 @@
 #include "query/search_plan.h"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "indexer/core/sample_error.h"
@@ -19,6 +20,13 @@ std::string LoadedTables(const CatalogueInfo& info) {
 }
 
 // A valid and loaded table, or INVALID_ARGUMENT naming what is valid.
+grpc::Status CheckTable(const TableKey& key, const CatalogueInfo& info) {
+  if (!info.tables.count(key))
+    return Invalid("table " + key.ToString() + " is not loaded (loaded: " + LoadedTables(info) +
+                   ")");
+  return grpc::Status::OK;
+}
+
 grpc::Status CheckTable(const std::string& method, const std::string& data,
                         const CatalogueInfo& info, TableKey* key) {
   try {
@@ -26,10 +34,14 @@ grpc::Status CheckTable(const std::string& method, const std::string& data,
   } catch (const std::invalid_argument& e) {
     return Invalid(e.what());
   }
-  if (!info.tables.count(*key))
-    return Invalid("table " + key->ToString() + " is not loaded (loaded: " + LoadedTables(info) +
-                   ")");
-  return grpc::Status::OK;
+  return CheckTable(*key, info);
+}
+
+// A loaded table read from this store table (itself or a transformed one).
+const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
+  for (const auto& [key, table] : info.tables)
+    if (key.Base() == base) return &table;
+  return nullptr;
 }
 
 }  // namespace
@@ -53,25 +65,20 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
     spec.terms.push_back({key, 1.0, 1.0});
   } else {
     plan->fused = true;
-    std::set<TableKey> seen;
-    for (const v1::FusionWeight& w : request.weights()) {
-      TableKey key;
-      if (auto status = CheckTable(w.method(), w.data(), info, &key); !status.ok()) return status;
-      if (!seen.insert(key).second) return Invalid("weights name " + key.ToString() + " twice");
-      if (!std::isfinite(w.weight()) || w.weight() < 0)
-        return Invalid("weight of " + key.ToString() + " must be finite and >= 0");
-      spec.terms.push_back({key, w.weight(), 1.0});
+    std::vector<FusionEntry> entries;
+    try {
+      entries = RequestedFusion(request);
+    } catch (const std::invalid_argument& e) {
+      return Invalid(e.what());
+    }
+    for (const FusionEntry& e : entries) {
+      const TableKey key = KeyOf(e);
+      if (auto status = CheckTable(key, info); !status.ok()) return status;
+      spec.terms.push_back({key, e.weight, 1.0});
     }
     if (spec.terms.empty()) {
       plan->default_fusion = true;
-      for (const FusionEntry& e : info.default_fusion) spec.terms.push_back({e.key, e.weight, 1.0});
-      if (spec.terms.empty())
-        return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                            "no tables loaded for the default fused ranking");
-    } else {
-      bool any = false;
-      for (const SearchTerm& t : spec.terms) any |= t.weight > 0;
-      if (!any) return Invalid("every fusion weight is 0");
+      for (const auto& [key, table] : info.tables) plan->catalogue.push_back(key);
     }
   }
 
@@ -115,10 +122,17 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
       case v1::SearchRequest::kVectors:
         for (const v1::FeatureQuery& q : request.vectors().vectors()) {
           TableKey key;
-          if (auto status = CheckTable(q.method(), q.data(), info, &key); !status.ok())
-            return status;
+          try {
+            key = MakeTableKey(q.method(), q.data());
+          } catch (const std::invalid_argument& e) {
+            return Invalid(e.what());
+          }
+          const TableInfo* table = LoadedFrom(key, info);
+          if (!table)
+            return Invalid("no table from " + key.ToString() + " is loaded (loaded: " +
+                           LoadedTables(info) + ")");
           if (plan->vectors.count(key)) return Invalid("vectors name " + key.ToString() + " twice");
-          const int dims = info.tables.at(key).dims;
+          const int dims = table->dims;
           if (q.values_size() != dims)
             return Invalid(key.ToString() + " vector has " + std::to_string(q.values_size()) +
                            " values; the table's have " + std::to_string(dims));
@@ -156,21 +170,89 @@ grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan) {
   return grpc::Status::OK;
 }
 
-grpc::Status FinishPlan(SearchPlan* plan) {
+std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request) {
+  if (!request.fusion().empty() && request.weights_size() > 0)
+    throw std::invalid_argument("give a fused ranking as weights or as fusion text, not both");
+  if (!request.fusion().empty()) return ParseFusion(request.fusion());
+  if (request.weights_size() == 0) return {};
+  // The same rules as the text form: each weight as "method/data[~transform]:weight" (0, the
+  // unset value: weight 1, as a term without ":weight").
+  std::string text;
+  for (const v1::FusionWeight& w : request.weights()) {
+    if (!text.empty()) text += ',';
+    text += w.method() + "/" + w.data();
+    if (!w.transform().empty() && w.transform() != "none") text += "~" + w.transform();
+    if (w.weight() != 0) {
+      char weight[40];
+      std::snprintf(weight, sizeof weight, "%.17g", w.weight());
+      text += std::string(":") + weight;
+    }
+  }
+  return ParseFusion(text);
+}
+
+grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
   auto& terms = plan->spec.terms;
   const std::string query = plan->sample_id.empty() ? "the query" : "sample '" + plan->sample_id + "'";
   if (plan->default_fusion) {
-    std::erase_if(terms, [&](const SearchTerm& t) { return !plan->vectors.count(t.key); });
-    if (terms.empty())
-      return Invalid(query + " has none of the default fused ranking's tables");
+    std::vector<TableKey> has;
+    for (const auto& [key, values] : plan->vectors) has.push_back(key);
+    terms.clear();
+    std::string missing;
+    for (const auto& [key, weight] :
+         DefaultFusionTerms(has, DataTypesOf(plan->catalogue))) {
+      terms.push_back({key, weight, 1.0});
+      if (std::find(plan->catalogue.begin(), plan->catalogue.end(), key) == plan->catalogue.end())
+        missing += (missing.empty() ? "" : ", ") + key.ToString();
+    }
+    if (!missing.empty())
+      return Invalid("the default fused ranking for " + query + " needs tables that are not " +
+                     "loaded: " + missing + " (serve them, or name a method or weights)");
   }
-  for (const SearchTerm& t : terms)
-    if (!plan->vectors.count(t.key))
-      return Invalid(query + " has no " + t.key.ToString() + " vector" +
-                     (plan->sample_id.empty() ? " (a plain image has albedo data only)" : ""));
+  // Transformed terms: the query's store-table vector through the table's transform.
+  const auto layouts = snapshot.Layouts();
+  for (const SearchTerm& t : terms) {
+    if (plan->vectors.count(t.key) || t.key.transform == Transform::kNone) continue;
+    const auto base = plan->vectors.find(t.key.Base());
+    const auto layout = layouts.find(t.key);
+    if (base == plan->vectors.end() || layout == layouts.end()) continue;
+    std::vector<float> values = base->second;
+    if (int(values.size()) != layout->second->dims())
+      return Invalid(query + " " + base->first.ToString() + " vector has " +
+                     std::to_string(values.size()) + " values; the table's have " +
+                     std::to_string(layout->second->dims()));
+    try {
+      layout->second->ApplyTransform(values, plan->query_id);
+    } catch (const std::invalid_argument& e) {
+      return Invalid(e.what());
+    }
+    plan->vectors[t.key] = std::move(values);
+  }
+  for (const SearchTerm& t : terms) {
+    if (plan->vectors.count(t.key)) continue;
+    // A shard without any row of the table has nothing to transform with and nothing to find.
+    if (t.key.transform != Transform::kNone && plan->vectors.count(t.key.Base()) &&
+        !layouts.count(t.key))
+      continue;
+    return Invalid(query + " has no " + t.key.Base().ToString() + " vector" +
+                   (plan->sample_id.empty() ? " (a plain image has albedo data only)" : ""));
+  }
+  // A fused ranking's rotation_deg comes from its highest-weighted directional term (Search);
+  // without one (the photometric default: MR8, MR4 and Schmid are rotation invariant) from the
+  // query's gabor vector of the first term's data type, computed for the matches only.
+  plan->spec.rotation.reset();
+  if (plan->fused &&
+      std::none_of(terms.begin(), terms.end(), [&](const SearchTerm& t) {
+        const auto l = layouts.find(t.key);
+        return l != layouts.end() && l->second->directional();
+      })) {
+    const TableKey gabor{features::ToString(features::Method::kGabor), terms.front().key.data};
+    if (plan->vectors.count(gabor) && layouts.count(gabor)) plan->spec.rotation = gabor;
+  }
   std::erase_if(plan->vectors, [&](const auto& entry) {
     return std::none_of(terms.begin(), terms.end(),
-                        [&](const SearchTerm& t) { return t.key == entry.first; });
+                        [&](const SearchTerm& t) { return t.key == entry.first; }) &&
+           !(plan->spec.rotation && entry.first == *plan->spec.rotation);
   });
   return grpc::Status::OK;
 }
@@ -193,6 +275,8 @@ void FillMatch(const Hit& hit, const SearchSpec& spec, bool fused, v1::Match* ma
     v1::MethodDistance* m = match->add_method_distances();
     m->set_method(spec.terms[t].key.method);
     m->set_data(spec.terms[t].key.data);
+    if (spec.terms[t].key.transform != Transform::kNone)
+      m->set_transform(ToString(spec.terms[t].key.transform));
     m->set_distance(hit.terms[t].distance);
     m->set_rotation_deg(hit.terms[t].rotation_deg);
   }
@@ -219,6 +303,7 @@ void FillResponse(const SearchPlan& plan, const std::vector<Hit>& hits,
       v1::FusionWeight* w = response->add_fusion();
       w->set_method(t.key.method);
       w->set_data(t.key.data);
+      if (t.key.transform != Transform::kNone) w->set_transform(ToString(t.key.transform));
       w->set_weight(t.weight);
       w->set_scale(t.scale);
     }

@@ -26,7 +26,6 @@ struct TableInfo {
 // every snapshot.
 struct CatalogueInfo {
   std::map<TableKey, TableInfo> tables;
-  std::vector<FusionEntry> default_fusion;  // restricted to the loaded tables
   std::map<TableKey, double> scales;
   uint64_t sequence = 0;
   int64_t samples = 0;
@@ -48,7 +47,8 @@ struct RequestLimits {
 struct SearchPlan {
   SearchSpec spec;  // terms carry the weights; the engine sets the scales of its snapshot
   bool fused = false;
-  bool default_fusion = false;  // restricted by FinishPlan to the tables the query has
+  bool default_fusion = false;  // terms chosen by FinishPlan (DefaultFusion of the data types)
+  std::vector<TableKey> catalogue;  // the tables loaded (CatalogueInfo), for the default
   std::string sample_id;
   QueryVectors vectors;
   std::string query_id;
@@ -62,9 +62,14 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
                         SearchPlan* plan);
 // A stored sample's vectors from a snapshot; NOT_FOUND when it is not there.
 grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan);
-// Once the vectors are known: a default fused ranking keeps the entries whose tables the query
-// has; every term must then have its vector (INVALID_ARGUMENT otherwise).
-grpc::Status FinishPlan(SearchPlan* plan);
+// Once the vectors are known: a default fused ranking becomes DefaultFusion of the data types
+// both the query and the catalogue have; a transformed term's query vector is its store
+// table's vector passed through the transform (the snapshot's layout); every term must then
+// have its vector (INVALID_ARGUMENT otherwise).
+grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan);
+// The fused ranking a request names (weights or fusion text), parsed with query::ParseFusion's
+// rules; empty when it names none.
+std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request);
 // Terms' scales from a snapshot (a single-table search keeps 1: its distance as it is).
 void ApplyScales(const std::map<TableKey, double>& scales, bool fused, SearchSpec* spec);
 

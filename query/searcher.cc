@@ -156,6 +156,16 @@ class Searcher {
       if (terms_[t].layout->directional() &&
           (rotation_term_ < 0 || spec.terms[t].weight > spec.terms[rotation_term_].weight))
         rotation_term_ = int(t);
+    if (rotation_term_ < 0 && spec.rotation) {
+      auto layout = layouts.find(*spec.rotation);
+      auto values = query.find(*spec.rotation);
+      if (layout != layouts.end() && values != query.end() &&
+          int(values->second.size()) == layout->second->dims()) {
+        rotation_layout_ = layout->second.get();
+        rotation_query_ = std::make_shared<const features::PreparedQuery>(
+            values->second, rotation_layout_->parts(), rotation_layout_->method());
+      }
+    }
     for (size_t s = 0; s < snapshot.segments.size(); ++s) {
       if (auto plan = Plan(s)) plans_.push_back(std::move(*plan));
     }
@@ -360,7 +370,13 @@ class Searcher {
       const auto r = terms_[t].prepared->Distance(plan.tables[t]->row_values(row));
       hit.terms.push_back({r.distance, r.rotation_deg});
     }
-    if (rotation_term_ >= 0) hit.rotation_deg = hit.terms[rotation_term_].rotation_deg;
+    if (rotation_term_ >= 0) {
+      hit.rotation_deg = hit.terms[rotation_term_].rotation_deg;
+    } else if (rotation_query_) {
+      const FeatureTable* table = plan.seg->table(*spec_.rotation);
+      const int32_t row = table ? plan.seg->row(*spec_.rotation, c.slot) : -1;
+      if (row >= 0) hit.rotation_deg = rotation_query_->Distance(table->row_values(row)).rotation_deg;
+    }
     return hit;
   }
 
@@ -370,6 +386,8 @@ class Searcher {
   SearchCounters* counters_;
   std::vector<PreparedTerm> terms_;
   int rotation_term_ = -1;
+  const TableLayout* rotation_layout_ = nullptr;
+  std::shared_ptr<const features::PreparedQuery> rotation_query_;
   std::vector<SegmentPlan> plans_;
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct SearchSpec {
   std::string exclude_id;  // leave this id out (exclude self)
   SearchMode mode = SearchMode::kExact;
   int approx_candidates = 0;  // kApproximate: refined candidates (0: 4 k)
+  // Where Hit::rotation_deg comes from when no term is directional: this table's best offset
+  // between the query and each match (not ranked; the query must have its vector).
+  std::optional<TableKey> rotation;
 };
 
 // The query's values per table (the layout of the store's vectors of that table).
@@ -49,7 +53,7 @@ struct Hit {
   std::string id;
   std::string class_name;
   double distance = 0;
-  double rotation_deg = 0;  // of the highest-weighted directional term
+  double rotation_deg = 0;  // of the highest-weighted directional term, or SearchSpec::rotation
   std::vector<TermDistance> terms;  // one per SearchSpec term
 };
 

@@ -80,9 +80,6 @@ CatalogueInfo ServingCatalogue::LocalInfo() const {
     t.directional = layout->directional();
     t.bytes = int64_t(bytes.count(key) ? bytes.at(key) : 0);
   }
-  std::vector<TableKey> keys;
-  for (const auto& [key, t] : info.tables) keys.push_back(key);
-  info.default_fusion = DefaultFusion(keys);
   info.scales = snapshot->scales;
   info.sequence = snapshot->sequence;
   info.samples = int64_t(snapshot->Samples());

@@ -15,10 +15,30 @@ namespace {
 std::string ValidMethodNames() { return features::kMethodNames.Joined(); }
 std::string ValidDataNames() { return features::kDataTypeNames.Joined(); }
 
-TableKey MakeTableKey(std::string_view method, std::string_view data) {
+std::string TableKey::ToString() const {
+  return transform == Transform::kNone ? method + "/" + data
+                                       : method + "/" + data + "~" + query::ToString(transform);
+}
+
+TableKey MakeTableKey(std::string_view method, std::string_view data, std::string_view transform) {
   // The name tables' own messages name every valid spelling.
-  return {features::ToString(features::kMethodNames.Parse(method)),
-          features::ToString(features::kDataTypeNames.Parse(data))};
+  const features::Method m = features::kMethodNames.Parse(method);
+  TableKey key{features::ToString(m), features::ToString(features::kDataTypeNames.Parse(data))};
+  if (!transform.empty()) key.transform = ParseTransform(transform);
+  if (!Applicable(key.transform, m))
+    throw std::invalid_argument("transform " + query::ToString(key.transform) +
+                                " does not apply to " + key.method +
+                                " (centred: every method but histogram; sqrt: histogram)");
+  return key;
+}
+
+TableKey KeyOf(const FusionEntry& entry) {
+  return {features::ToString(entry.method), features::ToString(entry.data), entry.transform};
+}
+
+FusionEntry EntryOf(const TableKey& key, double weight) {
+  return {features::ParseMethod(key.method), features::ParseDataType(key.data), key.transform,
+          weight};
 }
 
 bool TableOfFeatureKey(std::string_view key, TableKey* table) {
@@ -33,14 +53,20 @@ TableKey ParseTableKey(std::string_view text) {
   const auto slash = text.find('/');
   if (slash == std::string_view::npos)
     throw std::invalid_argument("table '" + std::string(text) +
-                                "' is not METHOD/DATA (methods: " + ValidMethodNames() +
-                                "; data: " + ValidDataNames() + ")");
-  return MakeTableKey(text.substr(0, slash), text.substr(slash + 1));
+                                "' is not METHOD/DATA[~TRANSFORM] (methods: " + ValidMethodNames() +
+                                "; data: " + ValidDataNames() + "; transforms: centred, sqrt)");
+  const auto tilde = text.find('~', slash);
+  const std::string_view transform =
+      tilde == std::string_view::npos ? std::string_view() : text.substr(tilde + 1);
+  return MakeTableKey(text.substr(0, slash), text.substr(slash + 1, tilde - slash - 1), transform);
 }
 
-TableLayout::TableLayout(const features::FeatureVector& example)
-    : method_(example.method), data_(example.data), dims_(int(example.values.size())),
-      parts_(example.parts) {
+TableLayout::TableLayout(const features::FeatureVector& example, query::Transform transform)
+    : method_(example.method), data_(example.data), transform_(transform),
+      dims_(int(example.values.size())), parts_(example.parts) {
+  if (!Applicable(transform_, method_))
+    throw std::invalid_argument("transform " + ToString(transform_) + " does not apply to " +
+                                features::ToString(method_));
   if (parts_.empty()) parts_.push_back({method_, 0, dims_, example.axis});
   for (const features::Part& part : parts_) {
     if (part.axis) {
@@ -55,7 +81,13 @@ TableLayout::TableLayout(const features::FeatureVector& example)
   }
 }
 
-TableKey TableLayout::key() const { return {features::ToString(method_), features::ToString(data_)}; }
+TableKey TableLayout::key() const {
+  return {features::ToString(method_), features::ToString(data_), transform_};
+}
+
+void TableLayout::ApplyTransform(std::span<float> values, std::string_view id) const {
+  if (transform_ != Transform::kNone) ApplyInPlace(transform_, method_, data_, parts_, values, id);
+}
 
 bool TableLayout::Matches(const features::FeatureVector& v) const {
   if (v.method != method_ || v.data != data_ || int(v.values.size()) != dims_) return false;
@@ -64,7 +96,8 @@ bool TableLayout::Matches(const features::FeatureVector& v) const {
 }
 
 bool TableLayout::operator==(const TableLayout& other) const {
-  return method_ == other.method_ && data_ == other.data_ && dims_ == other.dims_ &&
+  return method_ == other.method_ && data_ == other.data_ && transform_ == other.transform_ &&
+         dims_ == other.dims_ &&
          parts_ == other.parts_;
 }
 

@@ -7,23 +7,35 @@
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_vector.h"
+#include "query/distance_transform.h"
+#include "query/fusion_defaults.h"
 
 namespace textile::query {
 
-// Names one (method, data) table of the feature store: "gabor/normal".
+// Names one loaded table: a (method, data) table of the feature store, its vectors passed
+// through a distance transform when loaded (query/distance_transform.h): "gabor/normal",
+// "ring/albedo~centred" (query::TableName's spelling).
 struct TableKey {
   std::string method;
   std::string data;
+  Transform transform = Transform::kNone;
 
-  std::string ToString() const { return method + "/" + data; }
+  std::string ToString() const;
+  // The store's table it is read from (no transform).
+  TableKey Base() const { return {method, data}; }
   auto operator<=>(const TableKey&) const = default;
 };
 
-// Parses "method/data"; throws std::invalid_argument naming the valid method and data names.
+// Parses "method/data[~transform]"; throws std::invalid_argument naming the valid method, data
+// and transform names, or saying the transform does not apply to the method.
 TableKey ParseTableKey(std::string_view text);
-// Checks a method and a data name (features' name tables); throws std::invalid_argument
-// naming the valid ones.
-TableKey MakeTableKey(std::string_view method, std::string_view data);
+// Checks a method, a data and a transform name (empty: none; features' name tables); throws
+// std::invalid_argument naming the valid ones.
+TableKey MakeTableKey(std::string_view method, std::string_view data,
+                      std::string_view transform = {});
+// The table of a fusion entry, and back (weight w).
+TableKey KeyOf(const FusionEntry& entry);
+FusionEntry EntryOf(const TableKey& key, double weight);
 // The table of a feature store key "method/data/id" (store/schema.h); false for other shapes.
 bool TableOfFeatureKey(std::string_view key, TableKey* table);
 std::string ValidMethodNames();  // "histogram, ring, ..."
@@ -39,11 +51,16 @@ std::string ValidDataNames();    // "albedo, normal, gradient"
 // space as their values (not copied: LowerBoundSq reads them from the row's values).
 class TableLayout {
  public:
-  explicit TableLayout(const features::FeatureVector& example);
+  // The layout of `example`'s table, its rows passed through `transform` when loaded.
+  explicit TableLayout(const features::FeatureVector& example,
+                       Transform transform = Transform::kNone);
 
   features::Method method() const { return method_; }
   features::DataType data() const { return data_; }
+  Transform transform() const { return transform_; }
   TableKey key() const;
+  // The table's transform applied to a vector of this layout, in place (`id` names it in errors).
+  void ApplyTransform(std::span<float> values, std::string_view id = {}) const;
   int dims() const { return dims_; }
   const std::vector<features::Part>& parts() const { return parts_; }
   bool directional() const { return embedding_dims_ > 0; }
@@ -76,6 +93,7 @@ class TableLayout {
   };
   features::Method method_;
   features::DataType data_;
+  Transform transform_ = Transform::kNone;
   int dims_ = 0;
   std::vector<features::Part> parts_;
   std::vector<PlainRange> plain_;

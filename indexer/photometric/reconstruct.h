@@ -33,17 +33,12 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
                     ReconstructReport* report = nullptr);
 
 // The surface-building step of every reconstruction (Reconstruct, and DistributedReconstruct on
-// rank 0): gradients from the solve's normals (NormalsToGradients), the height from `solve_height`
-// up to a constant (SolveHeight, or the slab-parallel FFTW-MPI solve), then the zero level
-// (SetZeroLevel); `report`, when given, gets the solve's figures (not the timings).
+// rank 0): gradients from the solve's normals (textile::NormalsToGradients, core/surface.h), the
+// height from `solve_height` up to a constant (SolveHeight, or the slab-parallel FFTW-MPI solve),
+// then the zero level (SetZeroLevel); `report`, when given, gets the solve's figures (not the
+// timings).
 using HeightSolver = std::function<cv::Mat(const cv::Mat& p, const cv::Mat& q)>;
 Surface BuildSurface(const std::string& id, int lights, PsResult ps,
                      const HeightSolver& solve_height, ReconstructReport* report = nullptr);
-
-// Gradient fields from unit normals: p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero outside the
-// mask and where n_z is too small for a finite slope (clamped at kMaxSlope).
-void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
-                        cv::Mat* g);
-inline constexpr float kMaxSlope = 20.f;
 
 }  // namespace textile::photometric

@@ -19,7 +19,7 @@
 #include "indexer/core/sample_error.h"
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/reconstruct.h"
-#include "indexer/io/surface_writer.h"
+#include "indexer/io/surface_io.h"
 #include "indexer/tools/reconstruct_flags.h"
 
 namespace fs = std::filesystem;
@@ -42,7 +42,6 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
   photometric::ReconstructReport report;
   const Surface surface = photometric::Reconstruct(sample, options, &report);
   start = SteadyClock::now();
-  fs::create_directories(out_dir);
   io::WriteSurface(surface, out_dir);
   const double write_ms = MsSince(start);
 

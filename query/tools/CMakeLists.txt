@@ -1,3 +1,7 @@
+# The query module's programs (build/bin/).
+textile_add_executable(NAME textile-fusion-study SRCS textile_fusion_study_main.cc
+  DEPS textile::query_eval textile::features textile::photometric textile::io textile::tool_flags
+       nlohmann_json::nlohmann_json)
 # The query service's programs (build/bin/).
 textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
   DEPS textile::query textile::tool_flags CLI11::CLI11 MPI::MPI_CXX)

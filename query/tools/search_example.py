@@ -25,10 +25,13 @@ def main():
     query.add_argument("--image", help="a plain image file (PNG or TIFF)")
     parser.add_argument("--method", default="", help="e.g. gabor (default: the fused ranking)")
     parser.add_argument("--data", default="", help="albedo | normal | gradient")
+    parser.add_argument("--fusion", default="",
+                        help='fused ranking "TABLE[:WEIGHT],...", e.g. gabor/albedo,ring/albedo~centred:2')
     parser.add_argument("--k", type=int, default=10)
     args = parser.parse_args()
 
-    request = query_pb2.SearchRequest(method=args.method, data=args.data, k=args.k)
+    request = query_pb2.SearchRequest(method=args.method, data=args.data, k=args.k,
+                                      fusion=args.fusion)
     if args.id:
         request.sample_id = args.id
     else:
@@ -48,7 +51,8 @@ def main():
         print(f"{rank:3d}  {m.id:24s} {m.class_name:16s} distance {m.distance:.6g}  "
               f"rotation {m.rotation_deg:+.1f} deg")
         for d in m.method_distances:
-            print(f"       {d.method}/{d.data}: {d.distance:.4g}")
+            table = f"{d.method}/{d.data}" + (f"~{d.transform}" if d.transform else "")
+            print(f"       {table}: {d.distance:.4g}")
     return 0
 
 

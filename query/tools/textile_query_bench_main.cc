@@ -185,7 +185,8 @@ int main(int argc, char** argv) {
 
     ServingOptions serving;
     serving.db = db;
-    serving.catalogue.tables = tables;
+    // The store's tables and the transformed ones the default fused ranking uses.
+    serving.catalogue.tables = DefaultTables(tables);
     serving.catalogue.segment.index = index;
     serving.catalogue.threads = threads;
     serving.catalogue.log = [](const std::string& l) { std::cerr << l << "\n"; };
@@ -205,14 +206,23 @@ int main(int argc, char** argv) {
     std::vector<QueryVectors> query_vectors;
     for (int q = 0; q < std::max(queries, 1); ++q) {
       const bench::GeneratedSample g = bench::Generate(base, query_seed, uint64_t(q));
-      query_vectors.push_back(QueryVectors(g.values.begin(), g.values.end()));
+      QueryVectors v(g.values.begin(), g.values.end());
+      // Transformed tables: the query's vector through the table's transform, as the service does.
+      for (const auto& [key, layout] : snapshot->Layouts()) {
+        if (key.transform == Transform::kNone || !v.count(key.Base())) continue;
+        std::vector<float> values = v.at(key.Base());
+        layout->ApplyTransform(values);
+        v[key] = std::move(values);
+      }
+      query_vectors.push_back(std::move(v));
     }
     std::vector<Config> configs;
     for (const TableKey& key : tables) configs.push_back({key.method, key.data, {{key, 1, 1}}});
+    // The default fused ranking of the data types stored, when every table of it is loaded.
     Config fused{"fused", "default", {}};
-    for (const FusionEntry& e : DefaultFusion(tables))
-      fused.terms.push_back({e.key, e.weight, snapshot->scales.at(e.key)});
-    if (fused.terms.size() > 1) configs.push_back(fused);
+    for (const auto& [key, weight] : DefaultFusionTerms(tables, DataTypesOf(tables)))
+      if (snapshot->scales.count(key)) fused.terms.push_back({key, weight, snapshot->scales.at(key)});
+    if (fused.terms.size() == DefaultFusion(DataTypesOf(tables)).size()) configs.push_back(fused);
 
     nlohmann::json results = nlohmann::json::array();
     auto report = [&](const Config& c, const char* mode, int conc, const RunResult& r,

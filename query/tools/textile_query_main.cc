@@ -63,9 +63,9 @@ int main(int argc, char** argv) {
   auto* method_option = app.add_option("--method", method, "feature method (with --data)");
   auto* data_option = app.add_option("--data", data, "data type: albedo | normal | gradient");
   auto* fused_flag = app.add_flag("--fused", fused, "the default fused ranking (the default)");
-  auto* weights_option = app.add_option("--weights", weights,
-                                        "a fused ranking with these weights: "
-                                        "METHOD/DATA=W,METHOD/DATA=W,...");
+  auto* weights_option = app.add_option("--fuse", weights,
+                                        "a fused ranking: TABLE[:WEIGHT],... with TABLE "
+                                        "METHOD/DATA[~centred|~sqrt] (weight 1 when left out)");
   method_option->needs(data_option);
   data_option->needs(method_option);
   method_option->excludes(fused_flag, weights_option);
@@ -90,18 +90,10 @@ int main(int argc, char** argv) {
   base.set_exclude_self(exclude_self);
   base.set_mode(mode == "approx" ? v1::APPROXIMATE : mode == "brute" ? v1::BRUTE_FORCE : v1::EXACT);
   try {
-    std::stringstream in(weights);
-    for (std::string item; std::getline(in, item, ',');) {
-      const auto eq = item.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--weights item '" + item + "'");
-      const query::TableKey key = query::ParseTableKey(item.substr(0, eq));
-      auto* w = base.add_weights();
-      w->set_method(key.method);
-      w->set_data(key.data);
-      w->set_weight(std::stod(item.substr(eq + 1)));
-    }
+    // Checked here with the server's rules (query::ParseFusion), sent as text.
+    if (!weights.empty()) base.set_fusion(query::ToString(query::ParseFusion(weights)));
   } catch (const std::exception& e) {
-    std::cerr << "textile-query: " << e.what() << "\n";
+    std::cerr << "textile-query: --fuse: " << e.what() << "\n";
     return 2;
   }
 

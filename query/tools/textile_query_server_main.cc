@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--listen", serve.listen, "HOST:PORT to serve on (port 0: a free port)")
       ->capture_default_str();
   app.add_option("--tables", tables,
-                 "comma-separated METHOD/DATA tables to load (default: every table in the store)");
+                 "comma-separated METHOD/DATA[~TRANSFORM] tables to load (default: every table in "
+                 "the store and the transformed tables of the default fused rankings)");
   app.add_option("--threads", service.threads, "searches running at a time")->capture_default_str();
   app.add_option("--max-queue", service.max_queue,
                  "searches waiting beyond which Search answers RESOURCE_EXHAUSTED")

@@ -1,19 +1,23 @@
+# Each file is one gtest executable; cases are discovered as ctest tests labelled "query".
+foreach(name retrieval_metrics distance_transform fusion_defaults)
+  textile_add_test(NAME query_${name}_test SRCS ${name}_test.cc DEPS textile::query_eval)
+endforeach()
+# The tool test runs textile-synth and textile-fusion-study.
+textile_add_test(NAME query_fusion_study_tool_test SRCS fusion_study_tool_test.cc
+  DEPS textile::query_eval textile::features textile::photometric textile::io textile::testing
+       nlohmann_json::nlohmann_json)
+add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth)
+# Real data (../shared/data): the default fusion's figures against issue 8's goals.
+textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(query_accuracy_test textile-fusion-study)
+
 # Query service tests (`ctest -L query`): exactness against brute force, the loader and its
 # catch-up, the gRPC server started for real on port 0, MPI shards with real mpirun.
-# Test clients of the standard health and reflection protocols (their .protos are not in Debian).
-add_library(query_test_protos protos/health.proto protos/reflection.proto)
-target_link_libraries(query_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc++)
-target_include_directories(query_test_protos PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-protobuf_generate(TARGET query_test_protos LANGUAGE cpp
-  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-protobuf_generate(TARGET query_test_protos LANGUAGE grpc
-  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
-  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
-  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 
 foreach(name searcher catalogue_loader server mpi client)
   textile_add_test(NAME query_${name}_test SRCS ${name}_test.cc
-    DEPS textile::query textile::testing_query query_test_protos)
+    DEPS textile::query textile::testing_query textile::testing_grpc)
 endforeach()
 target_compile_definitions(query_mpi_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
 add_dependencies(query_server_test textile-query-server)

@@ -72,6 +72,47 @@ TEST(CatalogueLoader, LoadsOnlyTheTablesAsked) {
   EXPECT_GT(snapshot->scales.at({"gabor", "normal"}), 0);
 }
 
+TEST(CatalogueLoader, LoadsTheDefaultFusionsTransformedTables) {
+  // No --tables: every stored table plus the transformed ones of the default fused rankings,
+  // their rows = query::Apply of the stored vectors, their scales = query::DistanceScale; on a
+  // full load and on rows added by a catch-up alike.
+  TempDir dir("query_loader_transformed");
+  const std::vector<FeatureSample> first(Catalogue().begin(), Catalogue().begin() + 40);
+  testing::WriteStore(dir / "store", first);
+  ServingOptions options = Options(dir / "store");
+  options.catalogue.tables.clear();
+  ServingCatalogue catalogue(options);
+  Publish(catalogue);
+  testing::WriteStore(dir / "store", {Catalogue().begin() + 40, Catalogue().end()});
+  catalogue.CatchUp();
+  const auto snapshot = Publish(catalogue);
+  ASSERT_EQ(snapshot->segments.size(), 2u);
+  const auto rows = snapshot->TableRows();
+  EXPECT_EQ(rows.size(), 35u);
+  for (auto defaults : {DefaultAlbedoFusion(), DefaultPhotometricFusion()}) {
+    for (const FusionEntry& e : defaults) {
+      const TableKey key = KeyOf(e);
+      ASSERT_EQ(rows.at(key), Catalogue().size()) << key.ToString();
+      std::vector<features::FeatureVector> table;
+      for (const FeatureSample& s : Catalogue()) {
+        for (const auto& v : s.vectors) {
+          if (v.method != e.method || v.data != e.data) continue;
+          table.push_back(Apply(e.transform, v));
+          table.back().id = s.id;
+          const auto where = snapshot->Find(s.id);
+          ASSERT_TRUE(where);
+          const Segment& seg = *snapshot->segments[where->segment];
+          const auto stored = seg.table(key)->row_values(seg.row(key, where->slot));
+          ASSERT_TRUE(std::equal(stored.begin(), stored.end(), table.back().values.begin(),
+                                 table.back().values.end()))
+              << key.ToString() << " " << s.id;
+        }
+      }
+      EXPECT_EQ(snapshot->scales.at(key), DistanceScale(table)) << key.ToString();
+    }
+  }
+}
+
 TEST(CatalogueLoader, FollowsAWriterAsASecondaryInstance) {
   TempDir dir("query_loader_follow");
   const std::vector<FeatureSample> first(Catalogue().begin(), Catalogue().begin() + 30);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "indexer/features/distance.h"
+#include "query/fusion_defaults.h"
 #include "tests/query/snapshot_builder.h"
 
 namespace textile::query {
@@ -32,10 +33,11 @@ const std::shared_ptr<Snapshot>& CatalogueSnapshot() {
   return snapshot;
 }
 
-const features::FeatureVector& VectorOf(const FeatureSample& s, const TableKey& key) {
+// The sample's vector of a table, through the table's transform (query::Apply, the study's).
+features::FeatureVector VectorOf(const FeatureSample& s, const TableKey& key) {
   for (const auto& v : s.vectors)
     if (features::ToString(v.method) == key.method && features::ToString(v.data) == key.data)
-      return v;
+      return Apply(key.transform, v);
   throw std::runtime_error("no " + key.ToString());
 }
 
@@ -118,10 +120,12 @@ TEST_P(SingleTable, ExactEqualsBruteForceAndTheDefinition) {
 INSTANTIATE_TEST_SUITE_P(Tables, SingleTable,
                          ::testing::Values("gabor/normal", "polarogram/gradient", "wedge/albedo",
                                            "combined/albedo", "leung_malik/normal",
-                                           "histogram/albedo", "ring/gradient"),
+                                           "histogram/albedo", "ring/gradient",
+                                           "histogram/albedo~sqrt", "schmid/normal~centred"),
                          [](const auto& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '/', '_');
+                           std::replace(name.begin(), name.end(), '~', '_');
                            return name;
                          });
 
@@ -163,6 +167,89 @@ TEST(Search, FusedExactEqualsBruteForce) {
     ASSERT_NE(it, single.end());
     EXPECT_EQ(exact[0].terms[0].distance, it->distance);
   }
+}
+
+// The default fused rankings (query/fusion_defaults.h) as the service runs them: transformed
+// tables, scales of the snapshot, exact = brute force = the study's definition
+// (query::FusedDistance with query::DistanceScale over the transformed FeatureVectors).
+TEST(Search, DefaultFusionsEqualTheStudysDefinition) {
+  const auto& snapshot = CatalogueSnapshot();
+  for (auto defaults : {DefaultAlbedoFusion(), DefaultPhotometricFusion()}) {
+    std::vector<SearchTerm> terms;
+    std::vector<double> scales;
+    for (const FusionEntry& e : defaults) {
+      const TableKey key = KeyOf(e);
+      std::vector<features::FeatureVector> table;
+      for (const auto& s : Catalogue()) {
+        table.push_back(VectorOf(s, key));
+        table.back().id = s.id;  // DistanceScale orders by id
+      }
+      const double scale = DistanceScale(table);
+      EXPECT_EQ(snapshot->scales.at(key), scale) << key.ToString();
+      terms.push_back({key, e.weight, snapshot->scales.at(key)});
+      scales.push_back(scale);
+    }
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 8; ++trial) {
+      const FeatureSample& s = Catalogue()[rng() % Catalogue().size()];
+      QueryVectors q = QueryOf(s, terms);
+      if (trial % 2) {
+        std::normal_distribution<float> noise(0, 0.02f);
+        for (auto& [key, values] : q)
+          for (float& v : values) v += noise(rng);
+      }
+      SearchSpec spec = Spec(terms, 12);
+      SearchCounters counters;
+      const auto exact = Search(*snapshot, spec, q, nullptr, &counters);
+      EXPECT_LT(counters.refined, int64_t(Catalogue().size()));  // the fused index prunes
+      spec.mode = SearchMode::kBruteForce;
+      ExpectSame(exact, Search(*snapshot, spec, q));
+      std::vector<std::pair<double, std::string>> all;
+      for (const auto& other : Catalogue()) {
+        std::vector<double> d;
+        for (const SearchTerm& t : terms) {
+          features::FeatureVector a = VectorOf(other, t.key);
+          a.values = q.at(t.key);
+          d.push_back(features::OffsetInvariantDistance(a, VectorOf(other, t.key)).distance);
+        }
+        all.emplace_back(FusedDistance(defaults, d, scales), other.id);
+      }
+      std::sort(all.begin(), all.end());
+      for (size_t i = 0; i < exact.size(); ++i) {
+        EXPECT_EQ(exact[i].id, all[i].second) << "rank " << i;
+        EXPECT_NEAR(exact[i].distance, all[i].first, 1e-9 * (1 + all[i].first));
+      }
+      // rotation_deg of the plain-image default: its gabor/albedo term's best offset.
+      if (defaults.data() == DefaultAlbedoFusion().data())
+        for (const Hit& h : exact) EXPECT_EQ(h.rotation_deg, h.terms[0].rotation_deg);
+    }
+  }
+}
+
+TEST(Search, RotationFromGaborWhenNoTermIsDirectional) {
+  const auto& snapshot = CatalogueSnapshot();
+  const auto rotated = textile::testing::ProceduralFeatureCatalogue(40, {0, 30, 75, 140});
+  std::vector<SearchTerm> terms;
+  for (const FusionEntry& e : DefaultPhotometricFusion())
+    terms.push_back({KeyOf(e), e.weight, snapshot->scales.at(KeyOf(e))});
+  const TableKey gabor{"gabor", "albedo"};
+  int turned = 0;
+  for (int t = 0; t < 40; ++t) {
+    const FeatureSample& query = rotated[t * 4 + 1];  // 30 deg
+    SearchSpec spec = Spec(terms, 3);
+    spec.rotation = gabor;
+    QueryVectors q = QueryOf(query, terms);
+    q[gabor] = VectorOf(query, gabor).values;
+    for (const Hit& h : Search(*snapshot, spec, q)) {
+      const auto stored = std::find_if(Catalogue().begin(), Catalogue().end(),
+                                       [&](const FeatureSample& c) { return c.id == h.id; });
+      features::FeatureVector a = VectorOf(query, gabor);
+      EXPECT_EQ(h.rotation_deg,
+                features::OffsetInvariantDistance(a, VectorOf(*stored, gabor)).rotation_deg);
+      turned += h.id == rotated[t * 4].id && h.rotation_deg == 30;
+    }
+  }
+  EXPECT_GE(turned, 20);
 }
 
 TEST(Search, FiltersAndExcludeSelf) {

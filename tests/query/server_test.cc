@@ -8,8 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "indexer/features/distance.h"
-#include "protos/health.grpc.pb.h"
-#include "protos/reflection.grpc.pb.h"
+#include "query/fusion_defaults.h"
+#include "grpc_health_client.grpc.pb.h"
+#include "grpc_reflection_client.grpc.pb.h"
 #include "tests/query/query_test_util.h"
 #include "tests/testing/server_process.h"
 #include "tests/testing/temp_dir.h"
@@ -95,7 +96,15 @@ TEST_F(Server, FusedByDefaultWithPerMethodDistances) {
   ASSERT_TRUE(testing::Call(*stub, request, &response).ok());
   EXPECT_EQ(response.method(), "fused");
   ASSERT_EQ(response.matches_size(), 10);
-  EXPECT_GT(response.fusion_size(), 1);
+  // A stored photometric sample against a photometric catalogue: the photometric default.
+  ASSERT_EQ(response.fusion_size(), int(DefaultPhotometricFusion().size()));
+  for (int i = 0; i < response.fusion_size(); ++i) {
+    const FusionEntry& e = DefaultPhotometricFusion()[i];
+    EXPECT_EQ(response.fusion(i).method(), features::ToString(e.method));
+    EXPECT_EQ(response.fusion(i).data(), features::ToString(e.data));
+    EXPECT_EQ(response.fusion(i).transform(), e.transform == Transform::kNone ? "" : ToString(e.transform));
+    EXPECT_EQ(response.fusion(i).weight(), e.weight);
+  }
   for (const auto& m : response.matches()) {
     EXPECT_NE(m.id(), "t005_r2");
     EXPECT_EQ(m.method_distances_size(), response.fusion_size());
@@ -110,6 +119,43 @@ TEST_F(Server, FusedByDefaultWithPerMethodDistances) {
   request.set_mode(v1::BRUTE_FORCE);
   ASSERT_TRUE(testing::Call(*stub, request, &brute).ok());
   testing::ExpectSameMatches(response, brute, "fused");
+}
+
+TEST_F(Server, FusionGivenAsTextOrWeights) {
+  auto stub = testing::Stub(server_->address());
+  v1::SearchRequest request;
+  request.set_sample_id("t003_r1");
+  request.set_fusion("gabor/albedo,ring/albedo~centred:2");
+  v1::SearchResponse text;
+  ASSERT_TRUE(testing::Call(*stub, request, &text).ok());
+  ASSERT_EQ(text.fusion_size(), 2);
+  EXPECT_EQ(text.fusion(1).transform(), "centred");
+  EXPECT_EQ(text.fusion(1).weight(), 2);
+  EXPECT_EQ(text.matches(0).rotation_deg(), text.matches(0).method_distances(0).rotation_deg());
+  request.clear_fusion();
+  auto* a = request.add_weights();
+  a->set_method("gabor");
+  a->set_data("albedo");  // weight unset: 1
+  auto* b = request.add_weights();
+  b->set_method("ring");
+  b->set_data("albedo");
+  b->set_transform("centred");
+  b->set_weight(2);
+  v1::SearchResponse weights;
+  ASSERT_TRUE(testing::Call(*stub, request, &weights).ok());
+  testing::ExpectSameMatches(text, weights, "fusion text and weights");
+  // Bad fusions: the term and the cause named.
+  for (const char* bad : {"ring/albedo~sqrt", "gabor/albedo:-1", "gabor/albedo,gabor/albedo",
+                          "gabor/nope"}) {
+    v1::SearchRequest r;
+    r.set_sample_id("t003_r1");
+    r.set_fusion(bad);
+    grpc::ClientContext c;
+    v1::SearchResponse out;
+    const grpc::Status status = stub->Search(&c, r, &out);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad;
+    EXPECT_NE(status.error_message().find("fusion term"), std::string::npos) << status.error_message();
+  }
 }
 
 TEST_F(Server, RawVectorsAndFilters) {
@@ -236,9 +282,15 @@ TEST_F(Server, HealthReflectionAndInformation) {
     ASSERT_TRUE(stub->ListMethods(&c, v1::ListMethodsRequest(), &methods).ok());
     EXPECT_EQ(methods.methods_size(), 10);
     EXPECT_EQ(methods.data_types_size(), 3);
-    EXPECT_EQ(methods.tables_size(), 30);
+    EXPECT_EQ(methods.tables_size(), 35);  // 30 stored, 5 transformed for the defaults
     EXPECT_EQ(methods.tables(0).vectors(), int64_t(Catalogue().size()));
-    EXPECT_GT(methods.default_fusion_size(), 1);
+    ASSERT_EQ(methods.default_fusion_size(), 4);  // photometric catalogue
+    EXPECT_EQ(methods.default_fusion(0).method(), "mr8");
+    EXPECT_EQ(methods.default_fusion(1).transform(), "centred");
+    ASSERT_EQ(methods.plain_image_fusion_size(), 4);
+    EXPECT_EQ(methods.plain_image_fusion(1).method(), "histogram");
+    EXPECT_EQ(methods.plain_image_fusion(1).transform(), "sqrt");
+    for (const auto& w : methods.default_fusion()) EXPECT_GT(w.scale(), 0);
   }
   {
     grpc::ClientContext c;

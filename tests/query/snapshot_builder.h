@@ -11,7 +11,8 @@
 namespace textile::query::testing {
 
 // A one-segment snapshot of feature samples (no store), with index options small catalogues
-// exercise (several clusters even for a few hundred rows).
+// exercise (several clusters even for a few hundred rows). Like the loader, it adds the
+// transformed tables of the default fused rankings (DefaultTables), their rows transformed.
 inline std::shared_ptr<const Segment> BuildSegment(
     const std::vector<textile::testing::FeatureSample>& samples, int clusters = 8) {
   SegmentBuilder builder;
@@ -19,10 +20,14 @@ inline std::shared_ptr<const Segment> BuildSegment(
   for (const auto& sample : samples) {
     const uint32_t slot = builder.AddSample(sample.id, sample.class_name);
     for (const auto& v : sample.vectors) {
-      const TableKey key{features::ToString(v.method), features::ToString(v.data)};
-      auto& layout = layouts[key];
-      if (!layout) layout = std::make_shared<const TableLayout>(v);
-      builder.AddVector(slot, layout, v.values);
+      const TableKey base{features::ToString(v.method), features::ToString(v.data)};
+      for (const TableKey& key : DefaultTables({base})) {
+        auto& layout = layouts[key];
+        if (!layout) layout = std::make_shared<const TableLayout>(v, key.transform);
+        std::vector<float> values = v.values;
+        layout->ApplyTransform(values);
+        builder.AddVector(slot, layout, values);
+      }
     }
   }
   SegmentOptions options;

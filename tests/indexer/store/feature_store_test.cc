@@ -2,21 +2,25 @@
 
 #include <filesystem>
 
+#include <string>
+
 #include <gtest/gtest.h>
-#include <rocksdb/db.h>
 
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "tests/testing/raw_rocksdb.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::store {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path TempStore(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("textile_store_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
+// Each test's store in a directory of its own (parallel ctest, other checkouts' suites).
+class FeatureStoreTest : public ::testing::Test {
+ protected:
+  testing::TempDir tmp_{"store"};
+  const fs::path db_ = tmp_ / "db";
+};
 
 SampleRecords MakeRecords(const std::string& id, float value, bool with_ring = true) {
   SampleRecords r;
@@ -40,8 +44,8 @@ SampleRecords MakeRecords(const std::string& id, float value, bool with_ring = t
   return r;
 }
 
-TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
-  const fs::path dir = TempStore("roundtrip");
+TEST_F(FeatureStoreTest, CommitThenReadBackEveryColumnFamily) {
+  const fs::path& dir = db_;
   {
     auto store = FeatureStore::Open(dir);
     store->Commit(MakeRecords("a", 1));
@@ -70,8 +74,8 @@ TEST(FeatureStore, CommitThenReadBackEveryColumnFamily) {
   EXPECT_EQ(tables[1], std::make_pair(std::string("ring"), std::string("albedo")));
 }
 
-TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
-  auto store = FeatureStore::Open(TempStore("recommit"));
+TEST_F(FeatureStoreTest, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
+  auto store = FeatureStore::Open(db_);
   store->Commit(MakeRecords("a", 1));
   store->PutError({SampleErrorKey("a"), "a", "read", "old failure", 1, "j"});
   store->Commit(MakeRecords("a", 5, /*with_ring=*/false));
@@ -81,8 +85,8 @@ TEST(FeatureStore, RecommitRemovesKeysTheNewVersionDoesNotOwn) {
   EXPECT_TRUE(store->ListErrors().empty());  // success clears the sample's error
 }
 
-TEST(FeatureStore, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
-  auto store = FeatureStore::Open(TempStore("delete"));
+TEST_F(FeatureStoreTest, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
+  auto store = FeatureStore::Open(db_);
   store->Commit(MakeRecords("a", 1));
   store->Commit(MakeRecords("b", 1));
   store->DeleteSample("a");
@@ -93,33 +97,33 @@ TEST(FeatureStore, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
   EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
 }
 
-TEST(FeatureStore, RefusesUnknownSchemaVersion) {
-  const fs::path dir = TempStore("schema");
-  FeatureStore::Open(dir).reset();
-  {
-    rocksdb::DB* db = nullptr;
-    rocksdb::Options options;
-    std::vector<std::string> cfs;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
-    ASSERT_TRUE(db->Put({}, "schema", R"({"format":"textile-store","version":99})").ok());
-    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
-    delete db;
-  }
+// The message Open refuses a store with, once its schema key is `schema` ("" if it opens).
+std::string RefusalWithSchema(const fs::path& dir, const std::string& schema) {
+  if (!testing::RawRocksDb(dir)->Put({}, "schema", schema).ok()) return "cannot write the schema";
   try {
     FeatureStore::Open(dir);
-    FAIL() << "opened a version-99 store";
   } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
-        << e.what();
+    return e.what();
   }
+  return "";
 }
 
-TEST(FeatureStore, SecondWriterIsRefusedWithAClearMessage) {
-  const fs::path dir = TempStore("lock");
+TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
+  FeatureStore::Open(db_).reset();
+  const std::string refusal =
+      RefusalWithSchema(db_, R"({"format":"textile-store","version":99})");
+  EXPECT_NE(refusal.find("version 99 is not supported"), std::string::npos) << refusal;
+  // The version is a JSON integer exactly: 1.5 is not read as version 1.
+  for (const char* schema : {R"({"format":"textile-store","version":1.5})",
+                             R"({"format":"textile-store","version":"1"})"}) {
+    const std::string unreadable = RefusalWithSchema(db_, schema);
+    EXPECT_NE(unreadable.find("unreadable schema key"), std::string::npos) << schema << unreadable;
+  }
+  EXPECT_EQ(RefusalWithSchema(db_, R"({"format":"textile-store","version":1})"), "");
+}
+
+TEST_F(FeatureStoreTest, SecondWriterIsRefusedWithAClearMessage) {
+  const fs::path& dir = db_;
   auto first = FeatureStore::Open(dir);
   try {
     FeatureStore::Open(dir);
