@@ -31,7 +31,8 @@ void PrintText(const Query& q, const v1::SearchResponse& r, bool per_method) {
                 m.class_name().c_str(), m.distance(), m.rotation_deg());
     if (per_method)
       for (const auto& d : m.method_distances())
-        std::printf("  %s/%s %.4g", d.method().c_str(), d.data().c_str(), d.distance());
+        std::printf("  %s/%s%s%s %.4g", d.method().c_str(), d.data().c_str(),
+                    d.transform().empty() ? "" : "~", d.transform().c_str(), d.distance());
     std::printf("\n");
   }
 }

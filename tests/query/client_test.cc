@@ -45,7 +45,10 @@ class Client : public ::testing::Test {
     ASSERT_TRUE(ExitedWith(index, 0));
     server_ = new ServerProcess({testing::Bin("textile-query-server"), "--db",
                                  (dir_->path() / "store").string(), "--listen", "127.0.0.1:0",
-                                 "--tables", "gabor/albedo,ring/albedo,histogram/albedo,gabor/normal"});
+                                 "--tables",
+                                 "gabor/albedo,ring/albedo,histogram/albedo,gabor/normal,"
+                                 // the plain-image default's transformed tables
+                                 "histogram/albedo~sqrt,leung_malik/albedo~centred,ring/albedo~centred"});
   }
   static void TearDownTestSuite() {
     delete server_;
@@ -140,6 +143,23 @@ TEST_F(Client, PythonExampleClient) {
   ASSERT_TRUE(ExitedWith(r, 0)) << r.err;
   EXPECT_NE(r.out.find("s003"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rotation"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("leung_malik/albedo~centred"), std::string::npos) << r.out;  // the default
+  r = RunCommand({python, std::string(TEXTILE_SOURCE_DIR) + "/query/tools/search_example.py",
+                  "--server", server_->address(), "--id", "s003", "--k", "4", "--fusion",
+                  "gabor/albedo,ring/albedo~centred:2"});
+  ASSERT_TRUE(ExitedWith(r, 0)) << r.err;
+  EXPECT_NE(r.out.find("ring/albedo~centred"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("leung_malik"), std::string::npos) << r.out;
+}
+
+TEST_F(Client, FuseFlagTakesTheFusionStudysSyntax) {
+  auto r = RunCommand(Query({"--id", "s002", "--fuse", "gabor/albedo:2,ring/albedo~centred",
+                             "--per-method", "--k", "3"}));
+  ASSERT_TRUE(ExitedWith(r, 0)) << r.err;
+  EXPECT_NE(r.out.find("ring/albedo~centred"), std::string::npos) << r.out;
+  r = RunCommand(Query({"--id", "s002", "--fuse", "ring/albedo~sqrt"}));
+  EXPECT_TRUE(ExitedWith(r, 2)) << r.out << r.err;
+  EXPECT_NE(r.err.find("sqrt does not apply to ring"), std::string::npos) << r.err;
 }
 
 TEST(Follow, SamplesARunningIndexerAddsBecomeSearchable) {
@@ -178,6 +198,8 @@ TEST(Follow, SamplesARunningIndexerAddsBecomeSearchable) {
   EXPECT_EQ(samples(), 10);
   v1::SearchRequest request;
   request.set_sample_id("s008");
+  request.set_method("gabor");  // the one table served
+  request.set_data("albedo");
   v1::SearchResponse response;
   ASSERT_TRUE(testing::Call(*stub, request, &response).ok());
   EXPECT_EQ(response.matches(0).id(), "s008");
@@ -188,7 +210,10 @@ TEST(Load, ConcurrentSearchesWithoutErrorsOrGrowth) {
   TempDir dir("query_load");
   testing::WriteStore(dir / "store", textile::testing::ProceduralFeatureCatalogue(8, {0, 70}));
   ServerProcess server({testing::Bin("textile-query-server"), "--db", (dir / "store").string(),
-                        "--listen", "127.0.0.1:0", "--tables", "gabor/normal,ring/albedo"});
+                        "--listen", "127.0.0.1:0", "--tables",
+                        // an albedo-only catalogue: the plain-image default, and ring/albedo
+                        "gabor/albedo,histogram/albedo~sqrt,leung_malik/albedo~centred,"
+                        "ring/albedo~centred,ring/albedo"});
   const auto r = RunCommand({testing::Bin("textile-query-load"), "--server", server.address(),
                              "--ids", "t000_r0,t003_r1,t007_r0", "--searches", "3000",
                              "--concurrency", "64", "--method", "ring", "--data", "albedo",

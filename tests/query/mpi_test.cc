@@ -69,13 +69,18 @@ std::vector<std::pair<grpc::Status, v1::SearchResponse>> Answers(
 
 TEST(MpiShards, OneTwoAndThreeRanksAnswerAsOneProcess) {
   TempDir dir("query_mpi");
-  const auto catalogue = textile::testing::ProceduralFeatureCatalogue(16, {0, 45, 100});
+  // 66 samples: more than 2000 pairs, so the scales draw pairs (ScalePairs) across shards.
+  const auto catalogue = textile::testing::ProceduralFeatureCatalogue(22, {0, 45, 100});
   testing::WriteStore(dir / "store", catalogue);
   const std::vector<std::string> server = {testing::Bin("textile-query-server"), "--db",
                                            (dir / "store").string(), "--listen", "127.0.0.1:0",
                                            "--threads", "1",
                                            "--tables", "gabor/normal,histogram/albedo,"
-                                           "polarogram/gradient,wedge/albedo"};
+                                           "polarogram/gradient,wedge/albedo,"
+                                           // the photometric default (scales over all shards)
+                                           // and its rotation table
+                                           "mr8/albedo,schmid/albedo~centred,mr4/albedo,"
+                                           "schmid/normal~centred,gabor/albedo"};
   const auto requests = Requests(catalogue);
   std::vector<std::pair<grpc::Status, v1::SearchResponse>> single;
   {
@@ -84,6 +89,8 @@ TEST(MpiShards, OneTwoAndThreeRanksAnswerAsOneProcess) {
     EXPECT_EQ(process.Terminate(), 0);
   }
   ASSERT_TRUE(single[0].first.ok()) << single[0].first.error_message();
+  ASSERT_EQ(single[0].second.fusion_size(), 4);  // request 0: the photometric default
+  EXPECT_EQ(single[0].second.fusion(3).transform(), "centred");
   EXPECT_EQ(single.back().first.error_code(), grpc::StatusCode::NOT_FOUND);
   for (int ranks : {1, 2, 3}) {
     ServerProcess process(textile::testing::MpiRun(ranks, server));
