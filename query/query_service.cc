@@ -4,6 +4,7 @@
 
 #include "indexer/features/method_registry.h"
 #include "indexer/store/feature_store.h"
+#include "query/serving_catalogue.h"
 
 namespace textile::query {
 namespace {
@@ -175,7 +176,9 @@ grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* conte
   response->set_segments(info->segments);
   response->set_ranks(info->ranks);
   response->set_load_s(info->load_s);
-  response->set_resident_bytes(info->resident_bytes);
+  // One process: read now (the catalogue's figure is from its last snapshot); several ranks:
+  // the sum the ranks sent at the last catch-up round (every --catch-up-interval).
+  response->set_resident_bytes(info->ranks > 1 ? info->resident_bytes : ResidentBytes());
   response->set_bytes_per_sample(info->samples > 0 ? info->memory_bytes / info->samples : 0);
   response->set_searches(searches_.load());
   response->set_search_errors(errors_.load());

@@ -298,7 +298,7 @@ int main(int argc, char** argv) {
     }
     nlohmann::json table_bytes = nlohmann::json::array();
     for (const auto& [key, bytes] : snapshot->TableBytes())
-      table_bytes.push_back({{"method", key.method}, {"data", key.data},
+      table_bytes.push_back({{"table", key.ToString()}, {"method", key.method}, {"data", key.data},
                              {"bytes_per_sample", stored ? double(bytes) / stored : 0}});
     const nlohmann::json out{{"vectors", stored},
                              {"tables", table_bytes},
