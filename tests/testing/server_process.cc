@@ -1,5 +1,7 @@
 #include "tests/testing/server_process.h"
 
+#include "tests/testing/read_file.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -143,11 +145,6 @@ std::string ServerProcess::Stdout() {
   return out_;
 }
 
-std::string ServerProcess::Stderr() const {
-  std::ifstream in(err_path_);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ServerProcess::Stderr() const { return ReadFile(err_path_); }
 
 }  // namespace textile::testing
