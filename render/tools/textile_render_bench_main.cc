@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <sys/resource.h>
@@ -39,6 +40,9 @@ using namespace textile;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Issue 9's goal on llvmpipe with 2 cores, 512 x 512 teapot in relief-shadow mode.
+constexpr double kGoalUncachedMs = 150, kGoalCachedMs = 5;
 
 std::string LoadAverage() {
   std::ifstream in("/proc/loadavg");
@@ -202,7 +206,8 @@ int main(int argc, char** argv) {
     FILE* table = json ? stderr : stdout;
     std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
                 "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms");
-    nlohmann::json results = nlohmann::json::array();
+    nlohmann::ordered_json results = nlohmann::ordered_json::array();
+    std::optional<std::pair<double, double>> goal;  // the issue's configuration: uncached, cached p50
     for (const std::string& geometry : geometries) {
       for (const std::string& mode : modes) {
         v1::RenderRequest request;
@@ -253,14 +258,22 @@ int main(int argc, char** argv) {
           const auto& ms = is_cached ? cached_ms : uncached_ms;
           results.push_back({{"geometry", geometry}, {"mode", mode}, {"width", width}, {"height", height},
                              {"cached", is_cached}, {"triangles", response.triangles()},
-                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)},
-                             {"cpu_ms", is_cached ? nullptr : nlohmann::json(cpu)}});
+                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)}});
+        }
+        if (geometry == "teapot" && mode == "relief-shadow" && width == 512 && height == 512) {
+          goal = {Percentile(uncached_ms, 0.5), Percentile(cached_ms, 0.5)};
         }
       }
     }
     std::fprintf(stderr, "textile-render-bench: load average before %s, after %s\n", load_before.c_str(),
                  LoadAverage().c_str());
-    if (json) std::cout << nlohmann::json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
+    if (goal) {
+      const auto [uncached_p50, cached_p50] = *goal;
+      std::fprintf(table, "goal (512x512 teapot relief-shadow): p50 %.1f ms uncached (goal <= %.0f: %s), %.2f ms cached "
+                   "(goal <= %.0f: %s)\n", uncached_p50, kGoalUncachedMs, uncached_p50 <= kGoalUncachedMs ? "met" : "missed",
+                   cached_p50, kGoalCachedMs, cached_p50 <= kGoalCachedMs ? "met" : "missed");
+    }
+    if (json) std::cout << nlohmann::ordered_json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
     server->Shutdown();
   }
   return status;
