@@ -11,3 +11,6 @@ textile_add_test(NAME render_textile_render_test SRCS textile_render_test.cc
   DEPS textile::render textile::io textile::testing_render)
 add_dependencies(render_textile_render_test textile-render textile-render-server)
 textile_add_test(NAME render_egl_context_test SRCS egl_context_test.cc DEPS textile::render)
+textile_add_test(NAME render_textile_render_bench_test SRCS textile_render_bench_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(render_textile_render_bench_test textile-render-bench)
