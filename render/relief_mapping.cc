@@ -31,8 +31,11 @@ float ReliefDepth(vec2 p) {
   return (1.0 - textureLod(u_height, MapCoord(p), g_march_lod).r) * u_depth_range;
 }
 
+// Steps per texel of the level the march reads: a texel of mip level L spans 2^L base texels, and
+// sampling it more densely than that finds nothing new.
 int StepCount(float footprint_texels, int least) {
-  return clamp(int(ceil(footprint_texels * u_steps_per_texel)), least, max(u_max_steps, least));
+  float level_texels = footprint_texels * exp2(-g_march_lod);
+  return clamp(int(ceil(level_texels * u_steps_per_texel)), least, max(u_max_steps, least));
 }
 
 // The view ray enters the top plane at p0 and moves `travel` texels sideways per texel of depth.
