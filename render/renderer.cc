@@ -291,9 +291,23 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
     glCullFace(GL_BACK);
   }
 
+  const glm::mat4 view_projection(view.projection * view.view);
+  // Relief modes: a depth-only pass first, so the costly relief shader runs once per pixel, for
+  // the visible surface only (the shaded pass writes no depth, so the rasteriser tests LEQUAL
+  // against the pre-pass before it shades; both vertex shaders declare gl_Position invariant).
+  const bool depth_prepass = scene.mode >= ShadingMode::kRelief;
+  if (depth_prepass) {
+    depth_program_->Use();
+    glUniformMatrix4fv(depth_program_->Uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(view_projection));
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    mesh.Draw();
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+  }
+
   ShaderProgram& p = SceneProgram(scene.mode, scene.specular);
   p.Use();
-  const glm::mat4 view_projection(view.projection * view.view);
   glUniformMatrix4fv(p.Uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(view_projection));
   glUniform1f(p.Uniform("u_shininess"), static_cast<float>(scene.shininess));
   glUniform1f(p.Uniform("u_specular_strength"), static_cast<float>(scene.specular_strength));
@@ -346,6 +360,7 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   glBindTexture(GL_TEXTURE_2D, sample.height_map);
   glActiveTexture(GL_TEXTURE0);
   mesh.Draw();
+  glDepthMask(GL_TRUE);  // glClear of the next render needs it
   glFinish();
   out.timings.draw_ms = Ms(start);
 

@@ -17,6 +17,7 @@ out vec3 v_normal;
 out vec3 v_tangent;
 out vec3 v_up;
 out vec2 v_tex;
+invariant gl_Position;  // the same depth as the depth pre-pass's (renderer.cc)
 void main() {
   v_position = a_position;
   v_normal = a_normal;
@@ -180,6 +181,7 @@ const std::string& DepthVertexShader() {
   static const std::string kSource = R"glsl(#version 330 core
 layout(location = 0) in vec3 a_position;
 uniform mat4 u_view_projection;
+invariant gl_Position;
 void main() { gl_Position = u_view_projection * vec4(a_position, 1.0); }
 )glsl";
   return kSource;
