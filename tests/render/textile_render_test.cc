@@ -92,6 +92,18 @@ TEST_F(TextileRender, FromAStoreAndFromAServer) {
                         "--geometry", "cylinder", "--light", "point:2,-2,2,1,0.9,0.8", "--light", "dir:-1,0,1"});
   ASSERT_TRUE(testing::ExitedWith(run, 0));
   EXPECT_EQ(cv::imread(local.string()).cols, 80);
+  // Side by side: the sample and itself turned a quarter, the right half the left turned.
+  const fs::path pair_local = dir_ / "pair_local.png", pair_remote = dir_ / "pair_remote.png";
+  const std::vector<std::string> pair = {"--id", "s1", "--match-id", "s1", "--rotation", "90", "--geometry", "plane",
+                                         "--camera", "orbit:0,90,3", "--size", "64x64", "--mode", "bump"};
+  auto with = [](std::vector<std::string> args, const std::vector<std::string>& more) {
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  ASSERT_TRUE(testing::ExitedWith(Run(with({"--db", (dir_ / "store").string(), "--out", pair_local.string()}, pair)), 0));
+  const cv::Mat pair_image = cv::imread(pair_local.string());
+  ASSERT_EQ(pair_image.cols, 128);
+  EXPECT_GT(cv::norm(pair_image(cv::Rect(0, 0, 64, 64)), pair_image(cv::Rect(64, 0, 64, 64)), cv::NORM_INF), 50);
   const auto missing = Run({"--db", (dir_ / "store").string(), "--id", "nope", "--out", local.string()});
   EXPECT_TRUE(testing::ExitedWith(missing, 2));
   EXPECT_NE(missing.out.find("sample 'nope' is not in the store"), std::string::npos) << missing.out;
@@ -105,6 +117,8 @@ TEST_F(TextileRender, FromAStoreAndFromAServer) {
   ASSERT_TRUE(testing::ExitedWith(served, 0));
   // The same request renders the same image locally and in the server.
   EXPECT_EQ(cv::norm(cv::imread(local.string()), cv::imread(remote.string()), cv::NORM_INF), 0);
+  ASSERT_TRUE(testing::ExitedWith(Run(with({"--server", address, "--out", pair_remote.string()}, pair)), 0));
+  EXPECT_EQ(cv::norm(pair_image, cv::imread(pair_remote.string()), cv::NORM_INF), 0);
   const auto unknown = Run({"--server", address, "--id", "nope", "--out", remote.string()});
   EXPECT_TRUE(testing::ExitedWith(unknown, 2));
   EXPECT_NE(unknown.out.find("not in the store"), std::string::npos);
