@@ -10,6 +10,12 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// "render of sample 'a'" or "side-by-side render of samples 'a' and 'b'", for messages.
+std::string Describe(const std::vector<v1::RenderRequest>& panels) {
+  if (panels.size() == 1) return "render of sample '" + panels[0].sample_id() + "'";
+  return "side-by-side render of samples '" + panels[0].sample_id() + "' and '" + panels[1].sample_id() + "'";
+}
+
 }  // namespace
 
 Previewer::Previewer(MapSource& maps, RenderQueue& queue, const PreviewerOptions& options)
@@ -66,7 +72,14 @@ v1::RenderResponse Previewer::RenderPanels(const std::vector<v1::RenderRequest>&
     return response;
   }
 
-  RenderResult result = queue_.Run(std::move(task), cancelled);
+  RenderResult result;
+  try {
+    result = queue_.Run(std::move(task), cancelled);
+  } catch (const QueueFull& e) {
+    throw QueueFull(Describe(requests) + ": " + e.what());
+  } catch (const RenderAbandoned& e) {
+    throw RenderAbandoned(Describe(requests) + ": " + e.what());
+  }
   const Clock::time_point encode_start = Clock::now();
   const bool alpha = scenes[0].background.a < 1;
   cv::Mat pixels;

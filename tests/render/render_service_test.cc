@@ -249,7 +249,8 @@ TEST(RenderServer, BoundedQueueRefusesTheOverflow) {
       if (s.ok()) ++ok;
       if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
         ++refused;
-        EXPECT_NE(s.error_message().find("render queue full"), std::string::npos) << s.error_message();
+        EXPECT_NE(s.error_message().find("render of sample 'a': render queue full"), std::string::npos)
+            << s.error_message();
       }
     }
     EXPECT_GE(ok, 1);
