@@ -5,7 +5,8 @@
 // (each a new cache key: the orbit azimuth moves by 1e-3 degrees, the same work) and --cached
 // calls of one request. Latency is the client's wall time per call; cpu_ms is the process's CPU
 // time per uncached call (every thread: gRPC, llvmpipe's rasterisers, PNG), which other load on
-// the machine does not inflate.
+// the machine does not inflate much. first_ms is the warm-up call (tessellation for the camera;
+// the first call of a mode also compiles its shaders, the very first reads and uploads the maps).
 //   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
 //   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
 #include <algorithm>
@@ -204,8 +205,9 @@ int main(int argc, char** argv) {
                  load_before.c_str());
     // With --json the table goes to stderr, so stdout is the JSON alone.
     FILE* table = json ? stderr : stdout;
-    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
-                "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms");
+    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s %9s\n", "geometry", "mode", "triangles",
+                 "p50_ms", "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms",
+                 "first_ms");
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
     std::optional<std::pair<double, double>> goal;  // the configuration: uncached, cached p50
     for (const std::string& geometry : geometries) {
@@ -226,9 +228,9 @@ int main(int argc, char** argv) {
         };
         v1::RenderResponse response;
         std::vector<double> uncached_ms, cached_ms;
-        double draw = 0, shadow = 0, encode = 0, cpu = 0;
+        double first = 0, draw = 0, shadow = 0, encode = 0, cpu = 0;
         try {
-          call(request, &response);  // warm-up
+          first = call(request, &response);  // warm-up
           const double cpu_start = ProcessCpuMs();
           for (int i = 0; i < repeat; ++i) {
             v1::RenderRequest r = request;
@@ -249,10 +251,10 @@ int main(int argc, char** argv) {
           status = 1;
           continue;
         }
-        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f\n", geometry.c_str(),
-                     mode.c_str(), static_cast<long long>(response.triangles()), Percentile(uncached_ms, 0.5),
-                     Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5), Percentile(cached_ms, 0.99), draw,
-                     shadow, encode, cpu);
+        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f %9.1f\n",
+                     geometry.c_str(), mode.c_str(), static_cast<long long>(response.triangles()),
+                     Percentile(uncached_ms, 0.5), Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5),
+                     Percentile(cached_ms, 0.99), draw, shadow, encode, cpu, first);
         std::fflush(table);
         for (bool is_cached : {false, true}) {
           const auto& ms = is_cached ? cached_ms : uncached_ms;
