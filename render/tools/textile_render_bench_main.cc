@@ -151,13 +151,17 @@ int main(int argc, char** argv) {
   CLI::App app{"textile-render-bench: render latency per geometry and mode through the gRPC service"};
   std::string size = "512x512", maps_dir, steps_dir;
   std::vector<std::string> geometries = render::kGeometryNames.Names(), modes = render::kShadingModeNames.Names();
-  int repeat = 20, cached = 100, sample_size = 256, chart_size = 256;
+  int repeat = 20, cached = 100, sample_size = 256, chart_size = 256, max_steps = 0, binary_steps = 0;
+  double tiling = 2;
   bool json = false;
   app.add_option("--size", size, "image WxH")->capture_default_str();
   app.add_option("--geometries", geometries, "geometries to run")->capture_default_str();
   app.add_option("--modes", modes, "modes to run")->capture_default_str();
   app.add_option("--repeat", repeat, "uncached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--cached", cached, "cached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--tiling", tiling, "repeats of the sample across the plane's side")->capture_default_str();
+  app.add_option("--max-steps", max_steps, "relief mapping's most linear-search steps (0: default)");
+  app.add_option("--binary-steps", binary_steps, "relief mapping's bisections (0: default)");
   app.add_option("--maps", maps_dir, "a textile-reconstruct directory to render (default: a procedural surface)");
   app.add_option("--sample-size", sample_size, "side of the procedural surface")->capture_default_str();
   app.add_option("--steps-chart", steps_dir, "write the step-count chart into this directory instead");
@@ -218,7 +222,9 @@ int main(int argc, char** argv) {
         request.set_mode(mode);
         request.set_width(width);
         request.set_height(height);
-        request.set_tiling(2);
+        request.set_tiling(tiling);
+        request.set_max_linear_steps(max_steps);
+        request.set_binary_steps(binary_steps);
         auto call = [&](const v1::RenderRequest& r, v1::RenderResponse* response) {
           grpc::ClientContext context;
           const auto start = std::chrono::steady_clock::now();
