@@ -6,7 +6,7 @@
 // calls of one request. Latency is the client's wall time per call; cpu_ms is the process's CPU
 // time per uncached call (every thread: gRPC, llvmpipe's rasterisers, PNG), which other load on
 // the machine does not inflate much. first_ms is the warm-up call (tessellation for the camera;
-// the first call of a mode also compiles its shaders, the very first reads and uploads the maps).
+// the first call of a mode also compiles its shaders, the very first uploads the maps).
 //   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
 //   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
 #include <algorithm>
@@ -205,8 +205,10 @@ int main(int argc, char** argv) {
         grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials(), args));
 
     const std::string load_before = LoadAverage();
-    std::fprintf(stderr, "textile-render-bench: %s; %dx%d; load average %s\n", queue.device().c_str(), width, height,
-                 load_before.c_str());
+    const auto sample = maps.Load("bench");
+    std::fprintf(stderr, "textile-render-bench: %s; sample %dx%d, relief %.2f px deep; images %dx%d, tiling %g; load "
+                 "average %s\n", queue.device().c_str(), sample->albedo.cols, sample->albedo.rows, sample->height_scale,
+                 width, height, tiling, load_before.c_str());
     // With --json the table goes to stderr, so stdout is the JSON alone.
     FILE* table = json ? stderr : stdout;
     std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s %9s\n", "geometry", "mode", "triangles",
