@@ -1,7 +1,6 @@
 #include "render/previewer.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include "render/png_encoding.h"
 
 namespace textile::render {
 namespace {
@@ -81,14 +80,8 @@ v1::RenderResponse Previewer::RenderPanels(const std::vector<v1::RenderRequest>&
     throw RenderAbandoned(Describe(requests) + ": " + e.what());
   }
   const Clock::time_point encode_start = Clock::now();
-  const bool alpha = scenes[0].background.a < 1;
-  cv::Mat pixels;
-  cv::cvtColor(result.rgba, pixels, alpha ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGBA2BGR);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", pixels, png, {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression}))
-    throw std::runtime_error("PNG encoding failed");
   auto response = std::make_shared<v1::RenderResponse>();
-  response->set_png(png.data(), png.size());
+  response->set_png(EncodePng(result.rgba, scenes[0].background.a < 1, options_.png_compression));
   response->set_width(result.rgba.cols);
   response->set_height(result.rgba.rows);
   response->set_triangles(result.triangles);

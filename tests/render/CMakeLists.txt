@@ -7,6 +7,7 @@ add_dependencies(render_service_test textile-render-server)
 textile_add_test(NAME render_geometry_test SRCS geometry_test.cc DEPS textile::render)
 textile_add_test(NAME render_request_test SRCS render_request_test.cc DEPS textile::render)
 textile_add_test(NAME render_cache_test SRCS render_cache_test.cc DEPS textile::render)
+textile_add_test(NAME render_png_encoding_test SRCS png_encoding_test.cc DEPS textile::render opencv_imgcodecs opencv_imgproc)
 textile_add_test(NAME render_textile_render_test SRCS textile_render_test.cc
   DEPS textile::render textile::io textile::testing_render)
 add_dependencies(render_textile_render_test textile-render textile-render-server)
