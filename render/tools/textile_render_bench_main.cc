@@ -5,8 +5,7 @@
 // (each a new cache key: the orbit azimuth moves by 1e-3 degrees, the same work) and --cached
 // calls of one request. Latency is the client's wall time per call; cpu_ms is the process's CPU
 // time per uncached call (every thread: gRPC, llvmpipe's rasterisers, PNG), which other load on
-// the machine does not inflate much; wait_ms the time its threads were runnable but waiting for
-// a core (from /proc/self/task/*/schedstat), per uncached call: what that load adds. first_ms is the warm-up call (tessellation for the camera;
+// the machine does not inflate much. first_ms is the warm-up call (tessellation for the camera;
 // the first call of a mode also compiles its shaders, the very first uploads the maps).
 //   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
 //   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
@@ -58,19 +57,6 @@ double ProcessCpuMs() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
-}
-
-// Time this process's threads spent runnable but waiting for a core, ms (field 2 of each
-// /proc/self/task/*/schedstat): what other load on the machine adds to the wall time.
-double RunQueueWaitMs() {
-  double ns = 0;
-  std::error_code error;
-  for (const auto& task : fs::directory_iterator("/proc/self/task", error)) {
-    std::ifstream in(task.path() / "schedstat");
-    double on_cpu = 0, waiting = 0;
-    if (in >> on_cpu >> waiting) ns += waiting;
-  }
-  return ns / 1e6;
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -225,9 +211,9 @@ int main(int argc, char** argv) {
                  width, height, tiling, load_before.c_str());
     // With --json the table goes to stderr, so stdout is the JSON alone.
     FILE* table = json ? stderr : stdout;
-    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s %9s %9s\n", "geometry", "mode",
-                 "triangles", "p50_ms", "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms",
-                 "cpu_ms", "wait_ms", "first_ms");
+    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s %9s\n", "geometry", "mode", "triangles",
+                 "p50_ms", "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms",
+                 "first_ms");
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
     std::optional<std::pair<double, double>> goal;  // the configuration: uncached, cached p50
     for (const std::string& geometry : geometries) {
@@ -250,10 +236,10 @@ int main(int argc, char** argv) {
         };
         v1::RenderResponse response;
         std::vector<double> uncached_ms, cached_ms;
-        double first = 0, draw = 0, shadow = 0, encode = 0, cpu = 0, wait = 0;
+        double first = 0, draw = 0, shadow = 0, encode = 0, cpu = 0;
         try {
           first = call(request, &response);  // warm-up
-          const double cpu_start = ProcessCpuMs(), wait_start = RunQueueWaitMs();
+          const double cpu_start = ProcessCpuMs();
           for (int i = 0; i < repeat; ++i) {
             v1::RenderRequest r = request;
             r.mutable_camera()->set_azimuth_deg(30 + 1e-3 * (i + 1));
@@ -264,7 +250,6 @@ int main(int argc, char** argv) {
             encode += response.timings().encode_ms() / repeat;
           }
           cpu = (ProcessCpuMs() - cpu_start) / repeat;
-          wait = (RunQueueWaitMs() - wait_start) / repeat;
           for (int i = 0; i < cached; ++i) {
             cached_ms.push_back(call(request, &response));
             if (!response.cached()) throw std::runtime_error("a repeated call missed the cache");
@@ -274,10 +259,10 @@ int main(int argc, char** argv) {
           status = 1;
           continue;
         }
-        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f\n",
+        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f %9.1f\n",
                      geometry.c_str(), mode.c_str(), static_cast<long long>(response.triangles()),
                      Percentile(uncached_ms, 0.5), Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5),
-                     Percentile(cached_ms, 0.99), draw, shadow, encode, cpu, wait, first);
+                     Percentile(cached_ms, 0.99), draw, shadow, encode, cpu, first);
         std::fflush(table);
         for (bool is_cached : {false, true}) {
           const auto& ms = is_cached ? cached_ms : uncached_ms;
