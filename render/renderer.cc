@@ -257,6 +257,10 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   };
   RenderOutput out;
   check();
+  // Clears write only through the masks; a render that failed after the depth pre-pass set them
+  // would otherwise leave them off.
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   GpuSample& sample = Textures(maps, &out.timings);
   const double aspect = static_cast<double>(sample.width) / sample.height;
   const Model& model = ModelFor(scene.geometry, aspect);
@@ -360,7 +364,6 @@ RenderOutput Renderer::Render(const Scene& scene, const SampleMaps& maps,
   glBindTexture(GL_TEXTURE_2D, sample.height_map);
   glActiveTexture(GL_TEXTURE0);
   mesh.Draw();
-  glDepthMask(GL_TRUE);  // glClear of the next render needs it
   glFinish();
   out.timings.draw_ms = Ms(start);
 
