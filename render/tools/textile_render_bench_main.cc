@@ -5,7 +5,8 @@
 // (each a new cache key: the orbit azimuth moves by 1e-3 degrees, the same work) and --cached
 // calls of one request. Latency is the client's wall time per call; cpu_ms is the process's CPU
 // time per uncached call (every thread: gRPC, llvmpipe's rasterisers, PNG), which other load on
-// the machine does not inflate.
+// the machine does not inflate much. first_ms is the warm-up call (tessellation for the camera;
+// the first call of a mode also compiles its shaders, the very first uploads the maps).
 //   --steps-chart DIR: relief mapping's linear-search step count against PSNR (against the CPU
 //   reference) and draw time on the plane; writes DIR/steps.csv and DIR/steps.png (gnuplot).
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <sys/resource.h>
@@ -39,6 +41,9 @@ using namespace textile;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Issue 9's goal on llvmpipe with 2 cores, 512 x 512 teapot in relief-shadow mode.
+constexpr double kGoalUncachedMs = 150, kGoalCachedMs = 5;
 
 std::string LoadAverage() {
   std::ifstream in("/proc/loadavg");
@@ -146,13 +151,17 @@ int main(int argc, char** argv) {
   CLI::App app{"textile-render-bench: render latency per geometry and mode through the gRPC service"};
   std::string size = "512x512", maps_dir, steps_dir;
   std::vector<std::string> geometries = render::kGeometryNames.Names(), modes = render::kShadingModeNames.Names();
-  int repeat = 20, cached = 100, sample_size = 256, chart_size = 256;
+  int repeat = 20, cached = 100, sample_size = 256, chart_size = 256, max_steps = 0, binary_steps = 0;
+  double tiling = 2;
   bool json = false;
   app.add_option("--size", size, "image WxH")->capture_default_str();
   app.add_option("--geometries", geometries, "geometries to run")->capture_default_str();
   app.add_option("--modes", modes, "modes to run")->capture_default_str();
   app.add_option("--repeat", repeat, "uncached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--cached", cached, "cached calls per configuration")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--tiling", tiling, "repeats of the sample across the plane's side")->capture_default_str();
+  app.add_option("--max-steps", max_steps, "relief mapping's most linear-search steps (0: default)");
+  app.add_option("--binary-steps", binary_steps, "relief mapping's bisections (0: default)");
   app.add_option("--maps", maps_dir, "a textile-reconstruct directory to render (default: a procedural surface)");
   app.add_option("--sample-size", sample_size, "side of the procedural surface")->capture_default_str();
   app.add_option("--steps-chart", steps_dir, "write the step-count chart into this directory instead");
@@ -196,13 +205,17 @@ int main(int argc, char** argv) {
         grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials(), args));
 
     const std::string load_before = LoadAverage();
-    std::fprintf(stderr, "textile-render-bench: %s; %dx%d; load average %s\n", queue.device().c_str(), width, height,
-                 load_before.c_str());
+    const auto sample = maps.Load("bench");
+    std::fprintf(stderr, "textile-render-bench: %s; sample %dx%d, relief %.2f px deep; images %dx%d, tiling %g; load "
+                 "average %s\n", queue.device().c_str(), sample->albedo.cols, sample->albedo.rows, sample->height_scale,
+                 width, height, tiling, load_before.c_str());
     // With --json the table goes to stderr, so stdout is the JSON alone.
     FILE* table = json ? stderr : stdout;
-    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s\n", "geometry", "mode", "triangles", "p50_ms",
-                "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms");
-    nlohmann::json results = nlohmann::json::array();
+    std::fprintf(table, "%-9s %-14s %9s %10s %10s %10s %10s %9s %9s %9s %9s %9s\n", "geometry", "mode", "triangles",
+                 "p50_ms", "p99_ms", "cached_p50", "cached_p99", "draw_ms", "shadow_ms", "encode_ms", "cpu_ms",
+                 "first_ms");
+    nlohmann::ordered_json results = nlohmann::ordered_json::array();
+    std::optional<std::pair<double, double>> goal;  // the issue's configuration: uncached, cached p50
     for (const std::string& geometry : geometries) {
       for (const std::string& mode : modes) {
         v1::RenderRequest request;
@@ -211,7 +224,9 @@ int main(int argc, char** argv) {
         request.set_mode(mode);
         request.set_width(width);
         request.set_height(height);
-        request.set_tiling(2);
+        request.set_tiling(tiling);
+        request.set_max_linear_steps(max_steps);
+        request.set_binary_steps(binary_steps);
         auto call = [&](const v1::RenderRequest& r, v1::RenderResponse* response) {
           grpc::ClientContext context;
           const auto start = std::chrono::steady_clock::now();
@@ -221,9 +236,9 @@ int main(int argc, char** argv) {
         };
         v1::RenderResponse response;
         std::vector<double> uncached_ms, cached_ms;
-        double draw = 0, shadow = 0, encode = 0, cpu = 0;
+        double first = 0, draw = 0, shadow = 0, encode = 0, cpu = 0;
         try {
-          call(request, &response);  // warm-up
+          first = call(request, &response);  // warm-up
           const double cpu_start = ProcessCpuMs();
           for (int i = 0; i < repeat; ++i) {
             v1::RenderRequest r = request;
@@ -244,23 +259,31 @@ int main(int argc, char** argv) {
           status = 1;
           continue;
         }
-        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f\n", geometry.c_str(),
-                     mode.c_str(), static_cast<long long>(response.triangles()), Percentile(uncached_ms, 0.5),
-                     Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5), Percentile(cached_ms, 0.99), draw,
-                     shadow, encode, cpu);
+        std::fprintf(table, "%-9s %-14s %9lld %10.1f %10.1f %10.2f %10.2f %9.1f %9.1f %9.1f %9.1f %9.1f\n",
+                     geometry.c_str(), mode.c_str(), static_cast<long long>(response.triangles()),
+                     Percentile(uncached_ms, 0.5), Percentile(uncached_ms, 0.99), Percentile(cached_ms, 0.5),
+                     Percentile(cached_ms, 0.99), draw, shadow, encode, cpu, first);
         std::fflush(table);
         for (bool is_cached : {false, true}) {
           const auto& ms = is_cached ? cached_ms : uncached_ms;
           results.push_back({{"geometry", geometry}, {"mode", mode}, {"width", width}, {"height", height},
                              {"cached", is_cached}, {"triangles", response.triangles()},
-                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)},
-                             {"cpu_ms", is_cached ? nullptr : nlohmann::json(cpu)}});
+                             {"p50_ms", Percentile(ms, 0.5)}, {"p99_ms", Percentile(ms, 0.99)}});
+        }
+        if (geometry == "teapot" && mode == "relief-shadow" && width == 512 && height == 512) {
+          goal = {Percentile(uncached_ms, 0.5), Percentile(cached_ms, 0.5)};
         }
       }
     }
     std::fprintf(stderr, "textile-render-bench: load average before %s, after %s\n", load_before.c_str(),
                  LoadAverage().c_str());
-    if (json) std::cout << nlohmann::json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
+    if (goal) {
+      const auto [uncached_p50, cached_p50] = *goal;
+      std::fprintf(table, "goal (512x512 teapot relief-shadow): p50 %.1f ms uncached (goal <= %.0f: %s), %.2f ms cached "
+                   "(goal <= %.0f: %s)\n", uncached_p50, kGoalUncachedMs, uncached_p50 <= kGoalUncachedMs ? "met" : "missed",
+                   cached_p50, kGoalCachedMs, cached_p50 <= kGoalCachedMs ? "met" : "missed");
+    }
+    if (json) std::cout << nlohmann::ordered_json{{"device", queue.device()}, {"results", results}}.dump(1) << "\n";
     server->Shutdown();
   }
   return status;
