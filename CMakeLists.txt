@@ -29,6 +29,7 @@ find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)  # certificate checks of textile::serving; the tests make certificates with its CLI
 find_package(RocksDB CONFIG REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 find_package(glm CONFIG REQUIRED)

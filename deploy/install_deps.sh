@@ -9,6 +9,7 @@ PACKAGES=(
   libfftw3-dev libfftw3-mpi-dev
   libopencv-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libssl-dev openssl
   librocksdb-dev rocksdb-tools
   libegl-dev libgles-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   libglm-dev

@@ -5,6 +5,6 @@ textile_add_library(NAME render
        scene.cc sample_maps.cc shader_program.cc relief_mapping.cc shaders.cc shadow_map.cc
        renderer.cc cpu_reference.cc render_request.cc render_cache.cc render_queue.cc map_source.cc
        previewer.cc render_service.cc request_text.cc
-  DEPS textile::store textile::io textile::render_proto opencv_core glm::glm
+  DEPS textile::store textile::io textile::serving textile::render_proto opencv_core glm::glm
   PRIVATE_DEPS OpenGL::EGL OpenGL::OpenGL opencv_imgproc opencv_imgcodecs)
 add_subdirectory(tools)

@@ -2,25 +2,15 @@
 
 #include <chrono>
 
+#include "indexer/serving/call_deadline.h"
 #include "render/egl_context.h"
 
 namespace textile::render {
-namespace {
-
-// The call's deadline on the steady clock (gRPC reports it on the system clock).
-Clock::time_point Deadline(const grpc::ServerContext* context) {
-  const auto deadline = context->deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) return Clock::time_point::max();
-  const auto left = deadline - std::chrono::system_clock::now();
-  return Clock::now() + std::chrono::duration_cast<Clock::duration>(left);
-}
-
-}  // namespace
 
 template <typename Call>
 grpc::Status RenderServiceImpl::Serve(grpc::ServerContext* context, Call&& call) {
   try {
-    call(Deadline(context), [context] { return context->IsCancelled(); });
+    call(serving::CallDeadline(*context, max_call_s_), [context] { return context->IsCancelled(); });
     return grpc::Status::OK;
   } catch (const InvalidRequest& e) {
     return {grpc::StatusCode::INVALID_ARGUMENT, e.what()};

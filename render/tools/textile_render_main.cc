@@ -3,6 +3,7 @@
 //       [--geometry plane|sheet|cylinder|sphere|torus|teapot] [--camera orbit:AZ,EL,DIST | --camera top]
 //       [--light dir:X,Y,Z[,R,G,B] | --light point:X,Y,Z[,R,G,B]]... [--mode MODE] [--specular]
 //       [--tiling N] [--size WxH] [--linear]
+//       [--tls | --tls-ca FILE] [--tls-cert FILE --tls-key FILE] [--token-file FILE]   (with --server)
 // Side by side: --match-id ID (or --match-maps DIR) --rotation DEG renders the match beside the
 // sample, turned by DEG.
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 
+#include "indexer/serving/channel_credentials.h"
 #include "indexer/store/feature_store.h"
 #include "proto/textile/v1/render.grpc.pb.h"
 #include "render/egl_context.h"
@@ -73,6 +75,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0: never)");
   app.add_option("--egl", egl, "EGL platform (local renders)")->check(CLI::IsMember(render::kEglPlatformNames.Names()))
       ->capture_default_str();
+  serving::ClientSecurityOptions security;
+  serving::AddClientSecurityFlags(app, &security);
   CLI11_PARSE(app, argc, argv);
 
   if (maps_dir.empty() && db.empty() && server.empty())
@@ -120,8 +124,12 @@ int main(int argc, char** argv) {
   if (!server.empty()) {
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(256 << 20);
-    auto stub = v1::RenderService::NewStub(
-        grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+    std::unique_ptr<v1::RenderService::Stub> stub;
+    try {
+      stub = v1::RenderService::NewStub(serving::CreateChannel(server, security, args));
+    } catch (const std::invalid_argument& e) {
+      return Fail(e.what(), 2);
+    }
     grpc::ClientContext context;
     if (timeout_s > 0)
       context.set_deadline(std::chrono::system_clock::now() +

@@ -1,18 +1,15 @@
 // textile-render-server: relit previews of stored samples over gRPC (textile.v1.RenderService).
 //   textile-render-server --db DIR --listen HOST:PORT [--workers N] [--queue N] [--cache-mb N]
+//       [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE] [--token-file FILE]] [--insecure]
 // Prints `listening on HOST:PORT` (port 0 picks a free one), serves grpc.health.v1 and server
-// reflection, and on SIGTERM (or SIGINT) finishes the calls in flight and exits 0.
-#include <csignal>
-#include <cstdio>
+// reflection, and on SIGTERM (or SIGINT) finishes the calls in flight and exits 0. Who may call
+// and the limits: textile::serving (README, "Who may call" and "Limits").
 #include <iostream>
 #include <memory>
-#include <thread>
 
 #include <CLI/CLI.hpp>
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
 
+#include "indexer/serving/grpc_server.h"
 #include "indexer/store/feature_store.h"
 #include "render/map_source.h"
 #include "render/previewer.h"
@@ -22,14 +19,20 @@
 using namespace textile;
 
 int main(int argc, char** argv) {
+  // Before any thread exists, so the signal waiter alone receives SIGTERM.
+  serving::BlockTerminationSignals();
   CLI::App app{"textile-render-server: relief-mapped, shadow-mapped previews of stored samples over gRPC"};
-  std::string db, listen = "127.0.0.1:50052", egl = "auto";
+  std::string db, egl = "auto";
+  serving::ServeOptions serve;
+  serve.name = "textile-render-server";
+  serve.listen = "127.0.0.1:50052";
+  serve.max_request_bytes = 1 << 20;  // requests are small; responses carry the PNG
+  serve.max_call_s = 60;
   render::RenderQueueOptions queue_options;
   render::PreviewerOptions previewer_options;
   size_t cache_mb = 256, maps_mb = 256;
-  double drain_s = 30;
   app.add_option("--db", db, "feature store directory (opened read-only)")->required();
-  app.add_option("--listen", listen, "HOST:PORT to serve on (port 0: a free port)")->capture_default_str();
+  serving::AddServeFlags(app, &serve);
   app.add_option("--workers", queue_options.workers, "render threads, one EGL context each")
       ->check(CLI::Range(1, 64))->capture_default_str();
   app.add_option("--queue", queue_options.capacity, "renders waiting or running before RESOURCE_EXHAUSTED")
@@ -42,18 +45,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({0, 1, 2, 4, 8}))->capture_default_str();
   app.add_option("--egl", egl, "EGL platform")->check(CLI::IsMember(render::kEglPlatformNames.Names()))
       ->capture_default_str();
-  app.add_option("--drain-seconds", drain_s, "on SIGTERM, how long calls in flight may take")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   previewer_options.limits.max_height = previewer_options.limits.max_width;
   previewer_options.cache_bytes = cache_mb << 20;
   queue_options.platform = render::kEglPlatformNames.Parse(egl);
-
-  // Every thread inherits the blocked set; one thread takes the signals with sigwait.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   std::unique_ptr<store::FeatureStore> store;
   try {
@@ -75,38 +70,12 @@ int main(int argc, char** argv) {
   }
   render::StoreMapSource maps(*store, maps_mb << 20);
   render::Previewer previewer(maps, queue, previewer_options);
-  render::RenderServiceImpl service(previewer);
+  render::RenderServiceImpl service(previewer, serve.max_call_s);
 
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small; responses carry the PNG
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
-    std::cerr << "textile-render-server: cannot listen on " << listen << "\n";
-    return 2;
-  }
-  const std::string service_name = v1::RenderService::service_full_name();
-  server->GetHealthCheckService()->SetServingStatus(service_name, queue.available());
-  server->GetHealthCheckService()->SetServingStatus(queue.available());
-  const std::string host = listen.substr(0, listen.rfind(':'));
-  std::printf("listening on %s:%d\n", host.c_str(), port);
-  std::fflush(stdout);
-
-  std::thread drain([&] {
-    int signal = 0;
-    sigwait(&signals, &signal);
-    std::cerr << "textile-render-server: " << (signal == SIGTERM ? "SIGTERM" : "SIGINT")
-              << ", draining calls in flight\n";
-    server->GetHealthCheckService()->Shutdown();
-    server->Shutdown(std::chrono::system_clock::now() +
-                     std::chrono::milliseconds(static_cast<int64_t>(drain_s * 1000)));
-  });
-  server->Wait();
-  drain.join();
+  serve.health_services = {v1::RenderService::service_full_name()};
+  serve.serving = queue.available();
+  const int rc = serving::ServeUntilSignal({&service}, serve);
+  if (rc != 0) return rc;
   queue.Shutdown();
   const auto q = queue.stats();
   const auto c = previewer.cache().stats();
