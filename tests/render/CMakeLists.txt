@@ -11,3 +11,6 @@ textile_add_test(NAME render_textile_render_test SRCS textile_render_test.cc
   DEPS textile::render textile::io textile::testing_render)
 add_dependencies(render_textile_render_test textile-render textile-render-server)
 textile_add_test(NAME render_egl_context_test SRCS egl_context_test.cc DEPS textile::render)
+textile_add_test(NAME render_server_security_test SRCS render_server_security_test.cc
+  DEPS textile::render textile::serving textile::testing_render)
+add_dependencies(render_server_security_test textile-render-server)
