@@ -291,6 +291,31 @@ TEST(RenderServer, AbandonedRendersAreCounted) {
   }
 }
 
+// A client that sends no deadline cannot hold a render worker longer than --max-call-seconds.
+TEST(RenderServer, TheServerCapsACallWithoutADeadline) {
+  const auto dir = MakeStore();
+  {
+    Server server(*dir / "store", {"--max-call-seconds", "0.05"});
+    v1::RenderResponse response;
+    grpc::ClientContext context;  // no deadline
+    const grpc::Status status = server.stub().Render(&context, Request("a", "teapot", 1024), &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+    std::this_thread::sleep_for(500ms);  // the worker reaches its next checkpoint
+    server.process().Signal(SIGTERM);
+    EXPECT_EQ(server.process().Wait(), 0);
+    EXPECT_NE(server.process().Stderr().find("0 renders, 1 abandoned"), std::string::npos) << server.process().Stderr();
+  }
+}
+
+TEST_F(RenderService, ARequestOverTheSizeLimitIsRefused) {
+  v1::RenderRequest request = Request("a");
+  request.set_sample_id(std::string(2 << 20, 'x'));  // over the default --max-request-bytes (1 MiB)
+  v1::RenderResponse response;
+  const grpc::Status status = Call(server_->stub(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_TRUE(Call(server_->stub(), Request("a", "sphere", 48), &response).ok());  // still serving
+}
+
 TEST(RenderServer, WithoutEglRendersAreUnavailable) {
   const auto dir = MakeStore();
   {
