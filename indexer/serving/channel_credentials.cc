@@ -8,16 +8,12 @@
 namespace textile::serving {
 
 void AddClientSecurityFlags(CLI::App& app, ClientSecurityOptions* options) {
-  const std::string group = "Who may call (README)";
+  const std::string group = kFlagGroup;
   app.add_flag("--tls", options->tls, "TLS, the server's certificate checked against the system's CAs")
       ->group(group);
   app.add_option("--tls-ca", options->tls_ca, "TLS, the server's certificate checked against these PEM CAs")
       ->group(group);
-  auto* cert = app.add_option("--tls-cert", options->tls_cert, "mutual TLS: this PEM client certificate")
-                   ->group(group);
-  auto* key = app.add_option("--tls-key", options->tls_key, "the PEM private key of --tls-cert")->group(group);
-  cert->needs(key);
-  key->needs(cert);
+  AddKeyPairFlags(app, &options->tls_cert, &options->tls_key, "mutual TLS: the client's");
   app.add_option("--tls-server-name", options->tls_server_name,
                  "the name the server's certificate must carry, if not the address's host")
       ->group(group);

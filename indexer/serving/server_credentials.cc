@@ -49,13 +49,17 @@ void CheckKeyPair(const std::string& cert_pem, const std::string& key_pem, const
 
 }  // namespace
 
+void AddKeyPairFlags(CLI::App& app, std::string* cert, std::string* key, const std::string& whose) {
+  auto* cert_option = app.add_option("--tls-cert", *cert, whose + " PEM certificate (chain)")->group(kFlagGroup);
+  auto* key_option = app.add_option("--tls-key", *key, "the PEM private key of --tls-cert")->group(kFlagGroup);
+  cert_option->needs(key_option);
+  key_option->needs(cert_option);
+}
+
 void AddServerSecurityFlags(CLI::App& app, ServerSecurityOptions* options) {
-  const std::string group = "Who may call (README)";
-  auto* cert = app.add_option("--tls-cert", options->tls_cert, "serve TLS with this PEM certificate (chain)")
-                   ->group(group);
-  auto* key = app.add_option("--tls-key", options->tls_key, "the PEM private key of --tls-cert")->group(group);
-  cert->needs(key);
-  key->needs(cert);
+  const std::string group = kFlagGroup;
+  AddKeyPairFlags(app, &options->tls_cert, &options->tls_key, "serve TLS with this");
+  auto* cert = app.get_option("--tls-cert");
   app.add_option("--tls-client-ca", options->tls_client_ca,
                  "mutual TLS: require client certificates issued by these PEM CA certificates")
       ->needs(cert)

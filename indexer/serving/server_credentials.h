@@ -19,6 +19,8 @@ namespace textile::serving {
 //                                    call credentials only over a secure channel
 //   --insecure                       allows plaintext on an address other than loopback
 // Plain loopback without any of them stays the default for local use.
+inline constexpr char kFlagGroup[] = "Who may call (README)";  // the flags' group in --help
+
 struct ServerSecurityOptions {
   std::string tls_cert, tls_key, tls_client_ca, token_file;
   bool insecure = false;
@@ -38,6 +40,10 @@ struct ServerSecurity {
 // a key that does not belong to the certificate, a client CA or token file without TLS, or
 // plaintext on an address reachable from the network without `insecure`.
 ServerSecurity MakeServerSecurity(const ServerSecurityOptions& options, const std::string& listen_host);
+
+// --tls-cert FILE and --tls-key FILE (each needing the other) in the "Who may call" group;
+// `whose` names the certificate in the help ("serve TLS with", "mutual TLS: the client's").
+void AddKeyPairFlags(CLI::App& app, std::string* cert, std::string* key, const std::string& whose);
 
 // The text of a PEM file given with `flag`; throws std::invalid_argument naming both when it
 // cannot be read (the client's files too).
