@@ -15,6 +15,7 @@ PACKAGES=(
   libglm-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  python3-grpcio python3-protobuf
   gnuplot-nox
 )
 

@@ -21,3 +21,25 @@ function(textile_add_grpc_proto NAME PROTO)
     IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
 endfunction()
 textile_add_grpc_proto(render textile/v1/render.proto)
+textile_add_grpc_proto(query textile/v1/query.proto)
+# Messages between an MPI query server's ranks (query_shard.proto: internal, no service).
+add_library(textile_query_shard_proto query_shard.proto)
+add_library(textile::query_shard_proto ALIAS textile_query_shard_proto)
+target_link_libraries(textile_query_shard_proto PUBLIC textile::proto textile::query_proto)
+protobuf_generate(TARGET textile_query_shard_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/proto)
+# Python stubs of the query service for the example client (build/python/).
+find_program(TEXTILE_GRPC_PYTHON_PLUGIN grpc_python_plugin)
+if(TEXTILE_GRPC_PYTHON_PLUGIN)
+  set(python_out ${PROJECT_BINARY_DIR}/python)
+  add_custom_command(
+    OUTPUT ${python_out}/textile/v1/query_pb2.py ${python_out}/textile/v1/query_pb2_grpc.py
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${python_out}
+    COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR} --python_out=${python_out}
+            --grpc_out=${python_out} --plugin=protoc-gen-grpc=${TEXTILE_GRPC_PYTHON_PLUGIN}
+            textile/v1/query.proto
+    DEPENDS textile/v1/query.proto
+    COMMENT "Python stubs of textile/v1/query.proto")
+  add_custom_target(textile_query_python ALL
+    DEPENDS ${python_out}/textile/v1/query_pb2.py ${python_out}/textile/v1/query_pb2_grpc.py)
+endif()

@@ -40,24 +40,31 @@ bool Applicable(Transform transform, Method method) {
 }
 
 features::FeatureVector Apply(Transform transform, features::FeatureVector v) {
-  if (!Applicable(transform, v.method)) {
+  ApplyInPlace(transform, v.method, v.data, v.parts, v.values, v.id);
+  return v;
+}
+
+void ApplyInPlace(Transform transform, Method method, features::DataType data,
+                  std::span<const features::Part> parts, std::span<float> values,
+                  std::string_view id) {
+  if (!Applicable(transform, method)) {
     throw std::invalid_argument("transform " + ToString(transform) + " does not apply to " +
-                                features::ToString(v.method));
+                                features::ToString(method));
   }
   if (transform == Transform::kSqrt) {
-    for (float& x : v.values) x = std::sqrt(std::max(x, 0.f));
+    for (float& x : values) x = std::sqrt(std::max(x, 0.f));
   } else if (transform == Transform::kCentred) {
-    const int channels = features::NumChannels(v.data);
-    for (const features::Part& part : v.parts) {
+    const int channels = features::NumChannels(data);
+    for (const features::Part& part : parts) {
       if (part.method == Method::kHistogram) continue;  // the histogram part of "combined"
-      if (part.size % channels != 0 || part.offset + part.size > int(v.values.size())) {
-        throw std::invalid_argument("vector of sample '" + v.id + "': part of " +
+      if (part.size % channels != 0 || part.offset + part.size > int(values.size())) {
+        throw std::invalid_argument("vector of sample '" + std::string(id) + "': part of " +
                                     std::to_string(part.size) + " values is not " +
                                     std::to_string(channels) + " channel blocks");
       }
       const int per = part.size / channels;
       for (int c = 0; c < channels; ++c) {
-        float* x = v.values.data() + part.offset + c * per;
+        float* x = values.data() + part.offset + c * per;
         double mean = 0;
         for (int i = 0; i < per; ++i) mean += x[i];
         mean /= per;
@@ -65,7 +72,6 @@ features::FeatureVector Apply(Transform transform, features::FeatureVector v) {
       }
     }
   }
-  return v;
 }
 
 }  // namespace textile::query

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -34,5 +35,10 @@ bool Applicable(Transform transform, features::Method method);
 
 // The transformed vector; throws std::invalid_argument when not Applicable.
 features::FeatureVector Apply(Transform transform, features::FeatureVector vector);
+// The same on the values of a vector of (method, data) with these parts, in place (the query
+// service transforms table rows as it loads them); `id` names the sample in errors.
+void ApplyInPlace(Transform transform, features::Method method, features::DataType data,
+                  std::span<const features::Part> parts, std::span<float> values,
+                  std::string_view id = {});
 
 }  // namespace textile::query

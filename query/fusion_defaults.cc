@@ -125,18 +125,12 @@ std::span<const FusionEntry> DefaultFusion(std::span<const DataType> available) 
   return DefaultAlbedoFusion();
 }
 
-std::vector<double> SampledPairDistances(std::span<const features::FeatureVector* const> table,
-                                         int pairs, uint64_t seed) {
-  std::vector<const features::FeatureVector*> sorted(table.begin(), table.end());
-  std::sort(sorted.begin(), sorted.end(),
-            [](const auto* a, const auto* b) { return a->id < b->id; });
-  const uint64_t n = sorted.size();
-  std::vector<double> out;
+std::vector<std::pair<uint64_t, uint64_t>> ScalePairs(uint64_t n, int pairs, uint64_t seed) {
+  std::vector<std::pair<uint64_t, uint64_t>> out;
   if (n < 2) return out;
   if (n * (n - 1) / 2 <= uint64_t(pairs)) {
     for (uint64_t i = 0; i < n; ++i)
-      for (uint64_t j = i + 1; j < n; ++j)
-        out.push_back(features::OffsetInvariantDistance(*sorted[i], *sorted[j]).distance);
+      for (uint64_t j = i + 1; j < n; ++j) out.emplace_back(i, j);
     return out;
   }
   // mt19937_64's sequence is fixed by the standard; the modulo keeps the draw portable too
@@ -147,19 +141,33 @@ std::vector<double> SampledPairDistances(std::span<const features::FeatureVector
     const uint64_t a = rng() % n;
     uint64_t b = rng() % (n - 1);
     if (b >= a) ++b;
-    out.push_back(features::OffsetInvariantDistance(*sorted[a], *sorted[b]).distance);
+    out.emplace_back(a, b);
   }
+  return out;
+}
+
+double ScaleFromDistances(std::vector<double> d) {
+  if (d.empty()) return 1;
+  const double mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
+  const double median = Median(std::move(d));
+  if (median > 0) return median;
+  return mean > 0 ? mean : 1;
+}
+
+std::vector<double> SampledPairDistances(std::span<const features::FeatureVector* const> table,
+                                         int pairs, uint64_t seed) {
+  std::vector<const features::FeatureVector*> sorted(table.begin(), table.end());
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto* a, const auto* b) { return a->id < b->id; });
+  std::vector<double> out;
+  for (const auto& [a, b] : ScalePairs(sorted.size(), pairs, seed))
+    out.push_back(features::OffsetInvariantDistance(*sorted[a], *sorted[b]).distance);
   return out;
 }
 
 double DistanceScale(std::span<const features::FeatureVector* const> table, int pairs,
                      uint64_t seed) {
-  const std::vector<double> d = SampledPairDistances(table, pairs, seed);
-  if (d.empty()) return 1;
-  const double median = Median(d);
-  if (median > 0) return median;
-  const double mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
-  return mean > 0 ? mean : 1;
+  return ScaleFromDistances(SampledPairDistances(table, pairs, seed));
 }
 
 double DistanceScale(std::span<const features::FeatureVector> table, int pairs, uint64_t seed) {

@@ -4,6 +4,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "indexer/features/feature_vector.h"
@@ -52,6 +53,15 @@ std::span<const FusionEntry> DefaultPhotometricFusion();
 // to the mean, then 1, when the median is 0 (duplicate vectors).
 inline constexpr int kScalePairs = 2000;
 inline constexpr uint64_t kScaleSeed = 0x7e571e5ca1eULL;
+// The pairs DistanceScale measures, as positions in the id-sorted table of n vectors: every
+// pair (i < j) when n (n - 1) / 2 <= pairs, else `pairs` draws of distinct positions. The query
+// service draws the same pairs over the rows of a snapshot (all shards' ids sorted) without
+// building FeatureVectors.
+std::vector<std::pair<uint64_t, uint64_t>> ScalePairs(uint64_t n, int pairs = kScalePairs,
+                                                      uint64_t seed = kScaleSeed);
+// The scale from the sampled distances: their median; the mean when the median is 0; 1 when
+// that is 0 too or there are none.
+double ScaleFromDistances(std::vector<double> distances);
 // The sampled distances themselves (what DistanceScale takes the median of), in sample order.
 std::vector<double> SampledPairDistances(std::span<const features::FeatureVector* const> table,
                                          int pairs = kScalePairs, uint64_t seed = kScaleSeed);

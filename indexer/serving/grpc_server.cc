@@ -45,6 +45,10 @@ void AddServeFlags(CLI::App& app, ServeOptions* options) {
   AddServerSecurityFlags(app, &options->security);
 }
 
+void CheckServeOptions(const ServeOptions& options) {
+  MakeServerSecurity(options.security, SplitHostPort(options.listen).first);
+}
+
 int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOptions& options,
                      const std::function<void()>& before_drain) {
   const std::string log = options.name.empty() ? "" : options.name + ": ";

@@ -32,6 +32,10 @@ struct ServeOptions {
 // (AddServerSecurityFlags), bound to *options with its current values as the defaults.
 void AddServeFlags(CLI::App& app, ServeOptions* options);
 
+// Throws std::invalid_argument with the cause when ServeUntilSignal would refuse the options (a
+// bad address, refused security flags): lets a server that loads for long fail first.
+void CheckServeOptions(const ServeOptions& options);
+
 // Serves `services` (with the grpc.health.v1 health service and server reflection) on
 // options.listen with the credentials of options.security, prints "listening on HOST:PORT" with
 // the real port once it serves, and returns 0 after SIGTERM or SIGINT, when the calls in flight

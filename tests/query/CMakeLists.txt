@@ -11,3 +11,20 @@ add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth
 textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_accuracy_test textile-fusion-study)
+
+# Query service tests (`ctest -L query`): exactness against brute force, the loader and its
+# catch-up, the gRPC server started for real on port 0, MPI shards with real mpirun.
+
+foreach(name searcher catalogue_loader server mpi client server_security)
+  textile_add_test(NAME query_${name}_test SRCS ${name}_test.cc
+    DEPS textile::query textile::testing_query textile::testing_grpc)
+endforeach()
+target_compile_definitions(query_mpi_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
+add_dependencies(query_server_test textile-query-server)
+add_dependencies(query_server_security_test textile-query-server textile-query)
+add_dependencies(query_mpi_test textile-query-server)
+add_dependencies(query_client_test textile-query-server textile-query textile-query-load
+  textile-index)
+if(TARGET textile_query_python)
+  add_dependencies(query_client_test textile_query_python)
+endif()

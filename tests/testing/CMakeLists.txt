@@ -17,3 +17,8 @@ target_include_directories(textile_testing_grpc PUBLIC ${CMAKE_CURRENT_BINARY_DI
 protobuf_generate(TARGET textile_testing_grpc LANGUAGE cpp)
 protobuf_generate(TARGET textile_testing_grpc LANGUAGE grpc GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
+
+# Query tests: real feature catalogues of procedural textures, committed like textile-index does.
+textile_add_library(NAME testing_query
+  SRCS feature_catalogue.cc server_process.cc
+  DEPS textile::testing textile::features textile::index textile::store)

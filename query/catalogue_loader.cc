@@ -1,0 +1,312 @@
+#include "query/catalogue_loader.h"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "indexer/index/content_hash.h"
+#include "indexer/index/feature_proto.h"
+#include "indexer/store/schema.h"
+#include "query/fusion.h"
+#include "query/shard.h"
+
+namespace textile::query {
+namespace {
+
+// What identifies one indexed version of a sample: a re-index writes a new time and job.
+uint64_t Version(const proto::SampleMeta& meta) {
+  index::Fnv1a64 hash;
+  hash.Update(meta.content_hash());
+  hash.Update("|" + std::to_string(meta.indexed_unix_ms()) + "|");
+  hash.Update(meta.job_id());
+  return hash.digest();
+}
+
+// The same layout as `layout` without a full parse (method and data are the table's key).
+bool SameShape(const proto::FeatureVector& p, const TableLayout& layout) {
+  if (p.values_size() != layout.dims() || size_t(p.parts_size()) != layout.parts().size())
+    return false;
+  for (int i = 0; i < p.parts_size(); ++i) {
+    const auto& a = p.parts(i);
+    const auto& b = layout.parts()[i];
+    if (a.offset() != b.offset || a.size() != b.size || a.has_axis() != b.axis.has_value())
+      return false;
+    if (a.has_axis() && (a.axis().length() != b.axis->length || a.axis().stride() != b.axis->stride ||
+                         a.axis().degrees_per_bin() != b.axis->degrees_per_bin))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+CatalogueLoader::CatalogueLoader(const store::FeatureStore& store, CatalogueOptions options)
+    : store_(store), options_(std::move(options)) {
+  if (!options_.segment.fused_indexes) options_.segment.fused_indexes = DefaultFusionIndexes;
+  if (!options_.segment.log) options_.segment.log = options_.log;
+}
+
+void CatalogueLoader::Log(const std::string& line) const {
+  if (options_.log) options_.log(line);
+}
+
+std::vector<TableKey> CatalogueLoader::KeysFrom(const TableKey& store_table) const {
+  if (options_.tables.empty()) return DefaultTables({store_table});
+  std::vector<TableKey> out;
+  for (const TableKey& key : options_.tables)
+    if (key.Base() == store_table) out.push_back(key);
+  return out;
+}
+
+std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
+  auto snapshot = std::make_shared<Snapshot>();
+  snapshot->sequence = store_.LatestSequence();
+  SegmentBuilder builder;
+  std::unordered_map<std::string, uint32_t> slot_of;
+  versions_.clear();
+  store_.ForEachSample([&](const proto::SampleMeta& meta) {
+    if (ShardOf(meta.id(), options_.shards) != options_.shard) return;
+    slot_of.emplace(meta.id(), builder.AddSample(meta.id(), meta.class_name()));
+    versions_[meta.id()] = Version(meta);
+  });
+
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::to_string(
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
+           " s, " + std::to_string(double(std::clock()) / CLOCKS_PER_SEC) + " s CPU";
+  };
+  Log("loading: " + std::to_string(slot_of.size()) + " samples listed");
+  // The store tables to read, each with the tables loaded from it (its own, transformed ones).
+  std::vector<TableKey> store_tables;
+  for (const auto& [method, data] : store_.ListFeatureTables()) store_tables.push_back({method, data});
+  std::vector<TableKey> tables;  // loaded
+  std::vector<std::pair<TableKey, std::vector<size_t>>> groups;  // store table, loaded indices
+  for (const TableKey& base : store_tables) {
+    std::vector<size_t> loaded;
+    for (const TableKey& key : KeysFrom(base)) {
+      loaded.push_back(tables.size());
+      tables.push_back(key);
+    }
+    if (!loaded.empty()) groups.emplace_back(base, std::move(loaded));
+  }
+  for (const TableKey& key : options_.tables)
+    if (std::find(tables.begin(), tables.end(), key) == tables.end())
+      Log("table " + key.ToString() + " is not in the store (yet)");
+
+  // Each store table is read in id ranges, several threads at once (RocksDB iterators read
+  // concurrently): a range's rows go to the table rows of its slots (slots follow id order),
+  // and the rows of samples without the table are closed up afterwards. A transformed table
+  // gets the transformed values (the stored bytes never change).
+  std::vector<std::string> ids(slot_of.size());
+  for (const auto& [id, slot] : slot_of) ids[slot] = id;
+  const int threads = std::max(1, options_.threads);
+  const size_t ranges = ids.size() < 1000 ? 1 : size_t(threads);
+  struct Part {
+    size_t group;
+    uint32_t first, end;  // slots
+    uint32_t rows = 0;
+  };
+  std::vector<Part> parts;
+  for (size_t g = 0; g < groups.size(); ++g)
+    for (size_t r = 0; r < ranges; ++r)
+      parts.push_back({g, uint32_t(ids.size() * r / ranges), uint32_t(ids.size() * (r + 1) / ranges)});
+  std::vector<std::optional<FeatureTable>> built(tables.size());
+  std::vector<size_t> skipped(groups.size(), 0);
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  size_t next = 0;
+  auto worker = [&]() {
+    std::vector<float> transformed;
+    for (;;) {
+      Part* part;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (next >= parts.size()) return;
+        part = &parts[next++];
+      }
+      const auto& [base, loaded] = groups[part->group];
+      std::vector<FeatureTable*> out;
+      size_t part_skipped = 0;
+      try {
+        store_.ForEachFeature(
+            base.method, base.data,
+            [&](const proto::FeatureVector& p) {
+              auto slot = slot_of.find(p.sample_id());
+              if (slot == slot_of.end()) return;  // another shard's, or no sample record
+              if (out.empty()) {
+                std::lock_guard<std::mutex> lock(mutex);
+                const features::FeatureVector example = index::FromProto(p);
+                for (size_t t : loaded) {
+                  auto& table = built[t];
+                  if (!table) {
+                    table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
+                    table->Allocate(ids.size());
+                  }
+                  out.push_back(&*table);
+                }
+              }
+              if (!SameShape(p, out.front()->layout())) {
+                ++part_skipped;
+                return;
+              }
+              const std::span<const float> values(p.values().data(), size_t(p.values_size()));
+              const uint32_t row = part->first + part->rows++;
+              for (FeatureTable* table : out) {
+                if (table->layout().transform() == Transform::kNone) {
+                  table->Set(row, slot->second, values);
+                  continue;
+                }
+                transformed.assign(values.begin(), values.end());
+                table->layout().ApplyTransform(transformed, p.sample_id());
+                table->Set(row, slot->second, transformed);
+              }
+            },
+            part->first < ids.size() ? std::string_view(ids[part->first]) : std::string_view(),
+            part->end < ids.size() ? std::string_view(ids[part->end]) : std::string_view());
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        errors.push_back(base.ToString() + ": " + e.what());
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      skipped[part->group] += part_skipped;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::max<int>(1, std::min<int>(threads, int(parts.size()))); ++i)
+    pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!errors.empty()) throw store::StoreError("loading the catalogue: " + errors.front());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (skipped[g])
+      Log("table " + groups[g].first.ToString() + ": " + std::to_string(skipped[g]) +
+          " vectors with another layout skipped");
+    std::vector<std::pair<uint32_t, uint32_t>> runs;
+    for (const Part& p : parts)
+      if (p.group == g) runs.emplace_back(p.first, p.rows);
+    for (size_t t : groups[g].second) {
+      if (!built[t]) continue;
+      built[t]->KeepRuns(runs);
+      Log("loading: table " + tables[t].ToString() + ", " + std::to_string(built[t]->rows()) +
+          " vectors read (" + elapsed() + ")");
+      builder.AddTable(std::move(*built[t]));
+    }
+  }
+
+  snapshot->segments.push_back(builder.Build(options_.segment));
+  snapshot->hidden.push_back(nullptr);
+  return snapshot;
+}
+
+std::shared_ptr<Snapshot> CatalogueLoader::Update(const std::shared_ptr<const Snapshot>& current,
+                                                  bool* changed) {
+  if (!current) {
+    if (changed) *changed = true;
+    return FullLoad();
+  }
+  auto next = std::make_shared<Snapshot>(*current);
+  next->sequence = store_.LatestSequence();
+
+  // Which samples of this shard were added, re-indexed or deleted.
+  std::vector<proto::SampleMeta> fresh;
+  std::set<std::string> gone;
+  std::unordered_map<std::string, uint64_t> seen;
+  store_.ForEachSample([&](const proto::SampleMeta& meta) {
+    if (ShardOf(meta.id(), options_.shards) != options_.shard) return;
+    const uint64_t version = Version(meta);
+    seen.emplace(meta.id(), version);
+    auto it = versions_.find(meta.id());
+    if (it == versions_.end()) {
+      fresh.push_back(meta);
+    } else if (it->second != version) {
+      fresh.push_back(meta);
+      gone.insert(meta.id());
+    }
+  });
+  for (const auto& [id, version] : versions_)
+    if (!seen.count(id)) gone.insert(id);
+  if (changed) *changed = !fresh.empty() || !gone.empty();
+  if (fresh.empty() && gone.empty()) return next;
+
+  // Hide the old versions (copy-on-write per segment).
+  for (const std::string& id : gone) {
+    const auto where = next->Find(id);
+    if (!where) continue;
+    auto& hidden = next->hidden[where->segment];
+    auto copy = hidden ? std::make_shared<std::vector<bool>>(*hidden)
+                       : std::make_shared<std::vector<bool>>(next->segments[where->segment]->size());
+    (*copy)[where->slot] = true;
+    hidden = copy;
+  }
+
+  // The new versions, one segment.
+  const auto layouts = next->Layouts();
+  SegmentBuilder builder;
+  for (const proto::SampleMeta& meta : fresh) {
+    const uint32_t slot = builder.AddSample(meta.id(), meta.class_name());
+    for (const std::string& feature_key : meta.feature_keys()) {
+      TableKey base;
+      if (!TableOfFeatureKey(feature_key, &base)) continue;
+      const std::vector<TableKey> keys = KeysFrom(base);
+      if (keys.empty()) continue;
+      const auto p = store_.GetFeature(base.method, base.data, meta.id());
+      if (!p) {
+        Log("sample '" + meta.id() + "': " + feature_key + " listed but absent");
+        continue;
+      }
+      for (const TableKey& key : keys) {
+        try {
+          features::FeatureVector v = index::FromProto(*p);
+          auto layout = layouts.find(key);
+          std::shared_ptr<const TableLayout> l =
+              layout != layouts.end() ? layout->second
+                                      : std::make_shared<const TableLayout>(v, key.transform);
+          if (!l->Matches(v)) {
+            Log("sample '" + meta.id() + "': " + key.ToString() +
+                " vector's layout differs from the table's; skipped");
+            continue;
+          }
+          l->ApplyTransform(v.values, meta.id());
+          builder.AddVector(slot, l, v.values);
+        } catch (const std::exception& e) {
+          Log("sample '" + meta.id() + "': " + key.ToString() + ": " + e.what());
+        }
+      }
+    }
+  }
+  versions_ = std::move(seen);
+  if (builder.size() > 0) {
+    next->segments.push_back(builder.Build(options_.segment));
+    next->hidden.push_back(nullptr);
+  }
+
+  // Merge the smallest adjacent pair until few segments remain.
+  auto visible = [&](size_t s) {
+    size_t n = next->segments[s]->size();
+    if (next->hidden[s])
+      for (bool h : *next->hidden[s]) n -= h;
+    return n;
+  };
+  while (next->segments.size() > size_t(std::max(1, options_.max_segments))) {
+    size_t best = 0, best_size = SIZE_MAX;
+    for (size_t s = 0; s + 1 < next->segments.size(); ++s) {
+      const size_t size = visible(s) + visible(s + 1);
+      if (size < best_size) best = s, best_size = size;
+    }
+    SegmentBuilder merged;
+    for (size_t s = best; s <= best + 1; ++s)
+      for (uint32_t slot = 0; slot < next->segments[s]->size(); ++slot)
+        if (!next->IsHidden(s, slot)) merged.AddFrom(*next->segments[s], slot);
+    next->segments[best] = merged.Build(options_.segment);
+    next->hidden[best] = nullptr;
+    next->segments.erase(next->segments.begin() + best + 1);
+    next->hidden.erase(next->hidden.begin() + best + 1);
+  }
+  return next;
+}
+
+}  // namespace textile::query
