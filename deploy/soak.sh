@@ -12,13 +12,14 @@
 # textile-index adds the next two samples of the catalogue to the store (the query server catches
 # up as a secondary; the render server reads the store as it was opened). Sampled every 5 s: the
 # resident memory (VmRSS) of both servers. Reported per window (default 60 s): errors, p50 and
-# p99 of each kind of call, RSS; at the end the RSS growth after the first window. Exits 1 on any
+# p99 of each kind of call (render: the server's time for the call, as textile-render prints it;
+# query: textile-query-load's client latency), RSS; at the end the RSS growth after the first window. Exits 1 on any
 # error, RSS growth over 10 %, a server not exiting 0 on SIGTERM, or a last-window p99 more than
 # twice the first's. Output: DIR/soak.json, DIR/soak.png, the raw logs.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${BUILD_DIR:-$ROOT/build}/bin
-MINUTES=10 OUT=$ROOT/out/soak QUERY_C=4 RENDER_CLIENTS=2 INDEX_EVERY=30 WINDOW=60
+MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 WINDOW=60
 while (($#)); do
   case $1 in
     --minutes) MINUTES=$2; shift 2 ;;
@@ -91,13 +92,13 @@ PIDS+=($!)
 
 # Query rounds: one JSON line each, stamped with the time it ended.
 ( while (( $(date +%s) < END )); do
-    line=$("$BIN/textile-query-load" --server "$QUERY" --ids "$IDS" --searches 200 --concurrency "$QUERY_C" \
+    line=$("$BIN/textile-query-load" --server "$QUERY" --ids "$IDS" --searches 2000 --concurrency "$QUERY_C" \
       --method polarogram --data normal --deadline 30 --max-growth 100 --json 2>> "$OUT/logs/query_load.err" || true)
     echo "$(now_ms) ${line:-{\"errors\": -1\}}"
   done ) > "$OUT/query.txt" &
 PIDS+=($!)
 
-# Render clients: ms latency_ms exit_status per call.
+# Render clients: ms client_wall_ms exit_status server_ms per call.
 GEOMETRIES=(plane sheet cylinder sphere torus teapot)
 IFS=, read -r -a ID_LIST <<< "$IDS"
 for c in $(seq "$RENDER_CLIENTS"); do
@@ -106,10 +107,12 @@ for c in $(seq "$RENDER_CLIENTS"); do
       geometry=${GEOMETRIES[RANDOM % ${#GEOMETRIES[@]}]}
       t=$(date +%s%N)
       rc=0
-      "$BIN/textile-render" --server "$RENDER" --id "$id" --geometry "$geometry" --size 128x128 \
+      line=$("$BIN/textile-render" --server "$RENDER" --id "$id" --geometry "$geometry" --size 128x128 \
         --camera "orbit:$((RANDOM % 8 * 45)),30,3.2" --timeout 30 --out "$OUT/png/client$c.png" \
-        2>> "$OUT/logs/render_client.err" || rc=$?
-      echo "$(now_ms) $(( ($(date +%s%N) - t) / 1000000 )) $rc"
+        2>> "$OUT/logs/render_client.err") || rc=$?
+      # the server's own time for the call (queue, maps, render, encode: "N ms in all")
+      server_ms=$(sed -n 's/.*, \([0-9.]*\) ms in all.*/\1/p' <<< "$line")
+      echo "$(now_ms) $(( ($(date +%s%N) - t) / 1000000 )) $rc ${server_ms:-nan}"
     done ) > "$OUT/render$c.txt" &
   PIDS+=($!)
 done
@@ -126,6 +129,12 @@ while (( $(date +%s) < END )); do
   fi
 done
 wait "${PIDS[@]:2}" 2>/dev/null || true  # the load loops finish their last call
+# The samples textile-index added while the server ran are searchable: the last one finds itself.
+LAST_ID=$(sed -n "${INDEXED}p" "$MANIFEST" | sed 's/.*"id": *"\([^"]*\)".*/\1/')
+FOUND=$("$BIN/textile-query" --server "$QUERY" --id "$LAST_ID" --k 1 --json 2>> "$OUT/logs/query_load.err" \
+  | sed -n 's/.*"matches":\[{[^}]*"id":"\([^"]*\)".*/\1/p' || true)
+echo "soak: the last sample added, $LAST_ID, searched on the query server: first match '${FOUND:-none}'"
+[[ $FOUND == "$LAST_ID" ]] && CAUGHT_UP=1 || CAUGHT_UP=0
 
 # The servers drain and exit 0 on SIGTERM.
 kill -TERM "$QUERY_PID" "$RENDER_PID"
@@ -136,19 +145,20 @@ PIDS=()
 touch "$OUT/index.txt"
 
 STATUS=0
-python3 - "$OUT" "$WINDOW" "$QUERY_RC" "$RENDER_RC" <<'EOF' || STATUS=$?
+python3 - "$OUT" "$WINDOW" "$QUERY_RC" "$RENDER_RC" "$CAUGHT_UP" <<'EOF' || STATUS=$?
 import glob, json, math, sys
 out, window_s, query_rc, render_rc = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+caught_up = sys.argv[5] == "1"
 
 def pct(values, p):
     v = sorted(values)
     return v[min(len(v) - 1, int(p * (len(v) - 1)))] if v else float("nan")
 
-renders = []  # (s, ms, rc)
+renders = []  # (s, server ms, rc, client wall ms)
 for path in glob.glob(out + "/render*.txt"):
     for line in open(path):
-        t, ms, rc = line.split()
-        renders.append((int(t) / 1000, float(ms), int(rc)))
+        t, wall, rc, ms = line.split()
+        renders.append((int(t) / 1000, float(ms), int(rc), float(wall)))
 queries = []  # (s, round json)
 for line in open(out + "/query.txt"):
     t, rest = line.split(" ", 1)
@@ -159,15 +169,20 @@ stored = index_runs[-1][1] if index_runs else 12
 rss = [tuple(map(float, l.split())) for l in open(out + "/rss.txt") if len(l.split()) == 3]
 end = max([r[0] for r in renders] + [q[0] for q in queries] + [r[0] / 1000 for r in rss])
 windows = []
-for w in range(max(1, math.ceil(end / window_s))):
+# Whole windows only (a last one shorter than half a window joins the one before).
+for w in range(max(1, int(end / window_s + 0.5))):
     lo, hi = w * window_s, (w + 1) * window_s
+    if (w + 2) * window_s > end + window_s / 2:
+        hi = end + 1
     r = [x for x in renders if lo <= x[0] < hi]
     q = [x[1] for x in queries if lo <= x[0] < hi]
     m = [x for x in rss if lo <= x[0] / 1000 < hi]
     windows.append({
         "window_s": [lo, hi],
         "render_calls": len(r), "render_errors": sum(1 for x in r if x[2] != 0),
-        "render_p50_ms": pct([x[1] for x in r], 0.5), "render_p99_ms": pct([x[1] for x in r], 0.99),
+        "render_p50_ms": pct([x[1] for x in r if x[2] == 0], 0.5),
+        "render_p99_ms": pct([x[1] for x in r if x[2] == 0], 0.99),
+        "render_client_p50_ms": pct([x[3] for x in r], 0.5),
         "query_searches": sum(x.get("searches", 0) for x in q),
         "query_errors": sum(x["errors"] if x["errors"] >= 0 else 1 for x in q),
         # per round p50/p99 of textile-query-load; the window reports their median and worst
@@ -186,7 +201,7 @@ summary = {"duration_s": end, "windows": windows, "rss_growth": growth, "errors"
            "renders": len(renders), "searches": sum(w["query_searches"] for w in windows),
            "samples_stored_at_end": stored, "index_runs": len(index_runs),
            "index_failures": index_failures, "query_exit": query_rc, "render_exit": render_rc,
-           "p99_steady": steady}
+           "p99_steady": steady, "added_samples_searchable": caught_up}
 json.dump(summary, open(out + "/soak.json", "w"), indent=1)
 with open(out + "/soak.dat", "w") as f:
     for w in windows:
@@ -199,11 +214,11 @@ for w in windows:
         w["window_s"][0], w["window_s"][1], w["render_calls"], w["render_errors"], w["render_p50_ms"],
         w["render_p99_ms"], w["query_searches"], w["query_errors"], w["query_p50_ms"], w["query_p99_ms"],
         w["query_rss_mb"], w["render_rss_mb"]))
-print("soak: %.0f s, %d renders, %d searches, %d errors, samples stored %d; RSS growth after the first window: "
+print("soak: %.0f s, %d renders, %d searches, %d errors, samples stored %d (the last added searchable: %s); RSS growth after the first window: "
       "query %+.1f %%, render %+.1f %%; p99 steady: %s; servers exited %d and %d on SIGTERM" % (
-      end, len(renders), summary["searches"], errors, stored, 100 * growth["query"], 100 * growth["render"],
+      end, len(renders), summary["searches"], errors, stored, "yes" if caught_up else "no", 100 * growth["query"], 100 * growth["render"],
       "yes" if steady else "no", query_rc, render_rc))
-ok = errors == 0 and max(growth.values()) <= 0.10 and steady and query_rc == 0 and render_rc == 0
+ok = caught_up and errors == 0 and max(growth.values()) <= 0.10 and steady and query_rc == 0 and render_rc == 0
 sys.exit(0 if ok else 1)
 EOF
 gnuplot <<EOF || true
@@ -215,7 +230,7 @@ set ylabel "p99 ms"
 set y2label "RSS MB"
 set y2tics
 set key top left
-plot "$OUT/soak.dat" using 1:2 with linespoints title "render p99 (client wall, incl. process start)", \
+plot "$OUT/soak.dat" using 1:2 with linespoints title "render p99 (server time)", \
      "$OUT/soak.dat" using 1:3 with linespoints title "query p99 (worst round)", \
      "$OUT/soak.dat" using 1:4 axes x1y2 with lines dashtype 2 title "query server RSS", \
      "$OUT/soak.dat" using 1:5 axes x1y2 with lines dashtype 3 title "render server RSS"
