@@ -2,6 +2,7 @@
 // server's binary on loopback port 0 with certificates the test makes (openssl); refused calls
 // never reach the service (its own search counter, read with Stats, stays where it was).
 #include <fstream>
+#include <future>
 
 #include <gtest/gtest.h>
 
@@ -145,6 +146,39 @@ TEST_F(QueryServerSecurity, TheServerCapsASearchWithoutADeadline) {
   v1::SearchResponse response;
   grpc::ClientContext context;  // no deadline
   EXPECT_EQ(stub->Search(&context, request, &response).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_EQ(server.Terminate(), 0);
+}
+
+// One search at a time and one waiting (--threads 1 --max-queue 1): a burst gets RESOURCE_EXHAUSTED
+// for what does not fit instead of a growing queue, and the server goes on serving.
+TEST_F(QueryServerSecurity, ABoundedQueueRefusesTheOverflow) {
+  ServerProcess server(Argv({"--max-queue", "1"}));
+  auto stub = testing::Stub(server.address());
+  std::vector<std::future<grpc::Status>> calls;
+  for (int i = 0; i < 32; ++i)
+    calls.push_back(std::async(std::launch::async, [&] {
+      v1::SearchRequest request;
+      request.set_sample_id("t000_r0");
+      request.set_mode(v1::BRUTE_FORCE);
+      v1::SearchResponse response;
+      return testing::Call(*stub, request, &response);
+    }));
+  int ok = 0, refused = 0;
+  for (auto& call : calls) {
+    const grpc::Status s = call.get();
+    ok += s.ok();
+    if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      ++refused;
+      EXPECT_EQ(s.error_message(), "server busy: 1 searches already queued");
+    }
+  }
+  EXPECT_GE(ok, 1);
+  EXPECT_GE(refused, 1);
+  EXPECT_EQ(ok + refused, 32);
+  v1::SearchRequest request;
+  request.set_sample_id("t000_r0");
+  v1::SearchResponse response;
+  EXPECT_TRUE(testing::Call(*stub, request, &response).ok());
   EXPECT_EQ(server.Terminate(), 0);
 }
 
