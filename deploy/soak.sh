@@ -4,12 +4,12 @@
 # their store. Not part of CI.
 #
 #   deploy/soak.sh [--minutes M] [--out DIR] [--query-concurrency C] [--render-clients R]
-#                  [--index-every S] [--window S]
+#                  [--index-every S] [--add N] [--window S]
 #
 # Load: textile-query-load rounds (stored ids, the default fused ranking and polarogram/normal
 # in turn) at concurrency C; R render clients looping textile-render --server over the stored ids
 # with random geometries and cameras (so both cache hits and fresh renders); every S seconds
-# textile-index adds the next two samples of the catalogue to the store (the query server catches
+# textile-index adds the next N (default 2; 0: none, a constant catalogue) samples of the catalogue to the store (the query server catches
 # up as a secondary; the render server reads the store as it was opened). Sampled every 5 s: the
 # resident memory (VmRSS) of both servers. Reported per window (default 60 s): errors, p50 and
 # p99 of each kind of call (render: the server's time for the call, as textile-render prints it;
@@ -19,7 +19,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${BUILD_DIR:-$ROOT/build}/bin
-MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 WINDOW=60
+MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 ADD=2 WINDOW=60
 while (($#)); do
   case $1 in
     --minutes) MINUTES=$2; shift 2 ;;
@@ -27,6 +27,7 @@ while (($#)); do
     --query-concurrency) QUERY_C=$2; shift 2 ;;
     --render-clients) RENDER_CLIENTS=$2; shift 2 ;;
     --index-every) INDEX_EVERY=$2; shift 2 ;;
+    --add) ADD=$2; shift 2 ;;
     --window) WINDOW=$2; shift 2 ;;
     -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "soak: unknown argument '$1' (--help)" >&2; exit 2 ;;
@@ -117,11 +118,12 @@ for c in $(seq "$RENDER_CLIENTS"); do
   PIDS+=($!)
 done
 
-# The indexer: two more samples every INDEX_EVERY seconds until the catalogue is stored.
+# The indexer: ADD more samples every INDEX_EVERY seconds until the catalogue is stored.
 while (( $(date +%s) < END )); do
-  sleep "$INDEX_EVERY"
-  if (( INDEXED < TOTAL && $(date +%s) < END )); then
-    INDEXED=$(( INDEXED + 2 > TOTAL ? TOTAL : INDEXED + 2 ))
+  left=$(( END - $(date +%s) ))
+  sleep $(( INDEX_EVERY < left ? INDEX_EVERY : left ))
+  if (( ADD > 0 && INDEXED < TOTAL && $(date +%s) < END )); then
+    INDEXED=$(( INDEXED + ADD > TOTAL ? TOTAL : INDEXED + ADD ))
     rc=0
     index_first $INDEXED || rc=$?
     echo "$(now_ms) $INDEXED $rc" >> "$OUT/index.txt"
@@ -185,9 +187,11 @@ for w in range(max(1, int(end / window_s + 0.5))):
         "render_client_p50_ms": pct([x[3] for x in r], 0.5),
         "query_searches": sum(x.get("searches", 0) for x in q),
         "query_errors": sum(x["errors"] if x["errors"] >= 0 else 1 for x in q),
-        # per round p50/p99 of textile-query-load; the window reports their median and worst
+        # per round p50/p99 of textile-query-load (2000 searches); the window reports their median,
+        # and the worst round's p99
         "query_p50_ms": pct([x["p50_ms"] for x in q if "p50_ms" in x], 0.5),
-        "query_p99_ms": max([x["p99_ms"] for x in q if "p99_ms" in x], default=float("nan")),
+        "query_p99_ms": pct([x["p99_ms"] for x in q if "p99_ms" in x], 0.5),
+        "query_worst_p99_ms": max([x["p99_ms"] for x in q if "p99_ms" in x], default=float("nan")),
         "query_rss_mb": m[-1][1] / 1024 if m else float("nan"),
         "render_rss_mb": m[-1][2] / 1024 if m else float("nan"),
     })
@@ -231,7 +235,7 @@ set y2label "RSS MB"
 set y2tics
 set key top left
 plot "$OUT/soak.dat" using 1:2 with linespoints title "render p99 (server time)", \
-     "$OUT/soak.dat" using 1:3 with linespoints title "query p99 (worst round)", \
+     "$OUT/soak.dat" using 1:3 with linespoints title "query p99 (median round)", \
      "$OUT/soak.dat" using 1:4 axes x1y2 with lines dashtype 2 title "query server RSS", \
      "$OUT/soak.dat" using 1:5 axes x1y2 with lines dashtype 3 title "render server RSS"
 EOF
