@@ -1,6 +1,7 @@
 #pragma once
 
 #include <chrono>
+#include <future>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -38,6 +39,22 @@ inline grpc::Status Call(v1::QueryService::Stub& stub, const v1::SearchRequest& 
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::milliseconds(int64_t(deadline_s * 1000)));
   return stub.Search(&context, request, response);
+}
+
+// n brute-force fused searches for `id` over every table (slow enough to keep a worker busy),
+// all started at once on their own threads; their statuses.
+inline std::vector<std::future<grpc::Status>> StartBruteForceSearches(v1::QueryService::Stub& stub,
+                                                                      const std::string& id, int n) {
+  std::vector<std::future<grpc::Status>> calls;
+  for (int i = 0; i < n; ++i)
+    calls.push_back(std::async(std::launch::async, [&stub, id] {
+      v1::SearchRequest request;
+      request.set_sample_id(id);
+      request.set_mode(v1::BRUTE_FORCE);
+      v1::SearchResponse response;
+      return Call(stub, request, &response);
+    }));
+  return calls;
 }
 
 // Same matches: ids, classes, distances and rotations bit for bit, per-method distances too.

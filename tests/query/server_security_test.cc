@@ -2,7 +2,6 @@
 // server's binary on loopback port 0 with certificates the test makes (openssl); refused calls
 // never reach the service (its own search counter, read with Stats, stays where it was).
 #include <fstream>
-#include <future>
 
 #include <gtest/gtest.h>
 
@@ -154,15 +153,7 @@ TEST_F(QueryServerSecurity, TheServerCapsASearchWithoutADeadline) {
 TEST_F(QueryServerSecurity, ABoundedQueueRefusesTheOverflow) {
   ServerProcess server(Argv({"--max-queue", "1"}));
   auto stub = testing::Stub(server.address());
-  std::vector<std::future<grpc::Status>> calls;
-  for (int i = 0; i < 32; ++i)
-    calls.push_back(std::async(std::launch::async, [&] {
-      v1::SearchRequest request;
-      request.set_sample_id("t000_r0");
-      request.set_mode(v1::BRUTE_FORCE);
-      v1::SearchResponse response;
-      return testing::Call(*stub, request, &response);
-    }));
+  auto calls = testing::StartBruteForceSearches(*stub, "t000_r0", 32);
   int ok = 0, refused = 0;
   for (auto& call : calls) {
     const grpc::Status s = call.get();

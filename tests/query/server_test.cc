@@ -322,15 +322,7 @@ TEST(ServerLifecycle, SigtermDrainsCallsInFlightAndExitsZero) {
                         "--listen", "127.0.0.1:0", "--threads", "1"});
   auto stub = testing::Stub(server.address());
   // Brute-force fused searches over every table keep the one worker busy while SIGTERM lands.
-  std::vector<std::future<grpc::Status>> calls;
-  for (int i = 0; i < 4; ++i)
-    calls.push_back(std::async(std::launch::async, [&] {
-      v1::SearchRequest request;
-      request.set_sample_id("t000_r0");
-      request.set_mode(v1::BRUTE_FORCE);
-      v1::SearchResponse response;
-      return testing::Call(*stub, request, &response);
-    }));
+  auto calls = testing::StartBruteForceSearches(*stub, "t000_r0", 4);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(server.Terminate(), 0) << server.Stderr();
   for (auto& call : calls) EXPECT_TRUE(call.get().ok());
