@@ -32,6 +32,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)  # certificate checks of textile::serving; the tests make certificates with its CLI
 find_package(RocksDB CONFIG REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
+find_package(PNG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)

@@ -12,7 +12,7 @@ PACKAGES=(
   libssl-dev openssl
   librocksdb-dev rocksdb-tools
   libegl-dev libgles-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
-  libglm-dev
+  libglm-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   python3-grpcio python3-protobuf
