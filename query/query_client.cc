@@ -8,7 +8,7 @@
 
 #include "indexer/core/sample_error.h"
 #include "indexer/io/diligent_format.h"
-#include "query/grpc_server.h"
+#include "indexer/serving/host_port.h"
 
 namespace textile::query {
 namespace fs = std::filesystem;
@@ -24,7 +24,7 @@ std::string ReadBytes(const fs::path& path, const std::string& id) {
 
 // "ipv4:1.2.3.4:5" or "ipv6:[::1]:5": the first address HOST resolves to.
 std::string Resolve(const std::string& server) {
-  const auto [host, port] = SplitHostPort(server);
+  const auto [host, port] = serving::SplitHostPort(server);
   std::string name = host;
   if (name.size() > 2 && name.front() == '[' && name.back() == ']') name = name.substr(1, name.size() - 2);
   addrinfo hints{}, *result = nullptr;
@@ -43,12 +43,14 @@ std::string Resolve(const std::string& server) {
 
 }  // namespace
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers, int max_message_bytes) {
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers,
+                                           const serving::ClientSecurityOptions& security,
+                                           int max_message_bytes) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(max_message_bytes);
   args.SetMaxSendMessageSize(max_message_bytes);
   if (servers.find(',') == std::string::npos)
-    return grpc::CreateCustomChannel(servers, grpc::InsecureChannelCredentials(), args);
+    return serving::CreateChannel(servers, security, args);
   // One target naming every address: ipv4:a:1,b:2 (a scheme applies to the whole list).
   std::stringstream in(servers);
   std::string scheme, list;
@@ -63,7 +65,7 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers, int max_m
     list += (list.empty() ? "" : ",") + address.substr(colon + 1);
   }
   args.SetLoadBalancingPolicyName("round_robin");
-  return grpc::CreateCustomChannel(scheme + ":" + list, grpc::InsecureChannelCredentials(), args);
+  return serving::CreateChannel(scheme + ":" + list, security, args);
 }
 
 void SetQueryFromPath(const fs::path& path, const std::string& id, v1::SearchRequest* request) {

@@ -7,13 +7,16 @@
 #include <grpcpp/grpcpp.h>
 #include <nlohmann/json.hpp>
 
+#include "indexer/serving/channel_credentials.h"
 #include "proto/textile/v1/query.pb.h"
 
 namespace textile::query {
 
 // A channel to one server or, for "HOST:PORT,HOST:PORT,...", to all of them with gRPC's own
 // round_robin load balancing (names resolved here, so every address is a subchannel).
+// `security`: TLS, client certificate and token (README, "Who may call").
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers,
+                                           const serving::ClientSecurityOptions& security = {},
                                            int max_message_bytes = 64 << 20);
 
 // The query part of a SearchRequest for a catalogue entry on disk: a plain image file (its

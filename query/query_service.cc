@@ -3,6 +3,7 @@
 #include <exception>
 
 #include "indexer/features/method_registry.h"
+#include "indexer/serving/call_deadline.h"
 #include "indexer/store/feature_store.h"
 #include "query/serving_catalogue.h"
 
@@ -50,11 +51,8 @@ grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* cont
                                                const v1::SearchRequest* request,
                                                v1::SearchResponse* response) {
   auto stop = std::make_shared<StopToken>();
-  const auto deadline = context->deadline();
-  if (deadline != std::chrono::system_clock::time_point::max())
-    stop->SetDeadline(std::chrono::steady_clock::now() +
-                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                          deadline - std::chrono::system_clock::now()));
+  const auto deadline = serving::CallDeadline(*context, options_.max_call_s);
+  if (deadline != std::chrono::steady_clock::time_point::max()) stop->SetDeadline(deadline);
   auto* reactor = new SearchReactor(stop);
   ++searches_;
   auto finish = [this, reactor](const grpc::Status& status) {

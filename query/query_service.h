@@ -17,6 +17,7 @@ struct ServiceOptions {
   size_t max_queue = 256;   // waiting searches beyond which Search answers RESOURCE_EXHAUSTED
   std::filesystem::path scratch_dir = std::filesystem::temp_directory_path();
   photometric::ReconstructOptions reconstruct;  // for uploaded captures
+  double max_call_s = 0;    // a search stops this long after it arrived, whatever the client's deadline (0: none)
 };
 
 // textile.v1.QueryService on gRPC's callback API: Search plans the request and runs it on a

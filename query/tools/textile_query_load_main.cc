@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--deadline", deadline_s, "seconds per search")->capture_default_str();
   app.add_flag("--json", json, "print the figures as one JSON object");
+  serving::ClientSecurityOptions security;
+  serving::AddClientSecurityFlags(app, &security);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<std::string> ids;
@@ -67,7 +69,13 @@ int main(int argc, char** argv) {
     std::cerr << "textile-query-load: no ids (--manifest or --ids)\n";
     return 2;
   }
-  auto channel = query::MakeChannel(server);
+  std::shared_ptr<grpc::Channel> channel;
+  try {
+    channel = query::MakeChannel(server, security);
+  } catch (const std::exception& e) {
+    std::cerr << "textile-query-load: " << e.what() << "\n";
+    return 2;
+  }
   auto stats_stub = v1::QueryService::NewStub(channel);
   const int64_t rss_start = ResidentBytes(*stats_stub);
   if (rss_start < 0) {

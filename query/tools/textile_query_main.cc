@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"exact", "approx", "brute"}));
   app.add_option("--deadline-ms", deadline_ms, "per-query deadline (0: none)");
+  serving::ClientSecurityOptions security;
+  serving::AddClientSecurityFlags(app, &security);
   CLI11_PARSE(app, argc, argv);
   if (id.empty() && image.empty() && sample.empty() && list.empty()) {
     std::cerr << "textile-query: one of --id, --image, --sample, --list is required\n";
@@ -116,7 +118,7 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<v1::QueryService::Stub> stub;
   try {
-    stub = v1::QueryService::NewStub(query::MakeChannel(server));
+    stub = v1::QueryService::NewStub(query::MakeChannel(server, security));
   } catch (const std::exception& e) {
     std::cerr << "textile-query: " << e.what() << "\n";
     return 2;

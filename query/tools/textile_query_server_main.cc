@@ -9,7 +9,7 @@
 #include <fftw3.h>
 
 #include "indexer/tools/reconstruct_flags.h"
-#include "query/grpc_server.h"
+#include "indexer/serving/grpc_server.h"
 #include "query/local_engine.h"
 #include "query/mpi_engine.h"
 #include "query/query_service.h"
@@ -36,7 +36,7 @@ std::vector<textile::query::TableKey> ParseTables(const std::string& list) {
 int main(int argc, char** argv) {
   using namespace textile;
   // Before any thread exists, so the signal waiter alone receives SIGTERM.
-  query::BlockTerminationSignals();
+  serving::BlockTerminationSignals();
 
   CLI::App app{
       "textile-query-server: exact offset-invariant similarity search over a feature store, "
@@ -44,7 +44,10 @@ int main(int argc, char** argv) {
       "'listening on HOST:PORT' once it serves; SIGTERM drains the calls in flight and exits 0. "
       "Under mpirun every rank holds the samples whose id hashes to it and rank 0 serves."};
   std::string db, tables, secondary_dir;
-  query::ServeOptions serve;
+  serving::ServeOptions serve;
+  serve.name = "textile-query-server";
+  serve.listen = "127.0.0.1:50051";
+  serve.max_request_bytes = 64 << 20;  // uploaded captures
   query::ServiceOptions service;
   service.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   double catch_up_s = 2;
@@ -52,8 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--db", db, "feature store directory (written by textile-index)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  app.add_option("--listen", serve.listen, "HOST:PORT to serve on (port 0: a free port)")
-      ->capture_default_str();
+  // --listen, --max-request-bytes, --max-call-seconds, --drain-seconds, who may call (README).
+  serving::AddServeFlags(app, &serve);
   app.add_option("--tables", tables,
                  "comma-separated METHOD/DATA[~TRANSFORM] tables to load (default: every table in "
                  "the store and the transformed tables of the default fused rankings)");
@@ -66,8 +69,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--secondary-dir", secondary_dir,
                  "directory for the RocksDB secondary instance's own files (default: a temp dir)");
-  app.add_option("--max-request-bytes", serve.max_message_bytes, "largest request accepted")
-      ->capture_default_str();
   app.add_option("--max-k", service.limits.max_k, "largest k a search may ask for")
       ->capture_default_str();
   app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
@@ -75,14 +76,19 @@ int main(int argc, char** argv) {
   app.add_option("--projection-dims", index.projection_dims,
                  "dimensions of the contractive projection checked first")
       ->capture_default_str();
-  app.add_option("--drain-seconds", serve.drain_s, "time the calls in flight get after SIGTERM")
-      ->capture_default_str();
   // Uploaded captures are reconstructed with textile-index's flags and defaults.
   tools::AddReconstructFlags(app, &service.reconstruct);
   app.add_option("--scratch-dir", service.scratch_dir,
                  "where uploads are written while they are featurised")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  service.max_call_s = serve.max_call_s;
+  try {
+    serving::CheckServeOptions(serve);  // before loading the catalogue, which can take long
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "textile-query-server: " << e.what() << "\n";
+    return 2;
+  }
 
   // Deterministic FFT plans, as textile-index uses: an uploaded image gives the vectors that
   // indexing the same file stores.
@@ -133,7 +139,7 @@ int main(int argc, char** argv) {
       {
         query::QueryService query_service(*engine, service);
         serve.health_services = {"textile.v1.QueryService"};
-        rc = query::ServeUntilSignal({&query_service}, serve);
+        rc = serving::ServeUntilSignal({&query_service}, serve);
       }  // the service's queued searches finish here, then the engine stops (and the ranks)
       engine->Stop();
     }

@@ -15,3 +15,6 @@ textile_add_test(NAME render_egl_context_test SRCS egl_context_test.cc DEPS text
 textile_add_test(NAME render_textile_render_bench_test SRCS textile_render_bench_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(render_textile_render_bench_test textile-render-bench)
+textile_add_test(NAME render_server_security_test SRCS render_server_security_test.cc
+  DEPS textile::render textile::serving textile::testing_render)
+add_dependencies(render_server_security_test textile-render-server)
