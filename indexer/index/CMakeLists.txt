@@ -4,4 +4,4 @@ textile_add_library(NAME index
        index_job.cc
   DEPS textile::store textile::io textile::photometric textile::features textile::core
        MPI::MPI_CXX
-  PRIVATE_DEPS nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json spdlog::spdlog PkgConfig::XXHASH)

@@ -1,62 +1,29 @@
 #include "indexer/index/content_hash.h"
 
 #include <cstdio>
-#include <fstream>
-#include <vector>
+#include <memory>
+#include <stdexcept>
 
-#include "indexer/io/diligent_format.h"
-#include "indexer/core/sample_error.h"
+#include <xxhash.h>
 
 namespace textile::index {
-namespace fs = std::filesystem;
 
-void Fnv1a64::Update(const void* data, size_t size) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  uint64_t h = state_;
-  for (size_t i = 0; i < size; ++i) {
-    h ^= bytes[i];
-    h *= 0x100000001b3ull;
+std::string SampleContentHash(const io::SampleFiles& files, std::string_view options_fingerprint) {
+  const std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
+                                                                               XXH3_freeState);
+  if (!state || XXH3_64bits_reset(state.get()) != XXH_OK)
+    throw std::runtime_error("XXH3: cannot allocate a hash state");
+  for (const io::SampleFile& file : files.files) {
+    const uint64_t size = file.bytes.size();
+    XXH3_64bits_update(state.get(), file.name.data(), file.name.size());
+    XXH3_64bits_update(state.get(), &size, sizeof(size));
+    XXH3_64bits_update(state.get(), file.bytes.data(), file.bytes.size());
   }
-  state_ = h;
-}
-
-std::string Fnv1a64::hex() const {
-  char buffer[17];
-  std::snprintf(buffer, sizeof(buffer), "%016llx", static_cast<unsigned long long>(state_));
-  return buffer;
-}
-
-namespace {
-
-void HashFile(const fs::path& file, const std::string& id, Fnv1a64* hash) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SampleError(id, "cannot read " + file.filename().string());
-  const std::string name = file.filename().string();
-  const uint64_t size = fs::file_size(file);
-  hash->Update(name);
-  hash->Update(&size, sizeof(size));
-  std::vector<char> buffer(1 << 16);
-  while (in) {
-    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    hash->Update(buffer.data(), static_cast<size_t>(in.gcount()));
-  }
-}
-
-}  // namespace
-
-std::string SampleContentHash(const fs::path& path, const std::string& id,
-                              std::string_view options_fingerprint) {
-  std::error_code ec;
-  const auto status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) throw SampleError(id, "missing sample path " + path.string());
-  Fnv1a64 hash;
-  if (fs::is_directory(status)) {
-    for (const auto& file : io::SampleInputFiles(path, id)) HashFile(file, id, &hash);
-  } else {
-    HashFile(path, id, &hash);
-  }
-  hash.Update(options_fingerprint);
-  return "fnv1a64:" + hash.hex();
+  XXH3_64bits_update(state.get(), options_fingerprint.data(), options_fingerprint.size());
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx",
+                static_cast<unsigned long long>(XXH3_64bits_digest(state.get())));
+  return std::string("xxh3:") + hex;
 }
 
 }  // namespace textile::index

@@ -1,5 +1,7 @@
 #include "indexer/index/index_job.h"
-#include "indexer/core/timing.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <ctime>
@@ -7,20 +9,20 @@
 #include <iostream>
 #include <set>
 #include <sstream>
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "indexer/core/progress_reporter.h"
 #include "indexer/core/sample_error.h"
+#include "indexer/core/timing.h"
 #include "indexer/io/catalogue.h"
 #include "indexer/photometric/distributed_reconstruct.h"
 #include "indexer/photometric/reconstruct_error.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
+#include "indexer/store/sst_batch.h"
 
 namespace textile::index {
 namespace fs = std::filesystem;
@@ -50,48 +52,147 @@ bool AllOk(bool ok, MPI_Comm comm) {
 }
 
 json StagesJson(const StageTimes& t, int64_t samples) {
-  auto stage = [&](double ms) {
-    return json{{"total_ms", ms}, {"per_sample_ms", samples > 0 ? ms / samples : 0.0}};
-  };
-  return json{{"hash", stage(t.hash_ms)},         {"read", stage(t.read_ms)},
-              {"solve", stage(t.solve_ms)},       {"integrate", stage(t.integrate_ms)},
-              {"features", stage(t.features_ms)}, {"store", stage(t.store_ms)}};
+  json out = json::object();
+  const double n = samples > 0 ? static_cast<double>(samples) : 1.0;
+  for (int i = 0; i < kNumStages; ++i)
+    out[std::string(kStageNames[i])] = {{"total_ms", t.wall_ms[i]},
+                                        {"per_sample_ms", samples > 0 ? t.wall_ms[i] / n : 0.0},
+                                        {"cpu_total_ms", t.cpu_ms[i]},
+                                        {"cpu_per_sample_ms", samples > 0 ? t.cpu_ms[i] / n : 0.0}};
+  return out;
 }
 
 // Rank 0's side of the job: the store and all bookkeeping.
 class Writer {
  public:
   Writer(store::FeatureStore* store, const io::Catalogue* catalogue, const JobOptions* options,
-         const std::string& job_id)
+         const std::string& job_id, std::set<std::string> errored, json job)
       : store_(store), catalogue_(catalogue), options_(options), job_id_(job_id),
+        errored_(std::move(errored)), job_(std::move(job)),
         progress_("textile-index", static_cast<int64_t>(catalogue->entries.size()), stderr,
                   std::chrono::milliseconds(static_cast<int>(options->progress_interval_s * 1000))) {}
 
   void Fail(const io::CatalogueEntry& entry, const std::string& stage, const std::string& cause) {
     store_->PutError({store::SampleErrorKey(entry.id), entry.id, stage, cause, UnixMs(), job_id_});
+    errored_.insert(entry.id);
     failures_.push_back({{"id", entry.id}, {"line", entry.line}, {"stage", stage}, {"cause", cause}});
     spdlog::warn("sample '{}' failed at {}: {}", entry.id, stage, cause);
   }
 
+  // The batch path (and the collective pass): one WriteBatch per sample.
   void Commit(const io::CatalogueEntry& entry, store::SampleRecords records, StageTimes* times) {
-    const auto start = SteadyClock::now();
+    StageClock clock;
     store_->Commit(std::move(records));
-    const double ms = MsSince(start);
-    times->store_ms += ms;
-    commit_ms_ += ms;
+    times->Add(Stage::kStore, clock);
+    commit_ms_ += clock.wall_ms();
+    errored_.erase(entry.id);
     ++indexed_;
   }
 
-  void OnResult(const std::string& bytes) {
-    WorkResult r = WorkResult::Parse(bytes);
-    const io::CatalogueEntry& entry = catalogue_->entries.at(r.index);
+  // One work message: ingest its SST batches (each atomically), then account for its results.
+  void OnMessage(const std::string& bytes) {
+    WorkMessage m = WorkMessage::Parse(bytes);
+    std::set<std::string> ingested;
+    std::map<std::string, std::string> refused;  // id -> why its batch was not ingested
+    for (const store::SstBatch& batch : m.batches) {
+      StageClock clock;
+      std::vector<std::string> clear;
+      for (const auto& id : batch.sample_ids)
+        if (errored_.count(id)) clear.push_back(id);
+      try {
+        store_->Ingest(batch, clear);
+        for (const auto& id : clear) errored_.erase(id);
+        ingested.insert(batch.sample_ids.begin(), batch.sample_ids.end());
+        ++ingests_;
+        ingested_bytes_ += batch.bytes;
+      } catch (const std::exception& e) {
+        for (const auto& id : batch.sample_ids) refused[id] = e.what();
+      }
+      ingest_times_.Add(Stage::kStore, clock);
+      commit_ms_ += clock.wall_ms();
+    }
+    for (WorkResult& r : m.results) OnResult(r, ingested, refused);
+  }
+
+  // A deferred sample after the collective pass; its times include the hash and first read.
+  void Finish(const WorkResult& deferred, bool failed) {
+    times_ += deferred.times;
+    progress_.Add(failed, false);
+  }
+
+  // Progress on stderr and, at most once per interval, in the job's record, so that a killed
+  // job's record says how far it got.
+  void Tick() {
+    progress_.MaybePrint();
+    const auto now = SteadyClock::now();
+    if (now - last_job_update_ < std::chrono::seconds(1)) return;
+    last_job_update_ = now;
+    job_["indexed"] = indexed_;
+    job_["skipped"] = skipped_;
+    job_["failed"] = failed();
+    job_["updated_unix_ms"] = UnixMs();
+    store_->PutJob(job_id_, job_.dump());
+  }
+
+  ProgressReporter& progress() { return progress_; }
+  std::vector<WorkResult>& deferred() { return deferred_; }
+  json& job() { return job_; }
+
+  json Summary(const io::Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
+    const int64_t failed = static_cast<int64_t>(failures_.size());
+    json issues = json::array();
+    for (const auto& issue : catalogue.issues)
+      issues.push_back({{"line", issue.line}, {"id", issue.sample}, {"cause", issue.cause}});
+    StageTimes stages = times_;
+    stages += ingest_times_;
+    return json{
+        {"job", job_id_},
+        {"ranks", ranks},
+        {"manifest", catalogue.manifest.string()},
+        {"db", options_->db.string()},
+        {"catalogue_entries", catalogue.entries.size()},
+        {"indexed", indexed_},
+        {"skipped", skipped_},
+        {"failed", failed},
+        {"manifest_errors", issues.size()},
+        {"pruned", pruned},
+        {"deferred_to_mpi_fft", deferred_.size()},
+        {"wall_s", wall_s},
+        {"indexed_per_s", wall_s > 0 ? indexed_ / wall_s : 0.0},
+        {"processed_per_s", wall_s > 0 ? (indexed_ + failed) / wall_s : 0.0},
+        {"commit_ms_per_sample", indexed_ > 0 ? commit_ms_ / indexed_ : 0.0},
+        {"sst_batches", ingests_},
+        {"ingest_ms_per_batch", ingests_ > 0 ? ingest_times_.wall(Stage::kStore) / ingests_ : 0.0},
+        {"sst_bytes", ingested_bytes_},
+        {"stages", StagesJson(stages, indexed_ + failed)},
+        {"failures", failures_},
+        {"manifest_issues", issues},
+    };
+  }
+
+  int64_t failed() const { return static_cast<int64_t>(failures_.size()); }
+
+ private:
+  void OnResult(WorkResult& r, const std::set<std::string>& ingested,
+                const std::map<std::string, std::string>& refused) {
+    if (r.index < 0 || r.index >= static_cast<int64_t>(catalogue_->entries.size()))
+      throw std::runtime_error("work message names catalogue entry " + std::to_string(r.index));
+    const io::CatalogueEntry& entry = catalogue_->entries[r.index];
     bool failed = false, skipped = false;
     switch (r.status) {
       case WorkStatus::kIndexed:
-        try {
-          Commit(entry, store::SampleRecords::Parse(r.records), &r.times);
-        } catch (const std::exception& e) {
-          Fail(entry, "store", e.what());
+        if (!r.records.empty()) {
+          try {
+            Commit(entry, store::SampleRecords::Parse(r.records), &r.times);
+          } catch (const std::exception& e) {
+            Fail(entry, "store", e.what());
+            failed = true;
+          }
+        } else if (ingested.count(entry.id)) {
+          ++indexed_;
+        } else {
+          auto it = refused.find(entry.id);
+          Fail(entry, "store", it != refused.end() ? it->second : "records missing from the message");
           failed = true;
         }
         break;
@@ -111,58 +212,52 @@ class Writer {
     progress_.Add(failed, skipped);
   }
 
-  // A deferred sample after the collective pass; its times include the hash and first read.
-  void Finish(const WorkResult& deferred, bool failed) {
-    times_ += deferred.times;
-    progress_.Add(failed, false);
-  }
-
-  ProgressReporter& progress() { return progress_; }
-  std::vector<WorkResult>& deferred() { return deferred_; }
-
-  json Summary(const io::Catalogue& catalogue, int ranks, int64_t pruned, double wall_s) const {
-    const int64_t failed = static_cast<int64_t>(failures_.size());
-    json issues = json::array();
-    for (const auto& issue : catalogue.issues)
-      issues.push_back({{"line", issue.line}, {"id", issue.sample}, {"cause", issue.cause}});
-    return json{
-        {"job", job_id_},
-        {"ranks", ranks},
-        {"manifest", catalogue.manifest.string()},
-        {"db", options_->db.string()},
-        {"catalogue_entries", catalogue.entries.size()},
-        {"indexed", indexed_},
-        {"skipped", skipped_},
-        {"failed", failed},
-        {"manifest_errors", issues.size()},
-        {"pruned", pruned},
-        {"deferred_to_mpi_fft", deferred_.size()},
-        {"wall_s", wall_s},
-        {"indexed_per_s", wall_s > 0 ? indexed_ / wall_s : 0.0},
-        {"processed_per_s", wall_s > 0 ? (indexed_ + failed) / wall_s : 0.0},
-        {"commit_ms_per_sample", indexed_ > 0 ? commit_ms_ / indexed_ : 0.0},
-        {"stages", StagesJson(times_, indexed_ + failed)},
-        {"failures", failures_},
-        {"manifest_issues", issues},
-    };
-  }
-
-  int64_t failed() const { return static_cast<int64_t>(failures_.size()); }
-
- private:
   store::FeatureStore* store_;
   const io::Catalogue* catalogue_;
   const JobOptions* options_;
   std::string job_id_;
+  std::set<std::string> errored_;  // ids with a record in the errors column family
+  json job_;
   ProgressReporter progress_;
-  StageTimes times_;
+  StageTimes times_, ingest_times_;
   double commit_ms_ = 0;
-  int64_t indexed_ = 0, skipped_ = 0;
+  int64_t indexed_ = 0, skipped_ = 0, ingests_ = 0;
+  uint64_t ingested_bytes_ = 0;
   std::vector<WorkResult> deferred_;
   json failures_ = json::array();
+  SteadyClock::time_point last_job_update_ = SteadyClock::now();
+};
+
+// One rank's SST batches: the records of the samples it indexes, written under the store's
+// staging directory (a shared file system on a cluster) a batch at a time.
+class BatchWriter {
+ public:
+  BatchWriter(const JobOptions& options, const std::string& job_id, int rank)
+      : writer_(store::StagingDir(options.db), job_id + "-r" + std::to_string(rank)),
+        batch_bytes_(options.batch_bytes) {}
+
+  void Add(store::SampleRecords records, bool replaces, std::vector<store::SstBatch>* out) {
+    writer_.Add(std::move(records), replaces);
+    if (writer_.bytes() >= batch_bytes_) out->push_back(writer_.Finish());
+  }
+  void Finish(std::vector<store::SstBatch>* out) {
+    if (writer_.samples() > 0) out->push_back(writer_.Finish());
+  }
+
+ private:
+  store::SstBatchWriter writer_;
+  uint64_t batch_bytes_;
 };
 
 }  // namespace
+
+WritePath ChooseWritePath(const std::string& asked, int ranks, int64_t entries) {
+  if (asked == "batch") return WritePath::kBatch;
+  if (asked == "sst") return WritePath::kSst;
+  if (asked != "auto") throw std::invalid_argument("unknown write path '" + asked + "'");
+  // README, "Work distribution and writes": measured crossover.
+  return ranks >= 2 || entries >= 64 ? WritePath::kSst : WritePath::kBatch;
+}
 
 int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   int rank = 0, size = 1;
@@ -182,6 +277,9 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     if (rank == 0) spdlog::error("{}", fatal.empty() ? "a rank could not read the manifest" : fatal);
     return kExitFatal;
   }
+  const WritePath write_path =
+      ChooseWritePath(options.write_path, size, static_cast<int64_t>(catalogue.entries.size()));
+  const bool sst = write_path == WritePath::kSst;
 
   std::unique_ptr<store::FeatureStore> store;
   if (rank == 0) {
@@ -189,6 +287,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       store::StoreOptions store_options;
       store_options.sync = options.sync;
       store = store::FeatureStore::Open(options.db, store_options);
+      // What a killed job left to ingest: never ingested, so never counted as done.
+      std::error_code ec;
+      fs::remove_all(store::StagingDir(options.db), ec);
+      if (ec) throw std::runtime_error("cannot clear " + store::StagingDir(options.db).string() +
+                                       ": " + ec.message());
     } catch (const std::exception& e) {
       fatal = e.what();
     }
@@ -197,6 +300,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     if (rank == 0) spdlog::error("{}", fatal);
     return kExitFatal;
   }
+  if (rank == 0 && store->upgraded_from())
+    spdlog::warn("store {} had schema version {} (content hashes of another kind): upgraded to "
+                 "version {}; every sample is re-indexed",
+                 options.db.string(), store->upgraded_from(), store::kSchemaVersion);
 
   std::string job_id = rank == 0 ? MakeJobId() : "";
   BcastString(&job_id, comm);
@@ -205,6 +312,8 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
 
   int64_t pruned = 0;
   std::string known_text;
+  std::set<std::string> errored;
+  json job;
   if (rank == 0) {
     if (auto last = store->GetJob("last")) {
       if (auto previous = store->GetJob(*last)) {
@@ -216,9 +325,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
         }
       }
     }
-    json job{{"state", "running"}, {"started_unix_ms", UnixMs()}, {"ranks", size},
-             {"manifest", catalogue.manifest.string()}, {"entries", catalogue.entries.size()},
-             {"options", OptionsFingerprint(index_options)}, {"force", index_options.force}};
+    job = json{{"state", "running"}, {"started_unix_ms", UnixMs()}, {"ranks", size},
+               {"manifest", catalogue.manifest.string()}, {"entries", catalogue.entries.size()},
+               {"options", OptionsFingerprint(index_options)}, {"force", index_options.force},
+               {"write_path", sst ? "sst" : "batch"}};
     store->PutJob(job_id, job.dump());
     store->PutJob("last", job_id);
 
@@ -243,9 +353,15 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
           store->DeleteErrorsWithPrefix(error.key);
       if (pruned) spdlog::info("pruned {} samples no longer in the catalogue", pruned);
     }
+    // An upgraded store's hashes are of another kind: its samples are known (their old
+    // records get replaced) but none matches.
     std::ostringstream known;
-    for (const auto& [id, hash] : store->SampleHashes()) known << id << '\t' << hash << '\n';
+    for (const auto& [id, hash] : store->SampleHashes())
+      known << id << '\t' << (store->upgraded_from() ? "" : hash) << '\n';
     known_text = known.str();
+    for (const auto& error : store->ListErrors())
+      if (!error.sample.empty() && error.key == store::SampleErrorKey(error.sample))
+        errored.insert(error.sample);
   }
   BcastString(&known_text, comm);
   std::map<std::string, std::string> known;
@@ -258,24 +374,71 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     }
   }
 
-  // Dynamic phase: one sample per rank at a time.
+  // Dynamic phase: chunks of the catalogue to whichever rank asks (work_queue.h).
   WorkQueueOptions queue;
   queue.prefetch = options.prefetch;
   queue.coordinator_works = options.coordinator_works == "yes" ||
                             (options.coordinator_works == "auto" && size <= 4) || size == 1;
-  auto process = [&](int64_t index) {
-    WorkResult r = IndexSample(catalogue.entries[index], index, index_options, known);
-    r.rank = rank;
-    return r.Serialize();
+  queue.max_chunk = sst ? std::max<int64_t>(1, options.chunk) : 1;
+  std::unique_ptr<BatchWriter> batches;  // used by the one thread of this rank that indexes
+  auto process = [&](int64_t begin, int64_t end) {
+    WorkMessage message;
+    std::string sst_error;
+    for (int64_t index = begin; index < end; ++index) {
+      const io::CatalogueEntry& entry = catalogue.entries[index];
+      store::SampleRecords records;
+      WorkResult r = IndexSample(entry, index, index_options, known, &records);
+      r.rank = rank;
+      if (r.status == WorkStatus::kIndexed) {
+        StageClock clock;
+        if (!sst) {
+          r.records = records.Serialize();
+        } else if (sst_error.empty()) {
+          try {
+            if (!batches) batches = std::make_unique<BatchWriter>(options, job_id, rank);
+            batches->Add(std::move(records), known.count(entry.id) > 0, &message.batches);
+          } catch (const std::exception& e) {
+            sst_error = e.what();
+            batches.reset();
+          }
+        }
+        r.times.Add(Stage::kStore, clock);
+      }
+      message.results.push_back(std::move(r));
+    }
+    if (sst) {
+      StageClock clock;
+      try {
+        if (batches) batches->Finish(&message.batches);
+      } catch (const std::exception& e) {
+        sst_error = e.what();
+        batches.reset();
+      }
+      if (!message.results.empty()) message.results.back().times.Add(Stage::kStore, clock);
+      // Samples whose batch could not be written fail at the store stage; the rest stand.
+      std::set<std::string> written;
+      for (const auto& batch : message.batches)
+        written.insert(batch.sample_ids.begin(), batch.sample_ids.end());
+      for (WorkResult& r : message.results)
+        if (r.status == WorkStatus::kIndexed && !written.count(catalogue.entries[r.index].id)) {
+          r.status = WorkStatus::kFailed;
+          r.stage = "store";
+          r.cause = "SST batch not written: " + sst_error;
+        }
+    }
+    return message.Serialize();
   };
   std::unique_ptr<Writer> writer;
   if (rank == 0) {
-    writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id);
-    spdlog::info("job {}: {} samples on {} ranks (rank 0 {})", job_id, catalogue.entries.size(),
-                 size, queue.coordinator_works ? "coordinates and indexes" : "coordinates");
+    writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id, std::move(errored),
+                                      job);
+    spdlog::info("job {}: {} samples on {} ranks (rank 0 {}), {} write path", job_id,
+                 catalogue.entries.size(), size,
+                 queue.coordinator_works ? "coordinates and indexes" : "coordinates",
+                 sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
     RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
-                   [&](std::string bytes) { writer->OnResult(bytes); },
-                   [&] { writer->progress().MaybePrint(); });
+                   [&](std::string bytes) { writer->OnMessage(bytes); },
+                   [&] { writer->Tick(); });
   } else {
     RunWorker(comm, queue, process);
   }
@@ -296,12 +459,13 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     try {
       photometric::ReconstructReport report;
       PhotometricSample sample;
-      const auto start = SteadyClock::now();
+      const StageClock clock;
       Surface surface = photometric::DistributedReconstruct(
           entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
       if (rank == 0) {
-        r.times.solve_ms += report.solve_ms;
-        r.times.integrate_ms += std::max(0.0, MsSince(start) - report.solve_ms);
+        r.times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
+        r.times.Add(Stage::kIntegrate, std::max(0.0, clock.wall_ms() - report.solve_ms),
+                    std::max(0.0, clock.cpu_ms() - report.solve_cpu_ms));
         stage = "features";
         auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
                                     index_options, &r.times);
@@ -319,7 +483,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     }
     if (rank == 0) {
       writer->Finish(r, failed);
-      writer->progress().MaybePrint();
+      writer->Tick();
     }
   }
 
@@ -337,13 +501,18 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     store->Flush();
     const double wall_s = MsSince(job_start) / 1000.0;
     json summary = writer->Summary(catalogue, size, pruned, wall_s);
+    summary["write_path"] = sst ? "sst" : "batch";
+    summary["chunk"] = queue.max_chunk;
     summary["cpu_s"] = total_cpu_s;
+    const int64_t processed = summary["indexed"].get<int64_t>() + writer->failed();
+    summary["cpu_ms_per_sample"] = processed > 0 ? total_cpu_s * 1000 / processed : 0.0;
+    summary["schema_version"] = store->schema_version();
+    summary["upgraded_from_schema"] = store->upgraded_from();
     summary["store_bytes"] = store->DiskBytes();
     summary["store_samples"] = store->SampleHashes().size();
     const bool any_failed = writer->failed() > 0 || !catalogue.issues.empty();
     exit_code = any_failed ? kExitSampleFailures : kExitOk;
-    json job = json::parse(store->GetJob(job_id).value_or("{}"), nullptr, false);
-    if (job.is_discarded()) job = json::object();
+    json& job = writer->job();
     job["state"] = "complete";
     job["finished_unix_ms"] = UnixMs();
     for (const char* key : {"indexed", "skipped", "failed", "pruned", "wall_s"})

@@ -19,6 +19,13 @@ struct JobOptions {
   bool sync = false;
   std::string coordinator_works = "auto";  // auto: rank 0 also indexes when there are <= 4 ranks
   int prefetch = 2;
+  // How records reach the store (README, "Work distribution and writes"): "batch" — each
+  // sample's records travel to rank 0, which commits one WriteBatch per sample; "sst" — every
+  // indexing rank writes its samples into SST files under the store's staging directory and
+  // rank 0 ingests them, a batch at a time; "auto" — ChooseWritePath.
+  std::string write_path = "auto";
+  int64_t chunk = 64;                    // sst: most samples per work message (and per batch)
+  uint64_t batch_bytes = 64ull << 20;    // sst: a rank writes its batch once it holds this much
   double progress_interval_s = 1.0;
   IndexOptions index;
 };
@@ -27,6 +34,10 @@ struct JobOptions {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitSampleFailures = 1;  // the job finished; some samples failed
 inline constexpr int kExitFatal = 2;           // bad arguments, unreadable manifest, store refused
+
+enum class WritePath { kBatch, kSst };
+// "batch" or "sst" as asked; "auto": measured choice for this many ranks and catalogue entries.
+WritePath ChooseWritePath(const std::string& asked, int ranks, int64_t entries);
 
 // The whole batch job, collective over comm: rank 0 coordinates, writes the store, prints
 // progress and the summary; every rank indexes. Returns the exit code (the same on every rank).

@@ -1,21 +1,17 @@
 #include "indexer/index/sample_indexer.h"
-#include "indexer/core/timing.h"
 
-#include <chrono>
+#include <algorithm>
+#include <mutex>
 
-#include "indexer/store/surface_records.h"
 #include "indexer/core/sample_error.h"
+#include "indexer/core/timing.h"
 #include "indexer/index/content_hash.h"
 #include "indexer/index/featurise.h"
-#include "indexer/store/schema.h"
 #include "indexer/io/diligent_format.h"
+#include "indexer/store/schema.h"
+#include "indexer/store/surface_records.h"
 
 namespace textile::index {
-namespace {
-
-
-
-}  // namespace
 
 std::string OptionsFingerprint(const IndexOptions& options) {
   const auto& r = options.reconstruct;
@@ -34,14 +30,16 @@ store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const Photome
                                   const std::string& content_hash, const IndexOptions& options,
                                   StageTimes* times) {
   store::SampleRecords records;
-  auto start = SteadyClock::now();
+  StageClock clock;
   records.features = Featurise(surface);
   for (auto& f : records.features) f.set_sample_id(entry.id);
-  times->features_ms += MsSince(start);
+  times->Add(Stage::kFeatures, clock);
 
-  start = SteadyClock::now();
+  clock.Restart();
   records.maps = store::EncodeSurfaceMaps(surface, options.map_encoding, options.float_maps);
+  times->Add(Stage::kMaps, clock);
 
+  clock.Restart();
   proto::SampleMeta& meta = records.meta;
   meta.set_id(entry.id);
   meta.set_class_name(entry.class_name);
@@ -72,19 +70,59 @@ store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const Photome
   q->set_integration(photometric::ToString(options.reconstruct.integrator));
   meta.set_indexed_unix_ms(UnixMs());
   meta.set_job_id(options.job_id);
-  times->store_ms += MsSince(start);
+  times->Add(Stage::kStore, clock);
   return records;
 }
 
+namespace {
+
+// --skip-compute: the first records this process built, re-labelled for every later sample.
+class RecordTemplate {
+ public:
+  bool Fill(const io::CatalogueEntry& entry, const std::string& content_hash,
+            store::SampleRecords* records) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!ready_) return false;
+    *records = records_;
+    records->meta.set_id(entry.id);
+    records->meta.set_class_name(entry.class_name);
+    records->meta.set_source_path(entry.path.string());
+    records->meta.set_content_hash(content_hash);
+    records->meta.set_indexed_unix_ms(UnixMs());
+    for (auto& f : records->features) f.set_sample_id(entry.id);
+    return true;
+  }
+  void Keep(const store::SampleRecords& records) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!ready_) records_ = records, ready_ = true;
+  }
+
+ private:
+  std::mutex mutex_;
+  bool ready_ = false;
+  store::SampleRecords records_;
+};
+
+RecordTemplate& Template() {
+  static RecordTemplate t;
+  return t;
+}
+
+}  // namespace
+
 WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const IndexOptions& options,
-                       const std::map<std::string, std::string>& known_hashes) {
+                       const std::map<std::string, std::string>& known_hashes,
+                       store::SampleRecords* records) {
   WorkResult result;
   result.index = index;
   std::string stage = "read";
   try {
-    auto start = SteadyClock::now();
-    result.content_hash = SampleContentHash(entry.path, entry.id, OptionsFingerprint(options));
-    result.times.hash_ms = MsSince(start);
+    StageClock clock;
+    const io::SampleFiles files = io::ReadSampleFiles(entry.path, entry.id);
+    result.times.Add(Stage::kRead, clock);
+    clock.Restart();
+    result.content_hash = SampleContentHash(files, OptionsFingerprint(options));
+    result.times.Add(Stage::kHash, clock);
     if (!options.force) {
       auto it = known_hashes.find(entry.id);
       if (it != known_hashes.end() && it->second == result.content_hash) {
@@ -92,9 +130,14 @@ WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const Ind
         return result;
       }
     }
-    start = SteadyClock::now();
-    const PhotometricSample sample = io::ReadPhotometricSample(entry.path, entry.id);
-    result.times.read_ms = MsSince(start);
+    clock.Restart();
+    if (options.skip_compute && Template().Fill(entry, result.content_hash, records)) {
+      result.times.Add(Stage::kStore, clock);
+      result.status = WorkStatus::kIndexed;
+      return result;
+    }
+    const PhotometricSample sample = io::DecodePhotometricSample(files, entry.id);
+    result.times.Add(Stage::kRead, clock);
     result.pixels = static_cast<int64_t>(sample.width()) * sample.height();
     if (options.mpi_fft_threshold > 0 && result.pixels > options.mpi_fft_threshold &&
         !sample.albedo_only) {
@@ -103,18 +146,16 @@ WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const Ind
     }
     stage = "reconstruct";
     photometric::ReconstructReport report;
-    start = SteadyClock::now();
+    clock.Restart();
     const Surface surface = photometric::Reconstruct(sample, options.reconstruct, &report);
-    const double reconstruct_ms = MsSince(start);
-    result.times.solve_ms = report.solve_ms;
-    result.times.integrate_ms = std::max(0.0, reconstruct_ms - report.solve_ms);
+    const double wall_ms = clock.wall_ms(), cpu_ms = clock.cpu_ms();
+    result.times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
+    result.times.Add(Stage::kIntegrate, std::max(0.0, wall_ms - report.solve_ms),
+                     std::max(0.0, cpu_ms - report.solve_cpu_ms));
     stage = "features";
-    store::SampleRecords records = BuildRecords(entry, sample, surface, report,
-                                                result.content_hash, options, &result.times);
-    stage = "store";
-    start = SteadyClock::now();
-    result.records = records.Serialize();
-    result.times.store_ms += MsSince(start);
+    *records = BuildRecords(entry, sample, surface, report, result.content_hash, options,
+                            &result.times);
+    if (options.skip_compute) Template().Keep(*records);
     result.status = WorkStatus::kIndexed;
   } catch (const SampleError& e) {
     result.status = WorkStatus::kFailed;

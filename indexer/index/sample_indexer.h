@@ -23,20 +23,27 @@ struct IndexOptions {
   // Samples with more pixels are reconstructed by all ranks together (FFTW-MPI); 0: never.
   int64_t mpi_fft_threshold = 0;
   bool force = false;  // re-index even when the content hash is already stored
+  // Benchmarking the write path (textile-index-bench's ceiling): each process reconstructs and
+  // featurises the first sample it indexes, and stores every later one as a copy of those
+  // records under its own id and content hash (files still read and hashed; nothing decoded).
+  bool skip_compute = false;
   std::string job_id;
 };
 
 // The options that change what is stored, as text: part of every content hash.
 std::string OptionsFingerprint(const IndexOptions& options);
 
-// Hash, resume check, read, reconstruct, featurise and pack one catalogue entry. Never throws for a
-// bad sample: the result says which stage failed and why. `known_hashes` (id -> stored hash) makes
-// an unchanged sample come back kSkipped; a sample above the MPI threshold comes back kDeferred.
+// Read, hash, resume check, decode, reconstruct, featurise and encode one catalogue entry. Never
+// throws for a bad sample: the result says which stage failed and why. `known_hashes` (id ->
+// stored hash) makes an unchanged sample come back kSkipped; a sample above the MPI threshold comes
+// back kDeferred. When the result is kIndexed, `records` holds the sample's records (the caller
+// ships or writes them: result.records stays empty).
 WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const IndexOptions& options,
-                       const std::map<std::string, std::string>& known_hashes);
+                       const std::map<std::string, std::string>& known_hashes,
+                       store::SampleRecords* records);
 
-// Features, GPU maps and metadata of a reconstructed surface as one sample's records (shared by the
-// serial and the distributed path). Adds features_ms and store_ms to `times`.
+// Features, maps and metadata of a reconstructed surface as one sample's records (shared by the
+// serial and the distributed path). Adds the features, maps and store stages to `times`.
 store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const PhotometricSample& sample,
                                   const Surface& surface,
                                   const photometric::ReconstructReport& report,

@@ -1,5 +1,7 @@
 #include "indexer/index/work_queue.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -10,7 +12,7 @@
 namespace textile::index {
 namespace {
 
-constexpr int kTagAssign = 101;  // rank 0 -> worker: int64 index, or -1: no more work
+constexpr int kTagAssign = 101;  // rank 0 -> worker: int64 [begin, end), or begin -1: no more work
 constexpr int kTagResult = 102;  // worker -> rank 0: result bytes (and a request for more)
 
 void SleepUs(int us) { std::this_thread::sleep_for(std::chrono::microseconds(us)); }
@@ -23,23 +25,30 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
   MPI_Comm_size(comm, &size);
   std::mutex mutex;
   int64_t next = 0;
-  auto take = [&]() -> int64_t {
+  const bool local_works = options.coordinator_works || size == 1;
+  const int64_t workers = std::max(1, size - 1 + (local_works ? 1 : 0));
+  auto take = [&]() -> std::array<int64_t, 2> {
     std::lock_guard<std::mutex> lock(mutex);
-    return next < num_tasks ? next++ : -1;
+    if (next >= num_tasks) return {-1, -1};
+    const int64_t guided = (num_tasks - next + 4 * workers - 1) / (4 * workers);
+    const int64_t chunk = std::clamp<int64_t>(guided, 1, std::max<int64_t>(1, options.max_chunk));
+    const std::array<int64_t, 2> range = {next, std::min(num_tasks, next + chunk)};
+    next = range[1];
+    return range;
   };
 
   std::vector<int> outstanding(size, 0);
   std::vector<bool> stopped(size, false);
   auto assign = [&](int rank) {
-    int64_t index = take();
-    if (index < 0) {
+    const std::array<int64_t, 2> range = take();
+    if (range[0] < 0) {
       if (!stopped[rank]) {
-        MPI_Send(&index, 1, MPI_INT64_T, rank, kTagAssign, comm);
+        MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
         stopped[rank] = true;
       }
       return;
     }
-    MPI_Send(&index, 1, MPI_INT64_T, rank, kTagAssign, comm);
+    MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
     ++outstanding[rank];
   };
   for (int rank = 1; rank < size; ++rank)
@@ -47,12 +56,12 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
 
   // Rank 0's own share, on a thread that never calls MPI.
   std::deque<std::string> local_results;
-  bool local_done = !options.coordinator_works && size > 1;
+  bool local_done = !local_works;
   std::thread local;
   if (!local_done) {
     local = std::thread([&] {
-      for (int64_t index = take(); index >= 0; index = take()) {
-        std::string result = process(index);
+      for (auto range = take(); range[0] >= 0; range = take()) {
+        std::string result = process(range[0], range[1]);
         std::lock_guard<std::mutex> lock(mutex);
         local_results.push_back(std::move(result));
       }
@@ -105,11 +114,11 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
 }
 
 void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process) {
-  std::deque<int64_t> pending;
+  std::deque<std::array<int64_t, 2>> pending;
   bool stopped = false;
-  int64_t incoming = 0;
+  std::array<int64_t, 2> incoming{};
   MPI_Request request;
-  MPI_Irecv(&incoming, 1, MPI_INT64_T, 0, kTagAssign, comm, &request);
+  MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
   while (true) {
     while (!stopped) {
       int flag = 0;
@@ -119,17 +128,17 @@ void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& 
         SleepUs(options.poll_us);
         continue;
       }
-      if (incoming < 0) {
+      if (incoming[0] < 0) {
         stopped = true;
       } else {
         pending.push_back(incoming);
-        MPI_Irecv(&incoming, 1, MPI_INT64_T, 0, kTagAssign, comm, &request);
+        MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
       }
     }
     if (pending.empty()) break;
-    const int64_t index = pending.front();
+    const std::array<int64_t, 2> range = pending.front();
     pending.pop_front();
-    const std::string result = process(index);
+    const std::string result = process(range[0], range[1]);
     MPI_Send(result.data(), static_cast<int>(result.size()), MPI_BYTE, 0, kTagResult, comm);
   }
 }

@@ -13,17 +13,22 @@ namespace textile::index {
 // MPI_Fetch_and_op counter because results must reach rank 0 anyway (it is the only rank that may
 // open the RocksDB store), so the counter rides on those messages for free, and because passive-
 // target one-sided progress is not guaranteed over TCP in Open MPI while rank 0 computes.
-// Each worker keeps `prefetch` indices queued so it never waits for rank 0 between samples.
-// With few ranks rank 0 also works, on a second thread that takes indices from the same counter;
+// Each worker keeps `prefetch` chunks queued so it never waits for rank 0 between samples.
+// With few ranks rank 0 also works, on a second thread that takes chunks from the same counter;
 // only rank 0's main thread calls MPI (MPI_THREAD_FUNNELED).
+// A chunk is a range of consecutive tasks, guided self-scheduling (Polychronopoulos & Kuck
+// 1987): a quarter of the remaining tasks' share per worker, at most `max_chunk`, so the first
+// chunks are large (few messages) and the last ones single tasks (balance at the end).
 struct WorkQueueOptions {
   int prefetch = 2;
   bool coordinator_works = true;
+  int64_t max_chunk = 1;
   // Idle polling interval; sleeping rather than spinning keeps oversubscribed ranks cheap.
   int poll_us = 200;
 };
 
-using ProcessFn = std::function<std::string(int64_t index)>;   // runs one task, returns its result
+// Runs tasks [begin, end) and returns one result message for them all.
+using ProcessFn = std::function<std::string(int64_t begin, int64_t end)>;
 using ResultFn = std::function<void(std::string result)>;      // rank 0, main thread only
 using TickFn = std::function<void()>;                          // rank 0, between messages
 

@@ -33,4 +33,24 @@ WorkResult WorkResult::Parse(std::string_view bytes) {
   return r;
 }
 
+std::string WorkMessage::Serialize() const {
+  store::ByteWriter out;
+  out.Put<uint64_t>(results.size());
+  for (const auto& r : results) out.PutBytes(r.Serialize());
+  out.Put<uint64_t>(batches.size());
+  for (const auto& b : batches) out.PutBytes(b.Serialize());
+  return out.Take();
+}
+
+WorkMessage WorkMessage::Parse(std::string_view bytes) {
+  store::ByteReader in(bytes, "WorkMessage");
+  WorkMessage m;
+  m.results.resize(in.Get<uint64_t>());
+  for (auto& r : m.results) r = WorkResult::Parse(in.Bytes());
+  m.batches.resize(in.Get<uint64_t>());
+  for (auto& b : m.batches) b = store::SstBatch::Parse(in.Bytes());
+  if (!in.AtEnd()) throw std::runtime_error("WorkMessage: trailing bytes");
+  return m;
+}
+
 }  // namespace textile::index

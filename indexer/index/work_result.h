@@ -1,23 +1,44 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "indexer/core/timing.h"
+#include "indexer/store/sst_batch.h"
 
 namespace textile::index {
 
-// Wall time per pipeline stage, milliseconds (summed over samples in a job summary).
-struct StageTimes {
-  double hash_ms = 0;       // content hash over the sample's files (resume check)
-  double read_ms = 0;       // decoding images and light files
-  double solve_ms = 0;      // photometric stereo
-  double integrate_ms = 0;  // gradients and integration to a heightmap
-  double features_ms = 0;   // feature extraction
-  double store_ms = 0;      // GPU maps, serialisation, and the commit on the writer rank
+// The stages of indexing one sample (README, Speed).
+enum class Stage : int {
+  kHash = 0,   // content hash over the bytes read (resume check)
+  kRead,       // reading the input files and decoding images and light files
+  kSolve,      // photometric stereo
+  kIntegrate,  // gradients and integration to a heightmap
+  kFeatures,   // feature extraction
+  kMaps,       // GPU maps and float surface maps encoded as Map records
+  kStore,      // metadata, serialisation, SST writing or shipping + commit, ingest
+};
+inline constexpr int kNumStages = 7;
+inline constexpr std::array<std::string_view, kNumStages> kStageNames = {
+    "hash", "read", "solve", "integrate", "features", "maps", "store"};
 
+// Wall and thread-CPU milliseconds per stage (summed over samples in a job summary).
+struct StageTimes {
+  std::array<double, kNumStages> wall_ms{};
+  std::array<double, kNumStages> cpu_ms{};
+
+  void Add(Stage stage, double wall, double cpu) {
+    wall_ms[static_cast<int>(stage)] += wall;
+    cpu_ms[static_cast<int>(stage)] += cpu;
+  }
+  void Add(Stage stage, const StageClock& clock) { Add(stage, clock.wall_ms(), clock.cpu_ms()); }
+  double wall(Stage stage) const { return wall_ms[static_cast<int>(stage)]; }
+  double cpu(Stage stage) const { return cpu_ms[static_cast<int>(stage)]; }
   StageTimes& operator+=(const StageTimes& o) {
-    hash_ms += o.hash_ms, read_ms += o.read_ms, solve_ms += o.solve_ms;
-    integrate_ms += o.integrate_ms, features_ms += o.features_ms, store_ms += o.store_ms;
+    for (int i = 0; i < kNumStages; ++i) wall_ms[i] += o.wall_ms[i], cpu_ms[i] += o.cpu_ms[i];
     return *this;
   }
 };
@@ -39,10 +60,20 @@ struct WorkResult {
   int64_t pixels = 0;
   int rank = 0;
   StageTimes times;
-  std::string records;  // store::SampleRecords::Serialize() when indexed
+  std::string records;  // store::SampleRecords::Serialize() when indexed on the batch path
 
   std::string Serialize() const;
   static WorkResult Parse(std::string_view bytes);  // throws std::runtime_error
+};
+
+// What a rank sends rank 0 for one chunk of the catalogue: each sample's result and, on the SST
+// write path, the SST batches (store/sst_batch.h) that hold the indexed samples' records.
+struct WorkMessage {
+  std::vector<WorkResult> results;
+  std::vector<store::SstBatch> batches;
+
+  std::string Serialize() const;
+  static WorkMessage Parse(std::string_view bytes);  // throws std::runtime_error
 };
 
 }  // namespace textile::index

@@ -18,8 +18,8 @@ namespace textile::io {
 namespace fs = std::filesystem;
 namespace {
 
-std::string LineError(const fs::path& path, int line_number, const std::string& what) {
-  return path.filename().string() + " line " + std::to_string(line_number) + ": " + what;
+std::string LineError(const std::string& name, int line_number, const std::string& what) {
+  return name + " line " + std::to_string(line_number) + ": " + what;
 }
 
 std::string Triple(const cv::Vec3d& v) {
@@ -38,21 +38,39 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image)) throw std::runtime_error("cannot write " + path.string());
 }
 
-// The image names: filenames.txt, or without it every image in the directory but mask* and *_gt*
-// (ground truth), in name order.
-std::vector<std::string> ReadFilenames(const fs::path& dir, const std::string& id) {
+// The whole file in one read; nullopt when it cannot be opened or read.
+std::optional<std::string> ReadWholeFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return std::nullopt;
+  std::string bytes(static_cast<size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) return std::nullopt;
+  return bytes;
+}
+
+SampleFile ReadInput(const fs::path& path, const std::string& id) {
+  auto bytes = ReadWholeFile(path);
+  if (!bytes) throw SampleError(id, "cannot read " + path.filename().string());
+  return {path.filename().string(), std::move(*bytes)};
+}
+
+// filenames.txt: one image name per line, surrounding blanks trimmed, blank lines skipped.
+std::vector<std::string> ParseFilenames(std::string_view text) {
   std::vector<std::string> names;
-  const fs::path list = dir / "filenames.txt";
-  if (fs::exists(list)) {
-    std::ifstream in(list);
-    std::string line;
-    while (std::getline(in, line)) {
-      line.erase(line.find_last_not_of(" \t\r") + 1);
-      line.erase(0, line.find_first_not_of(" \t"));
-      if (!line.empty()) names.push_back(line);
-    }
-    return names;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  while (std::getline(in, line)) {
+    line.erase(line.find_last_not_of(" \t\r") + 1);
+    line.erase(0, line.find_first_not_of(" \t"));
+    if (!line.empty()) names.push_back(line);
   }
+  return names;
+}
+
+// Without filenames.txt: every image in the directory but mask* and *_gt* (ground truth), in
+// name order.
+std::vector<std::string> ListImages(const fs::path& dir, const std::string& id) {
+  std::vector<std::string> names;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
@@ -65,22 +83,55 @@ std::vector<std::string> ReadFilenames(const fs::path& dir, const std::string& i
   return names;
 }
 
-}  // namespace
-
-std::vector<fs::path> SampleInputFiles(const fs::path& dir, const std::string& id) {
-  std::vector<fs::path> files;
-  for (const char* name : {"filenames.txt", "light_directions.txt", "light_intensities.txt", "mask.png"})
-    if (fs::is_regular_file(dir / name)) files.push_back(dir / name);
-  // A listed image that is missing is left to the reader, which names it in its error.
-  for (const std::string& name : ReadFilenames(dir, id))
-    if (fs::is_regular_file(dir / name)) files.push_back(dir / name);
-  return files;
+cv::Mat DecodeBytes(std::string_view bytes, int flags) {
+  if (bytes.empty()) return {};
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
+                       const_cast<char*>(bytes.data()));  // imdecode only reads it
+  return cv::imdecode(buffer, flags);
 }
 
-std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string& id) {
-  std::ifstream in(path);
-  if (!in) throw SampleError(id, "cannot open " + path.filename().string());
+}  // namespace
+
+const SampleFile* SampleFiles::Find(std::string_view name) const {
+  for (const auto& file : files)
+    if (file.name == name) return &file;
+  return nullptr;
+}
+
+uint64_t SampleFiles::bytes() const {
+  uint64_t total = 0;
+  for (const auto& file : files) total += file.bytes.size();
+  return total;
+}
+
+SampleFiles ReadSampleFiles(const fs::path& path, const std::string& id) {
+  SampleFiles out;
+  out.path = path;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw SampleError(id, "missing sample path " + path.string());
+  if (fs::is_regular_file(status)) {
+    out.single_image = true;
+    out.files.push_back(ReadInput(path, id));
+    out.image_names = {out.files[0].name};
+    return out;
+  }
+  if (!fs::is_directory(status))
+    throw SampleError(id, "neither a file nor a directory: " + path.string());
+  for (const char* name : {"filenames.txt", "light_directions.txt", "light_intensities.txt", "mask.png"})
+    if (fs::is_regular_file(path / name)) out.files.push_back(ReadInput(path / name, id));
+  const SampleFile* list = out.Find("filenames.txt");
+  out.image_names = list ? ParseFilenames(list->bytes) : ListImages(path, id);
+  // A listed image that is missing is left to the decoder, which names it in its error.
+  for (const std::string& name : out.image_names)
+    if (fs::is_regular_file(path / name)) out.files.push_back(ReadInput(path / name, id));
+  return out;
+}
+
+std::vector<cv::Vec3d> ParseLightTriples(std::string_view text, const std::string& name,
+                                         const std::string& id) {
   std::vector<cv::Vec3d> rows;
+  std::istringstream in{std::string(text)};
   std::string line;
   for (int line_number = 1; std::getline(in, line); ++line_number) {
     std::istringstream fields(line);
@@ -88,14 +139,14 @@ std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string&
     for (std::string word; fields >> word;) words.push_back(word);
     if (words.empty()) continue;
     if (words.size() != 3)
-      throw SampleError(id, LineError(path, line_number, "expected three numbers, got " +
+      throw SampleError(id, LineError(name, line_number, "expected three numbers, got " +
                                                              std::to_string(words.size()) + ": '" +
                                                              line + "'"));
     cv::Vec3d v;
     for (int k = 0; k < 3; ++k) {
       const std::optional<double> number = ParseFiniteDouble(words[k]);
       if (!number)
-        throw SampleError(id, LineError(path, line_number, "'" + words[k] +
+        throw SampleError(id, LineError(name, line_number, "'" + words[k] +
                                                                "' is not a finite number in '" +
                                                                line + "'"));
       v[k] = *number;
@@ -105,6 +156,12 @@ std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string&
   return rows;
 }
 
+std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string& id) {
+  const auto text = ReadWholeFile(path);
+  if (!text) throw SampleError(id, "cannot open " + path.filename().string());
+  return ParseLightTriples(*text, path.filename().string(), id);
+}
+
 bool IsImageFile(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
@@ -112,18 +169,16 @@ bool IsImageFile(const fs::path& path) {
          ext == ".bmp" || ext == ".pgm" || ext == ".ppm";
 }
 
-cv::Mat ReadLinearImage(const fs::path& path, const std::string& id) {
-  if (!fs::exists(path)) throw SampleError(id, "missing image " + path.filename().string());
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (raw.empty())
-    throw SampleError(id, "corrupt or unreadable image " + path.filename().string());
+cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id) {
+  const cv::Mat raw = DecodeBytes(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (raw.empty()) throw SampleError(id, "corrupt or unreadable image " + name);
   double scale = 1.0;
   switch (raw.depth()) {
     case CV_8U: scale = 1.0 / 255.0; break;
     case CV_16U: scale = 1.0 / 65535.0; break;
     case CV_32F: scale = 1.0; break;
     default:
-      throw SampleError(id, "unsupported pixel depth in " + path.filename().string());
+      throw SampleError(id, "unsupported pixel depth in " + name);
   }
   cv::Mat rgb;
   switch (raw.channels()) {
@@ -131,36 +186,48 @@ cv::Mat ReadLinearImage(const fs::path& path, const std::string& id) {
     case 3: cv::cvtColor(raw, rgb, cv::COLOR_BGR2RGB); break;
     case 4: cv::cvtColor(raw, rgb, cv::COLOR_BGRA2RGB); break;
     default:
-      throw SampleError(id, "unsupported channel count in " + path.filename().string());
+      throw SampleError(id, "unsupported channel count in " + name);
   }
   cv::Mat out;
   rgb.convertTo(out, CV_32FC3, scale);
-  if (cv::checkRange(out) == false)
-    throw SampleError(id, "non-finite pixels in " + path.filename().string());
+  // Integer pixels are finite by construction; only float images (TIFF) need the check.
+  if (raw.depth() == CV_32F && cv::checkRange(out) == false)
+    throw SampleError(id, "non-finite pixels in " + name);
   return out;
 }
 
+cv::Mat ReadLinearImage(const fs::path& path, const std::string& id) {
+  const std::string name = path.filename().string();
+  if (!fs::exists(path)) throw SampleError(id, "missing image " + name);
+  const auto bytes = ReadWholeFile(path);
+  if (!bytes) throw SampleError(id, "cannot read " + name);
+  return DecodeLinearImage(*bytes, name, id);
+}
+
 PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string& id) {
+  return DecodePhotometricSample(ReadSampleFiles(path, id), id);
+}
+
+PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::string& id) {
   PhotometricSample sample;
   sample.id = id;
-  sample.source = path;
-  if (!fs::exists(path)) throw SampleError(id, "path does not exist: " + path.string());
+  sample.source = files.path;
+  const fs::path& path = files.path;
 
-  if (fs::is_regular_file(path)) {
+  if (files.single_image) {
     if (!IsImageFile(path)) throw SampleError(id, "not an image file: " + path.string());
     sample.albedo_only = true;
-    sample.filenames = {path.filename().string()};
-    sample.images.push_back(ReadLinearImage(path, id));
+    sample.filenames = {files.files.at(0).name};
+    sample.images.push_back(DecodeLinearImage(files.files[0].bytes, files.files[0].name, id));
     sample.mask = cv::Mat(sample.height(), sample.width(), CV_8UC1, cv::Scalar(255));
     return sample;
   }
-  if (!fs::is_directory(path)) throw SampleError(id, "neither a file nor a directory: " + path.string());
 
-  sample.filenames = ReadFilenames(path, id);
+  sample.filenames = files.image_names;
   if (sample.filenames.empty()) throw SampleError(id, "no images listed or found");
-  if (!fs::exists(path / "light_directions.txt"))
-    throw SampleError(id, "missing light_directions.txt");
-  sample.light_directions = ReadLightTriples(path / "light_directions.txt", id);
+  const SampleFile* directions = files.Find("light_directions.txt");
+  if (!directions) throw SampleError(id, "missing light_directions.txt");
+  sample.light_directions = ParseLightTriples(directions->bytes, directions->name, id);
   if (sample.light_directions.size() != sample.filenames.size())
     throw SampleError(id, "light count mismatch: " + std::to_string(sample.light_directions.size()) +
                               " light directions for " + std::to_string(sample.filenames.size()) +
@@ -172,8 +239,8 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
     sample.light_directions[i] /= norm;
   }
 
-  if (fs::exists(path / "light_intensities.txt")) {
-    sample.light_intensities = ReadLightTriples(path / "light_intensities.txt", id);
+  if (const SampleFile* intensities = files.Find("light_intensities.txt")) {
+    sample.light_intensities = ParseLightTriples(intensities->bytes, intensities->name, id);
     if (sample.light_intensities.size() != sample.filenames.size())
       throw SampleError(id, "light count mismatch: " +
                                 std::to_string(sample.light_intensities.size()) +
@@ -187,18 +254,22 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
     sample.light_intensities.assign(sample.filenames.size(), cv::Vec3d(1, 1, 1));
   }
 
-  sample.images.resize(sample.filenames.size());
-  cv::parallel_for_(cv::Range(0, static_cast<int>(sample.filenames.size())), [&](const cv::Range& r) {
+  const int n = static_cast<int>(sample.filenames.size());
+  sample.images.resize(n);
+  std::vector<std::string> errors(n);  // reported below in image order, from this thread
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
+      const SampleFile* file = files.Find(sample.filenames[i]);
       try {
-        sample.images[i] = ReadLinearImage(path / sample.filenames[i], id);
-      } catch (const SampleError&) {
-        sample.images[i].release();  // reported below, in order, from this thread
+        if (!file) throw SampleError(id, "missing image " + sample.filenames[i]);
+        sample.images[i] = DecodeLinearImage(file->bytes, file->name, id);
+      } catch (const SampleError& e) {
+        errors[i] = e.cause();
       }
     }
   });
-  for (size_t i = 0; i < sample.images.size(); ++i) {
-    if (sample.images[i].empty()) ReadLinearImage(path / sample.filenames[i], id);  // rethrows
+  for (int i = 0; i < n; ++i) {
+    if (!errors[i].empty()) throw SampleError(id, errors[i]);
     if (sample.images[i].size() != sample.images[0].size())
       throw SampleError(id, "image size mismatch: " + sample.filenames[i] + " is " +
                                 std::to_string(sample.images[i].cols) + "x" +
@@ -207,9 +278,8 @@ PhotometricSample ReadPhotometricSample(const fs::path& path, const std::string&
                                 std::to_string(sample.images[0].rows));
   }
 
-  const fs::path mask_path = path / "mask.png";
-  if (fs::exists(mask_path)) {
-    const cv::Mat raw = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
+  if (const SampleFile* mask_file = files.Find("mask.png")) {
+    const cv::Mat raw = DecodeBytes(mask_file->bytes, cv::IMREAD_GRAYSCALE);
     if (raw.empty()) throw SampleError(id, "corrupt or unreadable mask.png");
     if (raw.size() != sample.images[0].size())
       throw SampleError(id, "mask.png size differs from the images");

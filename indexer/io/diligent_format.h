@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -13,22 +14,46 @@ namespace textile::io {
 
 // Reads a sample; throws textile::SampleError naming the sample and the cause on any bad input
 // (missing or corrupt files, mismatched sizes, wrong light counts, zero or NaN lights, empty mask).
+// The same as DecodePhotometricSample(ReadSampleFiles(path, id), id).
 PhotometricSample ReadPhotometricSample(const std::filesystem::path& path, const std::string& id);
 
-// The files ReadPhotometricSample reads from a DiLiGenT directory, in a fixed order:
-// filenames.txt, the light files and mask.png where present, then the images (as listed, or by
-// the reader's rule without a list). Ground-truth and other side files are not inputs and are
-// left out (what a content hash covers: index/content_hash.h).
-std::vector<std::filesystem::path> SampleInputFiles(const std::filesystem::path& dir,
-                                                    const std::string& id);
+// One input file of a sample, read whole.
+struct SampleFile {
+  std::string name;   // file name (in the sample directory, or the plain image's own)
+  std::string bytes;
+};
+
+// The files a sample's reader reads, each read from disk once: what a content hash covers
+// (index/content_hash.h) and what DecodePhotometricSample decodes. For a DiLiGenT directory, in a
+// fixed order: filenames.txt, the light files and mask.png where present, then the images (as
+// listed, or by the reader's rule without a list) that exist. Ground-truth and other side files
+// are not inputs and are left out. A plain image file is the one file.
+struct SampleFiles {
+  std::filesystem::path path;
+  bool single_image = false;             // a plain image file: an albedo-only sample
+  std::vector<std::string> image_names;  // as listed or found (a missing one has no file)
+  std::vector<SampleFile> files;
+  const SampleFile* Find(std::string_view name) const;  // nullptr when absent
+  uint64_t bytes() const;                                // summed over the files
+};
+// Throws SampleError when the path is missing or a file cannot be read.
+SampleFiles ReadSampleFiles(const std::filesystem::path& path, const std::string& id);
+// The sample those bytes hold, with ReadPhotometricSample's checks and messages.
+PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::string& id);
 
 // Reads a DiLiGenT light file (light_directions.txt, light_intensities.txt): one line of three
 // finite numbers per light, blank lines skipped. Strict: "1.5x 0 1", "nan 0 1" or a fourth
 // number are refused with a SampleError naming the sample, the file and the line.
 std::vector<cv::Vec3d> ReadLightTriples(const std::filesystem::path& path, const std::string& id);
 
+// Parses the text of a light file as ReadLightTriples does; `name` names it in messages.
+std::vector<cv::Vec3d> ParseLightTriples(std::string_view text, const std::string& name,
+                                         const std::string& id);
+
 // Reads one image file into CV_32FC3 RGB in [0, 1]; throws SampleError on failure.
 cv::Mat ReadLinearImage(const std::filesystem::path& path, const std::string& id);
+// The same from the file's bytes; `name` names it in messages.
+cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id);
 
 // True when a path names a file that OpenCV reads as an image (by extension).
 bool IsImageFile(const std::filesystem::path& path);

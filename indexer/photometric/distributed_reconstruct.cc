@@ -177,7 +177,7 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   }
   AgreeOrThrow(id, failure, cause, comm);
 
-  auto start = SteadyClock::now();
+  StageClock clock;
   const Slab slab = LocalSlab(sample.height(), sample.width(), comm);
   // This rank's rows of the sample: a view, no copy.
   PhotometricSample rows = sample;
@@ -188,9 +188,9 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   // solved in the whole sample) are the same on every rank, so every rank throws or none does.
   const MpiSampleReduction whole(comm);
   PsResult ps = SolvePhotometricStereo(rows, options.ps, whole);
-  const double solve_ms = MsSince(start);
+  const double solve_ms = clock.wall_ms(), solve_cpu_ms = clock.cpu_ms();
 
-  start = SteadyClock::now();
+  clock.Restart();
   cv::Mat p, q, g;
   NormalsToGradients(ps.normal, ps.mask, &p, &q, &g);
   const bool fc = options.integrator == Integrator::kFrankotChellappa;
@@ -211,7 +211,9 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
       report);
   if (report) {
     report->solve_ms = solve_ms;
-    report->integrate_ms = MsSince(start);
+    report->integrate_ms = clock.wall_ms();
+    report->solve_cpu_ms = solve_cpu_ms;
+    report->integrate_cpu_ms = clock.cpu_ms();
   }
   if (sample_out) *sample_out = std::move(sample);
   return surface;

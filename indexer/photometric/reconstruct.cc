@@ -43,18 +43,20 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
     }
     return surface;
   }
-  auto start = SteadyClock::now();
+  StageClock clock;
   PsResult ps = SolvePhotometricStereo(sample, options.ps);
-  const double solve_ms = MsSince(start);
+  const double solve_ms = clock.wall_ms(), solve_cpu_ms = clock.cpu_ms();
 
-  start = SteadyClock::now();
+  clock.Restart();
   Surface surface = BuildSurface(
       sample.id, sample.num_lights(), std::move(ps),
       [&](const cv::Mat& p, const cv::Mat& q) { return SolveHeight(p, q, options.integrator); },
       report);
   if (report) {
     report->solve_ms = solve_ms;
-    report->integrate_ms = MsSince(start);
+    report->integrate_ms = clock.wall_ms();
+    report->solve_cpu_ms = solve_cpu_ms;
+    report->integrate_cpu_ms = clock.cpu_ms();
   }
   return surface;
 }

@@ -25,6 +25,8 @@ struct ReconstructReport {
   std::vector<int> dropped_images;  // robust mode: whole images found inconsistent (0-based)
   double solve_ms = 0;
   double integrate_ms = 0;
+  double solve_cpu_ms = 0;      // the calling thread's CPU time (core/timing.h, ThreadCpuMs)
+  double integrate_cpu_ms = 0;
 };
 
 // Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample

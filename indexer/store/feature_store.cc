@@ -1,5 +1,6 @@
 #include "indexer/store/feature_store.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -8,7 +9,9 @@
 #include <rocksdb/options.h>
 #include <rocksdb/write_batch.h>
 
+#include "indexer/store/rocksdb_options.h"
 #include "indexer/store/schema.h"
+#include "indexer/store/sst_batch.h"
 
 namespace textile::store {
 namespace fs = std::filesystem;
@@ -34,12 +37,9 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   store->dir_ = dir;
   store->options_ = options;
 
-  rocksdb::Options db_options;
+  rocksdb::DBOptions db_options = StoreDbOptions();
   db_options.create_if_missing = options.create_if_missing;
   db_options.create_missing_column_families = !options.read_only;
-  db_options.compression = rocksdb::kLZ4Compression;  // features compress ~2x; maps are PNG already
-  db_options.info_log_level = rocksdb::WARN_LEVEL;
-  db_options.keep_log_file_num = 3;
 
   // Open every column family that exists (RocksDB requires it) plus any of ours that is missing.
   std::vector<std::string> existing;
@@ -53,8 +53,7 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     for (auto cf : kColumnFamilies) names.emplace(cf);
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
   for (const auto& name : names) {
-    rocksdb::ColumnFamilyOptions cf_options(db_options);
-    descriptors.emplace_back(name, cf_options);
+    descriptors.emplace_back(name, StoreColumnFamilyOptions(name));
   }
 
   rocksdb::DB* raw = nullptr;
@@ -80,6 +79,7 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     if (options.read_only) throw StoreError("feature store " + dir.string() + ": no 'schema' key");
     Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
           "write schema");
+    store->version_ = kSchemaVersion;
   } else {
     Check(status, dir, "read schema");
     int version = -1;
@@ -91,11 +91,21 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     } catch (const std::exception&) {
       throw StoreError("feature store " + dir.string() + ": unreadable schema key '" + schema + "'");
     }
-    if (format != kSchemaFormat || version != kSchemaVersion)
+    if (format != kSchemaFormat || version < kOldestSchemaVersion || version > kSchemaVersion)
       throw StoreError("feature store " + dir.string() + ": schema " + format + " version " +
                        std::to_string(version) + " is not supported (this build reads " +
-                       std::string(kSchemaFormat) + " version " + std::to_string(kSchemaVersion) +
+                       std::string(kSchemaFormat) + " versions " +
+                       std::to_string(kOldestSchemaVersion) + " to " +
+                       std::to_string(kSchemaVersion) +
                        "); re-index into a new directory or use a matching build");
+    store->version_ = version;
+    if (version != kSchemaVersion && !options.read_only) {
+      // schema.h: everything a version-1 store holds reads the same; its writer re-indexes.
+      Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
+            "upgrade schema");
+      store->upgraded_from_ = version;
+      store->version_ = kSchemaVersion;
+    }
   }
   for (auto cf : kColumnFamilies)
     if (!store->cfs_.count(cf))
@@ -117,24 +127,18 @@ rocksdb::ColumnFamilyHandle* FeatureStore::Cf(std::string_view name) const {
 }
 
 void FeatureStore::Commit(SampleRecords records) {
-  proto::SampleMeta& meta = records.meta;
-  const std::string& id = meta.id();
-  if (id.empty()) throw StoreError("feature store: Commit without a sample id");
-  meta.clear_map_keys();
-  meta.clear_feature_keys();
+  if (records.meta.id().empty()) throw StoreError("feature store: Commit without a sample id");
+  SampleRows rows = ToRows(std::move(records));
+  const std::string& id = rows.id;
   rocksdb::WriteBatch batch;
   std::set<std::string> map_keys, feature_keys;
-  for (const auto& map : records.maps) {
-    const std::string key = MapKey(id, map.kind());
+  for (const auto& [key, value] : rows.maps) {
     map_keys.insert(key);
-    meta.add_map_keys(key);
-    Check(batch.Put(Cf(kMapsCf), key, map.SerializeAsString()), dir_, "batch");
+    Check(batch.Put(Cf(kMapsCf), key, value), dir_, "batch");
   }
-  for (const auto& f : records.features) {
-    const std::string key = FeatureKey(f.method(), f.data(), id);
+  for (const auto& [key, value] : rows.features) {
     feature_keys.insert(key);
-    meta.add_feature_keys(key);
-    Check(batch.Put(Cf(kFeaturesCf), key, f.SerializeAsString()), dir_, "batch");
+    Check(batch.Put(Cf(kFeaturesCf), key, value), dir_, "batch");
   }
   if (auto old = GetSample(id)) {
     for (const auto& key : old->map_keys())
@@ -142,11 +146,64 @@ void FeatureStore::Commit(SampleRecords records) {
     for (const auto& key : old->feature_keys())
       if (!feature_keys.count(key)) Check(batch.Delete(Cf(kFeaturesCf), key), dir_, "batch");
   }
-  Check(batch.Put(Cf(kSamplesCf), id, meta.SerializeAsString()), dir_, "batch");
+  Check(batch.Put(Cf(kSamplesCf), id, rows.meta.SerializeAsString()), dir_, "batch");
   Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
   Check(db_->Write(write, &batch), dir_, "commit sample " + id);
+}
+
+void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>& clear_errors) {
+  if (options_.read_only) throw StoreError("feature store " + dir_.string() + ": read-only");
+  if (batch.empty()) return;
+  // First, in one WriteBatch: a replaced sample's keys that its new version lacks, and its meta
+  // without them and without its content hash, so that if the job dies before the ingest the
+  // old version is still whole and the rerun re-indexes it; errors the batch clears. Usually
+  // empty (a fresh catalogue, or a re-index with the same kinds of records).
+  rocksdb::WriteBatch before;
+  for (const auto& replaced : batch.replaced) {
+    auto old = GetSample(replaced.id);
+    if (!old) continue;
+    const std::set<std::string> maps(replaced.map_keys.begin(), replaced.map_keys.end());
+    const std::set<std::string> features(replaced.feature_keys.begin(), replaced.feature_keys.end());
+    proto::SampleMeta kept = *old;
+    kept.clear_map_keys();
+    kept.clear_feature_keys();
+    kept.clear_content_hash();
+    bool stale = false;
+    for (const auto& key : old->map_keys()) {
+      if (maps.count(key)) kept.add_map_keys(key);
+      else Check(before.Delete(Cf(kMapsCf), key), dir_, "batch"), stale = true;
+    }
+    for (const auto& key : old->feature_keys()) {
+      if (features.count(key)) kept.add_feature_keys(key);
+      else Check(before.Delete(Cf(kFeaturesCf), key), dir_, "batch"), stale = true;
+    }
+    if (stale) Check(before.Put(Cf(kSamplesCf), replaced.id, kept.SerializeAsString()), dir_, "batch");
+  }
+  for (const auto& id : clear_errors)
+    Check(before.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
+  rocksdb::WriteOptions write;
+  write.sync = options_.sync;
+  if (before.Count() > 0) Check(db_->Write(write, &before), dir_, "before ingest");
+
+  std::vector<rocksdb::IngestExternalFileArg> args;
+  for (const auto& file : batch.files) {
+    auto it = std::find_if(args.begin(), args.end(),
+                           [&](const auto& a) { return a.column_family == Cf(file.cf); });
+    if (it == args.end()) {
+      args.emplace_back();
+      it = args.end() - 1;
+      it->column_family = Cf(file.cf);
+      it->options.move_files = true;
+      it->options.write_global_seqno = false;  // RocksDB's advice for new stores (options.h)
+    }
+    it->external_files.push_back(file.path);
+  }
+  // One MANIFEST record for every column family: all of the batch's samples or none.
+  Check(db_->IngestExternalFiles(args), dir_,
+        "ingest " + std::to_string(batch.sample_ids.size()) + " samples from " +
+            (batch.files.empty() ? std::string("?") : batch.files.front().path));
 }
 
 void FeatureStore::DeleteSample(const std::string& id) {
@@ -335,6 +392,13 @@ uint64_t FeatureStore::DiskBytes() const {
   for (const auto& entry : fs::recursive_directory_iterator(dir_, ec))
     if (entry.is_regular_file(ec)) total += entry.file_size(ec);
   return total;
+}
+
+void FeatureStore::IngestExternalFiles(std::string_view cf, const std::vector<std::string>& files) {
+  if (options_.read_only) throw StoreError("feature store " + dir_.string() + ": read-only");
+  rocksdb::IngestExternalFileOptions ingest;
+  ingest.move_files = true;
+  Check(db_->IngestExternalFile(Cf(cf), files, ingest), dir_, "ingest " + std::string(cf));
 }
 
 void FeatureStore::Flush() {

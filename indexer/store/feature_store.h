@@ -19,6 +19,8 @@ class ColumnFamilyHandle;
 
 namespace textile::store {
 
+struct SstBatch;
+
 // Anything the store refuses: an unknown schema version, a locked or corrupt database, an I/O
 // error. what() names the directory and the cause.
 class StoreError : public std::runtime_error {
@@ -50,6 +52,8 @@ struct ErrorRecord {
 // the render service. RocksDB lets one process open a database for writing at a time, so in an
 // MPI job only the writer rank holds a FeatureStore.
 class FeatureStore {
+  static constexpr int kSchemaVersionUnknown = 0;
+
  public:
   static std::unique_ptr<FeatureStore> Open(const std::filesystem::path& dir,
                                             const StoreOptions& options = {});
@@ -58,11 +62,22 @@ class FeatureStore {
   FeatureStore& operator=(const FeatureStore&) = delete;
 
   const std::filesystem::path& dir() const { return dir_; }
+  // The schema version of the store as open (schema.h), and the version it had before this
+  // writer upgraded it (0: not upgraded).
+  int schema_version() const { return version_; }
+  int upgraded_from() const { return upgraded_from_; }
 
   // Writes every record of one sample atomically (one WriteBatch): removes the keys its previous
   // version owned and the new one does not, and clears its error record. Fills meta.map_keys and
   // meta.feature_keys from the records.
   void Commit(SampleRecords records);
+
+  // Moves the files of a batch written by SstBatchWriter (on any rank) into the store in one
+  // atomic IngestExternalFiles: every sample of the batch appears whole, or none does. Keys a
+  // replaced sample's old version owned and its new one lacks are deleted first (its old meta
+  // kept whole, without its hash, until the ingest lands), and the error records of
+  // `clear_errors` with them.
+  void Ingest(const SstBatch& batch, const std::vector<std::string>& clear_errors = {});
 
   // Removes a sample's records from every column family (also atomically).
   void DeleteSample(const std::string& id);
@@ -101,12 +116,18 @@ class FeatureStore {
   uint64_t SstBytes(std::string_view cf) const;
   void Flush();
 
+  // Bulk load: moves SST files written with rocksdb::SstFileWriter (sorted keys, this column
+  // family) into the store.
+  void IngestExternalFiles(std::string_view cf, const std::vector<std::string>& files);
+
  private:
   FeatureStore() = default;
   rocksdb::ColumnFamilyHandle* Cf(std::string_view name) const;
 
   std::filesystem::path dir_;
   StoreOptions options_;
+  int version_ = kSchemaVersionUnknown;
+  int upgraded_from_ = 0;
   std::unique_ptr<rocksdb::DB> db_;
   std::map<std::string, rocksdb::ColumnFamilyHandle*, std::less<>> cfs_;
   std::vector<rocksdb::ColumnFamilyHandle*> handles_;

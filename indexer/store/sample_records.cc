@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "indexer/store/byte_codec.h"
+#include "indexer/store/schema.h"
 
 namespace textile::store {
 namespace {
@@ -40,6 +41,26 @@ SampleRecords SampleRecords::Parse(std::string_view bytes) {
   for (auto& f : r.features) GetMessage(&in, &f);
   if (!in.AtEnd()) throw std::runtime_error("SampleRecords: trailing bytes");
   return r;
+}
+
+SampleRows ToRows(SampleRecords records) {
+  SampleRows rows;
+  rows.id = records.meta.id();
+  if (rows.id.empty()) throw std::invalid_argument("sample records without a sample id");
+  rows.meta = std::move(records.meta);
+  rows.meta.clear_map_keys();
+  rows.meta.clear_feature_keys();
+  rows.maps.reserve(records.maps.size());
+  for (const auto& map : records.maps) {
+    rows.maps.emplace_back(MapKey(rows.id, map.kind()), map.SerializeAsString());
+    rows.meta.add_map_keys(rows.maps.back().first);
+  }
+  rows.features.reserve(records.features.size());
+  for (const auto& f : records.features) {
+    rows.features.emplace_back(FeatureKey(f.method(), f.data(), rows.id), f.SerializeAsString());
+    rows.meta.add_feature_keys(rows.features.back().first);
+  }
+  return rows;
 }
 
 }  // namespace textile::store

@@ -22,4 +22,16 @@ struct SampleRecords {
   static SampleRecords Parse(std::string_view bytes);  // throws std::runtime_error if malformed
 };
 
+// One sample's records as the store's key/value pairs (schema.h), the same bytes whichever way
+// they are written (FeatureStore::Commit's WriteBatch or an SstBatchWriter's files): the maps and
+// features column families' rows in record order, and the SampleMeta with its map_keys and
+// feature_keys filled from them.
+struct SampleRows {
+  std::string id;
+  std::vector<std::pair<std::string, std::string>> maps;      // MapKey(id, kind) -> Map
+  std::vector<std::pair<std::string, std::string>> features;  // FeatureKey(...) -> FeatureVector
+  proto::SampleMeta meta;
+};
+SampleRows ToRows(SampleRecords records);  // throws std::invalid_argument without a sample id
+
 }  // namespace textile::store

@@ -8,7 +8,12 @@ namespace textile::store {
 
 // The feature store's on-disk schema (README, "Indexer and feature store"). Bump kSchemaVersion on
 // any change a reader of the previous version would misread; FeatureStore::Open refuses others.
-inline constexpr int kSchemaVersion = 1;
+// Version 2: content hashes are XXH3 over the bytes the reader decodes ("xxh3:" + 16 hex digits;
+// version 1: "fnv1a64:", byte-wise FNV-1a); maps may be RAW_RGBA8 as well as PNG. A version-1
+// store is read as it is and upgraded by its next writer, which re-indexes every sample (its
+// hashes cannot match).
+inline constexpr int kSchemaVersion = 2;
+inline constexpr int kOldestSchemaVersion = 1;
 inline constexpr std::string_view kSchemaFormat = "textile-store";
 inline constexpr std::string_view kSchemaKey = "schema";  // in the default column family
 

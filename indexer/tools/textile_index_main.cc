@@ -56,9 +56,22 @@ int main(int argc, char** argv) {
                  "rank 0 indexes too: auto (when <= 4 ranks) | yes | no")
       ->default_val("auto")
       ->check(CLI::IsMember({"auto", "yes", "no"}));
-  app.add_option("--prefetch", options.prefetch, "sample indices queued per worker rank")
+  app.add_option("--prefetch", options.prefetch, "work chunks queued per worker rank")
       ->default_val(2)
       ->check(CLI::Range(1, 64));
+  app.add_option("--write-path", options.write_path,
+                 "how records reach the store: batch (each sample's records sent to rank 0, one "
+                 "WriteBatch each) | sst (every rank writes SST files, rank 0 ingests them) | "
+                 "auto (sst from 2 ranks or 64 samples on)")
+      ->default_val("auto")
+      ->check(CLI::IsMember({"auto", "batch", "sst"}));
+  app.add_option("--chunk", options.chunk,
+                 "sst: most samples per work message and SST batch (guided: smaller near the end)")
+      ->default_val(64)
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_flag("--skip-compute", options.index.skip_compute,
+               "benchmark the write path: each rank reconstructs only its first sample and stores "
+               "copies of its records under the other samples' ids (files still read and hashed)");
   app.add_option("--threads", threads, "OpenCV threads per rank (1: one core per rank)")
       ->default_val(1);
   app.add_option("--progress-interval", options.progress_interval_s,

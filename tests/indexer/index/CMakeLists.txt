@@ -1,7 +1,7 @@
 textile_add_test(NAME work_result_test SRCS work_result_test.cc
   DEPS textile::index)
 textile_add_test(NAME content_hash_test SRCS content_hash_test.cc
-  DEPS textile::index textile::testing)
+  DEPS textile::index textile::testing PkgConfig::XXHASH)
 textile_add_test(NAME work_queue_test SRCS work_queue_test.cc
   DEPS textile::index textile::testing)
 target_compile_definitions(work_queue_test PRIVATE ${TEXTILE_MPIEXEC_DEF}

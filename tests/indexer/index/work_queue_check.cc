@@ -1,8 +1,11 @@
 // Run under mpirun by work_queue_test: one RunCoordinator (rank 0) and RunWorker (other ranks)
 // over `--tasks` tasks, and on rank 0 one JSON line saying what arrived.
-//   work_queue_check --tasks N [--prefetch P] [--coordinator-works 0|1] [--slow-rank R --slow-ms M]
+//   work_queue_check --tasks N [--prefetch P] [--coordinator-works 0|1] [--max-chunk C]
+//                    [--slow-rank R --slow-ms M]
 // Each task's result is "INDEX RANK " followed by (INDEX % 7) * 20000 bytes of 'x' (messages of
-// many sizes, some over 100 kB); rank R sleeps M ms per task (a slow node).
+// many sizes, some over 100 kB), a chunk's results one per line; rank R sleeps M ms per task (a
+// slow node).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -38,32 +41,43 @@ int main(int argc, char** argv) {
     if (flag == "--tasks") tasks = value;
     else if (flag == "--prefetch") options.prefetch = static_cast<int>(value);
     else if (flag == "--coordinator-works") options.coordinator_works = value != 0;
+    else if (flag == "--max-chunk") options.max_chunk = value;
     else if (flag == "--slow-rank") slow_rank = static_cast<int>(value);
     else if (flag == "--slow-ms") slow_ms = static_cast<int>(value);
   }
-  auto process = [&](int64_t index) {
-    if (rank == slow_rank) std::this_thread::sleep_for(std::chrono::milliseconds(slow_ms));
-    return Payload(index, rank);
+  auto process = [&](int64_t begin, int64_t end) {
+    std::string message;
+    for (int64_t index = begin; index < end; ++index) {
+      if (rank == slow_rank) std::this_thread::sleep_for(std::chrono::milliseconds(slow_ms));
+      message += (index > begin ? "\n" : "") + Payload(index, rank);
+    }
+    return message;
   };
 
   if (rank == 0) {
     const std::thread::id main_thread = std::this_thread::get_id();
     std::vector<int> seen(static_cast<size_t>(tasks), 0), per_rank(size, 0);
-    int64_t results = 0, corrupt = 0, off_main_thread = 0, ticks = 0;
+    int64_t results = 0, messages = 0, corrupt = 0, off_main_thread = 0, ticks = 0;
     textile::index::RunCoordinator(
         tasks, MPI_COMM_WORLD, options, process,
-        [&](std::string result) {
-          ++results;
+        [&](std::string message) {
+          ++messages;
           off_main_thread += std::this_thread::get_id() != main_thread;
-          const int64_t index = std::atoll(result.c_str());
-          const int from = std::atoi(result.c_str() + result.find(' ') + 1);
-          if (index < 0 || index >= tasks || from < 0 || from >= size ||
-              result != Payload(index, from)) {
-            ++corrupt;
-            return;
+          for (size_t at = 0; at <= message.size();) {
+            const size_t line_end = std::min(message.find('\n', at), message.size());
+            const std::string result = message.substr(at, line_end - at);
+            at = line_end + 1;
+            ++results;
+            const int64_t index = std::atoll(result.c_str());
+            const int from = std::atoi(result.c_str() + result.find(' ') + 1);
+            if (index < 0 || index >= tasks || from < 0 || from >= size ||
+                result != Payload(index, from)) {
+              ++corrupt;
+              continue;
+            }
+            ++seen[index];
+            ++per_rank[from];
           }
-          ++seen[index];
-          ++per_rank[from];
         },
         [&] { ++ticks; });
     int64_t missing = 0, duplicates = 0;
@@ -73,11 +87,11 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"ranks\": %d, \"tasks\": %lld, \"results\": %lld, \"missing\": %lld, "
         "\"duplicates\": %lld, \"corrupt\": %lld, \"off_main_thread\": %lld, \"ticks\": %lld, "
-        "\"per_rank\": %s]}\n",
+        "\"messages\": %lld, \"per_rank\": %s]}\n",
         size, static_cast<long long>(tasks), static_cast<long long>(results),
         static_cast<long long>(missing), static_cast<long long>(duplicates),
         static_cast<long long>(corrupt), static_cast<long long>(off_main_thread),
-        static_cast<long long>(ticks), ranks.c_str());
+        static_cast<long long>(ticks), static_cast<long long>(messages), ranks.c_str());
   } else {
     textile::index::RunWorker(MPI_COMM_WORLD, options, process);
   }

@@ -39,11 +39,13 @@ void ExpectEveryTaskOnceIntact(const json& j, int tasks) {
 struct Case {
   int ranks, prefetch;
   bool coordinator_works;
+  int max_chunk = 1;
 };
 
 void PrintTo(const Case& c, std::ostream* os) {
   *os << c.ranks << " ranks, prefetch " << c.prefetch
-      << (c.coordinator_works ? ", rank 0 works" : ", rank 0 coordinates only");
+      << (c.coordinator_works ? ", rank 0 works" : ", rank 0 coordinates only") << ", chunks of "
+      << c.max_chunk;
 }
 
 class WorkQueue : public ::testing::TestWithParam<Case> {};
@@ -53,8 +55,12 @@ TEST_P(WorkQueue, EveryTaskIsProcessedOnceAndItsResultArrivesIntact) {
   constexpr int kTasks = 57;
   const json j = RunQueue(c.ranks, {"--tasks", std::to_string(kTasks), "--prefetch",
                                     std::to_string(c.prefetch), "--coordinator-works",
-                                    c.coordinator_works ? "1" : "0"});
+                                    c.coordinator_works ? "1" : "0", "--max-chunk",
+                                    std::to_string(c.max_chunk)});
   ExpectEveryTaskOnceIntact(j, kTasks);
+  // Guided chunks: fewer messages than tasks, and single tasks at the end.
+  if (c.max_chunk == 1) EXPECT_EQ(j["messages"], kTasks);
+  else EXPECT_LT(j["messages"].get<int>(), kTasks) << j.dump();
   const auto per_rank = j["per_rank"].get<std::vector<int>>();
   ASSERT_EQ(per_rank.size(), static_cast<size_t>(c.ranks));
   if (c.ranks == 1) {
@@ -67,11 +73,15 @@ TEST_P(WorkQueue, EveryTaskIsProcessedOnceAndItsResultArrivesIntact) {
 
 INSTANTIATE_TEST_SUITE_P(Ranks, WorkQueue,
                          ::testing::Values(Case{1, 2, true}, Case{2, 1, true}, Case{3, 2, false},
-                                           Case{4, 3, true}),
+                                           Case{4, 3, true}, Case{3, 2, true, 8},
+                                           Case{4, 2, false, 16}),
                          [](const auto& info) {
                            return std::to_string(info.param.ranks) + "ranks_prefetch" +
                                   std::to_string(info.param.prefetch) +
-                                  (info.param.coordinator_works ? "_coordinator_works" : "");
+                                  (info.param.coordinator_works ? "_coordinator_works" : "") +
+                                  (info.param.max_chunk > 1
+                                       ? "_chunks" + std::to_string(info.param.max_chunk)
+                                       : "");
                          });
 
 // Order is dynamic: a worker 100 times slower than the others is handed far fewer tasks than an

@@ -7,6 +7,7 @@
 
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "indexer/store/sst_batch.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::store {
@@ -95,29 +96,126 @@ TEST_F(FeatureStoreTest, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
   EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
 }
 
+// Rewrites the schema key of a closed store, as another build would have left it.
+void SetSchemaKey(const fs::path& dir, const std::string& value) {
+  rocksdb::DB* db = nullptr;
+  rocksdb::Options options;
+  std::vector<std::string> cfs;
+  ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
+  std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
+  for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
+  std::vector<rocksdb::ColumnFamilyHandle*> handles;
+  ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
+  ASSERT_TRUE(db->Put({}, "schema", value).ok());
+  for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
+  delete db;
+}
+
+std::string SchemaKey(const FeatureStore& store) { return *store.GetRaw("default", "schema"); }
+
 TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
   const fs::path& dir = db_;
   FeatureStore::Open(dir).reset();
+  SetSchemaKey(dir, R"({"format":"textile-store","version":99})");
+  for (bool read_only : {false, true}) {
+    try {
+      FeatureStore::Open(dir, {.read_only = read_only});
+      FAIL() << "opened a version-99 store";
+    } catch (const StoreError& e) {
+      EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("versions 1 to 2"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(FeatureStoreTest, NewStoresAreVersionTwo) {
+  auto store = FeatureStore::Open(db_);
+  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(store->upgraded_from(), 0);
+  EXPECT_EQ(SchemaKey(*store), R"({"format":"textile-store","version":2})");
+}
+
+// Schema 1 (FNV-1a content hashes) reads as it is; its next writer upgrades it.
+TEST_F(FeatureStoreTest, VersionOneStoresAreReadAndUpgradedByTheirWriter) {
   {
-    rocksdb::DB* db = nullptr;
-    rocksdb::Options options;
-    std::vector<std::string> cfs;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
-    ASSERT_TRUE(db->Put({}, "schema", R"({"format":"textile-store","version":99})").ok());
-    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
-    delete db;
+    auto store = FeatureStore::Open(db_);
+    store->Commit(MakeRecords("a", 1));
   }
+  SetSchemaKey(db_, R"({"format":"textile-store","version":1})");
+  {
+    auto reader = FeatureStore::Open(db_, {.read_only = true});
+    EXPECT_EQ(reader->schema_version(), 1);
+    EXPECT_EQ(reader->upgraded_from(), 0);
+    EXPECT_EQ(reader->LoadFeatures("ring", "albedo").size(), 1u);
+  }
+  auto writer = FeatureStore::Open(db_);
+  EXPECT_EQ(writer->upgraded_from(), 1);
+  EXPECT_EQ(writer->schema_version(), 2);
+  EXPECT_EQ(SchemaKey(*writer), R"({"format":"textile-store","version":2})");
+  EXPECT_TRUE(writer->GetSample("a"));
+}
+
+// The SST path (worker ranks write, the store's owner ingests) stores the same bytes as Commit.
+TEST_F(FeatureStoreTest, IngestedBatchesHoldWhatCommitWrites) {
+  auto committed = FeatureStore::Open(tmp_ / "committed");
+  auto ingested = FeatureStore::Open(db_);
+  SstBatchWriter writer(StagingDir(db_), "test-r1");
+  for (const char* id : {"c", "a", "b"}) {  // out of order: the writer sorts
+    committed->Commit(MakeRecords(id, id[0]));
+    writer.Add(MakeRecords(id, id[0]), /*replaces=*/false);
+  }
+  EXPECT_EQ(writer.samples(), 3u);
+  EXPECT_GT(writer.bytes(), 0u);
+  const SstBatch batch = writer.Finish();
+  EXPECT_EQ(writer.samples(), 0u);
+  EXPECT_EQ(batch.sample_ids, (std::vector<std::string>{"c", "a", "b"}));
+  EXPECT_EQ(batch.files.size(), 3u);  // samples, maps, features
+  EXPECT_GT(batch.bytes, 0u);
+  ingested->Ingest(batch);
+  for (const auto& file : batch.files) EXPECT_FALSE(fs::exists(file.path)) << "moved, not copied";
+  for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf})
+    EXPECT_EQ(ingested->Scan(cf), committed->Scan(cf)) << cf;
+  EXPECT_TRUE(writer.Finish().empty());  // nothing pending: no files
+}
+
+TEST_F(FeatureStoreTest, IngestReplacingASampleRemovesItsStaleKeysAndClearsItsError) {
+  auto store = FeatureStore::Open(db_);
+  store->Commit(MakeRecords("a", 1));
+  store->Commit(MakeRecords("b", 1));
+  store->PutError({SampleErrorKey("a"), "a", "read", "old failure", 1, "j"});
+  store->PutError({SampleErrorKey("b"), "b", "read", "stays", 1, "j"});
+  SstBatchWriter writer(StagingDir(db_), "test-r1");
+  writer.Add(MakeRecords("a", 5, /*with_ring=*/false), /*replaces=*/true);
+  const SstBatch batch = writer.Finish();
+  ASSERT_EQ(batch.replaced.size(), 1u);
+  EXPECT_EQ(batch.replaced[0].feature_keys, (std::vector<std::string>{"histogram/albedo/a"}));
+  store->Ingest(batch, {"a"});
+  const auto ring = store->LoadFeatures("ring", "albedo");
+  ASSERT_EQ(ring.size(), 1u);  // b's only
+  EXPECT_EQ(ring[0].sample_id(), "b");
+  EXPECT_FLOAT_EQ(store->LoadFeatures("histogram", "albedo")[0].values(0), 5.f);
+  const auto meta = store->GetSample("a");
+  EXPECT_EQ(meta->content_hash(), "hash-a");
+  EXPECT_EQ(meta->feature_keys_size(), 1);
+  const auto errors = store->ListErrors();
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].sample, "b");
+}
+
+TEST_F(FeatureStoreTest, AFailedIngestNamesTheBatchAndStoresNothing) {
+  auto store = FeatureStore::Open(db_);
+  SstBatchWriter writer(StagingDir(db_), "test-r1");
+  writer.Add(MakeRecords("a", 1), false);
+  SstBatch batch = writer.Finish();
+  fs::remove(batch.files.back().path);
   try {
-    FeatureStore::Open(dir);
-    FAIL() << "opened a version-99 store";
+    store->Ingest(batch);
+    FAIL() << "ingested a batch with a missing file";
   } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("ingest 1 samples"), std::string::npos) << e.what();
   }
+  for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf}) EXPECT_TRUE(store->Scan(cf).empty()) << cf;
 }
 
 TEST_F(FeatureStoreTest, SecondWriterIsRefusedWithAClearMessage) {
