@@ -21,7 +21,8 @@ textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
 textile_add_benchmark(NAME synth_benchmark SRCS synth_benchmark.cc DEPS textile::synth)
 textile_add_benchmark(NAME features_benchmark SRCS features_benchmark.cc
   DEPS textile::features textile::testing)
-textile_add_benchmark(NAME store_benchmark SRCS store_benchmark.cc DEPS textile::store textile::testing)
+textile_add_benchmark(NAME store_benchmark SRCS store_benchmark.cc
+  DEPS textile::store textile::photometric textile::synth)
 
 # build/bin/textile-index-bench: samples/s for 1 and 2 ranks, overhead with 8 ranks (README).
 set(TEXTILE_BIN_DIR ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})

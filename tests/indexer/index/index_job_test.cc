@@ -13,10 +13,12 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <rocksdb/db.h>
 
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
+#include "indexer/store/sst_batch.h"
 #include "indexer/store/surface_records.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
@@ -108,7 +110,7 @@ TEST_F(IndexJob, TwoRanksStoreEverySampleOnceWithMapsAndFeatures) {
   const auto samples = s->ListSamples();
   ASSERT_EQ(samples.size(), 12u);
   for (const auto& meta : samples) {
-    EXPECT_EQ(meta.content_hash().rfind("fnv1a64:", 0), 0u);
+    EXPECT_EQ(meta.content_hash().rfind("xxh3:", 0), 0u);
     EXPECT_EQ(meta.lights_size(), 4);
     EXPECT_TRUE(meta.has_geometry());
     EXPECT_GT(meta.quality().pixels(), 0);
@@ -307,6 +309,66 @@ TEST_F(IndexJob, LockedStoreIsAFatalErrorWithAClearMessage) {
   EXPECT_NE(run.log.find("locked"), std::string::npos) << run.log;
 }
 
+// The two write paths store the same bytes: the features column family (and the maps) byte for
+// byte, the samples up to the job and the time.
+TEST_F(IndexJob, BatchAndSstWritePathsStoreTheSameRecords) {
+  const fs::path work = TempDir("write_paths");
+  const IndexRun batch = RunIndex(2, catalogue_->manifest, work / "batch", {"--write-path", "batch"});
+  const IndexRun sst =
+      RunIndex(2, catalogue_->manifest, work / "sst", {"--write-path", "sst", "--chunk", "3"});
+  ASSERT_EQ(batch.exit_code, 0) << batch.log;
+  ASSERT_EQ(sst.exit_code, 0) << sst.log;
+  EXPECT_EQ(batch.summary["write_path"], "batch");
+  EXPECT_EQ(sst.summary["write_path"], "sst");
+  EXPECT_GE(sst.summary["sst_batches"].get<int>(), 2);
+  EXPECT_EQ(batch.summary["sst_batches"], 0);
+  auto a = OpenStore(work / "batch"), b = OpenStore(work / "sst");
+  const auto features = a->Scan(store::kFeaturesCf);
+  EXPECT_EQ(features.size(), 12u * a->ListSamples()[0].feature_keys_size());
+  EXPECT_TRUE(features == b->Scan(store::kFeaturesCf)) << "features column family differs";
+  EXPECT_TRUE(a->Scan(store::kMapsCf) == b->Scan(store::kMapsCf));
+  a.reset();
+  b.reset();
+  EXPECT_EQ(Snapshot(work / "batch"), Snapshot(work / "sst"));
+  EXPECT_FALSE(fs::exists(store::StagingDir(work / "sst")) &&
+               !fs::is_empty(store::StagingDir(work / "sst")))
+      << "every staged batch was ingested";
+}
+
+// A store of schema version 1 (FNV-1a hashes) is upgraded and fully re-indexed, one of an unknown
+// version refused, both with a message naming the version.
+TEST_F(IndexJob, VersionOneStoreIsUpgradedAndReindexedUnknownVersionRefused) {
+  const fs::path db = TempDir("schema") / "db";
+  ASSERT_EQ(RunIndex(2, catalogue_->manifest, db).exit_code, 0);
+  auto set_version = [&](int version) {
+    rocksdb::DB* raw = nullptr;
+    std::vector<std::string> names;
+    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies({}, db.string(), &names).ok());
+    std::vector<rocksdb::ColumnFamilyDescriptor> cfs;
+    for (const auto& name : names) cfs.emplace_back(name, rocksdb::ColumnFamilyOptions());
+    std::vector<rocksdb::ColumnFamilyHandle*> handles;
+    ASSERT_TRUE(rocksdb::DB::Open({}, db.string(), cfs, &handles, &raw).ok());
+    ASSERT_TRUE(raw->Put({}, "schema", R"({"format":"textile-store","version":)" +
+                                           std::to_string(version) + "}")
+                    .ok());
+    for (auto* h : handles) raw->DestroyColumnFamilyHandle(h);
+    delete raw;
+  };
+  set_version(1);
+  IndexRun run = RunIndex(2, catalogue_->manifest, db);
+  ASSERT_EQ(run.exit_code, 0) << run.log;
+  EXPECT_NE(run.log.find("had schema version 1"), std::string::npos) << run.log;
+  EXPECT_EQ(run.summary["indexed"], 12);  // the same files, but hashes of v1 never match
+  EXPECT_EQ(run.summary["upgraded_from_schema"], 1);
+  EXPECT_EQ(run.summary["schema_version"], 2);
+  EXPECT_EQ(RunIndex(2, catalogue_->manifest, db).summary["skipped"], 12);
+
+  set_version(3);
+  run = RunIndex(2, catalogue_->manifest, db);
+  EXPECT_TRUE(testing::ExitedWith(run.result, 2));
+  EXPECT_NE(run.log.find("version 3 is not supported"), std::string::npos) << run.log;
+}
+
 // --- Crash safety -------------------------------------------------------------------------------
 
 // The pids of mpirun's rank processes, by MPI rank (Open MPI exports OMPI_COMM_WORLD_RANK).
@@ -328,13 +390,18 @@ std::map<int, pid_t> RankPids(pid_t mpirun) {
   return out;
 }
 
-constexpr int kCrashSamples = 800;
+constexpr int kCrashSamples = 500;
 
-TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
-  const fs::path work = TempDir("crash");
+// Both write paths: one WriteBatch per sample on rank 0, or SST batches from every rank ingested
+// by rank 0 (--chunk 16: many batches, so kills land between and during ingests).
+class IndexCrash : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
+  const std::vector<std::string> path = {"--write-path", GetParam(), "--chunk", "16"};
+  const fs::path work = TempDir("crash_" + GetParam());
   const auto cat = testing::WriteCatalogue(work / "cat", kCrashSamples);
   const fs::path clean = work / "clean", crashed = work / "crashed";
-  const IndexRun clean_run = RunIndex(2, cat.manifest, clean);
+  const IndexRun clean_run = RunIndex(2, cat.manifest, clean, {"--write-path", "batch"});
   ASSERT_EQ(clean_run.exit_code, 0);
 
   // Fresh kill points every run; the seed is printed so a failure can be replayed.
@@ -347,8 +414,9 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   for (int attempt = 0; attempt < 3; ++attempt) {
     const fs::path log = work / ("killed" + std::to_string(attempt) + ".log");
     std::string command = "exec";
-    for (const std::string& arg :
-         IndexCommand(2, cat.manifest, crashed, {"--progress-interval", "0.02"}))
+    std::vector<std::string> extra = path;
+    extra.insert(extra.end(), {"--progress-interval", "0.02"});
+    for (const std::string& arg : IndexCommand(2, cat.manifest, crashed, extra))
       command += " " + arg;
     command += " >/dev/null 2>" + log.string();
     const pid_t mpirun = fork();
@@ -397,7 +465,7 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
     }
   }
   EXPECT_GE(killed_mid_run, 2) << "the kills should land while the job runs";
-  const IndexRun rerun = RunIndex(2, cat.manifest, crashed);
+  const IndexRun rerun = RunIndex(2, cat.manifest, crashed, path);
   ASSERT_EQ(rerun.exit_code, 0) << rerun.log;
   EXPECT_EQ(rerun.summary["indexed"].get<int>() + rerun.summary["skipped"].get<int>(), kCrashSamples);
   EXPECT_GT(rerun.summary["skipped"].get<int>(), 0) << "the killed runs committed nothing?";
@@ -420,6 +488,9 @@ TEST(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
   const size_t maps = store::GpuMapKinds().size() + store::SourceMapKinds(true).size();
   EXPECT_EQ(features, a.size() - kCrashSamples * (1 + maps));
 }
+
+INSTANTIATE_TEST_SUITE_P(WritePaths, IndexCrash, ::testing::Values("batch", "sst"),
+                         [](const auto& info) { return info.param; });
 
 }  // namespace
 }  // namespace textile::index
