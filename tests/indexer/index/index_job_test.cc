@@ -13,7 +13,6 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <rocksdb/db.h>
 
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
@@ -22,6 +21,7 @@
 #include "indexer/store/surface_records.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
+#include "tests/testing/raw_rocksdb.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -87,6 +87,15 @@ class IndexJob : public ::testing::Test {
     delete catalogue_;
     catalogue_ = nullptr;
   }
+  // A copy of the catalogue that the test may edit, in its own directory (cat/), indexed once
+  // with 2 ranks into db/.
+  static void IndexEditableCopy(const std::string& name, fs::path* cat, fs::path* db) {
+    const fs::path work = TempDir(name);
+    *cat = work / "cat";
+    *db = work / "db";
+    fs::copy(catalogue_->root, *cat, fs::copy_options::recursive);
+    ASSERT_EQ(RunIndex(2, *cat / "manifest.jsonl", *db).exit_code, 0);
+  }
   static testing::TestCatalogue* catalogue_;
 };
 testing::TestCatalogue* IndexJob::catalogue_ = nullptr;
@@ -137,11 +146,8 @@ TEST_F(IndexJob, TwoRanksStoreEverySampleOnceWithMapsAndFeatures) {
 }
 
 TEST_F(IndexJob, RerunSkipsUnchangedReindexesEditedAndForceReindexesAll) {
-  const fs::path work = TempDir("resume");
-  const fs::path cat = work / "cat";
-  fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
-  const fs::path db = work / "db";
-  ASSERT_EQ(RunIndex(2, cat / "manifest.jsonl", db).exit_code, 0);
+  fs::path cat, db;
+  ASSERT_NO_FATAL_FAILURE(IndexEditableCopy("resume", &cat, &db));
   const std::string before = OpenStore(db)->GetSample("s003")->content_hash();
 
   IndexRun run = RunIndex(2, cat / "manifest.jsonl", db);
@@ -194,11 +200,8 @@ TEST_F(IndexJob, PruneRemovesEveryRecordOfSamplesNoLongerInTheCatalogue) {
 }
 
 TEST_F(IndexJob, BadSamplesAreRecordedWithTheirCauseAndTheJobGoesOn) {
-  const fs::path work = TempDir("bad");
-  const fs::path cat = work / "cat";
-  fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
-  const fs::path db = work / "db";
-  ASSERT_EQ(RunIndex(2, cat / "manifest.jsonl", db).exit_code, 0);
+  fs::path cat, db;
+  ASSERT_NO_FATAL_FAILURE(IndexEditableCopy("bad", &cat, &db));
   const auto good_before = Snapshot(db);
 
   testing::WriteSample(cat / "bad" / "corrupt", 32, 32, 1);
@@ -341,18 +344,10 @@ TEST_F(IndexJob, VersionOneStoreIsUpgradedAndReindexedUnknownVersionRefused) {
   const fs::path db = TempDir("schema") / "db";
   ASSERT_EQ(RunIndex(2, catalogue_->manifest, db).exit_code, 0);
   auto set_version = [&](int version) {
-    rocksdb::DB* raw = nullptr;
-    std::vector<std::string> names;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies({}, db.string(), &names).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> cfs;
-    for (const auto& name : names) cfs.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    ASSERT_TRUE(rocksdb::DB::Open({}, db.string(), cfs, &handles, &raw).ok());
-    ASSERT_TRUE(raw->Put({}, "schema", R"({"format":"textile-store","version":)" +
-                                           std::to_string(version) + "}")
+    ASSERT_TRUE(testing::RawRocksDb(db)
+                    ->Put({}, "schema",
+                          R"({"format":"textile-store","version":)" + std::to_string(version) + "}")
                     .ok());
-    for (auto* h : handles) raw->DestroyColumnFamilyHandle(h);
-    delete raw;
   };
   set_version(1);
   IndexRun run = RunIndex(2, catalogue_->manifest, db);

@@ -2,12 +2,14 @@
 
 #include <filesystem>
 
+#include <string>
+
 #include <gtest/gtest.h>
-#include <rocksdb/db.h>
 
 #include "indexer/store/map_codec.h"
 #include "indexer/store/schema.h"
 #include "indexer/store/sst_batch.h"
+#include "tests/testing/raw_rocksdb.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile::store {
@@ -96,34 +98,41 @@ TEST_F(FeatureStoreTest, DeleteSampleLeavesNoRecordInAnyColumnFamily) {
   EXPECT_EQ(store->Scan(kSamplesCf).size(), 1u);
 }
 
-// Rewrites the schema key of a closed store, as another build would have left it.
 void SetSchemaKey(const fs::path& dir, const std::string& value) {
-  rocksdb::DB* db = nullptr;
-  rocksdb::Options options;
-  std::vector<std::string> cfs;
-  ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, dir.string(), &cfs).ok());
-  std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-  for (const auto& name : cfs) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-  std::vector<rocksdb::ColumnFamilyHandle*> handles;
-  ASSERT_TRUE(rocksdb::DB::Open(options, dir.string(), descriptors, &handles, &db).ok());
-  ASSERT_TRUE(db->Put({}, "schema", value).ok());
-  for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
-  delete db;
+  ASSERT_TRUE(testing::RawRocksDb(dir)->Put({}, "schema", value).ok());
 }
 
 std::string SchemaKey(const FeatureStore& store) { return *store.GetRaw("default", "schema"); }
 
+// The message Open refuses a store with, once its schema key is `schema` ("" if it opens).
+std::string RefusalWithSchema(const fs::path& dir, const std::string& schema) {
+  if (!testing::RawRocksDb(dir)->Put({}, "schema", schema).ok()) return "cannot write the schema";
+  try {
+    FeatureStore::Open(dir);
+  } catch (const StoreError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST_F(FeatureStoreTest, RefusesUnknownSchemaVersion) {
-  const fs::path& dir = db_;
-  FeatureStore::Open(dir).reset();
-  SetSchemaKey(dir, R"({"format":"textile-store","version":99})");
+  FeatureStore::Open(db_).reset();
+  const std::string refusal =
+      RefusalWithSchema(db_, R"({"format":"textile-store","version":99})");
+  EXPECT_NE(refusal.find("version 99 is not supported"), std::string::npos) << refusal;
+  // The version is a JSON integer exactly: 1.5 is not read as version 1.
+  for (const char* schema : {R"({"format":"textile-store","version":1.5})",
+                             R"({"format":"textile-store","version":"1"})"}) {
+    const std::string unreadable = RefusalWithSchema(db_, schema);
+    EXPECT_NE(unreadable.find("unreadable schema key"), std::string::npos) << schema << unreadable;
+  }
+  EXPECT_EQ(RefusalWithSchema(db_, R"({"format":"textile-store","version":1})"), "");
   for (bool read_only : {false, true}) {
+    SetSchemaKey(db_, R"({"format":"textile-store","version":99})");
     try {
-      FeatureStore::Open(dir, {.read_only = read_only});
+      FeatureStore::Open(db_, {.read_only = read_only});
       FAIL() << "opened a version-99 store";
     } catch (const StoreError& e) {
-      EXPECT_NE(std::string(e.what()).find("version 99 is not supported"), std::string::npos)
-          << e.what();
       EXPECT_NE(std::string(e.what()).find("versions 1 to 2"), std::string::npos) << e.what();
     }
   }
