@@ -251,12 +251,14 @@ class BatchWriter {
 
 }  // namespace
 
-WritePath ChooseWritePath(const std::string& asked, int ranks, int64_t entries) {
+WritePath ChooseWritePath(const std::string& asked, int64_t entries) {
   if (asked == "batch") return WritePath::kBatch;
   if (asked == "sst") return WritePath::kSst;
   if (asked != "auto") throw std::invalid_argument("unknown write path '" + asked + "'");
-  // README, "Work distribution and writes": measured crossover.
-  return ranks >= 2 || entries >= 64 ? WritePath::kSst : WritePath::kBatch;
+  // README, "Indexer throughput": the SST path measured faster from 1 rank and 8 samples of
+  // 256 x 256 on (store CPU 6 vs 20 ms per sample, the job 10-20 % shorter); the single writer
+  // is kept for the one-sample job, where a batch of SST files and an ingest buy nothing.
+  return entries >= 2 ? WritePath::kSst : WritePath::kBatch;
 }
 
 int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
@@ -278,7 +280,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     return kExitFatal;
   }
   const WritePath write_path =
-      ChooseWritePath(options.write_path, size, static_cast<int64_t>(catalogue.entries.size()));
+      ChooseWritePath(options.write_path, static_cast<int64_t>(catalogue.entries.size()));
   const bool sst = write_path == WritePath::kSst;
 
   std::unique_ptr<store::FeatureStore> store;
@@ -429,6 +431,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     return message.Serialize();
   };
   std::unique_ptr<Writer> writer;
+  double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
   if (rank == 0) {
     writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id, std::move(errored),
                                       job);
@@ -436,9 +439,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                  catalogue.entries.size(), size,
                  queue.coordinator_works ? "coordinates and indexes" : "coordinates",
                  sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
+    const double cpu_start = ProcessCpuMs();
     RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
                    [&](std::string bytes) { writer->OnMessage(bytes); },
                    [&] { writer->Tick(); });
+    coordinator_cpu_ms = ProcessCpuMs() - cpu_start;
   } else {
     RunWorker(comm, queue, process);
   }
@@ -506,6 +511,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     summary["cpu_s"] = total_cpu_s;
     const int64_t processed = summary["indexed"].get<int64_t>() + writer->failed();
     summary["cpu_ms_per_sample"] = processed > 0 ? total_cpu_s * 1000 / processed : 0.0;
+    // With --coordinator-works no, what rank 0 spends per sample on messages, bookkeeping and the
+    // store (RocksDB's background threads included): 1000 / it is the job's ceiling in samples/s
+    // however many ranks index (textile-index-bench, "ceiling").
+    summary["coordinator_cpu_ms_per_sample"] =
+        processed > 0 ? coordinator_cpu_ms / static_cast<double>(processed) : 0.0;
     summary["schema_version"] = store->schema_version();
     summary["upgraded_from_schema"] = store->upgraded_from();
     summary["store_bytes"] = store->DiskBytes();

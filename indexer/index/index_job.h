@@ -25,7 +25,9 @@ struct JobOptions {
   // rank 0 ingests them, a batch at a time; "auto" — ChooseWritePath.
   std::string write_path = "auto";
   int64_t chunk = 64;                    // sst: most samples per work message (and per batch)
-  uint64_t batch_bytes = 64ull << 20;    // sst: a rank writes its batch once it holds this much
+  // sst: a rank writes its batch once it holds this much (a chunk of 64 samples of 256 x 256 with
+  // float maps is ~150 MB: one ingest per chunk, what the ceiling measurement ran with)
+  uint64_t batch_bytes = 256ull << 20;
   double progress_interval_s = 1.0;
   IndexOptions index;
 };
@@ -36,8 +38,8 @@ inline constexpr int kExitSampleFailures = 1;  // the job finished; some samples
 inline constexpr int kExitFatal = 2;           // bad arguments, unreadable manifest, store refused
 
 enum class WritePath { kBatch, kSst };
-// "batch" or "sst" as asked; "auto": measured choice for this many ranks and catalogue entries.
-WritePath ChooseWritePath(const std::string& asked, int ranks, int64_t entries);
+// "batch" or "sst" as asked; "auto": the measured choice for a catalogue of this many entries.
+WritePath ChooseWritePath(const std::string& asked, int64_t entries);
 
 // The whole batch job, collective over comm: rank 0 coordinates, writes the store, prints
 // progress and the summary; every rank indexes. Returns the exit code (the same on every rank).

@@ -1,9 +1,10 @@
-// What storing a sample costs on the indexer's write paths (README, Speed), on a realistic
-// 256 x 256 reconstruction (a synthetic satin capture, 4 lights, noise 0.002, least squares):
+// What storing a sample costs on the indexer's write paths (README, "Indexer throughput"), on a
+// realistic 256 x 256 reconstruction (a synthetic satin capture, 4 lights, noise 0.002, least squares):
 // encoding its map records (PNG or raw 8-bit maps, with or without the float surface maps), the
 // bytes and time RocksDB's block compression takes on them (none / LZ4 / ZSTD), and a sample's
 // commit on each write path (one WriteBatch vs its share of an ingested SST batch of 16), all
-// in the same run. The CPU column is this thread's time (the machine is shared).
+// in the same run. The CPU column is this thread's time (the machine is shared), the whole
+// process's for BM_Store.
 #include <algorithm>
 #include <filesystem>
 #include <string>
@@ -112,32 +113,14 @@ fs::path BenchDir(const char* name) {
   return dir;
 }
 
-// The batch path: one WriteBatch per sample into a store on disk (WAL, memtable flushes and
-// compactions included as they fall).
-void BM_Commit(benchmark::State& state) {
-  const fs::path dir = BenchDir("commit");
-  {
-    auto store = FeatureStore::Open(dir);
-    const SampleRecords r = Records(Encoding(state.range(0)), state.range(1));
-    int64_t i = 0;
-    for (auto _ : state) {
-      state.PauseTiming();
-      SampleRecords copy = r;
-      copy.meta.set_id("s" + std::to_string(i++));
-      state.ResumeTiming();
-      store->Commit(std::move(copy));
-    }
-    state.SetLabel(Label(state.range(0), state.range(1)));
-  }
-  fs::remove_all(dir);
-}
-BENCHMARK(BM_Commit)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
-
-// The SST path, per sample: the worker's SstBatchWriter (16 samples a batch) and the owner's
-// Ingest of the batch.
-void BM_SstBatchAndIngest(benchmark::State& state) {
+// A sample's store cost on each write path (Arg 2): 0, the batch path — one WriteBatch per sample
+// (WAL, memtable flushes and compactions included as they fall); 1, the SST path — the worker's
+// SstBatchWriter and the owner's Ingest, 16 samples a batch. Process CPU: RocksDB's background
+// flushes and compactions count.
+void BM_Store(benchmark::State& state) {
   constexpr int kBatch = 16;
-  const fs::path dir = BenchDir("ingest");
+  const bool sst = state.range(2) != 0;
+  const fs::path dir = BenchDir(sst ? "ingest" : "commit");
   {
     auto store = FeatureStore::Open(dir);
     const SampleRecords r = Records(Encoding(state.range(0)), state.range(1));
@@ -148,16 +131,21 @@ void BM_SstBatchAndIngest(benchmark::State& state) {
       SampleRecords copy = r;
       copy.meta.set_id("s" + std::to_string(i++));
       state.ResumeTiming();
+      if (!sst) {
+        store->Commit(std::move(copy));
+        continue;
+      }
       writer.Add(std::move(copy), false);
       if (writer.samples() == kBatch) store->Ingest(writer.Finish());
     }
-    state.SetLabel(Label(state.range(0), state.range(1)));
+    state.SetLabel(Label(state.range(0), state.range(1)) + (sst ? ", sst" : ", batch"));
   }
   fs::remove_all(dir);
 }
-BENCHMARK(BM_SstBatchAndIngest)
-    ->ArgsProduct({{0, 1}, {0, 1}})
+BENCHMARK(BM_Store)
+    ->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->MinTime(2.0);
 
 }  // namespace

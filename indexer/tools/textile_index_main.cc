@@ -17,7 +17,7 @@
 int main(int argc, char** argv) {
   using namespace textile;
   index::JobOptions options;
-  std::string map_encoding = "png", log_level = "info";
+  std::string map_encoding = "raw", log_level = "info";
   int threads = 1;
   CLI::App app{
       "textile-index: photometric reconstruction and texture features of a whole catalogue into "
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   tools::AddReconstructFlags(app, &options.index.reconstruct);
   app.add_option("--maps", map_encoding,
                  "GPU map encoding in the store: " + store::kMapEncodingNames.Joined(" | "))
-      ->default_val("png")
+      ->default_val("raw")
       ->check(CLI::IsMember(store::kMapEncodingNames.Names()));
   bool no_float_maps = false;
   app.add_flag("--no-float-maps", no_float_maps,
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-path", options.write_path,
                  "how records reach the store: batch (each sample's records sent to rank 0, one "
                  "WriteBatch each) | sst (every rank writes SST files, rank 0 ingests them) | "
-                 "auto (sst from 2 ranks or 64 samples on)")
+                 "auto (sst from 2 samples on)")
       ->default_val("auto")
       ->check(CLI::IsMember({"auto", "batch", "sst"}));
   app.add_option("--chunk", options.chunk,

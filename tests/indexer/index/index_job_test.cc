@@ -338,6 +338,30 @@ TEST_F(IndexJob, BatchAndSstWritePathsStoreTheSameRecords) {
       << "every staged batch was ingested";
 }
 
+// --write-path auto: the SST path from 2 samples on, whatever the ranks; the single writer for a
+// one-sample job (README, "Indexer throughput").
+TEST_F(IndexJob, AutoWritePathIsSstFromTwoSamplesBatchForOne) {
+  const fs::path work = TempDir("auto_path");
+  const IndexRun many = RunIndex(1, catalogue_->manifest, work / "many");
+  ASSERT_EQ(many.exit_code, 0) << many.log;
+  EXPECT_EQ(many.summary["write_path"], "sst");
+  EXPECT_GE(many.summary["sst_batches"].get<int>(), 1);
+  const fs::path one = work / "one.jsonl";
+  {
+    std::ifstream in(catalogue_->manifest);
+    std::string first;
+    std::getline(in, first);
+    nlohmann::json entry = nlohmann::json::parse(first);
+    entry["path"] = (catalogue_->root / entry["path"].get<std::string>()).string();
+    std::ofstream(one) << entry.dump() << "\n";
+  }
+  const IndexRun single = RunIndex(2, one, work / "one", {"--root", catalogue_->root.string()});
+  ASSERT_EQ(single.exit_code, 0) << single.log;
+  EXPECT_EQ(single.summary["write_path"], "batch");
+  EXPECT_EQ(single.summary["indexed"], 1);
+  EXPECT_EQ(single.summary["sst_batches"], 0);
+}
+
 // A store of schema version 1 (FNV-1a hashes) is upgraded and fully re-indexed, one of an unknown
 // version refused, both with a message naming the version.
 TEST_F(IndexJob, VersionOneStoreIsUpgradedAndReindexedUnknownVersionRefused) {
