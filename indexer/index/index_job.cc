@@ -382,6 +382,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   queue.coordinator_works = options.coordinator_works == "yes" ||
                             (options.coordinator_works == "auto" && size <= 4) || size == 1;
   queue.max_chunk = sst ? std::max<int64_t>(1, options.chunk) : 1;
+  // Each chunk is an SST batch and an ingest on rank 0, a fixed cost (a MANIFEST write, L0 files
+  // of the features column family to compact): the guided tail stops at 16 samples. Measured
+  // (textile-index-bench ceiling, 4 ranks, 500 samples of 256 x 256): 50 ingests and 1.0-1.5 ms
+  // of rank 0's CPU per sample with single-sample tail chunks.
+  queue.min_chunk = sst ? std::min<int64_t>(16, queue.max_chunk) : 1;
   std::unique_ptr<BatchWriter> batches;  // used by the one thread of this rank that indexes
   auto process = [&](int64_t begin, int64_t end) {
     WorkMessage message;

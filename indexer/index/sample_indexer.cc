@@ -137,7 +137,7 @@ WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const Ind
       return result;
     }
     const PhotometricSample sample = io::DecodePhotometricSample(files, entry.id);
-    result.times.Add(Stage::kRead, clock);
+    result.times.Add(Stage::kDecode, clock);
     result.pixels = static_cast<int64_t>(sample.width()) * sample.height();
     if (options.mpi_fft_threshold > 0 && result.pixels > options.mpi_fft_threshold &&
         !sample.albedo_only) {

@@ -31,7 +31,8 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     std::lock_guard<std::mutex> lock(mutex);
     if (next >= num_tasks) return {-1, -1};
     const int64_t guided = (num_tasks - next + 4 * workers - 1) / (4 * workers);
-    const int64_t chunk = std::clamp<int64_t>(guided, 1, std::max<int64_t>(1, options.max_chunk));
+    const int64_t most = std::max<int64_t>(1, options.max_chunk);
+    const int64_t chunk = std::clamp<int64_t>(guided, std::clamp<int64_t>(options.min_chunk, 1, most), most);
     const std::array<int64_t, 2> range = {next, std::min(num_tasks, next + chunk)};
     next = range[1];
     return range;

@@ -18,11 +18,12 @@ namespace textile::index {
 // only rank 0's main thread calls MPI (MPI_THREAD_FUNNELED).
 // A chunk is a range of consecutive tasks, guided self-scheduling (Polychronopoulos & Kuck
 // 1987): a quarter of the remaining tasks' share per worker, at most `max_chunk`, so the first
-// chunks are large (few messages) and the last ones single tasks (balance at the end).
+// chunks are large (few messages) and the last ones `min_chunk` tasks (balance at the end).
 struct WorkQueueOptions {
   int prefetch = 2;
   bool coordinator_works = true;
   int64_t max_chunk = 1;
+  int64_t min_chunk = 1;  // at most max_chunk
   // Idle polling interval; sleeping rather than spinning keeps oversubscribed ranks cheap.
   int poll_us = 200;
 };

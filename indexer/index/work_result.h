@@ -14,16 +14,17 @@ namespace textile::index {
 // The stages of indexing one sample (README, Speed).
 enum class Stage : int {
   kHash = 0,   // content hash over the bytes read (resume check)
-  kRead,       // reading the input files and decoding images and light files
+  kRead,       // reading the input files (once: hashed, then decoded from the same bytes)
+  kDecode,     // decoding the images, the mask and the light files
   kSolve,      // photometric stereo
   kIntegrate,  // gradients and integration to a heightmap
   kFeatures,   // feature extraction
   kMaps,       // GPU maps and float surface maps encoded as Map records
   kStore,      // metadata, serialisation, SST writing or shipping + commit, ingest
 };
-inline constexpr int kNumStages = 7;
+inline constexpr int kNumStages = 8;
 inline constexpr std::array<std::string_view, kNumStages> kStageNames = {
-    "hash", "read", "solve", "integrate", "features", "maps", "store"};
+    "hash", "read", "decode", "solve", "integrate", "features", "maps", "store"};
 
 // Wall and thread-CPU milliseconds per stage (summed over samples in a job summary).
 struct StageTimes {

@@ -299,7 +299,8 @@ TEST_F(IndexJob, ProgressOnStderrAndSummaryFileWithStageTimings) {
   std::ifstream in(work / "summary.json");
   const json file = json::parse(in);
   EXPECT_EQ(file["indexed"], run.summary["indexed"]);
-  for (const char* stage : {"read", "solve", "integrate", "features", "store"})
+  for (const char* stage :
+       {"hash", "read", "decode", "solve", "integrate", "features", "maps", "store"})
     EXPECT_GT(file["stages"][stage]["total_ms"].get<double>(), 0.0) << stage;
   EXPECT_TRUE(file["failures"].is_array());
 }
