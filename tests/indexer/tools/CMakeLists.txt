@@ -16,3 +16,8 @@ textile_add_test(NAME textile_store_test SRCS textile_store_test.cc
   DEPS textile::store textile::io textile::testing opencv_imgcodecs opencv_imgproc RocksDB::rocksdb-shared)
 target_compile_definitions(textile_store_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
 add_dependencies(textile_store_test textile-index textile-store textile-reconstruct)
+
+# textile-index-bench's JSON and chart on a tiny catalogue (textile-synth, mpirun, gnuplot).
+textile_add_test(NAME tools_textile_index_bench_test SRCS textile_index_bench_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(tools_textile_index_bench_test textile-index textile-synth)
