@@ -14,6 +14,7 @@ PACKAGES=(
   libglm-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  gnuplot-nox
 )
 
 missing=()

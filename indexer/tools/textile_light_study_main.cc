@@ -9,9 +9,8 @@
 #include <fstream>
 
 #include <CLI/CLI.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-#include "indexer/core/line_chart.h"
+#include "indexer/core/gnuplot_chart.h"
 #include "indexer/core/progress_reporter.h"
 #include "indexer/io/diligent_format.h"
 #include "indexer/io/npy.h"
@@ -40,7 +39,11 @@ int main(int argc, char** argv) {
 
   std::ofstream csv(fs::path(out_dir) / "light_study.csv");
   csv << "sample,method,lights,condition_number,mean_angular_error_deg,solve_ms\n";
-  std::vector<ChartSeries> error_series, speed_series;
+  Chart error_chart{"Mean angular error against number of lights (evenly spread subsets)",
+                    "lights (count, log scale)", "mean angular error (deg)", true};
+  Chart speed_chart{"Accuracy against solve time (each point: a light count)",
+                    "solve time (ms, log scale, fastest of the repeats)", "mean angular error (deg)",
+                    true};
   int colour = 0;
   ProgressReporter progress("textile-light-study", static_cast<int64_t>(samples.size()));
   for (const std::string& path : samples) {
@@ -50,9 +53,8 @@ int main(int argc, char** argv) {
       const PhotometricSample sample = io::ReadPhotometricSample(path, id);
       const cv::Mat gt = io::ReadNpy(fs::path(path) / "normal_gt.npy");
       for (photometric::PsMethod method : photometric::kPsMethodNames.Values()) {
-        ChartSeries error{id + " " + photometric::ToString(method), {}, {}, ChartColour(colour)};
+        ChartSeries error{.name = id + " " + photometric::ToString(method), .colour = colour++};
         ChartSeries speed = error;
-        ++colour;
         for (int count : counts) {
           if (count > sample.num_lights()) continue;
           if (method == photometric::PsMethod::kRobust && count < 4) continue;
@@ -79,8 +81,8 @@ int main(int argc, char** argv) {
           speed.x.push_back(best_ms);
           speed.y.push_back(error_deg);
         }
-        error_series.push_back(error);
-        speed_series.push_back(speed);
+        error_chart.series.push_back(error);
+        speed_chart.series.push_back(speed);
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "textile-light-study: error: %s\n", e.what());
@@ -89,12 +91,13 @@ int main(int argc, char** argv) {
     progress.Add();
     progress.PrintNow();  // a sample takes seconds to minutes (96 lights x 11 counts x repeats)
   }
-  cv::imwrite((fs::path(out_dir) / "light_study_error.png").string(),
-              DrawLineChart(error_series, {"Mean angular error against number of lights", "lights",
-                                           "error (deg)", true}));
-  cv::imwrite((fs::path(out_dir) / "light_study_speed.png").string(),
-              DrawLineChart(speed_series, {"Accuracy against solve time (each point: a light count)",
-                                           "solve time (ms)", "error (deg)", true}));
+  try {
+    WriteChart(error_chart, fs::path(out_dir) / "light_study_error.png");
+    WriteChart(speed_chart, fs::path(out_dir) / "light_study_speed.png");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "textile-light-study: error: %s\n", e.what());
+    return 1;
+  }
   std::printf("textile-light-study: wrote %s/light_study.csv, light_study_error.png, light_study_speed.png\n",
               out_dir.c_str());
   return 0;

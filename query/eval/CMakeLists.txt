@@ -1,0 +1,7 @@
+# textile::eval: the evaluation behind textile-eval and textile-fusion-study (README,
+# "Evaluation"): labelled sets featurised by the indexer's code, rankings, the thesis experiment,
+# stability sweeps, speed against accuracy and the report.
+textile_add_library(NAME eval
+  SRCS labelled_set.cc distance_matrices.cc
+  DEPS textile::query_eval textile::features textile::photometric textile::io textile::core
+       nlohmann_json::nlohmann_json opencv_imgcodecs)
