@@ -4,28 +4,22 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/surface.h"
 #include "indexer/io/npy.h"
 #include "indexer/io/diligent_format.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/synth_test_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace textile::synth {
 namespace {
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::textile::testing::ReadFile;
 
 // A written sample read back with its ground truth (normal, albedo, height) and synth.json's
 // periodic flag.
@@ -38,7 +32,7 @@ struct WrittenSample {
 WrittenSample ReadWritten(const fs::path& d, const std::string& id) {
   return {io::ReadPhotometricSample(d, id), io::ReadNpy(d / "normal_gt.npy"), io::ReadNpy(d / "albedo_gt.npy"),
           io::ReadNpy(d / "height_gt.npy"),
-          nlohmann::json::parse(Slurp(d / "synth.json"))["periodic"].get<bool>()};
+          nlohmann::json::parse(ReadFile(d / "synth.json"))["periodic"].get<bool>()};
 }
 
 // A small noise-free catalogue: 2 textiles x (0, 90 deg and one random rotation), 48 x 48,
@@ -62,11 +56,14 @@ class SynthCatalogue : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // One directory per process: ctest runs each test of this suite in its own process, in parallel.
-    dir_ = fs::temp_directory_path() / ("textile_synth_catalogue_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    temp_ = new ::textile::testing::TempDir("synth_catalogue");
+    dir_ = temp_->path() / "catalogue";
     summary_ = GenerateCatalogue(dir_, SmallOptions());
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static void TearDownTestSuite() {
+    delete temp_;
+    temp_ = nullptr;
+  }
 
   static std::vector<nlohmann::json> Manifest() {
     std::vector<nlohmann::json> lines;
@@ -76,6 +73,7 @@ class SynthCatalogue : public ::testing::Test {
     return lines;
   }
 
+  static inline ::textile::testing::TempDir* temp_ = nullptr;
   static inline fs::path dir_;
   static inline CatalogueSummary summary_;
 };
@@ -114,7 +112,7 @@ TEST_F(SynthCatalogue, SamplesReadBackThroughPhotometricSample) {
         EXPECT_LE(s.light_intensities[i][c], 1.2);
       }
     }
-    const nlohmann::json meta = nlohmann::json::parse(Slurp(dir_ / e.path / "synth.json"));
+    const nlohmann::json meta = nlohmann::json::parse(ReadFile(dir_ / e.path / "synth.json"));
     EXPECT_EQ(meta["class"], e.class_name);
     EXPECT_DOUBLE_EQ(meta["rotation_deg"].get<double>(), e.rotation_deg);
     EXPECT_EQ(meta["textile"]["weave"], e.class_name.substr(4));
@@ -143,8 +141,8 @@ TEST_F(SynthCatalogue, GroundTruthIsUnitAndConsistentWithHeight) {
     const std::vector<double> errors = testing::NormalVsHeightErrors(h, n);
     EXPECT_LT(testing::Percentile(errors, 0.5), 4.0) << e.id;
     EXPECT_LT(testing::Percentile(errors, 0.9), 6.5) << e.id;
-    cv::Mat p, q;
-    testing::GradientsFromNormals(n, &p, &q);
+    cv::Mat p, q, g;  // the gradients every tool derives (clamped to ±kMaxSlope)
+    NormalsToGradients(n, cv::Mat(n.size(), CV_8UC1, cv::Scalar(255)), &p, &q, &g);
     const std::vector<double> residuals = testing::GradientResiduals(h, p, q);
     EXPECT_LT(testing::Percentile(residuals, 0.5), 0.005) << e.id;
     EXPECT_LT(testing::Percentile(residuals, 0.99), 0.025) << e.id;
@@ -227,9 +225,8 @@ TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
 }
 
 TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
-  const fs::path a = fs::temp_directory_path() / "textile_synth_det_a";
-  const fs::path b = fs::temp_directory_path() / "textile_synth_det_b";
-  const fs::path c = fs::temp_directory_path() / "textile_synth_det_c";
+  const ::textile::testing::TempDir temp("synth_determinism");
+  const fs::path a = temp / "a", b = temp / "b", c = temp / "c";
   CatalogueOptions o = SmallOptions();
   o.width = o.height = 24;
   o.classes = 1;
@@ -242,12 +239,11 @@ TEST(SynthCatalogueRun, SameSeedSameBytesOtherSeedOtherImages) {
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
     if (!entry.is_regular_file()) continue;
     const fs::path rel = fs::relative(entry.path(), a);
-    EXPECT_EQ(Slurp(a / rel), Slurp(b / rel)) << rel;
+    EXPECT_EQ(ReadFile(a / rel), ReadFile(b / rel)) << rel;
     ++files;
   }
   EXPECT_EQ(files, 1 + 3 * (4 + 8));  // manifest + per sample 4 images and 8 other files
-  EXPECT_NE(Slurp(a / "c00_twill_2_1/r00/001.png"), Slurp(c / "c00_twill_2_1/r00/001.png"));
-  for (const fs::path& p : {a, b, c}) fs::remove_all(p);
+  EXPECT_NE(ReadFile(a / "c00_twill_2_1/r00/001.png"), ReadFile(c / "c00_twill_2_1/r00/001.png"));
 }
 
 TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
@@ -269,7 +265,8 @@ TEST(SynthCatalogueRun, DefaultCatalogueIsSixClassesTimesThreeRotations) {
       [] {
         CatalogueOptions bad = DefaultCatalogueOptions();
         bad.width = 4;
-        GenerateCatalogue(fs::temp_directory_path() / "textile_synth_never", bad);
+        const ::textile::testing::TempDir temp("synth_never");
+        GenerateCatalogue(temp / "catalogue", bad);
       }(),
       std::invalid_argument);
 }

@@ -11,12 +11,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <rocksdb/db.h>
 
 #include "indexer/store/feature_store.h"
 #include "indexer/store/map_codec.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/mpi_test_util.h"
+#include "tests/testing/raw_rocksdb.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -26,11 +27,6 @@ namespace fs = std::filesystem;
 using Args = std::vector<std::string>;
 
 std::string Bin(const std::string& tool) { return std::string(TEXTILE_BINARY_DIR) + "/bin/" + tool; }
-
-std::string Read(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 // Every difference between two directories' files (names and bytes); empty when equal.
 std::string Differences(const fs::path& a, const fs::path& b, const std::set<std::string>& skip = {}) {
@@ -44,7 +40,8 @@ std::string Differences(const fs::path& a, const fs::path& b, const std::set<std
       out += name + " only in " + (fs::exists(a / name) ? a : b).string() + "\n";
     else if (fs::is_directory(a / name) != fs::is_directory(b / name))
       out += name + " is a directory in one of them only\n";
-    else if (!fs::is_directory(a / name) && Read(a / name) != Read(b / name))
+    else if (!fs::is_directory(a / name) &&
+             testing::ReadFile(a / name) != testing::ReadFile(b / name))
       out += name + " differs\n";
   }
   return out;
@@ -164,23 +161,9 @@ TEST_F(TextileStore, VerifyPassesThenNamesTheSamplesOfCorruptedRecords) {
   const fs::path bad = *tmp_ / "db_corrupt";
   fs::copy(*tmp_ / "db", bad, fs::copy_options::recursive);
   {
-    rocksdb::Options options;
-    std::vector<std::string> names;
-    ASSERT_TRUE(rocksdb::DB::ListColumnFamilies(options, bad.string(), &names).ok());
-    std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const auto& name : names) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
-    std::vector<rocksdb::ColumnFamilyHandle*> handles;
-    rocksdb::DB* raw = nullptr;
-    ASSERT_TRUE(rocksdb::DB::Open(options, bad.string(), descriptors, &handles, &raw).ok());
-    std::unique_ptr<rocksdb::DB> db(raw);
-    rocksdb::ColumnFamilyHandle *maps = nullptr, *features = nullptr;
-    for (auto* h : handles) {
-      if (h->GetName() == "maps") maps = h;
-      if (h->GetName() == "features") features = h;
-    }
-    ASSERT_TRUE(db->Put({}, maps, "s001/normal", "\xff\xff\xff\xff not a Map").ok());
-    ASSERT_TRUE(db->Delete({}, features, "gabor/albedo/s002").ok());
-    for (auto* h : handles) db->DestroyColumnFamilyHandle(h);
+    const testing::RawRocksDb db(bad);
+    ASSERT_TRUE(db->Put({}, db.cf("maps"), "s001/normal", "\xff\xff\xff\xff not a Map").ok());
+    ASSERT_TRUE(db->Delete({}, db.cf("features"), "gabor/albedo/s002").ok());
   }
   const auto failed = Tool("textile-store", {"verify", "--db", bad.string()});
   EXPECT_TRUE(testing::ExitedWith(failed, 1)) << failed.out;

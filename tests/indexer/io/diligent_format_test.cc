@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/sample_error.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
 
 namespace textile {
@@ -149,9 +150,13 @@ TEST(PhotometricSample, MissingPathIsAnError) {
   EXPECT_THROW(io::ReadPhotometricSample("/nonexistent/textile", "x"), SampleError);
 }
 
+// Real data: skipped when ../shared/data/diligent is absent, failed when it is there without the
+// ball.
 TEST(PhotometricSample, ReadsDiligentBallWhenPresent) {
-  const fs::path ball = "../shared/data/diligent/ballPNG";
-  if (!fs::exists(ball)) GTEST_SKIP() << "../shared data absent";
+  const fs::path diligent = "../shared/data/diligent";
+  if (!fs::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
+  const fs::path ball = diligent / "ballPNG";
+  ASSERT_TRUE(fs::is_directory(ball)) << ball << " missing";
   const PhotometricSample s = io::ReadPhotometricSample(ball, "ball");
   EXPECT_EQ(s.num_lights(), 96);
   EXPECT_EQ(s.width(), 612);
@@ -188,9 +193,7 @@ TEST(PhotometricSampleWriter, RoundTripsThroughTheReader) {
   EXPECT_EQ(cv::countNonZero(back.mask), 29);
   EXPECT_EQ(back.filenames, s.filenames);
   // Light files exactly as written: "%.9g" triples, one line per image.
-  std::ifstream intensities(dir / "light_intensities.txt");
-  const std::string text((std::istreambuf_iterator<char>(intensities)), {});
-  EXPECT_EQ(text, "1 1.5 2\n1 1.5 2\n1 1.5 2\n");
+  EXPECT_EQ(testing::ReadFile(dir / "light_intensities.txt"), "1 1.5 2\n1 1.5 2\n1 1.5 2\n");
 }
 
 TEST(PhotometricSampleWriter, RefusesAnImageWithoutALight) {
