@@ -26,3 +26,8 @@ mpirun "${MPI_FLAGS[@]}" -np 2 "$BIN/textile-index" --catalogue "$OUT_DIR/catalo
 echo "quickstart: catalogue  $OUT_DIR/catalogue ($(wc -l < "$OUT_DIR/catalogue/manifest.jsonl") samples)"
 echo "quickstart: store      $OUT_DIR/store (summary $OUT_DIR/index_summary.json)"
 echo "quickstart: surfaces   $OUT_DIR/surfaces (normal/albedo/height .npy, albedo.png, normalmap.png, mask.png)"
+# The evaluation report of the embedded catalogue (README, "Evaluation"): a short run of every
+# experiment (--quick) with this catalogue as a labelled set.
+"$BIN/textile-eval" --out "$OUT_DIR/eval" --quick --catalogue "$OUT_DIR/catalogue/manifest.jsonl" \
+  > "$OUT_DIR/eval.log" 2>&1 || { echo "quickstart: textile-eval failed, see $OUT_DIR/eval.log"; exit 1; }
+echo "quickstart: report     $OUT_DIR/eval/report.md (charts and results.json beside it)"

@@ -91,6 +91,8 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
   s << "set xlabel " << Quote(chart.x_label) << "\nset ylabel " << Quote(chart.y_label) << "\n";
   s << "set grid lc rgb \"#dddddd\"\nset key " << chart.key << " box opaque\n";
   s << "set datafile missing NaN\n";
+  if (!chart.y2_label.empty())
+    s << "set y2label " << Quote(chart.y2_label) << "\nset ytics nomirror\nset y2tics\n";
   if (chart.log_x) s << "set logscale x\n";
   if (chart.log_y) s << "set logscale y\n";
   if (chart.x_range)
@@ -99,14 +101,24 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
   if (chart.y_range)
     s << "set yrange [" << Number(chart.y_range->first) << ":" << Number(chart.y_range->second)
       << "]\n";
+  int vertical = 0;  // labels of successive vertical markers step down so close ones stay legible
   for (const ChartMarker& m : chart.markers) {
     const std::string colour = m.colour >= 0 ? ChartColour(m.colour) : "#000000";
+    if (m.horizontal) {
+      s << "set arrow from graph 0, first " << Number(m.x) << " to graph 1, first " << Number(m.x)
+        << " nohead lw 1.5 dt 2 lc rgb \"" << colour << "\"\n";
+      if (!m.label.empty())
+        s << "set label " << Quote(m.label) << " at graph 0.01, first " << Number(m.x)
+          << " left offset 0,char 0.5 tc rgb \"" << colour << "\" font \",9\"\n";
+      continue;
+    }
     s << "set arrow from " << Number(m.x) << ", graph 0 to " << Number(m.x)
       << ", graph 1 nohead lw 1.5 dt 2 lc rgb \"" << colour << "\"\n";
     if (!m.label.empty())
-      s << "set label " << Quote(m.label) << " at " << Number(m.x)
-        << ", graph 0.98 rotate by 90 right offset char -0.7,0 tc rgb \"" << colour
-        << "\" font \",9\"\n";
+      s << "set label " << Quote(m.label) << " at " << Number(m.x) << ", graph "
+        << Number(0.98 - 0.24 * (vertical % 4)) << " rotate by 90 right offset char -0.7,0 tc rgb \""
+        << colour << "\" font \",9\"\n";
+    ++vertical;
   }
   std::vector<std::string> terms;
   for (size_t i = 0; i < chart.series.size(); ++i) {
@@ -123,7 +135,7 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
     const std::string colour = Colour(series.colour, int(i));
     const int point_type = series.point_type >= 0 ? series.point_type : 1 + int(i % 13);
     std::ostringstream t;
-    t << block << " using 1:2 with "
+    t << block << " using 1:2" << (series.right_axis ? " axes x1y2" : "") << " with "
       << (series.style == SeriesStyle::kLines    ? "lines"
           : series.style == SeriesStyle::kPoints ? "points"
                                                  : "linespoints")
@@ -133,8 +145,9 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
     t << (series.name.empty() ? " notitle" : " title " + Quote(series.name));
     terms.push_back(t.str());
     if (!series.labels.empty())
-      terms.push_back(block + " using 1:2:3 with labels left offset char 0.6,0.4 font \",8\" tc rgb \"" +
-                      colour + "\" notitle");
+      terms.push_back(block + " using 1:2:3" + (series.right_axis ? " axes x1y2" : "") +
+                      " with labels left offset char 0.6,0.4 font \",8\" tc rgb \"" + colour +
+                      "\" notitle");
   }
   if (terms.empty()) {
     s << "set xrange [0:1]\nset yrange [0:1]\nset label \"no data\" at graph 0.5, graph 0.5 "

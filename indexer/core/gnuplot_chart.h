@@ -15,30 +15,34 @@ namespace textile {
 enum class SeriesStyle { kLinesPoints, kLines, kPoints };
 
 struct ChartSeries {
-  std::string name;  // the legend entry; empty: not in the legend
-  std::vector<double> x, y;  // NaN y: a missing point (the line breaks there)
+  std::string name{};  // the legend entry; empty: not in the legend
+  std::vector<double> x{}, y{};  // NaN y: a missing point (the line breaks there)
   SeriesStyle style = SeriesStyle::kLinesPoints;
   int colour = -1;  // palette index (ChartColour); -1: the series' position
   bool dashed = false;
   double width = 1.5;  // line width (pt)
   int point_type = -1;  // gnuplot point type; -1: by position
   // Text beside each point (empty entries: none); when set, as long as x.
-  std::vector<std::string> labels;
+  std::vector<std::string> labels{};
+  bool right_axis = false;  // plotted against the right-hand y axis (Chart::y2_label)
 };
 
-// A vertical line across the plot (e.g. a breaking point), labelled at its top.
+// A vertical line across the plot at x (e.g. a breaking point), labelled at its top; with
+// `horizontal`, a line across the plot at y = x on the left axis (e.g. a quality threshold).
 struct ChartMarker {
   double x = 0;
-  std::string label;
+  std::string label{};
   int colour = -1;  // -1: black
+  bool horizontal = false;
 };
 
 struct Chart {
-  std::string title, x_label, y_label;  // axis labels carry their units: "noise sigma (%)"
+  std::string title{}, x_label{}, y_label{};  // axis labels carry their units: "noise sigma (%)"
   bool log_x = false, log_y = false;
-  std::optional<std::pair<double, double>> x_range, y_range;  // unset: gnuplot's autoscale
-  std::vector<ChartSeries> series;
-  std::vector<ChartMarker> markers;
+  std::string y2_label{};  // the right-hand axis of right_axis series (empty: none)
+  std::optional<std::pair<double, double>> x_range{}, y_range{};  // unset: gnuplot's autoscale
+  std::vector<ChartSeries> series{};
+  std::vector<ChartMarker> markers{};
   // gnuplot "set key" arguments: "top right", "bottom left", "outside right top", ...
   std::string key = "outside right top";
   int width = 960, height = 600;  // pixels

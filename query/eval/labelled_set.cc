@@ -123,16 +123,18 @@ std::vector<fs::path> SortedEntries(const fs::path& dir) {
   return out;
 }
 
-// Calls fn(class folder, file, label) for every file of every class folder under root, in name
-// order, adding the folders to set.classes.
-void ForEachClassFile(const fs::path& root, LabelledSet& set,
+// Calls fn(class folder, file, label) for every `every`-th file (the first, then every
+// every-th in name order) of every class folder under root, adding the folders to set.classes.
+void ForEachClassFile(const fs::path& root, LabelledSet& set, int every,
                       const std::function<void(const fs::path&, const fs::path&, int)>& fn) {
   if (!fs::is_directory(root)) throw std::runtime_error(root.string() + ": not a directory");
+  if (every < 1) throw std::invalid_argument("subsample step must be >= 1");
   for (const fs::path& dir : SortedEntries(root)) {
     if (!fs::is_directory(dir)) continue;
     const int label = int(set.classes.size());
     set.classes.push_back(dir.filename().string());
-    for (const fs::path& file : SortedEntries(dir)) fn(dir, file, label);
+    const std::vector<fs::path> files = SortedEntries(dir);
+    for (size_t i = 0; i < files.size(); i += size_t(every)) fn(dir, files[i], label);
   }
 }
 
@@ -160,7 +162,7 @@ LabelledSet LoadBrodatz(const fs::path& root, const Featuriser& featuriser,
   const std::regex name(R"((.+)\.(\d{3})\.tiff?)");
   const int tile = options.tile;
   std::vector<Job> jobs;
-  ForEachClassFile(root, set, [&](const fs::path& dir, const fs::path& file, int label) {
+  ForEachClassFile(root, set, options.every, [&](const fs::path& dir, const fs::path& file, int label) {
     std::smatch m;
     const std::string fname = file.filename().string();
     if (!std::regex_match(fname, m, name)) return;
@@ -210,7 +212,7 @@ LabelledSet LoadClassFolders(const std::string& name, const fs::path& root,
                              const Featuriser& featuriser, const LoadOptions& options) {
   LabelledSet set{name, {}, {}, true, {}};
   std::vector<Job> jobs;
-  ForEachClassFile(root, set, [&](const fs::path& dir, const fs::path& file, int label) {
+  ForEachClassFile(root, set, options.every, [&](const fs::path& dir, const fs::path& file, int label) {
     if (!io::IsImageFile(file)) return;
     const bool timed = Timed(jobs.size(), options);
     jobs.push_back([=, &featuriser] {

@@ -54,7 +54,7 @@ struct Featuriser {
 
   // Groups of tables timed together as well (a fused ranking's, extracted in one pass per data
   // type so the FFTs are shared), by name; skipped where the surface lacks a data type.
-  std::map<std::string, std::vector<std::pair<features::DataType, features::Method>>> groups;
+  std::map<std::string, std::vector<std::pair<features::DataType, features::Method>>> groups{};
 
   std::vector<features::FeatureVector> operator()(const Surface& surface) const;
   // CPU ms of each (method, data) table extracted on its own from the surface ("method/data"),
@@ -68,6 +68,9 @@ struct LoadOptions {
   photometric::ReconstructOptions reconstruct;  // photometric directories of a catalogue
   bool allow_outside_root = false;
   int tile = 128;  // Brodatz tile side (px)
+  // Subsampling of the folder sets (Brodatz, KTH-TIPS): every `every`-th file of each class
+  // folder in name order, the first always (Brodatz: its 0 deg scan, the gallery).
+  int every = 1;
   // Brodatz: write every tile as DIR/TEXTURE/NAME.ANGLE_ROW_COL.png (8-bit grey, the pixels
   // the item was featurised from) and DIR/gallery.jsonl, DIR/queries.jsonl, so a client can
   // index the gallery and send the queries (textile-query --list).

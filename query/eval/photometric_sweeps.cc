@@ -82,7 +82,7 @@ std::vector<SweepDef> Definitions(bool quick) {
     defs.push_back(std::move(d));
   };
   add("noise", "error against sensor noise", "read noise sigma (% of full scale)",
-      pick({0, 0.1, 0.2, 0.5, 1, 2, 5}, {0, 0.5, 2, 5}), 0, false, true,
+      pick({0, 0.1, 0.2, 0.5, 1, 2, 5}, {0, 0.2, 1, 5}), 0.2, true, true,
       [](double x, CaptureConditions* c) { c->render.noise_sigma = x / 100; });
   add("lights", "error against the number of lights (ring at slant 45 deg)", "lights (count)",
       pick({3, 4, 5, 6, 8, 12, 16, 24}, {3, 4, 6, 12}), quick ? 12 : 24, true, false,

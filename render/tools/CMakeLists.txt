@@ -4,4 +4,4 @@ textile_add_executable(NAME textile-render-server SRCS textile_render_server_mai
 textile_add_executable(NAME textile-render SRCS textile_render_main.cc
   DEPS textile::render CLI11::CLI11)
 textile_add_executable(NAME textile-render-bench SRCS textile_render_bench_main.cc
-  DEPS textile::render textile::testing_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS textile::render textile::core textile::testing_render CLI11::CLI11 nlohmann_json::nlohmann_json)

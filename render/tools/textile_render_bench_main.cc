@@ -23,6 +23,7 @@
 #include <grpcpp/grpcpp.h>
 #include <nlohmann/json.hpp>
 
+#include "indexer/core/gnuplot_chart.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/io/surface_io.h"
 #include "render/cpu_reference.h"
@@ -69,9 +70,25 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
   render::Renderer renderer;
   std::ofstream csv(dir / "steps.csv");
   csv << "label,relief_scale,linear_steps,binary_steps,psnr_db,draw_ms\n";
+  Chart chart{"Relief mapping on the plane vs the CPU reference (" + std::to_string(size) +
+                  " px, then 6 bisections)",
+              "linear-search steps per ray (fixed, log scale)", "PSNR (dB)", true};
+  chart.y2_label = "draw time (ms)";
+  chart.key = "below maxcols 2";
+  chart.width = 800;
+  chart.height = 560;
   std::printf("map %dx%d, relief %.2f px deep (height_scale); images %dx%d\n", maps.albedo.cols, maps.albedo.rows,
               maps.height_scale, size, size);
   for (double relief_scale : {1.0, 4.0}) {
+    const int colour = relief_scale == 1.0 ? 0 : 1;
+    const std::string relief = relief_scale == 1.0 ? "true relief" : "relief x4";
+    ChartSeries psnr_fixed{.name = "PSNR, " + relief, .colour = colour, .width = 2};
+    ChartSeries ms_fixed{.name = "ms, " + relief, .colour = colour, .dashed = true, .width = 2,
+                         .right_axis = true};
+    ChartSeries psnr_default{.name = "PSNR, default (adaptive: 4 per texel, 4..48 steps), " + relief,
+                             .style = SeriesStyle::kPoints, .colour = colour, .point_type = 7};
+    ChartSeries ms_default{.name = "ms, default, " + relief, .style = SeriesStyle::kPoints,
+                           .colour = colour, .point_type = 5, .right_axis = true};
     render::Scene base;
     base.geometry = render::Geometry::kPlane;
     base.camera = {false, 20, 45, 2.4, 35};
@@ -96,6 +113,12 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
           << psnr << "," << p50 << "\n";
       std::printf("relief x%g %-8s linear %3d binary %d: PSNR %6.2f dB, draw %6.2f ms\n", relief_scale, label.c_str(),
                   scene.steps.max_steps, scene.steps.binary_steps, psnr, p50);
+      ChartSeries& p = label == "fixed" ? psnr_fixed : psnr_default;
+      ChartSeries& t = label == "fixed" ? ms_fixed : ms_default;
+      p.x.push_back(scene.steps.max_steps);
+      p.y.push_back(psnr);
+      t.x.push_back(scene.steps.max_steps);
+      t.y.push_back(p50);
     };
     for (int steps : {1, 2, 4, 8, 16, 32, 64, 128}) {
       render::Scene s = base;
@@ -103,37 +126,15 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
       measure(s, "fixed");
     }
     measure(base, "default");
+    for (ChartSeries* series : {&psnr_fixed, &ms_fixed, &psnr_default, &ms_default})
+      chart.series.push_back(std::move(*series));
   }
   csv.close();
-  const std::string data = "'" + (dir / "steps.csv").string() + "'";
-  auto series = [&](const char* label, double scale, int column) {
-    return "(strcol(1) eq \"" + std::string(label) + "\" && $2 == " + std::to_string(scale) + " ? $3 : 1/0):" +
-           std::to_string(column);
-  };
-  const std::string script =
-      "set terminal pngcairo size 800,560 font 'sans,10'\n"
-      "set output '" + (dir / "steps.png").string() + "'\n"
-      "set datafile separator ','\n"
-      "set title 'Relief mapping on the plane vs the CPU reference (" + std::to_string(size) + " px, then 6 bisections)'\n"
-      "set logscale x 2\nset xlabel 'linear-search steps per ray (fixed)'\nset ylabel 'PSNR (dB)'\n"
-      "set y2label 'draw time (ms)'\nset ytics nomirror\nset y2tics\nset grid\nset key below maxcols 2\n"
-      "set arrow from graph 0, first 35 to graph 1, first 35 nohead dt 2 lc rgb '#888888'\n"
-      "plot " + data + " using " + series("fixed", 1, 5) + " with linespoints lw 2 lc 1 title 'PSNR, true relief', " +
-      data + " using " + series("fixed", 4, 5) + " with linespoints lw 2 lc 2 title 'PSNR, relief x4', " +
-      data + " using " + series("fixed", 1, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 1 title 'ms, true relief', " +
-      data + " using " + series("fixed", 4, 6) + " axes x1y2 with linespoints dt 3 lw 2 lc 2 title 'ms, relief x4', " +
-      data + " using " + series("default", 1, 5) + " with points pt 7 ps 2 lc 1 title 'PSNR, default (adaptive: 4 per texel, 4..48 steps)', " +
-      data + " using " + series("default", 4, 5) + " with points pt 7 ps 2 lc 2 title 'PSNR, default (x4)', " +
-      data + " using " + series("default", 1, 6) + " axes x1y2 with points pt 5 ps 1.5 lc 1 title 'ms, default', " +
-      data + " using " + series("default", 4, 6) + " axes x1y2 with points pt 5 ps 1.5 lc 2 title 'ms, default (x4)'\n";
-  FILE* gnuplot = popen("gnuplot", "w");
-  if (!gnuplot) {
-    std::cerr << "textile-render-bench: gnuplot not found (deploy/install_deps.sh installs gnuplot-nox)\n";
-    return 1;
-  }
-  std::fputs(script.c_str(), gnuplot);
-  if (pclose(gnuplot) != 0) {
-    std::cerr << "textile-render-bench: gnuplot failed\n";
+  chart.markers.push_back({35, "35 dB", 7, true});
+  try {
+    WriteChart(chart, dir / "steps.png");
+  } catch (const std::exception& e) {
+    std::cerr << "textile-render-bench: " << e.what() << "\n";
     return 1;
   }
   std::printf("wrote %s and %s\n", (dir / "steps.csv").c_str(), (dir / "steps.png").c_str());

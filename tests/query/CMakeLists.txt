@@ -11,3 +11,8 @@ add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth
 textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_accuracy_test textile-fusion-study)
+# textile::eval (query/eval/) and textile-eval.
+textile_add_test(NAME query_eval_curve_analysis_test SRCS eval/curve_analysis_test.cc DEPS textile::eval)
+textile_add_test(NAME query_eval_tool_test SRCS eval_tool_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(query_eval_tool_test textile-eval textile-fusion-study textile-synth)
