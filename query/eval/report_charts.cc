@@ -140,10 +140,16 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
   chart.height = 650;
   chart.key = "outside right top";
   // One series per data type and one for the fused rankings.
+  // Stored tables first, then the fused variants, the defaults last (drawn on top).
   std::vector<std::string> groups;
-  for (const RankingRow& row : e.rows) {
-    const std::string g = row.method == "fused" ? "fused (" + row.data + ")" : row.data;
-    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  for (int pass = 0; pass < 3; ++pass) {
+    for (const RankingRow& row : e.rows) {
+      const bool fused = row.method == "fused";
+      const bool variant = fused && (row.data == "greedy" || row.data == "default-prefix");
+      if ((pass == 0) != !fused || (pass == 1) != variant) continue;
+      const std::string g = fused ? "fused (" + row.data + ")" : row.data;
+      if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+    }
   }
   for (size_t gi = 0; gi < groups.size(); ++gi) {
     ChartSeries s{.name = groups[gi], .style = SeriesStyle::kPoints, .colour = int(gi),
@@ -163,7 +169,12 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
     line.x.push_back(x[i]);
     line.y.push_back(y[i]);
     const RankingRow& row = e.rows[i];
-    line.labels.push_back(row.method == "fused" ? "fused" : row.table);
+    const int tables = int(std::count(row.table.begin(), row.table.end(), ',')) + 1;
+    line.labels.push_back(row.method != "fused"   ? row.table
+                          : row.data == "greedy"  ? "greedy, " + std::to_string(tables) + " tables"
+                          : row.data == "default-prefix"
+                              ? "default's first " + std::to_string(tables)
+                              : "default fusion");
   }
   // Labels go with a points-only copy so the front's line keeps its legend entry.
   ChartSeries names{.x = line.x, .y = line.y, .style = SeriesStyle::kPoints, .colour = 7,

@@ -33,7 +33,13 @@ std::string FusedData(std::span<const FusionEntry> entries) {
   return "albedo";
 }
 
-std::string GroupName(std::span<const FusionEntry> entries) { return "fused:" + FusedData(entries); }
+}  // namespace
+
+std::string FusionGroupName(std::span<const FusionEntry> entries) {
+  return "fused:" + query::ToString(entries);
+}
+
+namespace {
 
 // Mean of one timing over the items that carry it; NaN when none does.
 double MeanTiming(const LabelledSet& set, const std::string& name) {
@@ -87,7 +93,7 @@ RankingRow ScoreFusion(const LabelledSet& set, const SetEvaluation& evaluation,
   row.map = scores.map;
   row.vector_bytes = VectorBytes(set, entries);
   // Extraction: timed as one group when the featuriser had it, else the tables' sum.
-  row.extract_ms = MeanTiming(set, GroupName(entries));
+  row.extract_ms = MeanTiming(set, FusionGroupName(entries));
   const bool timed_group = std::isfinite(row.extract_ms);
   if (!timed_group) row.extract_ms = 0;
   std::set<std::string> stored;
@@ -230,6 +236,10 @@ std::vector<RetrievalSweepDef> RetrievalDefinitions(bool quick) {
       "light slant of the query capture (deg; gallery 45)",
       pick({15, 25, 35, 45, 55, 65, 75}, {25, 45, 65}), 45, true, true, false,
       [](double x, CaptureConditions* c, double*) { c->lights = synth::RingLights(4, x); });
+  add("lights", "number of lights of the query capture",
+      "lights of the query capture (ring at slant 45 deg; gallery 4)",
+      pick({3, 4, 6, 8, 12}, {3, 4, 8}), 4, true, true, false,
+      [](double x, CaptureConditions* c, double*) { c->lights = synth::RingLights(int(x), 45); });
   add("illumination_level", "illumination level of the query capture (uncalibrated)",
       "light intensity of the query capture (x the nominal, solver told 1)",
       pick({0.25, 0.5, 0.75, 1, 1.5, 2}, {0.5, 1, 2}), 1, true, true, true,

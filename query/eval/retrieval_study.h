@@ -37,6 +37,11 @@ struct SetEvaluation {
   DistanceMatrices matrices;     // with the transformed tables (configuration search)
 };
 
+// The name under which Featuriser::groups times a fusion's tables extracted together
+// ("fused:" + query::ToString(entries)); ScoreFusion uses that timing when the items carry it,
+// else the sum of the tables' own timings.
+std::string FusionGroupName(std::span<const query::FusionEntry> entries);
+
 // The fused default for a set's data types (query::DefaultFusion).
 std::vector<query::FusionEntry> SetDefaultFusion(const LabelledSet& set);
 
@@ -73,8 +78,9 @@ LabelledSet BuildThesisSet(const ThesisOptions& options, const Featuriser& featu
 // Retrieval where it fails: mAP of every stored table and the photometric default against one
 // condition of the query captures, the gallery fixed (per class: captures at 0 deg and at a
 // random rotation, 4 lights at slant 45, read noise 0.2 %). Sweeps: rotation (0-180 deg), read
-// noise, defocus blur, scale, illumination (light slant). Curves are named by table ("fused":
-// the default); breaking point: mAP falls by a tenth of its reference value.
+// noise, defocus blur, scale, illumination (light slant and level), number of lights. Curves
+// are named by table ("fused": the default); breaking point: mAP falls by a tenth of its
+// reference value.
 struct RetrievalSweepOptions {
   uint64_t seed = 1;
   int size = 128;

@@ -96,8 +96,9 @@ std::vector<const RankingRow*> RankByData(const SetEvaluation& e, const std::str
   return rows;
 }
 
-// The greedy fusion rule of the defaults (README "Fusion") run on this set: one fused row per
-// unit of weight added, so the Pareto charts show what each added table buys.
+// The default fusion's first k tables, and the greedy fusion rule of the defaults (README
+// "Fusion") run on this set: one fused row per unit of weight added, so the Pareto charts show
+// what each added table buys.
 void AddGreedyRows(const eval::LabelledSet& set, SetEvaluation* e, int max_units) {
   const eval::DistanceMatrices& m = e->matrices;
   std::vector<int> pool;
@@ -106,6 +107,13 @@ void AddGreedyRows(const eval::LabelledSet& set, SetEvaluation* e, int max_units
       pool.push_back(t);
   std::vector<eval::Combination> steps;
   eval::GreedySelect(set, m, {}, pool, max_units, 0.002, &steps);
+  // The default without its last tables: what each of its tables adds here.
+  const std::vector<FusionEntry> fused = eval::SetDefaultFusion(set);
+  for (size_t k = 2; k < fused.size(); ++k) {
+    RankingRow row = eval::ScoreFusion(set, *e, std::span(fused).first(k), false);
+    row.data = "default-prefix";
+    e->rows.push_back(row);
+  }
   for (const eval::Combination& c : steps) {
     const std::vector<FusionEntry> entries = eval::Entries(m, c);
     if (entries.size() < 2) continue;  // one table: already a stored-table row
@@ -306,9 +314,12 @@ int main(int argc, char** argv) {
     r.speed_csv.open(r.dir / "speed_accuracy.csv");
     r.speed_csv << "set,method,data,table,cost,cost_value,map,p_at_1,pareto\n";
     eval::Featuriser featuriser{features::FeatureExtractor()};
-    for (auto [name, defaults] : {std::pair{"fused:albedo", query::DefaultAlbedoFusion()},
-                                  std::pair{"fused:photometric", query::DefaultPhotometricFusion()}})
-      for (const FusionEntry& e : defaults) featuriser.groups[name].push_back({e.data, e.method});
+    // The defaults and their first k tables are timed as one extraction pass each (FFTs
+    // shared); other fusions (greedy rows) get the sum of their tables' own passes.
+    for (auto defaults : {query::DefaultAlbedoFusion(), query::DefaultPhotometricFusion()})
+      for (size_t k = 2; k <= defaults.size(); ++k)
+        for (const FusionEntry& e : defaults.first(k))
+          featuriser.groups[eval::FusionGroupName(defaults.first(k))].push_back({e.data, e.method});
 
     r.md << "# textile-eval report\n\n"
          << "Command: `" << command << "`  \nMachine: " << Machine()
@@ -389,8 +400,9 @@ int main(int argc, char** argv) {
       std::vector<int> curve_rows;
       for (const char* data : {"albedo", "normal", "gradient"}) {
         const auto& rows = ranked[data];
-        for (int k = 0; k < std::min<int>(2, int(rows.size())); ++k)
-          curve_rows.push_back(int(rows[k] - e.rows.data()));
+        if (rows.empty()) continue;  // the best and the worst table of each data type
+        curve_rows.push_back(int(rows.front() - e.rows.data()));
+        curve_rows.push_back(int(rows.back() - e.rows.data()));
       }
       for (int i = 0; i < int(e.rows.size()); ++i)
         if (e.rows[i].method == "fused" && e.rows[i].data != "greedy") curve_rows.push_back(i);
@@ -421,8 +433,10 @@ int main(int argc, char** argv) {
            << " classes" << (set.exclude_self ? " (all against all, the query left out)" : "")
            << (set.errors.empty() ? "" : "; " + std::to_string(set.errors.size()) + " samples left out")
            << ". Fused rows: `fused` = the default for the set's data types "
-              "(query::DefaultFusion), `greedy` = the defaults' selection rule run on this set, "
-              "one row per unit of weight (an upper bound: chosen on the set it is scored on).\n\n";
+              "(query::DefaultFusion), `default-prefix` = its first k tables, `greedy` = the "
+              "defaults' selection rule run on this set, one row per unit of weight (an upper "
+              "bound: chosen on the set it is scored on; its extraction time is the sum of its "
+              "tables' separate passes, the others' one shared pass).\n\n";
       RetrievalTable(r, e);
       AddRows(r, e);
       evaluations.push_back(std::move(e));
@@ -492,7 +506,7 @@ int main(int argc, char** argv) {
 
     if (!diligent.empty()) {
       const std::vector<int> counts =
-          quick ? std::vector<int>{4, 12} : std::vector<int>{3, 4, 6, 8, 12, 24, 48};
+          quick ? std::vector<int>{4, 12} : std::vector<int>{3, 4, 6, 8, 12, 16, 24, 48};
       const std::vector<eval::DiligentResult> results = eval::RunDiligent(diligent, counts, threads);
       r.md << "## DiLiGenT: angular error per object against the published baselines\n\n"
               "Mean angular error over the object mask, luminance, divided by the light "
@@ -516,6 +530,21 @@ int main(int argc, char** argv) {
         s.y.push_back(d.mean_deg);
       }
       for (auto& [name, s] : series) chart.series.push_back(s);
+      // How few lights: the fewest whose error is within 1 % of the object's best (lower is
+      // better, so the rule is error <= 1.01 x best).
+      r.md << "\nFewest lights within 1 % of the best error of each object and method: ";
+      bool first = true;
+      for (const auto& [name, s] : series) {
+        const double best = *std::min_element(s.y.begin(), s.y.end());
+        int fewest = -1;
+        for (size_t i = 0; i < s.x.size(); ++i)
+          if (s.y[i] <= 1.01 * best && (fewest < 0 || s.x[i] < fewest)) fewest = int(s.x[i]);
+        r.md << (first ? "" : "; ") << name << " " << fewest << " (best " << Fixed(best, 2) << " deg)";
+        r.results["fewest_lights_within_1pct"].push_back(
+            {{"set", "diligent"}, {"curve", name}, {"lights", fewest}, {"best_deg", best}});
+        first = false;
+      }
+      r.md << ".\n";
       WriteChart(chart, r.dir / "diligent_lights.png");
       r.md << "\n";
       r.Image("diligent_lights.png", "DiLiGenT error against lights");

@@ -71,23 +71,24 @@ int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
   std::ofstream csv(dir / "steps.csv");
   csv << "label,relief_scale,linear_steps,binary_steps,psnr_db,draw_ms\n";
   Chart chart{"Relief mapping on the plane vs the CPU reference (" + std::to_string(size) +
-                  " px, then 6 bisections)",
+                  " px, 6 bisections)",
               "linear-search steps per ray (fixed, log scale)", "PSNR (dB)", true};
   chart.y2_label = "draw time (ms)";
-  chart.key = "below maxcols 2";
-  chart.width = 800;
-  chart.height = 560;
+  chart.x_range = std::pair{0.8, 160.0};
+  chart.key = "at graph 0.02, graph 0.64 left top";  // the empty space below the true-relief PSNR
+  chart.width = 900;
+  chart.height = 600;
   std::printf("map %dx%d, relief %.2f px deep (height_scale); images %dx%d\n", maps.albedo.cols, maps.albedo.rows,
               maps.height_scale, size, size);
   for (double relief_scale : {1.0, 4.0}) {
     const int colour = relief_scale == 1.0 ? 0 : 1;
     const std::string relief = relief_scale == 1.0 ? "true relief" : "relief x4";
     ChartSeries psnr_fixed{.name = "PSNR, " + relief, .colour = colour, .width = 2};
-    ChartSeries ms_fixed{.name = "ms, " + relief, .colour = colour, .dashed = true, .width = 2,
+    ChartSeries ms_fixed{.name = "draw ms, " + relief, .colour = colour, .dashed = true, .width = 2,
                          .right_axis = true};
-    ChartSeries psnr_default{.name = "PSNR, default (adaptive: 4 per texel, 4..48 steps), " + relief,
+    ChartSeries psnr_default{.name = "PSNR, default steps, " + relief,
                              .style = SeriesStyle::kPoints, .colour = colour, .point_type = 7};
-    ChartSeries ms_default{.name = "ms, default, " + relief, .style = SeriesStyle::kPoints,
+    ChartSeries ms_default{.name = "draw ms, default steps, " + relief, .style = SeriesStyle::kPoints,
                            .colour = colour, .point_type = 5, .right_axis = true};
     render::Scene base;
     base.geometry = render::Geometry::kPlane;
