@@ -49,3 +49,8 @@ echo "quickstart: query server $ADDRESS; the samples most like $QUERY_ID:"
 kill -TERM "$SERVER"
 wait "$SERVER"
 echo "quickstart: query server stopped"
+# The evaluation report of the embedded catalogue (README, "Evaluation"): a short run of every
+# experiment (--quick) with this catalogue as a labelled set.
+"$BIN/textile-eval" --out "$OUT_DIR/eval" --quick --catalogue "$OUT_DIR/catalogue/manifest.jsonl" \
+  > "$OUT_DIR/eval.log" 2>&1 || { echo "quickstart: textile-eval failed, see $OUT_DIR/eval.log"; exit 1; }
+echo "quickstart: report     $OUT_DIR/eval/report.md (charts and results.json beside it)"

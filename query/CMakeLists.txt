@@ -13,4 +13,5 @@ textile_add_library(NAME query
   DEPS textile::store textile::features textile::index textile::photometric textile::query_eval textile::serving
        textile::query_proto textile::query_shard_proto
        gRPC::grpc++ gRPC::grpc++_reflection MPI::MPI_CXX opencv_core)
+add_subdirectory(eval)
 add_subdirectory(tools)

@@ -1,6 +1,6 @@
 # The query module's programs (build/bin/).
 textile_add_executable(NAME textile-fusion-study SRCS textile_fusion_study_main.cc
-  DEPS textile::query_eval textile::features textile::photometric textile::io textile::tool_flags
+  DEPS textile::eval textile::query_eval textile::features textile::photometric textile::io textile::tool_flags
        nlohmann_json::nlohmann_json)
 # The query service's programs (build/bin/).
 textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
@@ -12,3 +12,5 @@ textile_add_executable(NAME textile-query-bench
   DEPS textile::query textile::io RocksDB::rocksdb-shared CLI11::CLI11 nlohmann_json::nlohmann_json)
 textile_add_executable(NAME textile-query-load SRCS textile_query_load_main.cc
   DEPS textile::query textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+textile_add_executable(NAME textile-eval SRCS textile_eval_main.cc
+  DEPS textile::eval textile::tool_flags CLI11::CLI11 nlohmann_json::nlohmann_json)

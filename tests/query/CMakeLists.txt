@@ -28,3 +28,8 @@ add_dependencies(query_client_test textile-query-server textile-query textile-qu
 if(TARGET textile_query_python)
   add_dependencies(query_client_test textile_query_python)
 endif()
+# textile::eval (query/eval/) and textile-eval.
+textile_add_test(NAME query_eval_curve_analysis_test SRCS eval/curve_analysis_test.cc DEPS textile::eval)
+textile_add_test(NAME query_eval_tool_test SRCS eval_tool_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(query_eval_tool_test textile-eval textile-fusion-study textile-synth)
