@@ -12,6 +12,6 @@ textile_add_library(NAME query
        query_client.cc
   DEPS textile::store textile::features textile::index textile::photometric textile::query_eval textile::serving
        textile::query_proto textile::query_shard_proto
-       gRPC::grpc++ gRPC::grpc++_reflection MPI::MPI_CXX opencv_core)
+       gRPC::grpc++ gRPC::grpc++_reflection MPI::MPI_CXX opencv_core PkgConfig::XXHASH)
 add_subdirectory(eval)
 add_subdirectory(tools)

@@ -7,7 +7,8 @@
 #include <set>
 #include <thread>
 
-#include "indexer/index/content_hash.h"
+#include <xxhash.h>
+
 #include "indexer/index/feature_proto.h"
 #include "indexer/store/schema.h"
 #include "query/fusion.h"
@@ -18,11 +19,9 @@ namespace {
 
 // What identifies one indexed version of a sample: a re-index writes a new time and job.
 uint64_t Version(const proto::SampleMeta& meta) {
-  index::Fnv1a64 hash;
-  hash.Update(meta.content_hash());
-  hash.Update("|" + std::to_string(meta.indexed_unix_ms()) + "|");
-  hash.Update(meta.job_id());
-  return hash.digest();
+  const std::string key =
+      meta.content_hash() + "|" + std::to_string(meta.indexed_unix_ms()) + "|" + meta.job_id();
+  return XXH3_64bits(key.data(), key.size());
 }
 
 // The same layout as `layout` without a full parse (method and data are the table's key).

@@ -1,13 +1,11 @@
 #include "query/shard.h"
 
-#include "indexer/index/content_hash.h"
+#include <xxhash.h>
 
 namespace textile::query {
 
 uint64_t IdHash(std::string_view id) {
-  index::Fnv1a64 hash;
-  hash.Update(id);
-  return hash.digest();
+  return XXH3_64bits(id.data(), id.size());
 }
 
 }  // namespace textile::query

@@ -5,7 +5,7 @@
 
 namespace textile::query {
 
-// FNV-1a 64 (index::Fnv1a64) of a sample id: the shard split uses it, so it does not
+// XXH3-64 (xxHash, as the store's content hashes) of a sample id: the shard split uses it, so it does not
 // depend on how many processes serve.
 uint64_t IdHash(std::string_view id);
 
