@@ -17,6 +17,9 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(TextileHelpers)
+# TEXTILE_SANITIZE=address (AddressSanitizer + UndefinedBehaviorSanitizer, LeakSanitizer on) or
+# thread (ThreadSanitizer); deploy/test.sh --sanitize address|thread builds and runs the suite so.
+include(TextileSanitizers)
 
 # The stack (DESIGN.md): every package is a Debian 12 package; nothing is downloaded.
 find_package(PkgConfig REQUIRED)

@@ -90,6 +90,8 @@ class Writer {
       case WorkStatus::kIndexed:
         try {
           Commit(entry, store::SampleRecords::Parse(r.records), &r.times);
+        } catch (const store::StoreWriteError&) {
+          throw;  // the store's fault, not the sample's: the job stops (RunIndexJob)
         } catch (const std::exception& e) {
           Fail(entry, "store", e.what());
           failed = true;
@@ -203,9 +205,20 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   IndexOptions index_options = options.index;
   index_options.job_id = job_id;
 
+  // A store fault (StoreWriteError: disk full, read-only, I/O error; corruption) stops the job on
+  // every rank with the cause; what was committed before stays, and a rerun resumes from it.
+  auto stopped = [&](const std::string& when) {
+    if (AllOk(fatal.empty(), comm)) return false;
+    if (rank == 0)
+      spdlog::error("job {} stopped {}: {}; samples committed before are kept, and a rerun after "
+                    "the fault is removed resumes from them",
+                    job_id, when, fatal);
+    return true;
+  };
+
   int64_t pruned = 0;
   std::string known_text;
-  if (rank == 0) {
+  if (rank == 0) try {
     if (auto last = store->GetJob("last")) {
       if (auto previous = store->GetJob(*last)) {
         auto j = json::parse(*previous, nullptr, false);
@@ -246,7 +259,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     std::ostringstream known;
     for (const auto& [id, hash] : store->SampleHashes()) known << id << '\t' << hash << '\n';
     known_text = known.str();
+  } catch (const store::StoreError& e) {
+    fatal = e.what();
   }
+  if (stopped("before indexing")) return kExitFatal;
   BcastString(&known_text, comm);
   std::map<std::string, std::string> known;
   {
@@ -273,12 +289,17 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id);
     spdlog::info("job {}: {} samples on {} ranks (rank 0 {})", job_id, catalogue.entries.size(),
                  size, queue.coordinator_works ? "coordinates and indexes" : "coordinates");
-    RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
-                   [&](std::string bytes) { writer->OnResult(bytes); },
-                   [&] { writer->progress().MaybePrint(); });
+    try {
+      RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
+                     [&](std::string bytes) { writer->OnResult(bytes); },
+                     [&] { writer->progress().MaybePrint(); });
+    } catch (const store::StoreError& e) {
+      fatal = e.what();
+    }
   } else {
     RunWorker(comm, queue, process);
   }
+  if (stopped("while indexing")) return kExitFatal;
 
   // Collective phase: samples above --mpi-fft-threshold, all ranks on one sample at a time.
   std::vector<int64_t> big;
@@ -293,6 +314,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
     std::string stage = "reconstruct";
     bool failed = false;
+    try {
     try {
       photometric::ReconstructReport report;
       PhotometricSample sample;
@@ -314,9 +336,15 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
     } catch (const SampleError& e) {
       if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
+    } catch (const store::StoreWriteError&) {
+      throw;
     } catch (const std::exception& e) {
       if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
     }
+    } catch (const store::StoreWriteError& e) {  // also from Fail's error record
+      fatal = e.what();
+    }
+    if (stopped("in the collective pass")) return kExitFatal;
     if (rank == 0) {
       writer->Finish(r, failed);
       writer->progress().MaybePrint();
@@ -332,7 +360,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   MPI_Reduce(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
 
   int exit_code = kExitOk;
-  if (rank == 0) {
+  if (rank == 0) try {
     writer->progress().PrintNow();
     store->Flush();
     const double wall_s = MsSince(job_start) / 1000.0;
@@ -357,6 +385,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       out << text << "\n";
       if (!out) spdlog::error("cannot write summary {}", options.summary.string());
     }
+  } catch (const store::StoreError& e) {
+    spdlog::error("job {} stopped while finishing: {}; samples committed before are kept, and a "
+                  "rerun after the fault is removed resumes from them",
+                  job_id, e.what());
+    exit_code = kExitFatal;
   }
   MPI_Bcast(&exit_code, 1, MPI_INT, 0, comm);
   return exit_code;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -45,16 +46,43 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
   for (int rank = 1; rank < size; ++rank)
     for (int k = 0; k < options.prefetch && !stopped[rank]; ++k) assign(rank);
 
+  // The first exception of on_result, tick or the local share. It stops the hand-out (no index is
+  // taken any more, so every worker is told to stop on its next result), the results still in
+  // flight are received and dropped, the local thread is joined, and then it is rethrown: the
+  // MPI traffic ends consistent and no joinable thread is destroyed.
+  std::exception_ptr error;
+  auto fail = [&](std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!error) error = e;
+    next = num_tasks;
+  };
+  auto failed = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return error != nullptr;
+  };
+  auto handle = [&](std::string result) {
+    if (failed()) return;
+    try {
+      on_result(std::move(result));
+    } catch (...) {
+      fail(std::current_exception());
+    }
+  };
+
   // Rank 0's own share, on a thread that never calls MPI.
   std::deque<std::string> local_results;
   bool local_done = !options.coordinator_works && size > 1;
   std::thread local;
   if (!local_done) {
     local = std::thread([&] {
-      for (int64_t index = take(); index >= 0; index = take()) {
-        std::string result = process(index);
-        std::lock_guard<std::mutex> lock(mutex);
-        local_results.push_back(std::move(result));
+      try {
+        for (int64_t index = take(); index >= 0; index = take()) {
+          std::string result = process(index);
+          std::lock_guard<std::mutex> lock(mutex);
+          local_results.push_back(std::move(result));
+        }
+      } catch (...) {
+        fail(std::current_exception());
       }
       std::lock_guard<std::mutex> lock(mutex);
       local_done = true;
@@ -72,7 +100,7 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
         result = std::move(local_results.front());
         local_results.pop_front();
       }
-      on_result(std::move(result));
+      handle(std::move(result));
       busy = true;
     }
     for (;;) {
@@ -87,10 +115,16 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
                MPI_STATUS_IGNORE);
       --outstanding[status.MPI_SOURCE];
       assign(status.MPI_SOURCE);  // next index first, so the worker's queue stays full
-      on_result(buffer);
+      handle(buffer);
       busy = true;
     }
-    tick();
+    if (!failed()) {
+      try {
+        tick();
+      } catch (...) {
+        fail(std::current_exception());
+      }
+    }
     bool finished;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -102,6 +136,7 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     if (!busy) SleepUs(options.poll_us);
   }
   if (local.joinable()) local.join();
+  if (error) std::rethrow_exception(error);
 }
 
 void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process) {

@@ -27,7 +27,9 @@ using ProcessFn = std::function<std::string(int64_t index)>;   // runs one task,
 using ResultFn = std::function<void(std::string result)>;      // rank 0, main thread only
 using TickFn = std::function<void()>;                          // rank 0, between messages
 
-// Rank 0. Returns when every task's result has been handed to on_result.
+// Rank 0. Returns when every task's result has been handed to on_result. If on_result, tick or
+// process throws, no further index is handed out, the results in flight are received and dropped,
+// every worker is stopped, and the exception is rethrown here (the workers return normally).
 void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
                     const ProcessFn& process, const ResultFn& on_result, const TickFn& tick);
 

@@ -1,12 +1,17 @@
 #include "indexer/store/feature_store.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 #include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 #include <rocksdb/db.h>
+#include <rocksdb/env.h>
+#include <rocksdb/listener.h>
 #include <rocksdb/options.h>
 #include <rocksdb/write_batch.h>
 
@@ -16,9 +21,55 @@ namespace textile::store {
 namespace fs = std::filesystem;
 namespace {
 
+// RocksDB's own log goes to stderr ("rocksdb: ..."), not to a LOG file in the store directory:
+// readers then write nothing there, and a full disk is not written to again. Debian's librocksdb
+// is built with assertions, and its file writer asserts on the next append after a failed one
+// (WritableFileWriter::AssertFalseAndGetStatusForPrevError): with the LOG on a full disk the job
+// died of SIGABRT in RocksDB's own threads instead of stopping with the cause.
+class StderrLogger : public rocksdb::Logger {
+ public:
+  StderrLogger() : rocksdb::Logger(rocksdb::InfoLogLevel::WARN_LEVEL) {}
+  void Logv(const char* format, va_list ap) override {
+    Logv(rocksdb::InfoLogLevel::WARN_LEVEL, format, ap);
+  }
+  void Logv(const rocksdb::InfoLogLevel level, const char* format, va_list ap) override {
+    if (level < GetInfoLogLevel()) return;
+    char line[2048];
+    const int n = std::vsnprintf(line, sizeof(line), format, ap);
+    int end = std::clamp(n, 0, static_cast<int>(sizeof(line)) - 1);
+    while (end > 0 && line[end - 1] == '\n') --end;
+    std::fprintf(stderr, "rocksdb: %.*s\n", end, line);
+  }
+};
+
+// After a background error (a flush or compaction that found the disk full or a file corrupt)
+// the store takes no more writes in this process (StoreWriteError); RocksDB's automatic recovery
+// would keep polling and writing files whose writers are in an error state (the assertion above).
+class NoAutoRecovery : public rocksdb::EventListener {
+ public:
+  void OnErrorRecoveryBegin(rocksdb::BackgroundErrorReason, rocksdb::Status,
+                            bool* auto_recovery) override {
+    *auto_recovery = false;
+  }
+};
+
+// What an operator can do about a status, appended to the message.
+std::string Advice(const rocksdb::Status& status) {
+  if (status.IsCorruption())
+    return " (the store's files are damaged: restore the directory from a backup, or index into a "
+           "new --db)";
+  if (status.IsNoSpace() || status.ToString().find("File too large") != std::string::npos)
+    return " (free space on the disk or raise the file size limit)";
+  if (status.ToString().find("Read-only file system") != std::string::npos ||
+      status.ToString().find("Permission denied") != std::string::npos)
+    return " (the store directory is not writable)";
+  return "";
+}
+
 void Check(const rocksdb::Status& status, const fs::path& dir, const std::string& what) {
   if (!status.ok())
-    throw StoreError("feature store " + dir.string() + ": " + what + ": " + status.ToString());
+    throw StoreError("feature store " + dir.string() + ": " + what + ": " + status.ToString() +
+                     Advice(status));
 }
 
 std::string SchemaValue() {
@@ -40,9 +91,18 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   db_options.create_if_missing = options.create_if_missing;
   db_options.create_missing_column_families = !options.read_only;
   db_options.compression = rocksdb::kLZ4Compression;  // features compress ~2x; maps are PNG already
+  db_options.info_log = std::make_shared<StderrLogger>();
   db_options.info_log_level = rocksdb::WARN_LEVEL;
-  db_options.keep_log_file_num = 3;
+  db_options.listeners.push_back(std::make_shared<NoAutoRecovery>());
+  // A WAL whose tail was torn (a crash, a full disk) replays up to its last whole record, so every
+  // sample committed before the tear is kept; RocksDB's default, pinned because the indexer's
+  // resume relies on it.
+  db_options.wal_recovery_mode = rocksdb::WALRecoveryMode::kPointInTimeRecovery;
 
+  // A new store's directory first: RocksDB warns about listing a missing one. A failure here is
+  // reported by the open below with RocksDB's cause.
+  std::error_code ignored;
+  if (options.create_if_missing && !options.read_only) fs::create_directories(dir, ignored);
   // Open every column family that exists (RocksDB requires it) plus any of ours that is missing.
   std::vector<std::string> existing;
   const bool exists =
@@ -64,7 +124,11 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
       options.read_only
           ? rocksdb::DB::OpenForReadOnly(db_options, dir.string(), descriptors, &store->handles_, &raw)
           : rocksdb::DB::Open(db_options, dir.string(), descriptors, &store->handles_, &raw);
-  if (status.IsIOError() && status.ToString().find("lock") != std::string::npos)
+  // RocksDB's messages (env/fs_posix.cc): "While lock file" when flock fails (another process),
+  // "lock hold by current process" for a second open in this one; "while open a file for lock"
+  // is a file system refusal (read-only, permissions), not a lock held.
+  if (status.IsIOError() && (status.ToString().find("While lock file") != std::string::npos ||
+                             status.ToString().find("lock hold by current") != std::string::npos))
     throw StoreError("feature store " + dir.string() +
                      ": locked by another process (RocksDB allows one writer; in an MPI job only "
                      "rank 0 opens the store): " + status.ToString());
@@ -80,8 +144,9 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
       throw StoreError("feature store " + dir.string() +
                        ": database has column families but no 'schema' key; not a textile store");
     if (options.read_only) throw StoreError("feature store " + dir.string() + ": no 'schema' key");
-    Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
-          "write schema");
+    store->CheckWrite(
+        store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()),
+        "write schema");
   } else {
     Check(status, dir, "read schema");
     int version = -1;
@@ -116,6 +181,20 @@ FeatureStore::~FeatureStore() {
   db_->Close();
 }
 
+void FeatureStore::CheckWritable() const {
+  if (options_.read_only)
+    throw StoreWriteError("feature store " + dir_.string() + ": opened read-only");
+  if (!write_error_.empty())
+    throw StoreWriteError(write_error_ + " [no writes accepted since]");
+}
+
+void FeatureStore::CheckWrite(const rocksdb::Status& status, const std::string& what) {
+  if (status.ok()) return;
+  write_error_ =
+      "feature store " + dir_.string() + ": " + what + ": " + status.ToString() + Advice(status);
+  throw StoreWriteError(write_error_);
+}
+
 rocksdb::ColumnFamilyHandle* FeatureStore::Cf(std::string_view name) const {
   auto it = cfs_.find(name);
   if (it == cfs_.end()) throw StoreError("feature store: no column family " + std::string(name));
@@ -126,6 +205,7 @@ void FeatureStore::Commit(SampleRecords records) {
   proto::SampleMeta& meta = records.meta;
   const std::string& id = meta.id();
   if (id.empty()) throw StoreError("feature store: Commit without a sample id");
+  CheckWritable();
   meta.clear_map_keys();
   meta.clear_feature_keys();
   rocksdb::WriteBatch batch;
@@ -152,10 +232,11 @@ void FeatureStore::Commit(SampleRecords records) {
   Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Write(write, &batch), dir_, "commit sample " + id);
+  CheckWrite(db_->Write(write, &batch), "commit sample " + id);
 }
 
 void FeatureStore::DeleteSample(const std::string& id) {
+  CheckWritable();
   rocksdb::WriteBatch batch;
   if (auto old = GetSample(id)) {
     for (const auto& key : old->map_keys()) Check(batch.Delete(Cf(kMapsCf), key), dir_, "batch");
@@ -166,7 +247,7 @@ void FeatureStore::DeleteSample(const std::string& id) {
   Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Write(write, &batch), dir_, "delete sample " + id);
+  CheckWrite(db_->Write(write, &batch), "delete sample " + id);
 }
 
 std::optional<proto::SampleMeta> FeatureStore::GetSample(const std::string& id) const {
@@ -255,20 +336,22 @@ std::optional<proto::FeatureVector> FeatureStore::GetFeature(const std::string& 
 }
 
 void FeatureStore::PutError(const ErrorRecord& e) {
+  CheckWritable();
   nlohmann::json j{{"sample", e.sample}, {"stage", e.stage}, {"cause", e.cause},
                    {"unix_ms", e.unix_ms}, {"job", e.job}};
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Put(write, Cf(kErrorsCf), e.key, j.dump()), dir_, "put error");
+  CheckWrite(db_->Put(write, Cf(kErrorsCf), e.key, j.dump()), "put error " + e.key);
 }
 
 void FeatureStore::DeleteErrorsWithPrefix(const std::string& prefix) {
+  CheckWritable();
   rocksdb::WriteBatch batch;
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(kErrorsCf)));
   for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next())
     Check(batch.Delete(Cf(kErrorsCf), it->key()), dir_, "batch");
   Check(it->status(), dir_, "scan errors");
-  Check(db_->Write(rocksdb::WriteOptions(), &batch), dir_, "delete errors");
+  CheckWrite(db_->Write(rocksdb::WriteOptions(), &batch), "delete errors");
 }
 
 std::vector<ErrorRecord> FeatureStore::ListErrors() const {
@@ -292,9 +375,10 @@ std::vector<ErrorRecord> FeatureStore::ListErrors() const {
 }
 
 void FeatureStore::PutJob(const std::string& id, const std::string& json) {
+  CheckWritable();
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Put(write, Cf(kJobsCf), id, json), dir_, "put job");
+  CheckWrite(db_->Put(write, Cf(kJobsCf), id, json), "put job " + id);
 }
 
 std::optional<std::string> FeatureStore::GetJob(const std::string& id) const {
@@ -345,8 +429,9 @@ uint64_t FeatureStore::DiskBytes() const {
 
 void FeatureStore::Flush() {
   if (options_.read_only) return;
+  CheckWritable();
   rocksdb::FlushOptions flush;
-  Check(db_->Flush(flush, handles_), dir_, "flush");
+  CheckWrite(db_->Flush(flush, handles_), "flush");
 }
 
 }  // namespace textile::store

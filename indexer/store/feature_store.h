@@ -15,6 +15,7 @@
 namespace rocksdb {
 class DB;
 class ColumnFamilyHandle;
+class Status;
 }  // namespace rocksdb
 
 namespace textile::store {
@@ -24,6 +25,16 @@ namespace textile::store {
 class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A write the store could not make: the disk is full, a file size limit, a read-only file system,
+// an I/O error, or corruption found while writing. The store then refuses every later write of
+// this process without calling RocksDB (after a failed WAL append RocksDB's writer is in an error
+// state, and Debian's build asserts on the next append), so a batch job must stop; what was
+// committed before stays readable, and a rerun after the fault is removed resumes.
+class StoreWriteError : public StoreError {
+ public:
+  using StoreError::StoreError;
 };
 
 struct StoreOptions {
@@ -104,12 +115,17 @@ class FeatureStore {
  private:
   FeatureStore() = default;
   rocksdb::ColumnFamilyHandle* Cf(std::string_view name) const;
+  // Throws StoreWriteError if an earlier write failed; call before every write.
+  void CheckWritable() const;
+  // Throws StoreWriteError (and refuses later writes) when a write's status is not ok.
+  void CheckWrite(const rocksdb::Status& status, const std::string& what);
 
   std::filesystem::path dir_;
   StoreOptions options_;
   std::unique_ptr<rocksdb::DB> db_;
   std::map<std::string, rocksdb::ColumnFamilyHandle*, std::less<>> cfs_;
   std::vector<rocksdb::ColumnFamilyHandle*> handles_;
+  std::string write_error_;  // the first failed write's message; empty while writes succeed
 };
 
 }  // namespace textile::store

@@ -1,5 +1,6 @@
 // textile-index: reconstructs and featurises a catalogue into the feature store across MPI ranks.
 //   mpirun -np N textile-index --catalogue manifest.jsonl --db DIR
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 
@@ -79,6 +80,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : index::kExitFatal;
   }
 
+  // A file size limit (ulimit -f) then fails the write with EFBIG, which the store reports and
+  // the job stops on, instead of SIGXFSZ killing the rank mid-write.
+  std::signal(SIGXFSZ, SIG_IGN);
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MakeFftwPlannerThreadSafe();  // before any thread or plan: one planner lock for the process

@@ -8,7 +8,7 @@ target_compile_definitions(work_queue_test PRIVATE ${TEXTILE_MPIEXEC_DEF}
   TEXTILE_WORK_QUEUE_CHECK="$<TARGET_FILE:work_queue_check>")
 
 # work_queue_test runs this under real mpirun (the queue is MPI point-to-point).
-add_executable(work_queue_check work_queue_check.cc)
+add_executable(work_queue_check work_queue_check.cc ${TEXTILE_SANITIZER_OBJECTS})
 target_link_libraries(work_queue_check PRIVATE textile::index)
 set_target_properties(work_queue_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_dependencies(work_queue_test work_queue_check)
@@ -19,3 +19,11 @@ textile_add_test(NAME index_job_test SRCS index_job_test.cc
 target_compile_definitions(index_job_test PRIVATE ${TEXTILE_MPIEXEC_DEF}
   TEXTILE_INDEX_BIN="$<TARGET_FILE:textile-index>")
 add_dependencies(index_job_test textile-index)
+
+# Faults on disk (a file size limit, a full tmpfs, a corrupt SST, a torn WAL, a read-only store)
+# under real mpirun on textile-index.
+textile_add_test(NAME store_fault_test SRCS store_fault_test.cc
+  DEPS textile::store textile::io textile::testing RocksDB::rocksdb-shared nlohmann_json::nlohmann_json)
+target_compile_definitions(store_fault_test PRIVATE ${TEXTILE_MPIEXEC_DEF}
+  TEXTILE_INDEX_BIN="$<TARGET_FILE:textile-index>")
+add_dependencies(store_fault_test textile-index)

@@ -19,7 +19,7 @@
 #include "indexer/store/schema.h"
 #include "indexer/store/surface_records.h"
 #include "tests/testing/command_runner.h"
-#include "tests/testing/mpi_test_util.h"
+#include "tests/testing/index_run.h"
 #include "tests/testing/temp_dir.h"
 #include "tests/testing/test_catalogue.h"
 
@@ -36,30 +36,9 @@ fs::path TempDir(const std::string& name) {
   return dirs.back()->path();
 }
 
-std::vector<std::string> IndexCommand(int ranks, const fs::path& manifest, const fs::path& db,
-                                      const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> program = {TEXTILE_INDEX_BIN, "--catalogue", manifest.string(), "--db",
-                                      db.string()};
-  program.insert(program.end(), extra.begin(), extra.end());
-  return testing::MpiRun(ranks, program);
-}
-
-struct IndexRun {
-  int exit_code;
-  json summary;
-  std::string log;
-  testing::CommandResult result;
-};
-
-// Runs textile-index; a crash (a rank killed by a signal) fails the calling test whatever it
-// expects of the exit status.
-IndexRun RunIndex(int ranks, const fs::path& manifest, const fs::path& db,
-                  const std::vector<std::string>& extra = {}) {
-  const auto r = testing::RunCommand(IndexCommand(ranks, manifest, db, extra));
-  EXPECT_FALSE(r.crashed() || r.timed_out) << r.Describe() << "\n" << r.err;
-  return IndexRun{r.crashed() || r.timed_out ? -1 : r.exit_code, json::parse(r.out, nullptr, false),
-                  r.err, r};
-}
+using testing::IndexCommand;
+using testing::IndexRun;
+using testing::RunIndex;
 
 std::unique_ptr<store::FeatureStore> OpenStore(const fs::path& db) {
   return store::FeatureStore::Open(db, {/*create_if_missing=*/false});

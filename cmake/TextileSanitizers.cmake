@@ -1,0 +1,37 @@
+# Sanitizer builds (README, Hardening). The whole project, tests and programs included, is compiled
+# and linked with the sanitizer; the Debian libraries it links (Open MPI, gRPC, RocksDB, Mesa) are
+# not instrumented, which is why cmake/sanitizers/ holds suppressions, each with its reason.
+#
+#   -DTEXTILE_SANITIZE=address  ASan + UBSan + LSan; every UB report is fatal (-fno-sanitize-recover)
+#   -DTEXTILE_SANITIZE=thread   TSan
+#
+# The runtime options and suppressions are compiled into every executable
+# (__asan_default_options and friends, cmake/sanitizers/sanitizer_defaults.cc.in), so a test, a
+# program a test starts under mpirun and a program run by hand all behave alike without any
+# environment; ASAN_OPTIONS etc. still override them.
+set(TEXTILE_SANITIZE "" CACHE STRING "Sanitizer build: address (ASan+UBSan) | thread (TSan) | empty")
+set_property(CACHE TEXTILE_SANITIZE PROPERTY STRINGS "" address thread)
+
+if(TEXTILE_SANITIZE STREQUAL "address")
+  set(sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+elseif(TEXTILE_SANITIZE STREQUAL "thread")
+  set(sanitize_flags -fsanitize=thread)
+elseif(NOT TEXTILE_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "TEXTILE_SANITIZE must be address, thread or empty, not '${TEXTILE_SANITIZE}'")
+endif()
+
+if(sanitize_flags)
+  # -O1 -g: readable stacks at a tolerable speed (the sanitizers' own recommendation).
+  add_compile_options(${sanitize_flags} -fno-omit-frame-pointer -g -O1)
+  add_link_options(${sanitize_flags})
+  set(dir ${CMAKE_CURRENT_LIST_DIR}/sanitizers)
+  foreach(kind lsan ubsan tsan)
+    file(READ ${dir}/${kind}.supp TEXTILE_${kind}_SUPPRESSIONS)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${dir}/${kind}.supp)
+  endforeach()
+  configure_file(${dir}/sanitizer_defaults.cc.in ${CMAKE_BINARY_DIR}/sanitizer_defaults.cc @ONLY)
+  add_library(textile_sanitizer_defaults OBJECT ${CMAKE_BINARY_DIR}/sanitizer_defaults.cc)
+  # Linked into every executable by the textile_add_* helpers.
+  set(TEXTILE_SANITIZER_OBJECTS $<TARGET_OBJECTS:textile_sanitizer_defaults>)
+  message(STATUS "textile: ${TEXTILE_SANITIZE} sanitizer build")
+endif()
