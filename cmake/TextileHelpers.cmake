@@ -62,3 +62,24 @@ function(textile_add_benchmark)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   target_compile_definitions(${ARG_NAME} PRIVATE TEXTILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# A libFuzzer target (tests/fuzz/NAME_fuzzer.cc defines LLVMFuzzerTestOneInput). In the fuzz build
+# (TEXTILE_FUZZ=ON, clang: deploy/fuzz.sh) it is bin/fuzz/NAME_fuzzer, part of the target
+# `fuzzers`; in every other build it is NAME_corpus_test, a test (label fuzz) that feeds each file
+# of tests/fuzz/corpus/NAME/ through the same function once.
+function(textile_add_fuzzer)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS" ${ARGN})
+  if(TEXTILE_FUZZ)
+    add_executable(${ARG_NAME}_fuzzer ${ARG_SRCS} ${TEXTILE_SANITIZER_OBJECTS})
+    target_include_directories(${ARG_NAME}_fuzzer PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+    target_link_libraries(${ARG_NAME}_fuzzer PRIVATE ${ARG_DEPS})
+    target_link_options(${ARG_NAME}_fuzzer PRIVATE -fsanitize=fuzzer)
+    set_target_properties(${ARG_NAME}_fuzzer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin/fuzz)
+    add_dependencies(fuzzers ${ARG_NAME}_fuzzer)
+  else()
+    textile_add_test(NAME ${ARG_NAME}_corpus_test PREFIX fuzz.${ARG_NAME} LABELS fuzz
+      SRCS ${ARG_SRCS} ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus_replay_test.cc DEPS ${ARG_DEPS})
+    target_compile_definitions(${ARG_NAME}_corpus_test PRIVATE
+      TEXTILE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_NAME}")
+  endif()
+endfunction()

@@ -20,6 +20,18 @@ elseif(NOT TEXTILE_SANITIZE STREQUAL "")
   message(FATAL_ERROR "TEXTILE_SANITIZE must be address, thread or empty, not '${TEXTILE_SANITIZE}'")
 endif()
 
+# TEXTILE_FUZZ=ON (clang only; deploy/fuzz.sh): every object also gets libFuzzer's coverage
+# instrumentation, and tests/fuzz builds libFuzzer executables (target `fuzzers`) instead of the
+# corpus replay tests.
+option(TEXTILE_FUZZ "Build the libFuzzer targets (clang; with TEXTILE_SANITIZE=address)" OFF)
+if(TEXTILE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TEXTILE_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  list(APPEND sanitize_flags -fsanitize=fuzzer-no-link)
+  add_custom_target(fuzzers)
+endif()
+
 if(sanitize_flags)
   # -O1 -g: readable stacks at a tolerable speed (the sanitizers' own recommendation).
   add_compile_options(${sanitize_flags} -fno-omit-frame-pointer -g -O1)

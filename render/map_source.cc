@@ -28,6 +28,10 @@ std::shared_ptr<const SampleMaps> StoreMapSource::Load(const std::string& id) {
   return maps;
 }
 
+std::shared_ptr<const SampleMaps> UnopenedStoreMapSource::Load(const std::string& id) {
+  throw store::StoreError(reason_ + " (sample '" + id + "')");
+}
+
 std::shared_ptr<const SampleMaps> DirectoryMapSource::Load(const std::string& id) {
   return LoadMapsFromDirectory(id);
 }

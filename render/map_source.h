@@ -37,6 +37,17 @@ class StoreMapSource : public MapSource {
   std::list<std::shared_ptr<const SampleMaps>> decoded_;  // most recent first
 };
 
+// A store that could not be opened: every Load throws store::StoreError with the reason, so a
+// server without its store still starts, reports NOT_SERVING and answers each call with the cause.
+class UnopenedStoreMapSource : public MapSource {
+ public:
+  explicit UnopenedStoreMapSource(std::string reason) : reason_(std::move(reason)) {}
+  std::shared_ptr<const SampleMaps> Load(const std::string& id) override;
+
+ private:
+  std::string reason_;
+};
+
 // textile-reconstruct output directories: the id is the directory's path.
 class DirectoryMapSource : public MapSource {
  public:

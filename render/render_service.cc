@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "indexer/store/feature_store.h"
 #include "render/egl_context.h"
 
 namespace textile::render {
@@ -34,6 +35,9 @@ grpc::Status RenderServiceImpl::Serve(grpc::ServerContext* context, Call&& call)
     return {context->IsCancelled() ? grpc::StatusCode::CANCELLED : grpc::StatusCode::DEADLINE_EXCEEDED,
             e.what()};
   } catch (const MapsUnreadable& e) {
+    return {grpc::StatusCode::DATA_LOSS, e.what()};
+  } catch (const store::StoreError& e) {
+    if (on_store_error_) on_store_error_(e.what());
     return {grpc::StatusCode::DATA_LOSS, e.what()};
   } catch (const std::exception& e) {
     return {grpc::StatusCode::INTERNAL, e.what()};

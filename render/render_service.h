@@ -1,5 +1,8 @@
 #pragma once
 
+#include <functional>
+#include <string>
+
 #include <grpcpp/grpcpp.h>
 
 #include "proto/textile/v1/render.grpc.pb.h"
@@ -10,10 +13,15 @@ namespace textile::render {
 // textile.v1.RenderService over a Previewer. Status codes: INVALID_ARGUMENT (bad request),
 // NOT_FOUND (unknown sample), UNAVAILABLE (no EGL display), RESOURCE_EXHAUSTED (queue full),
 // DEADLINE_EXCEEDED or CANCELLED (abandoned render), DATA_LOSS (unreadable stored maps),
-// INTERNAL (a renderer failure). Messages name the sample and the cause.
+// INTERNAL (a renderer failure). Messages name the sample and the cause. A feature store that
+// cannot be read (corrupt files, an I/O error, a store that could not be opened) answers
+// DATA_LOSS with the store's message and calls on_store_error with it (the server turns its
+// health to NOT_SERVING); the call ends, the server goes on.
 class RenderServiceImpl final : public v1::RenderService::Service {
  public:
-  explicit RenderServiceImpl(Previewer& previewer) : previewer_(previewer) {}
+  explicit RenderServiceImpl(Previewer& previewer,
+                             std::function<void(const std::string&)> on_store_error = {})
+      : previewer_(previewer), on_store_error_(std::move(on_store_error)) {}
 
   grpc::Status Render(grpc::ServerContext* context, const v1::RenderRequest* request,
                       v1::RenderResponse* response) override;
@@ -24,6 +32,7 @@ class RenderServiceImpl final : public v1::RenderService::Service {
   template <typename Call>
   grpc::Status Serve(grpc::ServerContext* context, Call&& call);
   Previewer& previewer_;
+  std::function<void(const std::string&)> on_store_error_;
 };
 
 }  // namespace textile::render

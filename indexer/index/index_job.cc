@@ -221,8 +221,8 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   if (rank == 0) try {
     if (auto last = store->GetJob("last")) {
       if (auto previous = store->GetJob(*last)) {
-        auto j = json::parse(*previous, nullptr, false);
-        if (!j.is_discarded() && j.value("state", "") == "running") {
+        if (store::JobState(*previous) == "running") {  // then an object (JobState)
+          auto j = json::parse(*previous);
           spdlog::warn("job {} did not finish (killed?); resuming from what it committed", *last);
           j["state"] = "interrupted";
           store->PutJob(*last, j.dump());
@@ -371,7 +371,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     const bool any_failed = writer->failed() > 0 || !catalogue.issues.empty();
     exit_code = any_failed ? kExitSampleFailures : kExitOk;
     json job = json::parse(store->GetJob(job_id).value_or("{}"), nullptr, false);
-    if (job.is_discarded()) job = json::object();
+    if (!job.is_object()) job = json::object();
     job["state"] = "complete";
     job["finished_unix_ms"] = UnixMs();
     for (const char* key : {"indexed", "skipped", "failed", "pruned", "wall_s"})

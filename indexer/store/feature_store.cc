@@ -354,23 +354,32 @@ void FeatureStore::DeleteErrorsWithPrefix(const std::string& prefix) {
   CheckWrite(db_->Write(rocksdb::WriteOptions(), &batch), "delete errors");
 }
 
+ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value) {
+  ErrorRecord e;
+  e.key = key;
+  try {
+    const auto j = nlohmann::json::parse(value);
+    e.sample = j.value("sample", "");
+    e.stage = j.value("stage", "");
+    e.cause = j.value("cause", "");
+    e.unix_ms = j.value("unix_ms", int64_t{0});
+    e.job = j.value("job", "");
+  } catch (const std::exception&) {  // not JSON, not an object, or a field of another type
+    e = ErrorRecord{key, "", "", value, 0, ""};
+  }
+  return e;
+}
+
+std::string JobState(const std::string& record) {
+  const auto j = nlohmann::json::parse(record, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return "";
+  const auto state = j.find("state");
+  return state != j.end() && state->is_string() ? state->get<std::string>() : "";
+}
+
 std::vector<ErrorRecord> FeatureStore::ListErrors() const {
   std::vector<ErrorRecord> out;
-  for (const auto& [key, value] : Scan(kErrorsCf)) {
-    ErrorRecord e;
-    e.key = key;
-    try {
-      const auto j = nlohmann::json::parse(value);
-      e.sample = j.value("sample", "");
-      e.stage = j.value("stage", "");
-      e.cause = j.value("cause", "");
-      e.unix_ms = j.value("unix_ms", int64_t{0});
-      e.job = j.value("job", "");
-    } catch (const std::exception&) {
-      e.cause = value;
-    }
-    out.push_back(std::move(e));
-  }
+  for (const auto& [key, value] : Scan(kErrorsCf)) out.push_back(DecodeErrorRecord(key, value));
   return out;
 }
 

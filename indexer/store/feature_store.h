@@ -57,6 +57,14 @@ struct ErrorRecord {
   std::string job;
 };
 
+// An errors column family value (JSON) as an ErrorRecord; a value that is not a JSON object of
+// the expected fields becomes the cause, verbatim. Never throws.
+ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value);
+
+// The "state" of a jobs column family record ("running", "interrupted", "complete"), or "" when
+// the record is not a JSON object with a string state. Never throws.
+std::string JobState(const std::string& record);
+
 // The feature store (schema.h): one RocksDB database shared by the indexer, the query service and
 // the render service. RocksDB lets one process open a database for writing at a time, so in an
 // MPI job only the writer rank holds a FeatureStore.

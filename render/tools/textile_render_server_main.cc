@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -55,15 +56,21 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  // A store that cannot be opened (missing, corrupt, unreadable) does not stop the server: it
+  // reports NOT_SERVING and answers every call with the cause, as it does when reads fail later.
   std::unique_ptr<store::FeatureStore> store;
+  std::unique_ptr<render::MapSource> maps;
+  std::string store_error;
   try {
     store::StoreOptions options;
     options.read_only = true;
     options.create_if_missing = false;
     store = store::FeatureStore::Open(db, options);
+    maps = std::make_unique<render::StoreMapSource>(*store, maps_mb << 20);
   } catch (const std::exception& e) {
-    std::cerr << "textile-render-server: " << e.what() << "\n";
-    return 2;
+    store_error = e.what();
+    std::cerr << "textile-render-server: store unusable, serving NOT_SERVING: " << store_error << "\n";
+    maps = std::make_unique<render::UnopenedStoreMapSource>(store_error);
   }
   render::RenderQueue queue(queue_options);
   if (queue.available()) {
@@ -73,9 +80,17 @@ int main(int argc, char** argv) {
     std::cerr << "textile-render-server: no OpenGL, every render answers UNAVAILABLE: "
               << queue.unavailable_reason() << "\n";
   }
-  render::StoreMapSource maps(*store, maps_mb << 20);
-  render::Previewer previewer(maps, queue, previewer_options);
-  render::RenderServiceImpl service(previewer);
+  render::Previewer previewer(*maps, queue, previewer_options);
+  const std::string service_name = v1::RenderService::service_full_name();
+  std::unique_ptr<grpc::Server> server;
+  std::once_flag store_broken;
+  render::RenderServiceImpl service(previewer, [&](const std::string& cause) {
+    std::call_once(store_broken, [&] {
+      std::cerr << "textile-render-server: store unusable, now NOT_SERVING: " << cause << "\n";
+      server->GetHealthCheckService()->SetServingStatus(service_name, false);
+      server->GetHealthCheckService()->SetServingStatus(false);
+    });
+  });
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -84,14 +99,14 @@ int main(int argc, char** argv) {
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small; responses carry the PNG
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  server = builder.BuildAndStart();
   if (!server || port == 0) {
     std::cerr << "textile-render-server: cannot listen on " << listen << "\n";
     return 2;
   }
-  const std::string service_name = v1::RenderService::service_full_name();
-  server->GetHealthCheckService()->SetServingStatus(service_name, queue.available());
-  server->GetHealthCheckService()->SetServingStatus(queue.available());
+  const bool serving = queue.available() && store_error.empty();
+  server->GetHealthCheckService()->SetServingStatus(service_name, serving);
+  server->GetHealthCheckService()->SetServingStatus(serving);
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::printf("listening on %s:%d\n", host.c_str(), port);
   std::fflush(stdout);

@@ -3,6 +3,7 @@
 // bounded concurrency, side by side, health and reflection, SIGTERM drain, no EGL.
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <thread>
 
@@ -308,6 +309,56 @@ TEST(RenderServer, WithoutEglRendersAreUnavailable) {
     ASSERT_TRUE(health->Check(&context, request, &check).ok());
     EXPECT_EQ(check.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   }
+}
+
+grpc::health::v1::HealthCheckResponse::ServingStatus Health(Server& server) {
+  auto health = grpc::health::v1::Health::NewStub(server.channel());
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("textile.v1.RenderService");
+  grpc::health::v1::HealthCheckResponse check;
+  grpc::ClientContext context;
+  EXPECT_TRUE(health->Check(&context, request, &check).ok());
+  return check.status();
+}
+
+TEST(RenderServer, CorruptStoreIsReportedThroughHealthAndDataLoss) {
+  testing::TempDir dir("render_corrupt_store");
+  {
+    auto store = store::FeatureStore::Open(dir / "store");
+    testing::CommitSurface(*store, testing::ProceduralSurface(31, 64, 3, "a"));
+    store->Flush();  // into SST files (else the records are in the WAL only)
+  }
+  // Every SST's first data block damaged (it starts at offset 0; the footer and index are intact,
+  // so the store opens and the reads fail their block checksums).
+  for (const auto& entry : fs::directory_iterator(dir / "store")) {
+    if (entry.path().extension() != ".sst") continue;
+    std::fstream f(entry.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.write("\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a", 16);
+  }
+  Server server(dir / "store");
+  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::SERVING);  // not read yet
+  v1::RenderResponse response;
+  const grpc::Status status = Call(server.stub(), Request("a"), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+  EXPECT_NE(status.error_message().find("Corruption"), std::string::npos) << status.error_message();
+  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  server.process().Signal(SIGTERM);
+  EXPECT_EQ(server.process().Wait(), 0) << server.process().Stderr();
+  EXPECT_NE(server.process().Stderr().find("store unusable, now NOT_SERVING"), std::string::npos)
+      << server.process().Stderr();
+}
+
+TEST(RenderServer, StoreThatCannotBeOpenedIsNotServingWithTheCause) {
+  testing::TempDir dir("render_no_store");
+  Server server(dir / "missing");
+  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  v1::RenderResponse response;
+  const grpc::Status status = Call(server.stub(), Request("a"), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS);
+  EXPECT_NE(status.error_message().find("no database here"), std::string::npos) << status.error_message();
+  server.process().Signal(SIGTERM);
+  EXPECT_EQ(server.process().Wait(), 0) << server.process().Stderr();
 }
 
 }  // namespace
