@@ -314,34 +314,34 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
     std::string stage = "reconstruct";
     bool failed = false;
-    try {
-    try {
-      photometric::ReconstructReport report;
-      PhotometricSample sample;
-      const auto start = SteadyClock::now();
-      Surface surface = photometric::DistributedReconstruct(
-          entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
-      if (rank == 0) {
-        r.times.solve_ms += report.solve_ms;
-        r.times.integrate_ms += std::max(0.0, MsSince(start) - report.solve_ms);
-        stage = "features";
-        auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
-                                    index_options, &r.times);
-        stage = "store";
-        writer->Commit(entry, std::move(records), &r.times);
+    try {  // a store fault, also one from Fail's error record, stops the job
+      try {
+        photometric::ReconstructReport report;
+        PhotometricSample sample;
+        const auto start = SteadyClock::now();
+        Surface surface = photometric::DistributedReconstruct(
+            entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
+        if (rank == 0) {
+          r.times.solve_ms += report.solve_ms;
+          r.times.integrate_ms += std::max(0.0, MsSince(start) - report.solve_ms);
+          stage = "features";
+          auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
+                                      index_options, &r.times);
+          stage = "store";
+          writer->Commit(entry, std::move(records), &r.times);
+        }
+      } catch (const photometric::ReconstructError& e) {
+        // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
+        const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
+        if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
+      } catch (const SampleError& e) {
+        if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
+      } catch (const store::StoreWriteError&) {
+        throw;
+      } catch (const std::exception& e) {
+        if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
       }
-    } catch (const photometric::ReconstructError& e) {
-      // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
-      const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
-      if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
-    } catch (const SampleError& e) {
-      if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
-    } catch (const store::StoreWriteError&) {
-      throw;
-    } catch (const std::exception& e) {
-      if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
-    }
-    } catch (const store::StoreWriteError& e) {  // also from Fail's error record
+    } catch (const store::StoreWriteError& e) {
       fatal = e.what();
     }
     if (stopped("in the collective pass")) return kExitFatal;
