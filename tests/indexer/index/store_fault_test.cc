@@ -4,6 +4,7 @@
 // the cause (exit 2, no crash), every sample committed before the fault is kept whole, and the
 // rerun after the fault is removed completes the catalogue without redoing the kept samples.
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -230,25 +231,34 @@ TEST_F(StoreFault, CorruptSstStopsTheJobNamingTheFileAndTheRestoredStoreComplete
 
 TEST_F(StoreFault, TruncatedWalKeepsTheWholeSamplesBeforeTheCutAndTheRerunCompletes) {
   testing::TempDir work("store_fault_wal");
-  const fs::path db = work / "db", log = work / "index.log";
-  // A job killed (SIGKILL; one process, no mpirun) once it has committed 5 samples leaves them in
-  // the WAL only: the job flushes the memtables when it finishes.
+  const fs::path cat = work / "cat", db = work / "db", log = work / "index.log";
+  // A job killed (SIGKILL) after 6 commits leaves them in the WAL only (a finishing job flushes
+  // the memtables). One process takes the samples in order, and s006's light file is a FIFO that
+  // no one writes: reading it blocks, so the kill lands after exactly 6 commits however loaded
+  // the machine is.
+  fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
+  const fs::path blocking = cat / "samples" / "s006" / "light_directions.txt";
+  fs::remove(blocking);
+  ASSERT_EQ(mkfifo(blocking.c_str(), 0600), 0) << std::strerror(errno);
   std::string command;
   for (const std::string& arg : {std::string(TEXTILE_INDEX_BIN), std::string("--catalogue"),
-                                 catalogue_->manifest.string(), std::string("--db"), db.string(),
-                                 std::string("--progress-interval"), std::string("0.01")})
+                                 (cat / "manifest.jsonl").string(), std::string("--db"),
+                                 db.string(), std::string("--progress-interval"),
+                                 std::string("0.01")})
     command += "'" + arg + "' ";
   command = command + "> /dev/null 2> '" + log.string() + "' & pid=$!;" +
-            " until grep -qE 'textile-index: ([5-9]|1[0-9])/' '" + log.string() +
-            "' 2>/dev/null || ! kill -0 $pid 2>/dev/null; do sleep 0.01; done;" +
+            " until grep -q 'textile-index: 6/' '" + log.string() +
+            "' 2>/dev/null || ! kill -0 $pid 2>/dev/null; do sleep 0.05; done;" +
             " kill -KILL $pid; wait $pid; exit 0";
   ASSERT_TRUE(testing::ExitedWith(testing::RunShellCommand(command), 0));
+  // The fault removed for the rerun: the light file back.
+  fs::remove(blocking);
+  fs::copy_file(catalogue_->root / "samples" / "s006" / "light_directions.txt", blocking);
   // Opening a store replays its WAL into an SST, so count on a copy and cut the original.
   const fs::path killed = work / "killed";
   fs::copy(db, killed, fs::copy_options::recursive);
   const size_t committed = WholeSamples(killed);
-  ASSERT_GE(committed, 5u) << "killed too early?";
-  ASSERT_LT(committed, catalogue_->ids.size()) << "the job finished before the kill";
+  ASSERT_EQ(committed, 6u);
   // Cut the WAL's last 200 bytes (inside the last sample's batch, ~75 KB), as a crash or a full
   // disk tears a tail.
   fs::path wal;
@@ -261,7 +271,10 @@ TEST_F(StoreFault, TruncatedWalKeepsTheWholeSamplesBeforeTheCutAndTheRerunComple
   fs::resize_file(wal, fs::file_size(wal) - 200);
   const size_t kept = WholeSamples(db);
   EXPECT_EQ(kept, committed - 1) << "only the torn last sample is lost";
-  ExpectRerunCompletes(*catalogue_, db, kept);
+  testing::TestCatalogue copy = *catalogue_;
+  copy.root = cat;
+  copy.manifest = cat / "manifest.jsonl";
+  ExpectRerunCompletes(copy, db, kept);
 }
 
 }  // namespace
