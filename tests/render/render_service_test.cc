@@ -328,16 +328,16 @@ TEST(RenderServer, CorruptStoreIsReportedThroughHealthAndDataLoss) {
     testing::CommitSurface(*store, testing::ProceduralSurface(31, 64, 3, "a"));
     store->Flush();  // into SST files (else the records are in the WAL only)
   }
-  // Every SST's first data block damaged (it starts at offset 0; the footer and index are intact,
-  // so the store opens and the reads fail their block checksums).
+  // Every SST's first data block damaged (it starts at offset 0; the footer and index are intact).
   for (const auto& entry : fs::directory_iterator(dir / "store")) {
     if (entry.path().extension() != ".sst") continue;
     std::fstream f(entry.path(), std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(40);
     f.write("\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a", 16);
   }
+  // The damage shows when the server opens the store (its schema key is in a damaged SST) or at
+  // the first read: either way the call gets DATA_LOSS with the cause and the health turns.
   Server server(dir / "store");
-  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::SERVING);  // not read yet
   v1::RenderResponse response;
   const grpc::Status status = Call(server.stub(), Request("a"), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
