@@ -293,6 +293,17 @@ TEST(RenderServer, AbandonedRendersAreCounted) {
   }
 }
 
+// The serving status of textile.v1.RenderService (grpc.health.v1).
+grpc::health::v1::HealthCheckResponse::ServingStatus Health(Server& server) {
+  auto health = grpc::health::v1::Health::NewStub(server.channel());
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("textile.v1.RenderService");
+  grpc::health::v1::HealthCheckResponse check;
+  grpc::ClientContext context;
+  EXPECT_TRUE(health->Check(&context, request, &check).ok());
+  return check.status();
+}
+
 TEST(RenderServer, WithoutEglRendersAreUnavailable) {
   const auto dir = MakeStore();
   {
@@ -302,24 +313,8 @@ TEST(RenderServer, WithoutEglRendersAreUnavailable) {
     const grpc::Status status = Call(server.stub(), Request("a"), &response);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
     EXPECT_NE(status.error_message().find("no EGL display"), std::string::npos) << status.error_message();
-    auto health = grpc::health::v1::Health::NewStub(server.channel());
-    grpc::health::v1::HealthCheckRequest request;
-    request.set_service("textile.v1.RenderService");
-    grpc::health::v1::HealthCheckResponse check;
-    grpc::ClientContext context;
-    ASSERT_TRUE(health->Check(&context, request, &check).ok());
-    EXPECT_EQ(check.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+    EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   }
-}
-
-grpc::health::v1::HealthCheckResponse::ServingStatus Health(Server& server) {
-  auto health = grpc::health::v1::Health::NewStub(server.channel());
-  grpc::health::v1::HealthCheckRequest request;
-  request.set_service("textile.v1.RenderService");
-  grpc::health::v1::HealthCheckResponse check;
-  grpc::ClientContext context;
-  EXPECT_TRUE(health->Check(&context, request, &check).ok());
-  return check.status();
 }
 
 TEST(RenderServer, CorruptStoreIsReportedThroughHealthAndDataLoss) {
