@@ -18,6 +18,7 @@ PACKAGES=(
   python3-grpcio python3-protobuf
   libxxhash-dev
   gnuplot-nox
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -184,6 +184,8 @@ class Writer {
         if (!r.records.empty()) {
           try {
             Commit(entry, store::SampleRecords::Parse(r.records), &r.times);
+          } catch (const store::StoreWriteError&) {
+            throw;  // the store's fault, not the sample's: the job stops (RunIndexJob)
           } catch (const std::exception& e) {
             Fail(entry, "store", e.what());
             failed = true;
@@ -312,15 +314,26 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   IndexOptions index_options = options.index;
   index_options.job_id = job_id;
 
+  // A store fault (StoreWriteError: disk full, read-only, I/O error; corruption) stops the job on
+  // every rank with the cause; what was committed before stays, and a rerun resumes from it.
+  auto stopped = [&](const std::string& when) {
+    if (AllOk(fatal.empty(), comm)) return false;
+    if (rank == 0)
+      spdlog::error("job {} stopped {}: {}; samples committed before are kept, and a rerun after "
+                    "the fault is removed resumes from them",
+                    job_id, when, fatal);
+    return true;
+  };
+
   int64_t pruned = 0;
   std::string known_text;
   std::set<std::string> errored;
   json job;
-  if (rank == 0) {
+  if (rank == 0) try {
     if (auto last = store->GetJob("last")) {
       if (auto previous = store->GetJob(*last)) {
-        auto j = json::parse(*previous, nullptr, false);
-        if (!j.is_discarded() && j.value("state", "") == "running") {
+        if (store::JobState(*previous) == "running") {  // then an object (JobState)
+          auto j = json::parse(*previous);
           spdlog::warn("job {} did not finish (killed?); resuming from what it committed", *last);
           j["state"] = "interrupted";
           store->PutJob(*last, j.dump());
@@ -364,7 +377,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     for (const auto& error : store->ListErrors())
       if (!error.sample.empty() && error.key == store::SampleErrorKey(error.sample))
         errored.insert(error.sample);
+  } catch (const store::StoreError& e) {
+    fatal = e.what();
   }
+  if (stopped("before indexing")) return kExitFatal;
   BcastString(&known_text, comm);
   std::map<std::string, std::string> known;
   {
@@ -445,13 +461,18 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                  queue.coordinator_works ? "coordinates and indexes" : "coordinates",
                  sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
     const double cpu_start = ProcessCpuMs();
-    RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
-                   [&](std::string bytes) { writer->OnMessage(bytes); },
-                   [&] { writer->Tick(); });
+    try {
+      RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
+                     [&](std::string bytes) { writer->OnMessage(bytes); },
+                     [&] { writer->Tick(); });
+    } catch (const store::StoreError& e) {
+      fatal = e.what();
+    }
     coordinator_cpu_ms = ProcessCpuMs() - cpu_start;
   } else {
     RunWorker(comm, queue, process);
   }
+  if (stopped("while indexing")) return kExitFatal;
 
   // Collective phase: samples above --mpi-fft-threshold, all ranks on one sample at a time.
   std::vector<int64_t> big;
@@ -466,31 +487,38 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
     std::string stage = "reconstruct";
     bool failed = false;
-    try {
-      photometric::ReconstructReport report;
-      PhotometricSample sample;
-      const StageClock clock;
-      Surface surface = photometric::DistributedReconstruct(
-          entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
-      if (rank == 0) {
-        r.times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
-        r.times.Add(Stage::kIntegrate, std::max(0.0, clock.wall_ms() - report.solve_ms),
-                    std::max(0.0, clock.cpu_ms() - report.solve_cpu_ms));
-        stage = "features";
-        auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
-                                    index_options, &r.times);
-        stage = "store";
-        writer->Commit(entry, std::move(records), &r.times);
+    try {  // a store fault, also one from Fail's error record, stops the job
+      try {
+        photometric::ReconstructReport report;
+        PhotometricSample sample;
+        const StageClock clock;
+        Surface surface = photometric::DistributedReconstruct(
+            entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
+        if (rank == 0) {
+          r.times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
+          r.times.Add(Stage::kIntegrate, std::max(0.0, clock.wall_ms() - report.solve_ms),
+                      std::max(0.0, clock.cpu_ms() - report.solve_cpu_ms));
+          stage = "features";
+          auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
+                                      index_options, &r.times);
+          stage = "store";
+          writer->Commit(entry, std::move(records), &r.times);
+        }
+      } catch (const photometric::ReconstructError& e) {
+        // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
+        const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
+        if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
+      } catch (const SampleError& e) {
+        if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
+      } catch (const store::StoreWriteError&) {
+        throw;
+      } catch (const std::exception& e) {
+        if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
       }
-    } catch (const photometric::ReconstructError& e) {
-      // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
-      const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
-      if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
-    } catch (const SampleError& e) {
-      if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
-    } catch (const std::exception& e) {
-      if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
+    } catch (const store::StoreWriteError& e) {
+      fatal = e.what();
     }
+    if (stopped("in the collective pass")) return kExitFatal;
     if (rank == 0) {
       writer->Finish(r, failed);
       writer->Tick();
@@ -506,7 +534,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   MPI_Reduce(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
 
   int exit_code = kExitOk;
-  if (rank == 0) {
+  if (rank == 0) try {
     writer->progress().PrintNow();
     store->Flush();
     const double wall_s = MsSince(job_start) / 1000.0;
@@ -541,6 +569,11 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       out << text << "\n";
       if (!out) spdlog::error("cannot write summary {}", options.summary.string());
     }
+  } catch (const store::StoreError& e) {
+    spdlog::error("job {} stopped while finishing: {}; samples committed before are kept, and a "
+                  "rerun after the fault is removed resumes from them",
+                  job_id, e.what());
+    exit_code = kExitFatal;
   }
   MPI_Bcast(&exit_code, 1, MPI_INT, 0, comm);
   return exit_code;

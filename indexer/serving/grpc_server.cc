@@ -77,6 +77,7 @@ int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOpt
   auto* health = server->GetHealthCheckService();
   health->SetServingStatus(options.serving);
   for (const std::string& name : options.health_services) health->SetServingStatus(name, options.serving);
+  if (options.on_serving) options.on_serving(health);
   std::cerr << log << security.description << "\n";
   std::cout << "listening on " << host << ":" << port << std::endl;
 

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
 
 #include "indexer/serving/server_credentials.h"
 
@@ -25,6 +26,9 @@ struct ServeOptions {
   double drain_s = 30;                      // in-flight calls get this long after SIGTERM
   std::vector<std::string> health_services;  // names reported besides "" (the server as a whole)
   bool serving = true;                      // their health status: SERVING or NOT_SERVING
+  // Called once the server serves, with its health service, for a server whose state changes
+  // later (a store that breaks: NOT_SERVING). Valid until ServeUntilSignal returns.
+  std::function<void(grpc::HealthCheckServiceInterface*)> on_serving;
   ServerSecurityOptions security;
 };
 

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 #include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 #include <rocksdb/db.h>
+#include <rocksdb/env.h>
+#include <rocksdb/listener.h>
 #include <rocksdb/options.h>
 #include <rocksdb/write_batch.h>
 
@@ -19,9 +23,55 @@ namespace textile::store {
 namespace fs = std::filesystem;
 namespace {
 
+// RocksDB's own log goes to stderr ("rocksdb: ..."), not to a LOG file in the store directory:
+// readers then write nothing there, and a full disk is not written to again. Debian's librocksdb
+// is built with assertions, and its file writer asserts on the next append after a failed one
+// (WritableFileWriter::AssertFalseAndGetStatusForPrevError): with the LOG on a full disk the job
+// died of SIGABRT in RocksDB's own threads instead of stopping with the cause.
+class StderrLogger : public rocksdb::Logger {
+ public:
+  StderrLogger() : rocksdb::Logger(rocksdb::InfoLogLevel::WARN_LEVEL) {}
+  void Logv(const char* format, va_list ap) override {
+    Logv(rocksdb::InfoLogLevel::WARN_LEVEL, format, ap);
+  }
+  void Logv(const rocksdb::InfoLogLevel level, const char* format, va_list ap) override {
+    if (level < GetInfoLogLevel()) return;
+    char line[2048];
+    const int n = std::vsnprintf(line, sizeof(line), format, ap);
+    int end = std::clamp(n, 0, static_cast<int>(sizeof(line)) - 1);
+    while (end > 0 && line[end - 1] == '\n') --end;
+    std::fprintf(stderr, "rocksdb: %.*s\n", end, line);
+  }
+};
+
+// After a background error (a flush or compaction that found the disk full or a file corrupt)
+// the store takes no more writes in this process (StoreWriteError); RocksDB's automatic recovery
+// would keep polling and writing files whose writers are in an error state (the assertion above).
+class NoAutoRecovery : public rocksdb::EventListener {
+ public:
+  void OnErrorRecoveryBegin(rocksdb::BackgroundErrorReason, rocksdb::Status,
+                            bool* auto_recovery) override {
+    *auto_recovery = false;
+  }
+};
+
+// What an operator can do about a status, appended to the message.
+std::string Advice(const rocksdb::Status& status) {
+  if (status.IsCorruption())
+    return " (the store's files are damaged: restore the directory from a backup, or index into a "
+           "new --db)";
+  if (status.IsNoSpace() || status.ToString().find("File too large") != std::string::npos)
+    return " (free space on the disk or raise the file size limit)";
+  if (status.ToString().find("Read-only file system") != std::string::npos ||
+      status.ToString().find("Permission denied") != std::string::npos)
+    return " (the store directory is not writable)";
+  return "";
+}
+
 void Check(const rocksdb::Status& status, const fs::path& dir, const std::string& what) {
   if (!status.ok())
-    throw StoreError("feature store " + dir.string() + ": " + what + ": " + status.ToString());
+    throw StoreError("feature store " + dir.string() + ": " + what + ": " + status.ToString() +
+                     Advice(status));
 }
 
 std::string SchemaValue() {
@@ -51,7 +101,18 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     db_options.create_missing_column_families = false;
     store->options_.read_only = true;
   }
+  db_options.info_log = std::make_shared<StderrLogger>();
+  db_options.listeners.push_back(std::make_shared<NoAutoRecovery>());
+  // A WAL whose tail was torn (a crash, a full disk) replays up to its last whole record, so every
+  // sample committed before the tear is kept; RocksDB's default, pinned because the indexer's
+  // resume relies on it.
+  db_options.wal_recovery_mode = rocksdb::WALRecoveryMode::kPointInTimeRecovery;
 
+  // A new store's directory first: RocksDB warns about listing a missing one. A failure here is
+  // reported by the open below with RocksDB's cause.
+  std::error_code ignored;
+  if (options.create_if_missing && !options.read_only && !secondary)
+    fs::create_directories(dir, ignored);
   // Open every column family that exists (RocksDB requires it) plus any of ours that is missing.
   std::vector<std::string> existing;
   const bool exists =
@@ -80,7 +141,11 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   } else {
     status = rocksdb::DB::Open(db_options, dir.string(), descriptors, &store->handles_, &raw);
   }
-  if (status.IsIOError() && status.ToString().find("lock") != std::string::npos)
+  // RocksDB's messages (env/fs_posix.cc): "While lock file" when flock fails (another process),
+  // "lock hold by current process" for a second open in this one; "while open a file for lock"
+  // is a file system refusal (read-only, permissions), not a lock held.
+  if (status.IsIOError() && (status.ToString().find("While lock file") != std::string::npos ||
+                             status.ToString().find("lock hold by current") != std::string::npos))
     throw StoreError("feature store " + dir.string() +
                      ": locked by another process (RocksDB allows one writer; in an MPI job only "
                      "rank 0 opens the store): " + status.ToString());
@@ -97,8 +162,9 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
                        ": database has column families but no 'schema' key; not a textile store");
     if (options.read_only || secondary)
       throw StoreError("feature store " + dir.string() + ": no 'schema' key");
-    Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
-          "write schema");
+    store->CheckWrite(
+        store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()),
+        "write schema");
     store->version_ = kSchemaVersion;
   } else {
     Check(status, dir, "read schema");
@@ -144,6 +210,20 @@ FeatureStore::~FeatureStore() {
   db_->Close();
 }
 
+void FeatureStore::CheckWritable() const {
+  if (options_.read_only)
+    throw StoreWriteError("feature store " + dir_.string() + ": opened read-only");
+  if (!write_error_.empty())
+    throw StoreWriteError(write_error_ + " [no writes accepted since]");
+}
+
+void FeatureStore::CheckWrite(const rocksdb::Status& status, const std::string& what) {
+  if (status.ok()) return;
+  write_error_ =
+      "feature store " + dir_.string() + ": " + what + ": " + status.ToString() + Advice(status);
+  throw StoreWriteError(write_error_);
+}
+
 rocksdb::ColumnFamilyHandle* FeatureStore::Cf(std::string_view name) const {
   auto it = cfs_.find(name);
   if (it == cfs_.end()) throw StoreError("feature store: no column family " + std::string(name));
@@ -152,6 +232,7 @@ rocksdb::ColumnFamilyHandle* FeatureStore::Cf(std::string_view name) const {
 
 void FeatureStore::Commit(SampleRecords records) {
   if (records.meta.id().empty()) throw StoreError("feature store: Commit without a sample id");
+  CheckWritable();
   SampleRows rows = ToRows(std::move(records));
   const std::string& id = rows.id;
   rocksdb::WriteBatch batch;
@@ -174,12 +255,13 @@ void FeatureStore::Commit(SampleRecords records) {
   Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Write(write, &batch), dir_, "commit sample " + id);
+  CheckWrite(db_->Write(write, &batch), "commit sample " + id);
 }
 
 void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>& clear_errors) {
   if (options_.read_only) throw StoreError("feature store " + dir_.string() + ": read-only");
   if (batch.empty()) return;
+  CheckWritable();
   // First, in one WriteBatch: a replaced sample's keys that its new version lacks, and its meta
   // without them and without its content hash, so that if the job dies before the ingest the
   // old version is still whole and the rerun re-indexes it; errors the batch clears. Usually
@@ -209,7 +291,7 @@ void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>&
     Check(before.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  if (before.Count() > 0) Check(db_->Write(write, &before), dir_, "before ingest");
+  if (before.Count() > 0) CheckWrite(db_->Write(write, &before), "before ingest");
 
   std::vector<rocksdb::IngestExternalFileArg> args;
   for (const auto& file : batch.files) {
@@ -225,12 +307,13 @@ void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>&
     it->external_files.push_back(file.path);
   }
   // One MANIFEST record for every column family: all of the batch's samples or none.
-  Check(db_->IngestExternalFiles(args), dir_,
-        "ingest " + std::to_string(batch.sample_ids.size()) + " samples from " +
-            (batch.files.empty() ? std::string("?") : batch.files.front().path));
+  CheckWrite(db_->IngestExternalFiles(args),
+             "ingest " + std::to_string(batch.sample_ids.size()) + " samples from " +
+                 (batch.files.empty() ? std::string("?") : batch.files.front().path));
 }
 
 void FeatureStore::DeleteSample(const std::string& id) {
+  CheckWritable();
   rocksdb::WriteBatch batch;
   if (auto old = GetSample(id)) {
     for (const auto& key : old->map_keys()) Check(batch.Delete(Cf(kMapsCf), key), dir_, "batch");
@@ -241,7 +324,7 @@ void FeatureStore::DeleteSample(const std::string& id) {
   Check(batch.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Write(write, &batch), dir_, "delete sample " + id);
+  CheckWrite(db_->Write(write, &batch), "delete sample " + id);
 }
 
 std::optional<proto::SampleMeta> FeatureStore::GetSample(const std::string& id) const {
@@ -353,46 +436,58 @@ std::optional<proto::FeatureVector> FeatureStore::GetFeature(const std::string& 
 }
 
 void FeatureStore::PutError(const ErrorRecord& e) {
+  CheckWritable();
   nlohmann::json j{{"sample", e.sample}, {"stage", e.stage}, {"cause", e.cause},
                    {"unix_ms", e.unix_ms}, {"job", e.job}};
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Put(write, Cf(kErrorsCf), e.key, j.dump()), dir_, "put error");
+  CheckWrite(db_->Put(write, Cf(kErrorsCf), e.key, j.dump()), "put error " + e.key);
 }
 
 void FeatureStore::DeleteErrorsWithPrefix(const std::string& prefix) {
+  CheckWritable();
   rocksdb::WriteBatch batch;
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions(), Cf(kErrorsCf)));
   for (it->Seek(prefix); it->Valid() && StartsWith(it->key(), prefix); it->Next())
     Check(batch.Delete(Cf(kErrorsCf), it->key()), dir_, "batch");
   Check(it->status(), dir_, "scan errors");
-  Check(db_->Write(rocksdb::WriteOptions(), &batch), dir_, "delete errors");
+  CheckWrite(db_->Write(rocksdb::WriteOptions(), &batch), "delete errors");
+}
+
+ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value) {
+  ErrorRecord e;
+  e.key = key;
+  try {
+    const auto j = nlohmann::json::parse(value);
+    e.sample = j.value("sample", "");
+    e.stage = j.value("stage", "");
+    e.cause = j.value("cause", "");
+    e.unix_ms = j.value("unix_ms", int64_t{0});
+    e.job = j.value("job", "");
+  } catch (const std::exception&) {  // not JSON, not an object, or a field of another type
+    e = ErrorRecord{key, "", "", value, 0, ""};
+  }
+  return e;
+}
+
+std::string JobState(const std::string& record) {
+  const auto j = nlohmann::json::parse(record, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return "";
+  const auto state = j.find("state");
+  return state != j.end() && state->is_string() ? state->get<std::string>() : "";
 }
 
 std::vector<ErrorRecord> FeatureStore::ListErrors() const {
   std::vector<ErrorRecord> out;
-  for (const auto& [key, value] : Scan(kErrorsCf)) {
-    ErrorRecord e;
-    e.key = key;
-    try {
-      const auto j = nlohmann::json::parse(value);
-      e.sample = j.value("sample", "");
-      e.stage = j.value("stage", "");
-      e.cause = j.value("cause", "");
-      e.unix_ms = j.value("unix_ms", int64_t{0});
-      e.job = j.value("job", "");
-    } catch (const std::exception&) {
-      e.cause = value;
-    }
-    out.push_back(std::move(e));
-  }
+  for (const auto& [key, value] : Scan(kErrorsCf)) out.push_back(DecodeErrorRecord(key, value));
   return out;
 }
 
 void FeatureStore::PutJob(const std::string& id, const std::string& json) {
+  CheckWritable();
   rocksdb::WriteOptions write;
   write.sync = options_.sync;
-  Check(db_->Put(write, Cf(kJobsCf), id, json), dir_, "put job");
+  CheckWrite(db_->Put(write, Cf(kJobsCf), id, json), "put job " + id);
 }
 
 std::optional<std::string> FeatureStore::GetJob(const std::string& id) const {
@@ -458,8 +553,9 @@ void FeatureStore::IngestExternalFiles(std::string_view cf, const std::vector<st
 
 void FeatureStore::Flush() {
   if (options_.read_only) return;
+  CheckWritable();
   rocksdb::FlushOptions flush;
-  Check(db_->Flush(flush, handles_), dir_, "flush");
+  CheckWrite(db_->Flush(flush, handles_), "flush");
 }
 
 }  // namespace textile::store

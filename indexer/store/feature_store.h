@@ -15,6 +15,7 @@
 namespace rocksdb {
 class DB;
 class ColumnFamilyHandle;
+class Status;
 }  // namespace rocksdb
 
 namespace textile::store {
@@ -26,6 +27,16 @@ struct SstBatch;
 class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A write the store could not make: the disk is full, a file size limit, a read-only file system,
+// an I/O error, or corruption found while writing. The store then refuses every later write of
+// this process without calling RocksDB (after a failed WAL append RocksDB's writer is in an error
+// state, and Debian's build asserts on the next append), so a batch job must stop; what was
+// committed before stays readable, and a rerun after the fault is removed resumes.
+class StoreWriteError : public StoreError {
+ public:
+  using StoreError::StoreError;
 };
 
 struct StoreOptions {
@@ -50,6 +61,14 @@ struct ErrorRecord {
   int64_t unix_ms = 0;
   std::string job;
 };
+
+// An errors column family value (JSON) as an ErrorRecord; a value that is not a JSON object of
+// the expected fields becomes the cause, verbatim. Never throws.
+ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value);
+
+// The "state" of a jobs column family record ("running", "interrupted", "complete"), or "" when
+// the record is not a JSON object with a string state. Never throws.
+std::string JobState(const std::string& record);
 
 // The feature store (schema.h): one RocksDB database shared by the indexer, the query service and
 // the render service. RocksDB lets one process open a database for writing at a time, so in an
@@ -139,6 +158,10 @@ class FeatureStore {
  private:
   FeatureStore() = default;
   rocksdb::ColumnFamilyHandle* Cf(std::string_view name) const;
+  // Throws StoreWriteError if an earlier write failed; call before every write.
+  void CheckWritable() const;
+  // Throws StoreWriteError (and refuses later writes) when a write's status is not ok.
+  void CheckWrite(const rocksdb::Status& status, const std::string& what);
 
   std::filesystem::path dir_;
   StoreOptions options_;
@@ -147,6 +170,7 @@ class FeatureStore {
   std::unique_ptr<rocksdb::DB> db_;
   std::map<std::string, rocksdb::ColumnFamilyHandle*, std::less<>> cfs_;
   std::vector<rocksdb::ColumnFamilyHandle*> handles_;
+  std::string write_error_;  // the first failed write's message; empty while writes succeed
 };
 
 }  // namespace textile::store

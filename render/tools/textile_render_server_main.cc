@@ -4,8 +4,10 @@
 // Prints `listening on HOST:PORT` (port 0 picks a free one), serves grpc.health.v1 and server
 // reflection, and on SIGTERM (or SIGINT) finishes the calls in flight and exits 0. Who may call
 // and the limits: textile::serving (README, "Who may call" and "Limits").
+#include <atomic>
 #include <iostream>
 #include <memory>
+#include <mutex>
 
 #include <CLI/CLI.hpp>
 
@@ -50,15 +52,21 @@ int main(int argc, char** argv) {
   previewer_options.cache_bytes = cache_mb << 20;
   queue_options.platform = render::kEglPlatformNames.Parse(egl);
 
+  // A store that cannot be opened (missing, corrupt, unreadable) does not stop the server: it
+  // reports NOT_SERVING and answers every call with the cause, as it does when reads fail later.
   std::unique_ptr<store::FeatureStore> store;
+  std::unique_ptr<render::MapSource> maps;
+  std::string store_error;
   try {
     store::StoreOptions options;
     options.read_only = true;
     options.create_if_missing = false;
     store = store::FeatureStore::Open(db, options);
+    maps = std::make_unique<render::StoreMapSource>(*store, maps_mb << 20);
   } catch (const std::exception& e) {
-    std::cerr << "textile-render-server: " << e.what() << "\n";
-    return 2;
+    store_error = e.what();
+    std::cerr << "textile-render-server: store unusable, serving NOT_SERVING: " << store_error << "\n";
+    maps = std::make_unique<render::UnopenedStoreMapSource>(store_error);
   }
   render::RenderQueue queue(queue_options);
   if (queue.available()) {
@@ -68,12 +76,23 @@ int main(int argc, char** argv) {
     std::cerr << "textile-render-server: no OpenGL, every render answers UNAVAILABLE: "
               << queue.unavailable_reason() << "\n";
   }
-  render::StoreMapSource maps(*store, maps_mb << 20);
-  render::Previewer previewer(maps, queue, previewer_options);
-  render::RenderServiceImpl service(previewer, serve.max_call_s);
+  render::Previewer previewer(*maps, queue, previewer_options);
+  const std::string service_name = v1::RenderService::service_full_name();
+  std::atomic<grpc::HealthCheckServiceInterface*> health{nullptr};
+  std::once_flag store_broken;
+  render::RenderServiceImpl service(previewer, serve.max_call_s, [&](const std::string& cause) {
+    std::call_once(store_broken, [&] {
+      std::cerr << "textile-render-server: store unusable, now NOT_SERVING: " << cause << "\n";
+      if (auto* h = health.load()) {
+        h->SetServingStatus(service_name, false);
+        h->SetServingStatus(false);
+      }
+    });
+  });
 
-  serve.health_services = {v1::RenderService::service_full_name()};
-  serve.serving = queue.available();
+  serve.health_services = {service_name};
+  serve.serving = queue.available() && store_error.empty();
+  serve.on_serving = [&](grpc::HealthCheckServiceInterface* h) { health = h; };
   const int rc = serving::ServeUntilSignal({&service}, serve);
   if (rc != 0) return rc;
   queue.Shutdown();

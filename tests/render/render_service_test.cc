@@ -3,6 +3,7 @@
 // bounded concurrency, side by side, health and reflection, SIGTERM drain, no EGL.
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <thread>
 
@@ -317,6 +318,17 @@ TEST_F(RenderService, ARequestOverTheSizeLimitIsRefused) {
   EXPECT_TRUE(Call(server_->stub(), Request("a", "sphere", 48), &response).ok());  // still serving
 }
 
+// The serving status of textile.v1.RenderService (grpc.health.v1).
+grpc::health::v1::HealthCheckResponse::ServingStatus Health(Server& server) {
+  auto health = grpc::health::v1::Health::NewStub(server.channel());
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("textile.v1.RenderService");
+  grpc::health::v1::HealthCheckResponse check;
+  grpc::ClientContext context;
+  EXPECT_TRUE(health->Check(&context, request, &check).ok());
+  return check.status();
+}
+
 TEST(RenderServer, WithoutEglRendersAreUnavailable) {
   const auto dir = MakeStore();
   {
@@ -326,14 +338,48 @@ TEST(RenderServer, WithoutEglRendersAreUnavailable) {
     const grpc::Status status = Call(server.stub(), Request("a"), &response);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
     EXPECT_NE(status.error_message().find("no EGL display"), std::string::npos) << status.error_message();
-    auto health = grpc::health::v1::Health::NewStub(server.channel());
-    grpc::health::v1::HealthCheckRequest request;
-    request.set_service("textile.v1.RenderService");
-    grpc::health::v1::HealthCheckResponse check;
-    grpc::ClientContext context;
-    ASSERT_TRUE(health->Check(&context, request, &check).ok());
-    EXPECT_EQ(check.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+    EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   }
+}
+
+TEST(RenderServer, CorruptStoreIsReportedThroughHealthAndDataLoss) {
+  testing::TempDir dir("render_corrupt_store");
+  {
+    auto store = store::FeatureStore::Open(dir / "store");
+    testing::CommitSurface(*store, testing::ProceduralSurface(31, 64, 3, "a"));
+    store->Flush();  // into SST files (else the records are in the WAL only)
+  }
+  // Every SST's first data block damaged (it starts at offset 0; the footer and index are intact).
+  for (const auto& entry : fs::directory_iterator(dir / "store")) {
+    if (entry.path().extension() != ".sst") continue;
+    std::fstream f(entry.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.write("\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a\x5a", 16);
+  }
+  // The damage shows when the server opens the store (its schema key is in a damaged SST) or at
+  // the first read: either way the call gets DATA_LOSS with the cause and the health turns.
+  Server server(dir / "store");
+  v1::RenderResponse response;
+  const grpc::Status status = Call(server.stub(), Request("a"), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+  EXPECT_NE(status.error_message().find("Corruption"), std::string::npos) << status.error_message();
+  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  server.process().Signal(SIGTERM);
+  EXPECT_EQ(server.process().Wait(), 0) << server.process().Stderr();
+  EXPECT_NE(server.process().Stderr().find("store unusable, now NOT_SERVING"), std::string::npos)
+      << server.process().Stderr();
+}
+
+TEST(RenderServer, StoreThatCannotBeOpenedIsNotServingWithTheCause) {
+  testing::TempDir dir("render_no_store");
+  Server server(dir / "missing");
+  EXPECT_EQ(Health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  v1::RenderResponse response;
+  const grpc::Status status = Call(server.stub(), Request("a"), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS);
+  EXPECT_NE(status.error_message().find("no database here"), std::string::npos) << status.error_message();
+  server.process().Signal(SIGTERM);
+  EXPECT_EQ(server.process().Wait(), 0) << server.process().Stderr();
 }
 
 }  // namespace
