@@ -105,12 +105,20 @@ class Writer {
         ingested.insert(batch.sample_ids.begin(), batch.sample_ids.end());
         ++ingests_;
         ingested_bytes_ += batch.bytes;
+      } catch (const store::StoreWriteError&) {
+        throw;  // the store's disk, not the samples: the job stops (RunIndexJob)
       } catch (const std::exception& e) {
         for (const auto& id : batch.sample_ids) refused[id] = e.what();
       }
       ingest_times_.Add(Stage::kStore, clock);
       commit_ms_ += clock.wall_ms();
     }
+    // The batches written before the fault are in; the samples after it are not the samples'
+    // failures, so none is recorded against them.
+    if (!m.store_fault.empty())
+      throw store::StoreWriteError("feature store " + options_->db.string() + ": rank " +
+                                   std::to_string(m.results.empty() ? -1 : m.results.front().rank) +
+                                   " could not write its SST batch: " + m.store_fault);
     for (WorkResult& r : m.results) OnResult(r, ingested, refused);
   }
 
@@ -438,6 +446,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
         batches.reset();
       }
       if (!message.results.empty()) message.results.back().times.Add(Stage::kStore, clock);
+      message.store_fault = sst_error;
       // Samples whose batch could not be written fail at the store stage; the rest stand.
       std::set<std::string> written;
       for (const auto& batch : message.batches)

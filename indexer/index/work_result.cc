@@ -39,6 +39,7 @@ std::string WorkMessage::Serialize() const {
   for (const auto& r : results) out.PutBytes(r.Serialize());
   out.Put<uint64_t>(batches.size());
   for (const auto& b : batches) out.PutBytes(b.Serialize());
+  out.PutBytes(store_fault);
   return out.Take();
 }
 
@@ -49,6 +50,7 @@ WorkMessage WorkMessage::Parse(std::string_view bytes) {
   for (auto& r : m.results) r = WorkResult::Parse(in.Bytes());
   m.batches.resize(in.Get<uint64_t>());
   for (auto& b : m.batches) b = store::SstBatch::Parse(in.Bytes());
+  m.store_fault = std::string(in.Bytes());
   if (!in.AtEnd()) throw std::runtime_error("WorkMessage: trailing bytes");
   return m;
 }

@@ -72,6 +72,9 @@ struct WorkResult {
 struct WorkMessage {
   std::vector<WorkResult> results;
   std::vector<store::SstBatch> batches;
+  // Set when this rank could not write its SST files (the store's disk: full, a file size limit,
+  // read-only, an I/O error): the job stops with it, as for a failed write on rank 0.
+  std::string store_fault;
 
   std::string Serialize() const;
   static WorkMessage Parse(std::string_view bytes);  // throws std::runtime_error

@@ -119,7 +119,7 @@ TEST_F(StoreFault, FileSizeLimitStopsTheJobWithTheCauseAndTheRerunCompletes) {
   const IndexRun run = testing::RunIndexCommand(
       {TEXTILE_MPIEXEC, "-np", "2", "--oversubscribe", "--mca", "btl", "self,tcp", "prlimit",
        "--fsize=300000", "--", TEXTILE_INDEX_BIN, "--catalogue", catalogue_->manifest.string(),
-       "--db", db.string()});
+       "--db", db.string(), "--write-path", "batch"});
   ExpectStoppedWithCause(run, "File too large");
   EXPECT_NE(run.log.find("stopped while indexing: feature store " + db.string()), std::string::npos)
       << run.log;
@@ -137,7 +137,8 @@ TEST_F(StoreFault, FullTmpfsStopsTheJobWithTheCauseAndTheRerunCompletes) {
   if (!tmpfs.mounted())
     GTEST_SKIP() << "cannot mount a 400 KB tmpfs (" << tmpfs.error()
                  << "; needs root): the file size limit test covers a full disk";
-  const IndexRun run = RunIndex(2, catalogue_->manifest, disk / "db");
+  // The SST path in batches of 2 samples: the ranks' SST files fill the disk after a few ingests.
+  const IndexRun run = RunIndex(2, catalogue_->manifest, disk / "db", {"--write-path", "sst", "--chunk", "2"});
   ExpectStoppedWithCause(run, "No space left on device");
   // The fault removed: the store moved to a disk with room (copied out of the full tmpfs).
   const fs::path db = work / "db";
@@ -232,33 +233,31 @@ TEST_F(StoreFault, CorruptSstStopsTheJobNamingTheFileAndTheRestoredStoreComplete
 TEST_F(StoreFault, TruncatedWalKeepsTheWholeSamplesBeforeTheCutAndTheRerunCompletes) {
   testing::TempDir work("store_fault_wal");
   const fs::path cat = work / "cat", db = work / "db", log = work / "index.log";
-  // A job killed (SIGKILL) after 6 commits leaves them in the WAL only (a finishing job flushes
-  // the memtables). One process takes the samples in order, and s006's light file is a FIFO that
-  // no one writes: reading it blocks, so the kill lands after exactly 6 commits however loaded
-  // the machine is.
+  // A job killed (SIGKILL) mid-catalogue leaves its commits in the WAL only (a finishing job
+  // flushes the memtables); the WAL is the batch write path's (SST batches are ingested as
+  // files). One process takes the samples in order; the kill follows the progress line of the
+  // third sample, and the test counts what the kill left (the reader skips FIFOs, so a blocking
+  // light file can no longer pin the count).
   fs::copy(catalogue_->root, cat, fs::copy_options::recursive);
-  const fs::path blocking = cat / "samples" / "s006" / "light_directions.txt";
-  fs::remove(blocking);
-  ASSERT_EQ(mkfifo(blocking.c_str(), 0600), 0) << std::strerror(errno);
   std::string command;
   for (const std::string& arg : {std::string(TEXTILE_INDEX_BIN), std::string("--catalogue"),
                                  (cat / "manifest.jsonl").string(), std::string("--db"),
                                  db.string(), std::string("--progress-interval"),
-                                 std::string("0.01")})
+                                 std::string("0.01"), std::string("--write-path"),
+                                 std::string("batch")})
     command += "'" + arg + "' ";
   command = command + "> /dev/null 2> '" + log.string() + "' & pid=$!;" +
-            " until grep -q 'textile-index: 6/' '" + log.string() +
-            "' 2>/dev/null || ! kill -0 $pid 2>/dev/null; do sleep 0.05; done;" +
+            " until grep -q 'textile-index: [3-9]/' '" + log.string() +
+            "' 2>/dev/null || ! kill -0 $pid 2>/dev/null; do sleep 0.02; done;" +
             " kill -KILL $pid; wait $pid; exit 0";
   ASSERT_TRUE(testing::ExitedWith(testing::RunShellCommand(command), 0));
-  // The fault removed for the rerun: the light file back.
-  fs::remove(blocking);
-  fs::copy_file(catalogue_->root / "samples" / "s006" / "light_directions.txt", blocking);
   // Opening a store replays its WAL into an SST, so count on a copy and cut the original.
   const fs::path killed = work / "killed";
   fs::copy(db, killed, fs::copy_options::recursive);
   const size_t committed = WholeSamples(killed);
-  ASSERT_EQ(committed, 6u);
+  if (committed == catalogue_->ids.size())
+    GTEST_SKIP() << "the job finished before the kill reached it (nothing to tear)";
+  ASSERT_GE(committed, 3u);
   // Cut the WAL's last 200 bytes (inside the last sample's batch, ~75 KB), as a crash or a full
   // disk tears a tail.
   fs::path wal;
@@ -270,7 +269,9 @@ TEST_F(StoreFault, TruncatedWalKeepsTheWholeSamplesBeforeTheCutAndTheRerunComple
   ASSERT_GT(fs::file_size(wal), 10000u) << "the WAL does not hold the samples";
   fs::resize_file(wal, fs::file_size(wal) - 200);
   const size_t kept = WholeSamples(db);
-  EXPECT_EQ(kept, committed - 1) << "only the torn last sample is lost";
+  // The kill may itself have torn a record; the cut then falls in it or in the sample before.
+  EXPECT_GE(kept, committed - 1) << "only the torn last sample is lost";
+  EXPECT_LE(kept, committed);
   testing::TestCatalogue copy = *catalogue_;
   copy.root = cat;
   copy.manifest = cat / "manifest.jsonl";
