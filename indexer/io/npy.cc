@@ -65,6 +65,11 @@ cv::Mat ReadNpy(const std::filesystem::path& path) {
     in.read(reinterpret_cast<char*>(b), 4);
     header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
   }
+  // The length is the file's word: check it against the file before allocating (fuzzing found
+  // a 1.3 GB header length in a 20-byte file).
+  std::error_code size_error;
+  const uintmax_t file_size = std::filesystem::file_size(path, size_error);
+  if (size_error || header_len > file_size) throw NpyError(path, "truncated header");
   std::string header(header_len, '\0');
   if (!in.read(header.data(), header_len)) throw NpyError(path, "truncated header");
 

@@ -1,6 +1,8 @@
 #include "indexer/store/map_codec.h"
 
+#include <algorithm>
 #include <bit>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <vector>
@@ -36,6 +38,14 @@ void SetDense(proto::Map* map, const cv::Mat& image) {
 }
 
 cv::Mat CopyDense(const proto::Map& map, int type) {
+  // The shape is the record's word: compare it with the data before allocating (fuzzing found a
+  // 4 GB shape over a few bytes of data).
+  const uint64_t expected = uint64_t(std::max(0, map.width())) * uint64_t(std::max(0, map.height())) *
+                            uint64_t(CV_ELEM_SIZE(type));
+  if (map.width() <= 0 || map.height() <= 0 || expected != map.data().size())
+    Malformed(map, std::to_string(map.data().size()) + " bytes of data for " +
+                       Shape(map.width(), map.height(), map.channels()) +
+                       (CV_MAT_DEPTH(type) == CV_32F ? " floats" : " bytes"));
   cv::Mat image(map.height(), map.width(), type);
   if (image.total() * image.elemSize() != map.data().size())
     Malformed(map, std::to_string(map.data().size()) + " bytes of data for " +
@@ -92,6 +102,8 @@ cv::Mat DecodeMap(const proto::Map& map) {
     case proto::Map::PNG: {
       if (map.channels() != 4 && map.channels() != 1)
         Malformed(map, std::to_string(map.channels()) + " channels (8-bit maps have 4 or 1)");
+      // OpenCV asserts (throws cv::Exception) on an empty buffer (found by fuzzing): refuse first.
+      if (map.data().empty()) Malformed(map, "no PNG data");
       const std::vector<uchar> bytes(map.data().begin(), map.data().end());
       cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
       const int type = CV_8UC(map.channels());
