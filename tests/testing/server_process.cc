@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -29,8 +30,8 @@ int WaitStatus(int status) {
 }  // namespace
 
 ServerProcess::ServerProcess(const std::vector<std::string>& argv, double timeout_s) {
-  char tmpl[] = "/tmp/textile_server_stderr_XXXXXX";
-  const int err_fd = mkstemp(tmpl);
+  std::string tmpl = (std::filesystem::temp_directory_path() / "textile_server_stderr_XXXXXX").string();
+  const int err_fd = mkstemp(tmpl.data());
   err_path_ = tmpl;
   int out_pipe[2];
   if (argv.empty() || err_fd < 0 || pipe2(out_pipe, O_CLOEXEC) != 0)

@@ -1,6 +1,7 @@
 #include "indexer/core/gnuplot_chart.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -60,7 +61,9 @@ TEST(GnuplotChart, EmptyChartSaysNoData) {
 TEST(GnuplotChart, RefusesSeriesOfUnequalLengths) {
   Chart chart{"bad", "x", "y"};
   chart.series.push_back({.name = "s", .x = {1, 2}, .y = {1}});
-  EXPECT_THROW(WriteChart(chart, "/tmp/never.png"), std::invalid_argument);
+  // Refused before anything is written: the path is never created.
+  EXPECT_THROW(WriteChart(chart, "never.png"), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists("never.png"));
 }
 
 TEST(GnuplotChart, NamesTheMissingProgram) {
