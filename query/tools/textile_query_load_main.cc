@@ -125,11 +125,15 @@ int main(int argc, char** argv) {
   for (auto& t : threads) t.join();
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   const int64_t rss_end = ResidentBytes(*stats_stub);
+  if (rss_end < 0 || rss_warm <= 0) {  // a growth figure without both readings would pass by default
+    std::cerr << "textile-query-load: " << server << " did not answer Stats after the load\n";
+    return 2;
+  }
   int failed = 0;
   for (const auto& [code, n] : errors) failed += n;
   std::sort(latency_ms.begin(), latency_ms.end());
   auto pct = [&](double p) { return latency_ms[size_t(p * (latency_ms.size() - 1))]; };
-  const double growth = rss_warm > 0 ? double(rss_end - rss_warm) / double(rss_warm) : 0;
+  const double growth = double(rss_end - rss_warm) / double(rss_warm);
   nlohmann::json out{{"searches", searches}, {"concurrency", concurrency},
                      {"errors", failed},     {"qps", searches / wall_s},
                      {"p50_ms", pct(0.5)},   {"p99_ms", pct(0.99)},
