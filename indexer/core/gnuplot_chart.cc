@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -34,6 +35,31 @@ std::string Number(double v) {
 }
 
 std::string Colour(int index, int position) { return ChartColour(index >= 0 ? index : position); }
+
+// The range of the finite values (positive ones on a log axis) with `pad` of its span more on
+// each side, measured in decades on a log axis; nullopt without such values (gnuplot autoscales).
+std::optional<std::pair<double, double>> PaddedRange(const std::vector<double>& values, bool log,
+                                                     double pad) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (double v : values) {
+    if (!std::isfinite(v) || (log && v <= 0)) continue;
+    lo = std::min(lo, log ? std::log10(v) : v);
+    hi = std::max(hi, log ? std::log10(v) : v);
+  }
+  if (lo > hi) return std::nullopt;
+  const double margin = hi > lo ? pad * (hi - lo) : std::max(0.5 * std::abs(lo), 0.5);
+  lo -= margin;
+  hi += margin;
+  if (log) return std::pair{std::pow(10.0, lo), std::pow(10.0, hi)};
+  return std::pair{lo, hi};
+}
+
+void SetRange(std::ostringstream& s, const char* axis,
+              const std::optional<std::pair<double, double>>& range) {
+  if (range)
+    s << "set " << axis << "range [" << Number(range->first) << ":" << Number(range->second)
+      << "]\n";
+}
 
 // Runs gnuplot on a script; returns its stderr. Throws when it cannot start or exits non-zero.
 std::string RunGnuplot(const fs::path& script) {
@@ -89,19 +115,22 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
   s << "set output " << Quote(png.string()) << "\n";
   s << "set title " << Quote(chart.title) << " font \",13\"\n";
   s << "set xlabel " << Quote(chart.x_label) << "\nset ylabel " << Quote(chart.y_label) << "\n";
-  s << "set grid lc rgb \"#dddddd\"\nset key " << chart.key << " box opaque\n";
+  s << "set grid lc rgb \"#dddddd\"\nset key " << chart.key << " box opaque";
+  if (!chart.key_title.empty()) s << " title " << Quote(chart.key_title);
+  s << "\n";
   s << "set datafile missing NaN\n";
   if (!chart.y2_label.empty())
     s << "set y2label " << Quote(chart.y2_label) << "\nset ytics nomirror\nset y2tics\n";
   if (chart.log_x) s << "set logscale x\n";
   if (chart.log_y) s << "set logscale y\n";
-  if (chart.x_range)
-    s << "set xrange [" << Number(chart.x_range->first) << ":" << Number(chart.x_range->second)
-      << "]\n";
-  if (chart.y_range)
-    s << "set yrange [" << Number(chart.y_range->first) << ":" << Number(chart.y_range->second)
-      << "]\n";
-  int vertical = 0;  // labels of successive vertical markers step down so close ones stay legible
+  std::vector<double> xs, ys;
+  for (const ChartSeries& series : chart.series) {
+    xs.insert(xs.end(), series.x.begin(), series.x.end());
+    if (!series.right_axis) ys.insert(ys.end(), series.y.begin(), series.y.end());
+  }
+  SetRange(s, "x", chart.x_range ? chart.x_range : PaddedRange(xs, chart.log_x, 0.03));
+  SetRange(s, "y", chart.y_range ? chart.y_range : PaddedRange(ys, chart.log_y, 0.03));
+  std::vector<std::string> terms, marker_entries;  // the markers' key entries after the series'
   for (const ChartMarker& m : chart.markers) {
     const std::string colour = m.colour >= 0 ? ChartColour(m.colour) : "#000000";
     if (m.horizontal) {
@@ -113,43 +142,48 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
       continue;
     }
     s << "set arrow from " << Number(m.x) << ", graph 0 to " << Number(m.x)
-      << ", graph 1 nohead lw 1.5 dt 2 lc rgb \"" << colour << "\"\n";
+      << ", graph 1 nohead lw 1.2 dt 2 lc rgb \"" << colour << "\"\n";
     if (!m.label.empty())
-      s << "set label " << Quote(m.label) << " at " << Number(m.x) << ", graph "
-        << Number(0.98 - 0.24 * (vertical % 4)) << " rotate by 90 right offset char -0.7,0 tc rgb \""
-        << colour << "\" font \",9\"\n";
-    ++vertical;
+      marker_entries.push_back("keyentry with lines lw 1.2 dt 2 lc rgb \"" + colour + "\" title " +
+                      Quote(m.label));
   }
-  std::vector<std::string> terms;
   for (size_t i = 0; i < chart.series.size(); ++i) {
     const ChartSeries& series = chart.series[i];
-    if (series.x.empty()) continue;
-    const std::string block = "$d" + std::to_string(i);
-    s << block << " << EOD\n";
+    if (series.x.empty() && series.name.empty()) continue;
+    const std::string block = series.x.empty() ? "keyentry" : "$d" + std::to_string(i);
+    if (!series.x.empty()) s << block << " << EOD\n";
     for (size_t k = 0; k < series.x.size(); ++k) {
       s << Number(series.x[k]) << " " << Number(series.y[k]);
       if (!series.labels.empty()) s << " " << Quote(series.labels[k]);
       s << "\n";
     }
-    s << "EOD\n";
+    if (!series.x.empty()) s << "EOD\n";
     const std::string colour = Colour(series.colour, int(i));
     const int point_type = series.point_type >= 0 ? series.point_type : 1 + int(i % 13);
     std::ostringstream t;
-    t << block << " using 1:2" << (series.right_axis ? " axes x1y2" : "") << " with "
+    t << block << (series.x.empty() ? "" : " using 1:2") << (series.right_axis ? " axes x1y2" : "")
+      << " with "
       << (series.style == SeriesStyle::kLines    ? "lines"
           : series.style == SeriesStyle::kPoints ? "points"
                                                  : "linespoints")
       << " lc rgb \"" << colour << "\" lw " << series.width;
-    if (series.style != SeriesStyle::kLines) t << " pt " << point_type << " ps 1.2";
+    if (series.style != SeriesStyle::kLines)
+      t << " pt " << point_type << " ps " << Number(series.point_size);
     if (series.dashed) t << " dt 2";
     t << (series.name.empty() ? " notitle" : " title " + Quote(series.name));
     terms.push_back(t.str());
-    if (!series.labels.empty())
+    if (!series.labels.empty() && !series.x.empty())
       terms.push_back(block + " using 1:2:3" + (series.right_axis ? " axes x1y2" : "") +
-                      " with labels left offset char 0.6,0.4 font \",8\" tc rgb \"" + colour +
-                      "\" notitle");
+                      (series.labels_left ? " with labels right offset char -0.6,0.5"
+                                          : " with labels left offset char 0.6,0.5") +
+                      " font \",8\" tc rgb \"" + colour + "\" notitle");
   }
-  if (terms.empty()) {
+  terms.insert(terms.end(), marker_entries.begin(), marker_entries.end());
+  for (const std::string& note : chart.key_notes)  // an invisible sample: text only
+    terms.push_back("keyentry with points pt -1 lc rgb \"#ffffff\" title " + Quote(note));
+  const bool drawn = std::any_of(chart.series.begin(), chart.series.end(),
+                                 [](const ChartSeries& series) { return !series.x.empty(); });
+  if (!drawn) {
     s << "set xrange [0:1]\nset yrange [0:1]\nset label \"no data\" at graph 0.5, graph 0.5 "
          "center\nplot 2 notitle\n";
   } else {

@@ -30,6 +30,47 @@ double FiniteMean(const std::vector<double>& y) {
   return n ? sum / n : NAN;
 }
 
+// The unit of an axis label "name (unit...)" when it is a short one ("px", "deg", "%", "x"), to
+// write a value with it: "1.07 px", "0.8x"; empty when the label names none.
+std::string UnitOf(const std::string& label) {
+  const size_t open = label.rfind('(');
+  if (open == std::string::npos) return "";
+  const std::string inside = label.substr(open + 1);
+  const std::string unit = inside.substr(0, inside.find_first_of(" ;,)"));
+  for (const char* known : {"px", "deg", "%", "x", "ms"})
+    if (unit == known) return unit;
+  return "";
+}
+
+std::string WithUnit(double v, const std::string& unit) {
+  if (unit.empty()) return Format(v);
+  return Format(v) + (unit == "x" ? "" : " ") + unit;
+}
+
+// Curves a reader cannot tell apart on the chart: within `tolerance` everywhere (NaN where the
+// other is NaN).
+bool SameValues(const std::vector<double>& a, const std::vector<double>& b, double tolerance) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (std::isfinite(a[k]) != std::isfinite(b[k])) return false;
+    if (std::isfinite(a[k]) && std::abs(a[k] - b[k]) > tolerance) return false;
+  }
+  return true;
+}
+
+// The curve's value at x, interpolated between its neighbouring settings along the segment the
+// chart draws (straight in log x on a log axis), so a marker there sits on the line.
+double OnCurve(const std::vector<double>& xs, const std::vector<double>& ys, double x, bool log_x) {
+  for (size_t k = 0; k + 1 < xs.size(); ++k) {
+    if (x < xs[k] || x > xs[k + 1]) continue;
+    const auto at = [log_x](double v) { return log_x ? std::log(v) : v; };
+    const double span = at(xs[k + 1]) - at(xs[k]);
+    const double t = span > 0 ? (at(x) - at(xs[k])) / span : 0;
+    return ys[k] + t * (ys[k + 1] - ys[k]);
+  }
+  return NAN;
+}
+
 json OptionalBreak(const std::optional<BreakingPoint>& p) {
   if (!p) return nullptr;
   return json{{"x", p->x}, {"refused", p->refused}};
@@ -77,28 +118,69 @@ std::vector<std::string> WriteSweep(const Sweep& sweep, const fs::path& dir, int
     drawn.resize(max_curves);
     std::sort(drawn.begin(), drawn.end());
   }
-  Chart chart{sweep.title, sweep.x_label, sweep.y_label, sweep.log_x};
+  // The reference: one thin line with a key entry, or named in the x label where it is the first
+  // or last setting (a line there would lie on the axis).
+  const double reference = sweep.x[sweep.reference];
+  const std::string unit = UnitOf(sweep.x_label);
+  const bool at_end = sweep.reference == 0 || sweep.reference + 1 == int(sweep.x.size());
+  Chart chart{sweep.title,
+              sweep.x_label + (at_end ? "; reference " + WithUnit(reference, unit) : ""),
+              sweep.y_label, sweep.log_x};
   if (!sweep.rule.higher_is_worse) chart.y_range = std::pair{0.0, 1.02};  // mAP
   chart.key = "outside right top";
   chart.width = 1100;
+  if (!at_end) chart.markers.push_back({reference, "reference " + WithUnit(reference, unit), -1});
+  // Each breaking point as a large open circle on its curve, its value in the curve's key entry.
+  std::vector<ChartSeries> breaks;
   int colour = 0;
-  for (int i : drawn) {
+  // Curves closer than half a percent of the y axis look the same.
+  double lo = INFINITY, hi = -INFINITY;
+  for (int i : drawn)
+    for (double v : sweep.curves[i].y)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  const double same_within =
+      0.005 * (chart.y_range ? chart.y_range->second - chart.y_range->first : hi - lo);
+  for (size_t d = 0; d < drawn.size(); ++d) {
+    const int i = drawn[d];
     const SweepCurve& c = sweep.curves[i];
     const bool fused = c.name == "fused";
-    ChartSeries s{.name = fused ? "fused (default)" : c.name, .x = sweep.x, .y = c.y,
-                  .colour = fused ? 7 : colour, .width = fused ? 3.0 : 1.5};
-    chart.series.push_back(s);
+    const int curve_colour = fused ? 7 : colour;
+    std::vector<std::string> notes;
+    ChartSeries circles{.style = SeriesStyle::kPoints, .colour = curve_colour, .width = 2,
+                        .point_type = 6, .point_size = 2.6};
     for (const auto& [point, side] : {std::pair{c.below, "<"}, std::pair{c.above, ">"}}) {
       if (!point) continue;
-      chart.markers.push_back({point->x,
-                               c.name + (point->refused ? " refused " : " breaks ") + side + " " +
-                                   Format(point->x),
-                               fused ? 7 : colour});
+      notes.push_back(std::string(point->refused ? "refused at " : side + std::string(" ")) +
+                      WithUnit(point->x, unit));
+      if (point->refused) continue;  // no measure there: the curve ends before it
+      circles.x.push_back(point->x);
+      circles.y.push_back(OnCurve(sweep.x, c.y, point->x, sweep.log_x));
     }
+    // "mr8/albedo (breaks < 0.63x, > 1.4x)", "fused (default; breaks > 1.07 px)", and where a
+    // curve drawn later hides this one, "ring/albedo (same as fused)".
+    std::vector<std::string> parts;
+    if (fused) parts.push_back("default");
+    std::string breaks_note;
+    for (size_t k = 0; k < notes.size(); ++k) breaks_note += (k ? ", " : "breaks ") + notes[k];
+    if (!notes.empty()) parts.push_back(breaks_note);
+    for (size_t j = drawn.size(); j-- > d + 1;) {
+      if (!SameValues(c.y, sweep.curves[drawn[j]].y, same_within)) continue;
+      parts.push_back("same as " + sweep.curves[drawn[j]].name);
+      break;
+    }
+    std::string name = c.name;
+    for (size_t k = 0; k < parts.size(); ++k) name += (k ? "; " : " (") + parts[k];
+    if (!parts.empty()) name += ")";
+    chart.series.push_back({.name = name, .x = sweep.x, .y = c.y, .colour = curve_colour,
+                            .width = fused ? 3.0 : 1.5});
+    if (!circles.x.empty()) breaks.push_back(circles);
     if (!fused && ++colour == 7) ++colour;  // 7 (grey) is the fused curve's
   }
-  // The reference setting, against which breaks are measured.
-  chart.markers.push_back({sweep.x[sweep.reference], "reference", -1});
+  chart.series.insert(chart.series.end(), breaks.begin(), breaks.end());  // on top of the curves
+  if (!breaks.empty())  // a key entry saying what the circles mean
+    chart.series.push_back({.name = "breaking point: " + sweep.rule.Describe(),
+                            .style = SeriesStyle::kPoints, .colour = 7, .width = 2,
+                            .point_type = 6, .point_size = 2.6});
   WriteChart(chart, dir / png_name);
   return {png_name, csv_name};
 }
@@ -152,8 +234,13 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
     }
   }
   for (size_t gi = 0; gi < groups.size(); ++gi) {
+    // Distinct shapes for the fused variants, the prefix's larger and open, so points that
+    // coincide (the default's first tables and a greedy pick) all stay visible.
+    const bool fused = groups[gi].starts_with("fused");
+    const bool prefix = groups[gi] == "fused (default-prefix)";
     ChartSeries s{.name = groups[gi], .style = SeriesStyle::kPoints, .colour = int(gi),
-                  .point_type = groups[gi].starts_with("fused") ? 5 : 7};
+                  .point_type = prefix ? 4 : groups[gi] == "fused (greedy)" ? 9 : fused ? 5 : 7,
+                  .point_size = prefix ? 2.2 : 1.2};
     for (size_t i = 0; i < e.rows.size(); ++i) {
       const RankingRow& row = e.rows[i];
       const std::string g = row.method == "fused" ? "fused (" + row.data + ")" : row.data;
@@ -163,25 +250,39 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
     }
     chart.series.push_back(s);
   }
+  // The front's points numbered on the chart, named in the key: names beside close points
+  // overlap, numbers up and left of a front point do not (nothing lies there: a point there
+  // would dominate it).
   ChartSeries line{.name = "Pareto front", .style = SeriesStyle::kLines, .colour = 7,
                    .dashed = true, .width = 1.5};
+  ChartSeries numbers{.style = SeriesStyle::kPoints, .colour = 7, .point_type = 6,
+                      .labels_left = true};
   for (int i : front) {
     line.x.push_back(x[i]);
     line.y.push_back(y[i]);
     const RankingRow& row = e.rows[i];
     const int tables = int(std::count(row.table.begin(), row.table.end(), ',')) + 1;
-    line.labels.push_back(row.method != "fused"   ? row.table
-                          : row.data == "greedy"  ? "greedy, " + std::to_string(tables) + " tables"
-                          : row.data == "default-prefix"
-                              ? "default's first " + std::to_string(tables)
-                              : "default fusion");
+    const std::string name = row.method != "fused" ? row.table
+                             : row.data == "greedy" ? "greedy, " + std::to_string(tables) + " tables"
+                             : row.data == "default-prefix"
+                                 ? "default's first " + std::to_string(tables)
+                                 : "default fusion";
+    const std::string number = std::to_string(line.x.size());
+    numbers.labels.push_back(number);
+    chart.key_notes.push_back(number + ": " + name + ", mAP " + Format(y[i], 3));
   }
-  // Labels go with a points-only copy so the front's line keeps its legend entry.
-  ChartSeries names{.x = line.x, .y = line.y, .style = SeriesStyle::kPoints, .colour = 7,
-                    .point_type = 6, .labels = line.labels};
-  line.labels.clear();
+  numbers.x = line.x;
+  numbers.y = line.y;
   chart.series.push_back(line);
-  chart.series.push_back(names);
+  chart.series.push_back(numbers);
+  // Room above the best points for their numbers.
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t i = 0; i < y.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(y[i])) lo = std::min(lo, y[i]), hi = std::max(hi, y[i]);
+  if (lo <= hi) {
+    const double span = std::max(hi - lo, 0.05);
+    chart.y_range = std::pair{lo - 0.04 * span, hi + 0.07 * span};
+  }
   const std::string png = "speed_" + e.set + "_" + ToString(cost) + ".png";
   WriteChart(chart, dir / png);
   return png;
@@ -192,14 +293,43 @@ std::vector<std::string> WriteCurveCharts(const SetEvaluation& e, const std::vec
   Chart rp{e.set + ": recall-precision (every query, pooled by cutoff)", "recall", "precision"};
   Chart roc{e.set + ": ROC (every query, pooled by cutoff)", "fallout (false positive rate)",
             "recall (true positive rate)"};
-  rp.x_range = rp.y_range = roc.x_range = roc.y_range = std::pair{0.0, 1.0};
+  // A little beyond [0, 1] so perfect curves (precision 1, a ROC up the recall axis) are not
+  // hidden by the border.
+  rp.x_range = rp.y_range = roc.y_range = std::pair{0.0, 1.02};
+  roc.x_range = std::pair{-0.02, 1.02};
   rp.width = roc.width = 1000;
-  int colour = 0;
-  for (int i : rows) {
-    const RankingRow& row = e.rows[i];
-    ChartSeries a{.name = row.method == "fused" ? "fused (" + row.data + " default)" : row.table,
-                  .style = SeriesStyle::kLines, .colour = colour++,
-                  .width = row.method == "fused" ? 3.0 : 1.5};
+  // The fused ranking first, so that it lies beneath the curves it coincides with.
+  std::vector<int> order = rows;
+  std::stable_partition(order.begin(), order.end(),
+                        [&](int i) { return e.rows[i].method == "fused"; });
+  const auto same_curve = [&](int a, int b) {
+    const auto &p = e.rows[a].curve, &q = e.rows[b].curve;
+    if (p.size() != q.size()) return false;
+    for (size_t k = 0; k < p.size(); ++k)
+      if (std::abs(p[k].recall - q[k].recall) > 0.005 ||
+          std::abs(p[k].precision - q[k].precision) > 0.005 ||
+          std::abs(p[k].fallout - q[k].fallout) > 0.005)
+        return false;
+    return true;
+  };
+  bool nested = false;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const RankingRow& row = e.rows[order[k]];
+    const bool fused = row.method == "fused";
+    // A curve that later ones coincide with is drawn wider by 3 px per such curve, so each one
+    // shows as a band around the next.
+    int under = 0, on_top = -1;
+    for (size_t j = k + 1; j < order.size(); ++j)
+      if (same_curve(order[k], order[j])) ++under, on_top = order[j];
+    nested = nested || under > 0;
+    const auto name = [&](const RankingRow& r) {
+      return r.method == "fused" ? "fused (" + r.data + " default)" : r.table;
+    };
+    ChartSeries a{.name = name(row) + ", mAP " + Format(row.map, 3) +
+                          (on_top >= 0 ? " (under " + name(e.rows[on_top]) + ")" : ""),
+                  .style = SeriesStyle::kLines,
+                  .colour = int(std::find(rows.begin(), rows.end(), order[k]) - rows.begin()),
+                  .width = std::clamp(1.5 + 3.0 * under, fused ? 3.0 : 1.5, 13.5)};
     ChartSeries b = a;
     for (const query::CurvePoint& p : row.curve) {
       a.x.push_back(p.recall);
@@ -210,6 +340,7 @@ std::vector<std::string> WriteCurveCharts(const SetEvaluation& e, const std::vec
     rp.series.push_back(a);
     roc.series.push_back(b);
   }
+  if (nested) rp.key_title = roc.key_title = "coinciding curves: nested bands";
   const std::string a = "curves_" + e.set + "_rp.png", b = "curves_" + e.set + "_roc.png";
   WriteChart(rp, dir / a);
   WriteChart(roc, dir / b);
