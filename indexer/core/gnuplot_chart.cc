@@ -54,6 +54,24 @@ std::optional<std::pair<double, double>> PaddedRange(const std::vector<double>& 
   return std::pair{lo, hi};
 }
 
+// "set xtics (...)" at `tics`, or where none are given and a log axis spans less than 2.5
+// decades, at 1, 2 and 5 times its powers of ten.
+void SetTics(std::ostringstream& s, const char* axis, std::vector<double> tics, bool log,
+             const std::optional<std::pair<double, double>>& range) {
+  if (tics.empty() && log && range && range->first > 0 &&
+      std::log10(range->second / range->first) < 2.5) {
+    for (int e = int(std::floor(std::log10(range->first))); e <= int(std::ceil(std::log10(range->second))); ++e)
+      for (double m : {1.0, 2.0, 5.0}) {
+        const double v = m * std::pow(10.0, e);
+        if (v >= range->first && v <= range->second) tics.push_back(v);
+      }
+  }
+  if (tics.empty()) return;
+  s << "set " << axis << "tics (";
+  for (size_t i = 0; i < tics.size(); ++i) s << (i ? ", " : "") << Number(tics[i]);
+  s << ")\n";
+}
+
 void SetRange(std::ostringstream& s, const char* axis,
               const std::optional<std::pair<double, double>>& range) {
   if (range)
@@ -115,7 +133,14 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
   s << "set output " << Quote(png.string()) << "\n";
   s << "set title " << Quote(chart.title) << " font \",13\"\n";
   s << "set xlabel " << Quote(chart.x_label) << "\nset ylabel " << Quote(chart.y_label) << "\n";
-  s << "set grid lc rgb \"#dddddd\"\nset key " << chart.key << " box opaque";
+  // The key: samples first, text left-justified after them, the box narrowed by a tenth of the
+  // longest entry (gnuplot's width estimate of long names is generous, of short ones tight).
+  size_t longest = 0;
+  for (const ChartSeries& series : chart.series) longest = std::max(longest, series.name.size());
+  for (const ChartMarker& m : chart.markers) longest = std::max(longest, m.label.size());
+  for (const std::string& note : chart.key_notes) longest = std::max(longest, note.size());
+  s << "set grid lc rgb \"#dddddd\"\nset key " << chart.key << " box opaque Left reverse width "
+    << 1 - int(longest / 10);
   if (!chart.key_title.empty()) s << " title " << Quote(chart.key_title);
   s << "\n";
   s << "set datafile missing NaN\n";
@@ -128,8 +153,12 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
     xs.insert(xs.end(), series.x.begin(), series.x.end());
     if (!series.right_axis) ys.insert(ys.end(), series.y.begin(), series.y.end());
   }
-  SetRange(s, "x", chart.x_range ? chart.x_range : PaddedRange(xs, chart.log_x, 0.03));
-  SetRange(s, "y", chart.y_range ? chart.y_range : PaddedRange(ys, chart.log_y, 0.03));
+  const auto x_range = chart.x_range ? chart.x_range : PaddedRange(xs, chart.log_x, 0.03);
+  const auto y_range = chart.y_range ? chart.y_range : PaddedRange(ys, chart.log_y, 0.03);
+  SetRange(s, "x", x_range);
+  SetRange(s, "y", y_range);
+  SetTics(s, "x", chart.x_tics, chart.log_x, x_range);
+  SetTics(s, "y", {}, chart.log_y, y_range);
   std::vector<std::string> terms, marker_entries;  // the markers' key entries after the series'
   for (const ChartMarker& m : chart.markers) {
     const std::string colour = m.colour >= 0 ? ChartColour(m.colour) : "#000000";

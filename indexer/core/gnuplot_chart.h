@@ -49,6 +49,9 @@ struct Chart {
   // Unset: the data's range (left-axis series for y) and 3 % more on each side (of the decades on
   // a log axis), so no point lies on the border.
   std::optional<std::pair<double, double>> x_range{}, y_range{};
+  // Tic marks at these x values (e.g. a sweep's settings); empty: gnuplot's, and on a log axis
+  // spanning less than 2.5 decades 1-2-5 steps (gnuplot would label the decades only).
+  std::vector<double> x_tics{};
   std::vector<ChartSeries> series{};
   std::vector<ChartMarker> markers{};
   // gnuplot "set key" arguments: "top right", "bottom left", "outside right top", ...

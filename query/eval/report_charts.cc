@@ -71,6 +71,15 @@ double OnCurve(const std::vector<double>& xs, const std::vector<double>& ys, dou
   return NAN;
 }
 
+// A fused ranking's name: "default fusion (albedo)", "default's first 2", "greedy, 3 tables".
+std::string FusedLabel(const RankingRow& row) {
+  const std::string tables =
+      std::to_string(std::count(row.table.begin(), row.table.end(), ',') + 1);
+  if (row.data == "greedy") return "greedy, " + tables + " tables";
+  if (row.data == "default-prefix") return "default's first " + tables;
+  return "default fusion (" + row.data + ")";
+}
+
 json OptionalBreak(const std::optional<BreakingPoint>& p) {
   if (!p) return nullptr;
   return json{{"x", p->x}, {"refused", p->refused}};
@@ -126,7 +135,14 @@ std::vector<std::string> WriteSweep(const Sweep& sweep, const fs::path& dir, int
   Chart chart{sweep.title,
               sweep.x_label + (at_end ? "; reference " + WithUnit(reference, unit) : ""),
               sweep.y_label, sweep.log_x};
-  if (!sweep.rule.higher_is_worse) chart.y_range = std::pair{0.0, 1.02};  // mAP
+  // mAP on its whole scale; an error from 0, so its growth reads as a ratio.
+  double top = 0;
+  for (int i : drawn)
+    for (double v : sweep.curves[i].y)
+      if (std::isfinite(v)) top = std::max(top, v);
+  chart.y_range = sweep.rule.higher_is_worse ? std::pair{0.0, top > 0 ? 1.04 * top : 1.0}
+                                             : std::pair{0.0, 1.02};
+  if (sweep.log_x) chart.x_tics = sweep.x;  // gnuplot would label the decades only
   chart.key = "outside right top";
   chart.width = 1100;
   if (!at_end) chart.markers.push_back({reference, "reference " + WithUnit(reference, unit), -1});
@@ -134,12 +150,7 @@ std::vector<std::string> WriteSweep(const Sweep& sweep, const fs::path& dir, int
   std::vector<ChartSeries> breaks;
   int colour = 0;
   // Curves closer than half a percent of the y axis look the same.
-  double lo = INFINITY, hi = -INFINITY;
-  for (int i : drawn)
-    for (double v : sweep.curves[i].y)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  const double same_within =
-      0.005 * (chart.y_range ? chart.y_range->second - chart.y_range->first : hi - lo);
+  const double same_within = 0.005 * (chart.y_range->second - chart.y_range->first);
   for (size_t d = 0; d < drawn.size(); ++d) {
     const int i = drawn[d];
     const SweepCurve& c = sweep.curves[i];
@@ -261,12 +272,7 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
     line.x.push_back(x[i]);
     line.y.push_back(y[i]);
     const RankingRow& row = e.rows[i];
-    const int tables = int(std::count(row.table.begin(), row.table.end(), ',')) + 1;
-    const std::string name = row.method != "fused" ? row.table
-                             : row.data == "greedy" ? "greedy, " + std::to_string(tables) + " tables"
-                             : row.data == "default-prefix"
-                                 ? "default's first " + std::to_string(tables)
-                                 : "default fusion";
+    const std::string name = row.method != "fused" ? row.table : FusedLabel(row);
     const std::string number = std::to_string(line.x.size());
     numbers.labels.push_back(number);
     chart.key_notes.push_back(number + ": " + name + ", mAP " + Format(y[i], 3));
@@ -275,13 +281,18 @@ std::string WriteSpeedAccuracyChart(const SetEvaluation& e, Cost cost, const fs:
   numbers.y = line.y;
   chart.series.push_back(line);
   chart.series.push_back(numbers);
-  // Room above the best points for their numbers.
-  double lo = INFINITY, hi = -INFINITY;
-  for (size_t i = 0; i < y.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(y[i])) lo = std::min(lo, y[i]), hi = std::max(hi, y[i]);
+  // Room above the best points and left of the cheapest for their numbers.
+  double lo = INFINITY, hi = -INFINITY, left = INFINITY, right = -INFINITY;
+  for (size_t i = 0; i < y.size(); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    lo = std::min(lo, y[i]), hi = std::max(hi, y[i]);
+    left = std::min(left, std::log10(x[i])), right = std::max(right, std::log10(x[i]));
+  }
   if (lo <= hi) {
-    const double span = std::max(hi - lo, 0.05);
+    const double span = std::max(hi - lo, 0.05), decades = std::max(right - left, 0.3);
     chart.y_range = std::pair{lo - 0.04 * span, hi + 0.07 * span};
+    chart.x_range = std::pair{std::pow(10.0, left - 0.07 * decades),
+                              std::pow(10.0, right + 0.03 * decades)};
   }
   const std::string png = "speed_" + e.set + "_" + ToString(cost) + ".png";
   WriteChart(chart, dir / png);
@@ -318,15 +329,11 @@ std::vector<std::string> WriteCurveCharts(const SetEvaluation& e, const std::vec
     const bool fused = row.method == "fused";
     // A curve that later ones coincide with is drawn wider by 3 px per such curve, so each one
     // shows as a band around the next.
-    int under = 0, on_top = -1;
-    for (size_t j = k + 1; j < order.size(); ++j)
-      if (same_curve(order[k], order[j])) ++under, on_top = order[j];
+    int under = 0;
+    for (size_t j = k + 1; j < order.size(); ++j) under += same_curve(order[k], order[j]);
     nested = nested || under > 0;
-    const auto name = [&](const RankingRow& r) {
-      return r.method == "fused" ? "fused (" + r.data + " default)" : r.table;
-    };
-    ChartSeries a{.name = name(row) + ", mAP " + Format(row.map, 3) +
-                          (on_top >= 0 ? " (under " + name(e.rows[on_top]) + ")" : ""),
+    ChartSeries a{.name = (fused ? "fused: " + FusedLabel(row) : row.table) + ", mAP " +
+                          Format(row.map, 3),
                   .style = SeriesStyle::kLines,
                   .colour = int(std::find(rows.begin(), rows.end(), order[k]) - rows.begin()),
                   .width = std::clamp(1.5 + 3.0 * under, fused ? 3.0 : 1.5, 13.5)};
@@ -340,6 +347,10 @@ std::vector<std::string> WriteCurveCharts(const SetEvaluation& e, const std::vec
     rp.series.push_back(a);
     roc.series.push_back(b);
   }
+  // Wider first: no band covers a thinner curve drawn before it.
+  const auto wider = [](const ChartSeries& a, const ChartSeries& b) { return a.width > b.width; };
+  std::stable_sort(rp.series.begin(), rp.series.end(), wider);
+  std::stable_sort(roc.series.begin(), roc.series.end(), wider);
   if (nested) rp.key_title = roc.key_title = "coinciding curves: nested bands";
   const std::string a = "curves_" + e.set + "_rp.png", b = "curves_" + e.set + "_roc.png";
   WriteChart(rp, dir / a);
