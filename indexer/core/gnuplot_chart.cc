@@ -55,13 +55,15 @@ std::optional<std::pair<double, double>> PaddedRange(const std::vector<double>& 
 }
 
 // "set xtics (...)" at `tics`, or where none are given and a log axis spans less than 2.5
-// decades, at 1, 2 and 5 times its powers of ten.
+// decades, at 1, 2 and 5 times its powers of ten (less than one decade: 1, 1.5, 2, 3, 4, 5, 7).
 void SetTics(std::ostringstream& s, const char* axis, std::vector<double> tics, bool log,
              const std::optional<std::pair<double, double>>& range) {
-  if (tics.empty() && log && range && range->first > 0 &&
-      std::log10(range->second / range->first) < 2.5) {
+  const double decades = range && range->first > 0 ? std::log10(range->second / range->first) : 9;
+  if (tics.empty() && log && decades < 2.5) {
+    const std::vector<double> steps =
+        decades < 1 ? std::vector<double>{1, 1.5, 2, 3, 4, 5, 7} : std::vector<double>{1, 2, 5};
     for (int e = int(std::floor(std::log10(range->first))); e <= int(std::ceil(std::log10(range->second))); ++e)
-      for (double m : {1.0, 2.0, 5.0}) {
+      for (double m : steps) {
         const double v = m * std::pow(10.0, e);
         if (v >= range->first && v <= range->second) tics.push_back(v);
       }

@@ -30,13 +30,14 @@ double FiniteMean(const std::vector<double>& y) {
   return n ? sum / n : NAN;
 }
 
-// The unit of an axis label "name (unit...)" when it is a short one ("px", "deg", "%", "x"), to
-// write a value with it: "1.07 px", "0.8x"; empty when the label names none.
+// The unit of an axis label "name (unit...)" when it is a short one ("px", "deg", "%", "+-%",
+// "x"), to write a value with it: "1.07 px", "0.8x"; empty when the label names none.
 std::string UnitOf(const std::string& label) {
   const size_t open = label.rfind('(');
   if (open == std::string::npos) return "";
   const std::string inside = label.substr(open + 1);
   const std::string unit = inside.substr(0, inside.find_first_of(" ;,)"));
+  if (unit == "+-%") return "%";
   for (const char* known : {"px", "deg", "%", "x", "ms"})
     if (unit == known) return unit;
   return "";
