@@ -16,8 +16,9 @@ namespace textile::eval {
 // the file names they wrote (relative to `dir`) for the report's Markdown.
 
 // A stability sweep: every curve against the swept parameter, each curve's breaking points
-// marked (a dashed vertical line in the curve's colour); writes ID.png and ID.csv (every
-// curve). `max_curves` > 0 draws only that many curves: those with the best mean value over the
+// marked as large open circles on the curve with their values in its key entry ("mr8/albedo
+// (breaks > 1.07 px)"), the reference a thin line named in the key (in the x label where it is
+// the first or last setting); writes ID.png and ID.csv (every curve). `max_curves` > 0 draws only that many curves: those with the best mean value over the
 // sweep by the sweep's rule (the fused curve always), so the chart stays readable; the CSV keeps
 // all.
 std::vector<std::string> WriteSweep(const Sweep& sweep, const std::filesystem::path& dir,
@@ -29,13 +30,14 @@ std::string ToString(Cost cost);  // "extract_ms", "query_ms", "vector_bytes"
 double CostOf(const RankingRow& row, Cost cost);
 
 // mAP against one cost for every ranking of a set (stored tables by data type, fused rankings),
-// the Pareto front (cheaper and better) drawn as a line through its points with their names;
-// writes speed_SET_COST.png. Returns the Pareto front's row indices too.
+// the Pareto front (cheaper and better) drawn as a line through its points, numbered on the
+// chart and named in the key; writes speed_SET_COST.png. Returns the Pareto front's row indices too.
 std::string WriteSpeedAccuracyChart(const SetEvaluation& evaluation, Cost cost,
                                     const std::filesystem::path& dir, std::vector<int>* front);
 
-// Recall-precision and ROC curves of the given rows of a set (rows with curves);
-// writes curves_SET_rp.png and curves_SET_roc.png.
+// Recall-precision and ROC curves of the given rows of a set (rows with curves), the axes a
+// little beyond [0, 1] so perfect curves show, coinciding curves as nested bands (wider under
+// narrower); writes curves_SET_rp.png and curves_SET_roc.png.
 std::vector<std::string> WriteCurveCharts(const SetEvaluation& evaluation,
                                           const std::vector<int>& rows,
                                           const std::filesystem::path& dir);

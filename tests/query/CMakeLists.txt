@@ -30,6 +30,8 @@ if(TARGET textile_query_python)
 endif()
 # textile::eval (query/eval/) and textile-eval.
 textile_add_test(NAME query_eval_curve_analysis_test SRCS eval/curve_analysis_test.cc DEPS textile::eval)
+textile_add_test(NAME query_eval_report_charts_test SRCS eval/report_charts_test.cc
+  DEPS textile::eval textile::testing)
 textile_add_test(NAME query_eval_tool_test SRCS eval_tool_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_eval_tool_test textile-eval textile-fusion-study textile-synth)
