@@ -189,8 +189,10 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
                        std::to_string(kSchemaVersion) +
                        "); re-index into a new directory or use a matching build");
     store->version_ = version;
-    if (version != kSchemaVersion && !options.read_only) {
+    if (version != kSchemaVersion && !options.read_only && !secondary) {
       // schema.h: everything a version-1 store holds reads the same; its writer re-indexes.
+      // Readers (read-only and secondary instances, which RocksDB does not let write) read it
+      // as it is.
       Check(store->db_->Put(rocksdb::WriteOptions(), std::string(kSchemaKey), SchemaValue()), dir,
             "upgrade schema");
       store->upgraded_from_ = version;

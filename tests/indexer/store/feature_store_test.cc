@@ -158,6 +158,13 @@ TEST_F(FeatureStoreTest, VersionOneStoresAreReadAndUpgradedByTheirWriter) {
     EXPECT_EQ(reader->upgraded_from(), 0);
     EXPECT_EQ(reader->LoadFeatures("ring", "albedo").size(), 1u);
   }
+  {
+    // A secondary instance (the query server's open) reads it too; it cannot write the upgrade.
+    auto follower = FeatureStore::Open(db_, {.secondary_dir = tmp_ / "secondary"});
+    EXPECT_EQ(follower->schema_version(), 1);
+    EXPECT_EQ(follower->upgraded_from(), 0);
+    EXPECT_EQ(follower->LoadFeatures("ring", "albedo").size(), 1u);
+  }
   auto writer = FeatureStore::Open(db_);
   EXPECT_EQ(writer->upgraded_from(), 1);
   EXPECT_EQ(writer->schema_version(), 2);
