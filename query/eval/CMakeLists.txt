@@ -3,6 +3,6 @@
 # stability sweeps, speed against accuracy and the report.
 textile_add_library(NAME eval
   SRCS labelled_set.cc distance_matrices.cc curve_analysis.cc synthetic_capture.cc
-       photometric_sweeps.cc retrieval_study.cc report_charts.cc
+       photometric_sweeps.cc retrieval_study.cc report_charts.cc ranking_check.cc
   DEPS textile::query_eval textile::features textile::photometric textile::synth textile::io
        textile::core nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -141,19 +141,6 @@ void ForEachClassFile(const fs::path& root, LabelledSet& set, int every,
 // The first `timed` jobs get timed items.
 bool Timed(size_t job, const LoadOptions& options) { return int(job) < options.timed_items; }
 
-void WriteManifest(const fs::path& path, const LabelledSet& set, bool gallery) {
-  std::ofstream out(path);
-  for (const Item& item : set.items) {
-    if (gallery ? !item.gallery : !item.query) continue;
-    out << nlohmann::json{{"id", item.id},
-                          {"path", fs::relative(item.source, path.parent_path()).string()},
-                          {"class", set.classes[item.label]}}
-               .dump()
-        << "\n";
-  }
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
 }  // namespace
 
 LabelledSet LoadBrodatz(const fs::path& root, const Featuriser& featuriser,
@@ -201,10 +188,6 @@ LabelledSet LoadBrodatz(const fs::path& root, const Featuriser& featuriser,
   });
   set.items = RunJobs(jobs, options.threads, options.progress_name + " brodatz images",
                       &set.errors);
-  if (!options.tiles_dir.empty()) {
-    WriteManifest(options.tiles_dir / "gallery.jsonl", set, true);
-    WriteManifest(options.tiles_dir / "queries.jsonl", set, false);
-  }
   return set;
 }
 
@@ -265,6 +248,42 @@ LabelledSet LoadCatalogue(const fs::path& manifest, const Featuriser& featuriser
   set.items = RunJobs(jobs, options.threads, options.progress_name + " " + set.name + " samples",
                       &set.errors);
   return set;
+}
+
+void WriteReplaySet(const LabelledSet& set, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path root = fs::weakly_canonical(dir);
+  std::vector<fs::path> paths;  // each item's file inside dir
+  std::map<fs::path, std::string> owner;
+  for (const Item& item : set.items) {
+    if (item.source.empty())
+      throw SampleError(item.id, "no file to replay (an in-memory sample)");
+    fs::path path = fs::absolute(item.source).lexically_normal();
+    if (!io::IsInsideRoot(path, root)) {  // copied to DIR/CLASS/FILENAME
+      const fs::path copy = root / set.classes[item.label] / item.source.filename();
+      if (const auto [it, added] = owner.emplace(copy, item.id); !added)
+        throw SampleError(item.id, "file name " + copy.string() + " taken by '" + it->second + "'");
+      fs::create_directories(copy.parent_path());
+      fs::copy(item.source, copy,
+               fs::copy_options::overwrite_existing | fs::copy_options::recursive);
+      path = copy;
+    }
+    paths.push_back(path);
+  }
+  for (const bool gallery : {true, false}) {
+    const fs::path manifest = root / (gallery ? "gallery.jsonl" : "queries.jsonl");
+    std::ofstream out(manifest);
+    for (size_t i = 0; i < set.items.size(); ++i) {
+      const Item& item = set.items[i];
+      if (gallery ? !item.gallery : !item.query) continue;
+      out << nlohmann::json{{"id", item.id},
+                            {"path", fs::relative(paths[i], root).string()},
+                            {"class", set.classes[item.label]}}
+                 .dump()
+          << "\n";
+    }
+    if (!out) throw std::runtime_error("cannot write " + manifest.string());
+  }
 }
 
 }  // namespace textile::eval

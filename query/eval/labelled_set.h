@@ -72,8 +72,7 @@ struct LoadOptions {
   // folder in name order, the first always (Brodatz: its 0 deg scan, the gallery).
   int every = 1;
   // Brodatz: write every tile as DIR/TEXTURE/NAME.ANGLE_ROW_COL.png (8-bit grey, the pixels
-  // the item was featurised from) and DIR/gallery.jsonl, DIR/queries.jsonl, so a client can
-  // index the gallery and send the queries (textile-query --list).
+  // the item was featurised from), so a client can index and send them (WriteReplaySet).
   std::filesystem::path tiles_dir;
   std::string progress_name = "textile-eval";  // the progress line's program name
 };
@@ -106,5 +105,13 @@ LabelledSet LoadClassFolders(const std::string& name, const std::filesystem::pat
 // Named by its folder (DIR/manifest.jsonl) or else by the file's stem.
 LabelledSet LoadCatalogue(const std::filesystem::path& manifest, const Featuriser& featuriser,
                           const LoadOptions& options);
+
+// The set as files a client replays (textile-eval --write-sets; deploy/eval_query_check.sh):
+// DIR/gallery.jsonl (index it with textile-index) and DIR/queries.jsonl (send it with
+// textile-query --list; the same samples when the set is all against all, then with
+// --exclude-self), {"id", "path", "class"} lines with the items' ids. Items whose file lies
+// outside DIR are copied to DIR/CLASS/FILENAME (manifest paths must stay inside their folder).
+// Throws on an item without a file (in-memory sets) or two items that would share a copy.
+void WriteReplaySet(const LabelledSet& set, const std::filesystem::path& dir);
 
 }  // namespace textile::eval

@@ -14,3 +14,5 @@ textile_add_executable(NAME textile-query-load SRCS textile_query_load_main.cc
   DEPS textile::query textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 textile_add_executable(NAME textile-eval SRCS textile_eval_main.cc
   DEPS textile::eval textile::tool_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+textile_add_executable(NAME textile-eval-check SRCS textile_eval_check_main.cc
+  DEPS textile::eval CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,6 +6,8 @@
 //
 //   textile-eval --out DIR [--quick] [--brodatz DIR] [--kth DIR] [--diligent DIR]
 //                [--catalogue MANIFEST]... [--seed N] [--threads N] [--every N]
+//   textile-eval --write-sets DIR [--brodatz DIR] [--kth DIR] [--catalogue MANIFEST]... [--every N]
+//       the real sets as files to replay through the query service (eval::WriteReplaySet)
 #include <sys/utsname.h>
 
 #include <algorithm>
@@ -254,14 +256,19 @@ void AddRows(Report& r, const SetEvaluation& e) {
 int main(int argc, char** argv) {
   CLI::App app{"textile-eval: speed against accuracy and stability of the project's methods; "
                "writes DIR/report.md, its PNG charts and DIR/results.json"};
-  std::string out_dir, brodatz, kth, diligent;
+  std::string out_dir, brodatz, kth, diligent, write_sets;
   std::vector<std::string> catalogues;
   bool quick = false, skip_synthetic = false;
   uint64_t seed = 1;
   int threads = 0, every = 1, thesis_size = 512, thesis_textiles = 20, sweep_size = 128,
       sweep_classes = 20, timed_items = 8;
-  app.add_option("--out", out_dir, "output directory (report.md, *.png, *.csv, results.json)")
-      ->required();
+  auto* out_option =
+      app.add_option("--out", out_dir, "output directory (report.md, *.png, *.csv, results.json)");
+  app.add_option("--write-sets", write_sets,
+                 "instead of a report: write the real sets' samples as the report reads them "
+                 "(Brodatz tiles as PNG) with DIR/SET/gallery.jsonl and queries.jsonl, to index "
+                 "and send with textile-index and textile-query (deploy/eval_query_check.sh)")
+      ->excludes(out_option);
   app.add_flag("--quick", quick,
                "a short run: thesis experiment at 128 x 128 with 8 textiles, sweeps of 3 points "
                "at 64 x 64 with 8 classes, DiLiGenT with fewer light counts");
@@ -292,6 +299,10 @@ int main(int argc, char** argv) {
   photometric::ReconstructOptions reconstruct;  // photometric directories of --catalogue
   tools::AddReconstructFlags(app, &reconstruct);
   CLI11_PARSE(app, argc, argv);
+  if (out_dir.empty() && write_sets.empty()) {
+    std::cerr << "textile-eval: --out DIR (or --write-sets DIR) is required\n";
+    return 2;
+  }
   if (quick) {
     thesis_size = std::min(thesis_size, 128);
     thesis_textiles = std::min(thesis_textiles, 8);
@@ -305,6 +316,38 @@ int main(int argc, char** argv) {
   fftw_set_timelimit(0);  // deterministic ESTIMATE plans, as textile-index
   cv::setNumThreads(1);   // OpenCV inline: the per-thread CPU timings hold
   threads = threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency()));
+
+  if (!write_sets.empty()) {
+    eval::Featuriser files_only{features::FeatureExtractor()};
+    files_only.methods.clear();  // the samples are read as the report reads them, not featurised
+    eval::LoadOptions load;
+    load.threads = threads;
+    load.every = every;
+    load.reconstruct = reconstruct;
+    try {
+      std::vector<eval::LabelledSet> sets;
+      if (!brodatz.empty()) {
+        load.tiles_dir = fs::path(write_sets) / "brodatz-rotated";
+        sets.push_back(eval::LoadBrodatz(brodatz, files_only, load));
+        load.tiles_dir.clear();
+      }
+      if (!kth.empty()) sets.push_back(eval::LoadClassFolders("kth-tips", kth, files_only, load));
+      for (const std::string& c : catalogues) sets.push_back(eval::LoadCatalogue(c, files_only, load));
+      int failed = 0;
+      for (const eval::LabelledSet& set : sets) {
+        for (const std::string& e : set.errors) std::cerr << "textile-eval: left out: " << set.name << ": " << e << "\n";
+        failed += int(set.errors.size());
+        eval::WriteReplaySet(set, fs::path(write_sets) / set.name);
+        std::printf("textile-eval: wrote %s/%s (%zu samples%s)\n", write_sets.c_str(),
+                    set.name.c_str(), set.items.size(),
+                    set.exclude_self ? ", all against all" : ", gallery and queries");
+      }
+      return failed ? 1 : 0;
+    } catch (const std::exception& e) {
+      std::cerr << "textile-eval: error: " << e.what() << "\n";
+      return 1;
+    }
+  }
 
   Report r;
   r.dir = out_dir;

@@ -33,3 +33,8 @@ textile_add_test(NAME query_eval_curve_analysis_test SRCS eval/curve_analysis_te
 textile_add_test(NAME query_eval_tool_test SRCS eval_tool_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_eval_tool_test textile-eval textile-fusion-study textile-synth)
+# deploy/eval_query_check.sh on tiny sets: the report's figures through the real service.
+textile_add_test(NAME query_eval_query_check_test SRCS eval_query_check_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+add_dependencies(query_eval_query_check_test textile-eval textile-eval-check textile-index
+  textile-query-server textile-query)
