@@ -23,13 +23,16 @@ using features::Method;
 // (polarogram, combined: ~15 us per comparison against ~1 us, and combined is itself a fixed
 // fusion of the others). Each on one set, checked on the others.
 //
-// Plain images: chosen on rotated Brodatz (P@1 0.996, mAP 0.917; Gabor alone 0.927 / 0.819),
-// checked on KTH-TIPS (0.994 / 0.505; Gabor 0.969 / 0.439).
+// Plain images: the rule's first three units on rotated Brodatz, checked on KTH-TIPS. Its fourth
+// unit (ring/albedo~centred) was the default until issue 10's "model no more than a scene needs"
+// (textile-eval, docs/eval/report.md): the smallest configuration within 1 % of the best mAP.
+// Without it: Brodatz P@1 0.993, mAP 0.909 (with it 0.996 / 0.917: -0.8 %, within 1 %), KTH-TIPS
+// 0.984 / 0.515 (with it 0.994 / 0.505: the four tables are not within 1 % there), 2984 bytes
+// per sample instead of 3224; Gabor alone Brodatz 0.927 / 0.819, KTH-TIPS 0.969 / 0.439.
 constexpr FusionEntry kAlbedo[] = {
     {Method::kGabor, DataType::kAlbedo, Transform::kNone, 1.0},
     {Method::kHistogram, DataType::kAlbedo, Transform::kSqrt, 1.0},
     {Method::kLeungMalik, DataType::kAlbedo, Transform::kCentred, 1.0},
-    {Method::kRing, DataType::kAlbedo, Transform::kCentred, 1.0},
 };
 // Photometric captures: chosen on a synthetic catalogue whose textiles are captured under two
 // conditions (4 lights at slant 50, noise 0.002 / 3 lights at slant 35, noise 0.01, specular

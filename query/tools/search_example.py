@@ -26,7 +26,7 @@ def main():
     parser.add_argument("--method", default="", help="e.g. gabor (default: the fused ranking)")
     parser.add_argument("--data", default="", help="albedo | normal | gradient")
     parser.add_argument("--fusion", default="",
-                        help='fused ranking "TABLE[:WEIGHT],...", e.g. gabor/albedo,ring/albedo~centred:2')
+                        help='fused ranking "TABLE[:WEIGHT],...", e.g. gabor/albedo,leung_malik/albedo~centred:2')
     parser.add_argument("--k", type=int, default=10)
     args = parser.parse_args()
 

@@ -125,7 +125,7 @@ TEST_F(Server, FusionGivenAsTextOrWeights) {
   auto stub = testing::Stub(server_->address());
   v1::SearchRequest request;
   request.set_sample_id("t003_r1");
-  request.set_fusion("gabor/albedo,ring/albedo~centred:2");
+  request.set_fusion("gabor/albedo,leung_malik/albedo~centred:2");
   v1::SearchResponse text;
   ASSERT_TRUE(testing::Call(*stub, request, &text).ok());
   ASSERT_EQ(text.fusion_size(), 2);
@@ -137,7 +137,7 @@ TEST_F(Server, FusionGivenAsTextOrWeights) {
   a->set_method("gabor");
   a->set_data("albedo");  // weight unset: 1
   auto* b = request.add_weights();
-  b->set_method("ring");
+  b->set_method("leung_malik");
   b->set_data("albedo");
   b->set_transform("centred");
   b->set_weight(2);
@@ -282,12 +282,12 @@ TEST_F(Server, HealthReflectionAndInformation) {
     ASSERT_TRUE(stub->ListMethods(&c, v1::ListMethodsRequest(), &methods).ok());
     EXPECT_EQ(methods.methods_size(), 10);
     EXPECT_EQ(methods.data_types_size(), 3);
-    EXPECT_EQ(methods.tables_size(), 35);  // 30 stored, 5 transformed for the defaults
+    EXPECT_EQ(methods.tables_size(), 34);  // 30 stored, 4 transformed for the defaults
     EXPECT_EQ(methods.tables(0).vectors(), int64_t(Catalogue().size()));
     ASSERT_EQ(methods.default_fusion_size(), 4);  // photometric catalogue
     EXPECT_EQ(methods.default_fusion(0).method(), "mr8");
     EXPECT_EQ(methods.default_fusion(1).transform(), "centred");
-    ASSERT_EQ(methods.plain_image_fusion_size(), 4);
+    ASSERT_EQ(methods.plain_image_fusion_size(), 3);
     EXPECT_EQ(methods.plain_image_fusion(1).method(), "histogram");
     EXPECT_EQ(methods.plain_image_fusion(1).transform(), "sqrt");
     for (const auto& w : methods.default_fusion()) EXPECT_GT(w.scale(), 0);
