@@ -62,7 +62,8 @@ void SetTics(std::ostringstream& s, const char* axis, std::vector<double> tics, 
   if (tics.empty() && log && decades < 2.5) {
     const std::vector<double> steps =
         decades < 1 ? std::vector<double>{1, 1.5, 2, 3, 4, 5, 7} : std::vector<double>{1, 2, 5};
-    for (int e = int(std::floor(std::log10(range->first))); e <= int(std::ceil(std::log10(range->second))); ++e)
+    for (int e = int(std::floor(std::log10(range->first)));
+         e <= int(std::ceil(std::log10(range->second))); ++e)
       for (double m : steps) {
         const double v = m * std::pow(10.0, e);
         if (v >= range->first && v <= range->second) tics.push_back(v);
@@ -175,8 +176,8 @@ std::string ChartScript(const Chart& chart, const fs::path& png) {
     s << "set arrow from " << Number(m.x) << ", graph 0 to " << Number(m.x)
       << ", graph 1 nohead lw 1.2 dt 2 lc rgb \"" << colour << "\"\n";
     if (!m.label.empty())
-      marker_entries.push_back("keyentry with lines lw 1.2 dt 2 lc rgb \"" + colour + "\" title " +
-                      Quote(m.label));
+      marker_entries.push_back("keyentry with lines lw 1.2 dt 2 lc rgb \"" + colour +
+                               "\" title " + Quote(m.label));
   }
   for (size_t i = 0; i < chart.series.size(); ++i) {
     const ChartSeries& series = chart.series[i];

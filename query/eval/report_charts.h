@@ -18,9 +18,9 @@ namespace textile::eval {
 // A stability sweep: every curve against the swept parameter, each curve's breaking points
 // marked as large open circles on the curve with their values in its key entry ("mr8/albedo
 // (breaks > 1.07 px)"), the reference a thin line named in the key (in the x label where it is
-// the first or last setting); writes ID.png and ID.csv (every curve). `max_curves` > 0 draws only that many curves: those with the best mean value over the
-// sweep by the sweep's rule (the fused curve always), so the chart stays readable; the CSV keeps
-// all.
+// the first or last setting); writes ID.png and ID.csv (every curve). `max_curves` > 0 draws only
+// that many curves: those with the best mean value over the sweep by the sweep's rule (the fused
+// curve always), so the chart stays readable; the CSV keeps all.
 std::vector<std::string> WriteSweep(const Sweep& sweep, const std::filesystem::path& dir,
                                     int max_curves = 0);
 
@@ -31,7 +31,8 @@ double CostOf(const RankingRow& row, Cost cost);
 
 // mAP against one cost for every ranking of a set (stored tables by data type, fused rankings),
 // the Pareto front (cheaper and better) drawn as a line through its points, numbered on the
-// chart and named in the key; writes speed_SET_COST.png. Returns the Pareto front's row indices too.
+// chart and named in the key; writes speed_SET_COST.png. Returns the Pareto front's row indices
+// too.
 std::string WriteSpeedAccuracyChart(const SetEvaluation& evaluation, Cost cost,
                                     const std::filesystem::path& dir, std::vector<int>* front);
 

@@ -92,8 +92,9 @@ TEST(GnuplotChart, VerticalMarkerLabelsAndNotesGoToTheKey) {
   const std::string script = ChartScript(chart, "chart.png");
   EXPECT_EQ(script.find("rotate"), std::string::npos);
   EXPECT_EQ(script.find("set label \"breaks"), std::string::npos);
-  EXPECT_NE(script.find("keyentry with lines lw 1.2 dt 2 lc rgb \"#1f77b4\" title \"breaks at 1.6 %\""),
-            std::string::npos);
+  EXPECT_NE(
+      script.find("keyentry with lines lw 1.2 dt 2 lc rgb \"#1f77b4\" title \"breaks at 1.6 %\""),
+      std::string::npos);
   EXPECT_NE(script.find("keyentry with points lc rgb \"#2ca02c\" lw 1.5 pt 6 ps 2.6 title "
                         "\"breaking point\""),
             std::string::npos)
