@@ -30,9 +30,14 @@ Sweep BlurSweep(int reference) {
   s.reference = reference;
   s.rule = kMapFallsByATenth;
   s.search_above = true;
-  s.curves = {{"mr8/albedo", {1, 0.95, 0.8, 0.5}},
-              {"ring/albedo", {1, 1, 1, 1}},
-              {"fused", {1, 1, 1, 1}}};
+  for (const auto& [name, y] :
+       {std::pair<std::string, std::vector<double>>{"mr8/albedo", {1, 0.95, 0.8, 0.5}},
+        {"ring/albedo", {1, 1, 1, 1}},
+        {"fused", {1, 1, 1, 1}}}) {
+    s.curves.emplace_back();
+    s.curves.back().name = name;
+    s.curves.back().y = y;
+  }
   s.FindBreaks();
   return s;
 }
@@ -76,14 +81,21 @@ TEST(ReportCharts, PerfectCurvesLieInsideTheAxesAndCoincidingOnesNest) {
   SetEvaluation e;
   e.set = "thesis";
   // Precision 1 up to recall 1 (on the top border of [0, 1]), fallout 0 (on the left border).
-  const std::vector<query::CurvePoint> perfect = {{.cutoff = 1, .precision = 1, .recall = 0.5},
-                                                  {.cutoff = 2, .precision = 1, .recall = 1},
-                                                  {.cutoff = 4, .precision = 0.5, .recall = 1,
-                                                   .fallout = 0.5}};
+  const std::vector<query::CurvePoint> perfect = {
+      {.cutoff = 1, .precision = 1, .recall = 0.5},
+      {.cutoff = 2, .precision = 1, .recall = 1},
+      {.cutoff = 4, .precision = 0.5, .recall = 1, .fallout = 0.5}};
   for (const char* table : {"combined/albedo", "histogram/albedo"})
-    e.rows.push_back({.set = "thesis", .method = "x", .data = "albedo", .table = table, .map = 1,
+    e.rows.push_back({.set = "thesis",
+                      .method = "x",
+                      .data = "albedo",
+                      .table = table,
+                      .map = 1,
                       .curve = perfect});
-  e.rows.push_back({.set = "thesis", .method = "mr4", .data = "albedo", .table = "mr4/albedo",
+  e.rows.push_back({.set = "thesis",
+                    .method = "mr4",
+                    .data = "albedo",
+                    .table = "mr4/albedo",
                     .map = 0.5,
                     .curve = {{.cutoff = 1, .precision = 0.5, .recall = 0.2, .fallout = 0.1},
                               {.cutoff = 4, .precision = 0.3, .recall = 1, .fallout = 0.9}}});
