@@ -33,9 +33,15 @@ if(TEXTILE_FUZZ)
 endif()
 
 if(sanitize_flags)
-  # -O1 -g: readable stacks at a tolerable speed (the sanitizers' own recommendation).
-  add_compile_options(${sanitize_flags} -fno-omit-frame-pointer -g -O1)
+  # -O1 with line tables (-g1): readable stacks (function, file, line) at a tolerable speed (the
+  # sanitizers' own recommendation is -O1 -g; -g1 keeps what a report prints and spares the
+  # compile and link time of full debug information). gold links the ~150 sanitized executables
+  # faster than ld.bfd (binutils, always there with gcc).
+  add_compile_options(${sanitize_flags} -fno-omit-frame-pointer -g1 -O1)
   add_link_options(${sanitize_flags})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_link_options(-fuse-ld=gold)
+  endif()
   set(dir ${CMAKE_CURRENT_LIST_DIR}/sanitizers)
   foreach(kind lsan ubsan tsan)
     file(READ ${dir}/${kind}.supp TEXTILE_${kind}_SUPPRESSIONS)
@@ -45,5 +51,10 @@ if(sanitize_flags)
   add_library(textile_sanitizer_defaults OBJECT ${CMAKE_BINARY_DIR}/sanitizer_defaults.cc)
   # Linked into every executable by the textile_add_* helpers.
   set(TEXTILE_SANITIZER_OBJECTS $<TARGET_OBJECTS:textile_sanitizer_defaults>)
+  # The same for the programs that call MPI_Init (textile_add_executable(... MPI)): allocation
+  # stacks unwound so that Open MPI's leaks can be suppressed (sanitizer_defaults.cc.in).
+  add_library(textile_sanitizer_defaults_mpi OBJECT ${CMAKE_BINARY_DIR}/sanitizer_defaults.cc)
+  target_compile_definitions(textile_sanitizer_defaults_mpi PRIVATE TEXTILE_SANITIZER_MPI)
+  set(TEXTILE_SANITIZER_MPI_OBJECTS $<TARGET_OBJECTS:textile_sanitizer_defaults_mpi>)
   message(STATUS "textile: ${TEXTILE_SANITIZE} sanitizer build")
 endif()

@@ -11,7 +11,7 @@ textile_add_executable(NAME textile-synth SRCS textile_synth_main.cc
   DEPS textile::synth CLI11::CLI11)
 textile_add_executable(NAME textile-features SRCS textile_features_main.cc
   DEPS textile::features textile::photometric textile::io textile::tool_flags)
-textile_add_executable(NAME textile-index SRCS textile_index_main.cc
+textile_add_executable(NAME textile-index MPI SRCS textile_index_main.cc
   DEPS textile::index textile::tool_flags spdlog::spdlog)
 textile_add_executable(NAME textile-store SRCS textile_store_main.cc
   DEPS textile::store textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -3,7 +3,7 @@ textile_add_executable(NAME textile-fusion-study SRCS textile_fusion_study_main.
   DEPS textile::eval textile::query_eval textile::features textile::photometric textile::io textile::tool_flags
        nlohmann_json::nlohmann_json)
 # The query service's programs (build/bin/).
-textile_add_executable(NAME textile-query-server SRCS textile_query_server_main.cc
+textile_add_executable(NAME textile-query-server MPI SRCS textile_query_server_main.cc
   DEPS textile::query textile::tool_flags CLI11::CLI11 MPI::MPI_CXX)
 textile_add_executable(NAME textile-query SRCS textile_query_main.cc
   DEPS textile::query CLI11::CLI11 MPI::MPI_CXX)

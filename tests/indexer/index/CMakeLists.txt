@@ -8,7 +8,7 @@ target_compile_definitions(work_queue_test PRIVATE ${TEXTILE_MPIEXEC_DEF}
   TEXTILE_WORK_QUEUE_CHECK="$<TARGET_FILE:work_queue_check>")
 
 # work_queue_test runs this under real mpirun (the queue is MPI point-to-point).
-add_executable(work_queue_check work_queue_check.cc ${TEXTILE_SANITIZER_OBJECTS})
+add_executable(work_queue_check work_queue_check.cc ${TEXTILE_SANITIZER_MPI_OBJECTS})
 target_link_libraries(work_queue_check PRIVATE textile::index)
 set_target_properties(work_queue_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_dependencies(work_queue_test work_queue_check)

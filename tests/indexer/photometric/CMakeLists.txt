@@ -6,7 +6,7 @@ textile_add_test(NAME light_subset_test SRCS light_subset_test.cc DEPS textile::
 
 # The slab-parallel reconstruction under real mpirun: distributed_reconstruct_test launches
 # distributed_reconstruct_check with 1-4 ranks.
-add_executable(distributed_reconstruct_check distributed_reconstruct_check.cc ${TEXTILE_SANITIZER_OBJECTS})
+add_executable(distributed_reconstruct_check distributed_reconstruct_check.cc ${TEXTILE_SANITIZER_MPI_OBJECTS})
 target_link_libraries(distributed_reconstruct_check PRIVATE textile::photometric textile::io)
 target_include_directories(distributed_reconstruct_check PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(distributed_reconstruct_check PROPERTIES
