@@ -6,7 +6,7 @@ textile_add_library(NAME query_eval
 # textile::query: exact offset-invariant search over the feature store, served over gRPC
 # (README, "Query service").
 textile_add_library(NAME query
-  SRCS table_layout.cc feature_table.cc projection.cc cluster_index.cc segment.cc snapshot.cc shard.cc
+  SRCS table_layout.cc feature_table.cc feature_record.cc projection.cc cluster_index.cc segment.cc snapshot.cc shard.cc
        fusion.cc searcher.cc catalogue_loader.cc query_featurizer.cc search_plan.cc
        worker_pool.cc serving_catalogue.cc search_engine.cc local_engine.cc mpi_engine.cc query_service.cc
        query_client.cc

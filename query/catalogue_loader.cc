@@ -11,6 +11,7 @@
 
 #include "indexer/index/feature_proto.h"
 #include "indexer/store/schema.h"
+#include "query/feature_record.h"
 #include "query/fusion.h"
 #include "query/shard.h"
 
@@ -103,7 +104,8 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
   std::vector<std::string> ids(slot_of.size());
   for (const auto& [id, slot] : slot_of) ids[slot] = id;
   const int threads = std::max(1, options_.threads);
-  const size_t ranges = ids.size() < 1000 ? 1 : size_t(threads);
+  // Several ranges per thread, so the last ones finish together.
+  const size_t ranges = ids.size() < 1000 ? 1 : size_t(4 * threads);
   struct Part {
     size_t group;
     uint32_t first, end;  // slots
@@ -119,7 +121,8 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
   std::vector<std::string> errors;
   size_t next = 0;
   auto worker = [&]() {
-    std::vector<float> transformed;
+    proto::FeatureVector p;  // records the fast reader leaves to the full parse
+    std::vector<float> raw;
     for (;;) {
       Part* part;
       {
@@ -128,40 +131,74 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         part = &parts[next++];
       }
       const auto& [base, loaded] = groups[part->group];
+      // The range's tables, an untransformed one first: records are decoded straight into
+      // its row and copied (or transformed) into the others.
       std::vector<FeatureTable*> out;
+      std::optional<FeatureRecordReader> reader;
       size_t part_skipped = 0;
+      uint32_t cursor = part->first;  // slots follow id order, and so do the records
       try {
-        store_.ForEachFeature(
+        store_.ForEachFeatureRecord(
             base.method, base.data,
-            [&](const proto::FeatureVector& p) {
-              auto slot = slot_of.find(p.sample_id());
-              if (slot == slot_of.end()) return;  // another shard's, or no sample record
-              if (out.empty()) {
-                std::lock_guard<std::mutex> lock(mutex);
-                const features::FeatureVector example = index::FromProto(p);
-                for (size_t t : loaded) {
-                  auto& table = built[t];
-                  if (!table) {
-                    table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
-                    table->Allocate(ids.size());
+            [&](std::string_view key, std::string_view value) {
+              const uint32_t row = part->first + part->rows;
+              float* direct = nullptr;
+              if (reader) {
+                direct = out.front()->layout().transform() == Transform::kNone
+                             ? out.front()->mutable_values(row)
+                             : raw.data();
+              }
+              std::string_view id;
+              if (!reader || !reader->Read(value, &id, direct)) {
+                if (!p.ParseFromArray(value.data(), int(value.size())))
+                  throw store::StoreError("corrupt FeatureVector " + std::string(key));
+                id = p.sample_id();
+                if (!slot_of.count(p.sample_id())) return;  // another shard's, or no sample
+                if (out.empty()) {
+                  std::lock_guard<std::mutex> lock(mutex);
+                  const features::FeatureVector example = index::FromProto(p);
+                  for (size_t t : loaded) {
+                    auto& table = built[t];
+                    if (!table) {
+                      table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
+                      table->Allocate(ids.size());
+                    }
+                    out.push_back(&*table);
                   }
-                  out.push_back(&*table);
+                  std::stable_partition(out.begin(), out.end(), [](const FeatureTable* t) {
+                    return t->layout().transform() == Transform::kNone;
+                  });
+                  reader.emplace(out.front()->layout().dims());
+                  raw.resize(size_t(out.front()->layout().dims()));
+                  direct = out.front()->layout().transform() == Transform::kNone
+                               ? out.front()->mutable_values(row)
+                               : raw.data();
                 }
+                if (!SameShape(p, out.front()->layout())) {
+                  ++part_skipped;
+                  return;
+                }
+                if (!reader->has_reference()) reader->SetReference(value);
+                std::copy(p.values().begin(), p.values().end(), direct);
               }
-              if (!SameShape(p, out.front()->layout())) {
-                ++part_skipped;
-                return;
+              // The sample's slot: the next ones in id order, else (an id out of order) a lookup.
+              while (cursor < part->end && ids[cursor] < id) ++cursor;
+              uint32_t slot;
+              if (cursor < part->end && ids[cursor] == id) {
+                slot = cursor++;
+              } else {
+                auto it = slot_of.find(std::string(id));
+                if (it == slot_of.end()) return;  // another shard's, or no sample record
+                slot = it->second;
               }
-              const std::span<const float> values(p.values().data(), size_t(p.values_size()));
-              const uint32_t row = part->first + part->rows++;
+              ++part->rows;
+              const std::span<const float> values(direct, size_t(out.front()->layout().dims()));
               for (FeatureTable* table : out) {
-                if (table->layout().transform() == Transform::kNone) {
-                  table->Set(row, slot->second, values);
-                  continue;
-                }
-                transformed.assign(values.begin(), values.end());
-                table->layout().ApplyTransform(transformed, p.sample_id());
-                table->Set(row, slot->second, transformed);
+                table->set_slot(row, slot);
+                float* to = table->mutable_values(row);
+                if (to == direct) continue;
+                std::copy(values.begin(), values.end(), to);
+                table->layout().ApplyTransform({to, values.size()}, id);
               }
             },
             part->first < ids.size() ? std::string_view(ids[part->first]) : std::string_view(),

@@ -171,21 +171,24 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     d.centroids.assign(size_t(clusters) * d.lb_dims, 0.f);
     d.radii.assign(clusters, 0.0);
     cv::parallel_for_(cv::Range(0, clusters), [&](const cv::Range& range) {
-      std::vector<float> lb(d.lb_dims);
       std::vector<double> sum(d.lb_dims);
       for (int c = range.start; c < range.end; ++c) {
         const uint32_t b = index->cluster_begin_[c], e = index->cluster_begin_[c + 1];
         std::fill(sum.begin(), sum.end(), 0.0);
-        for (uint32_t p = b; p < e; ++p) {
-          tables[t]->LowerBoundVector(rows_at[t][p], lb);
-          for (int j = 0; j < d.lb_dims; ++j) sum[j] += lb[j];
-        }
+        for (uint32_t p = b; p < e; ++p)
+          tables[t]->ForEachLowerBoundPiece(rows_at[t][p], [&](int offset, const float* x, int size) {
+            double* s = sum.data() + offset;
+            for (int j = 0; j < size; ++j) s[j] += x[j];
+          });
         float* centroid = d.centroids.data() + size_t(c) * d.lb_dims;
         for (int j = 0; j < d.lb_dims; ++j) centroid[j] = float(sum[j] / (e - b));
         double radius = 0;
         for (uint32_t p = b; p < e; ++p) {
-          tables[t]->LowerBoundVector(rows_at[t][p], lb);
-          radius = std::max(radius, std::sqrt(SquaredL2Double(lb.data(), centroid, d.lb_dims)));
+          double sq = 0;
+          tables[t]->ForEachLowerBoundPiece(rows_at[t][p], [&](int offset, const float* x, int size) {
+            sq += SquaredL2Double(x, centroid + offset, size);
+          });
+          radius = std::max(radius, std::sqrt(sq));
         }
         d.radii[c] = radius;
       }

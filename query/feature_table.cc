@@ -24,17 +24,8 @@ void FeatureTable::Append(uint32_t slot, std::span<const float> values) {
 }
 
 void FeatureTable::Allocate(size_t rows) {
-  values_.assign(rows * layout_->dims(), 0.f);
+  values_.resize(rows * layout_->dims());
   slots_.assign(rows, 0);
-}
-
-void FeatureTable::Set(uint32_t row, uint32_t slot, std::span<const float> values) {
-  if (int(values.size()) != layout_->dims())
-    throw std::invalid_argument(layout_->key().ToString() + ": vector of " +
-                                std::to_string(values.size()) + " values, the table has " +
-                                std::to_string(layout_->dims()));
-  std::copy(values.begin(), values.end(), values_.begin() + size_t(row) * layout_->dims());
-  slots_[row] = slot;
 }
 
 void FeatureTable::KeepRuns(const std::vector<std::pair<uint32_t, uint32_t>>& runs) {
@@ -54,7 +45,7 @@ void FeatureTable::KeepRuns(const std::vector<std::pair<uint32_t, uint32_t>>& ru
 
 void FeatureTable::Finalize() {
   const int e = layout_->embedding_dims();
-  embedding_.assign(size_t(rows()) * e, 0.f);
+  embedding_.resize(size_t(rows()) * e);  // every row's embedding is written below
   std::vector<double> norms(rows(), 0.0);
   cv::parallel_for_(cv::Range(0, int(rows())), [&](const cv::Range& range) {
     for (int r = range.start; r < range.end; ++r) {

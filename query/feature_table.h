@@ -32,16 +32,23 @@ class FeatureTable {
   double max_norm() const { return max_norm_; }
   // The row's full lower-bound vector (layout().lb_dims() floats).
   void LowerBoundVector(uint32_t row, std::span<float> out) const;
+  // TableLayout::ForEachLowerBoundPiece of a row.
+  template <typename Fn>
+  void ForEachLowerBoundPiece(uint32_t row, Fn fn) const {
+    layout_->ForEachLowerBoundPiece(values(row), embedding(row), fn);
+  }
   size_t MemoryBytes() const;
 
   // Building: rows in any slot order, then Finalize once (embeddings in `threads` threads).
   void Reserve(size_t rows);
   void Append(uint32_t slot, std::span<const float> values);
   void Finalize();
-  // Building from several threads: rows allocated up front, each thread writing its own rows,
-  // then the unused rows between the threads' runs closed in place.
+  // Building from several threads: rows allocated up front (not zeroed: every row used is
+  // written), each thread writing its own rows in place, then the unused rows between the
+  // threads' runs closed in place.
   void Allocate(size_t rows);
-  void Set(uint32_t row, uint32_t slot, std::span<const float> values);
+  float* mutable_values(uint32_t row) { return values_.data() + size_t(row) * layout_->dims(); }
+  void set_slot(uint32_t row, uint32_t slot) { slots_[row] = slot; }
   void KeepRuns(const std::vector<std::pair<uint32_t, uint32_t>>& runs);  // (first row, count)
 
  private:

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <new>
 #include <sys/mman.h>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace textile::query {
@@ -35,6 +37,16 @@ struct HugePageAllocator {
       ::operator delete(p);
     else
       std::free(p);
+  }
+  // resize() leaves new elements default-initialised (floats: unwritten), so a gigabyte array
+  // is written once by whoever fills it, not zeroed first; callers write every element.
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <typename U>
   bool operator==(const HugePageAllocator<U>&) const { return true; }

@@ -119,10 +119,12 @@ TableProjection ComputeProjection(const FeatureTable& table, int dims, int train
 
   p.rows.resize(size_t(n) * k);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    std::vector<float> lb(d);
     for (int r = range.start; r < range.end; ++r) {
-      table.LowerBoundVector(uint32_t(r), lb);
-      p.Apply(lb.data(), p.rows.data() + size_t(r) * k);
+      float* out = p.rows.data() + size_t(r) * k;
+      std::fill(out, out + k, 0.f);
+      table.ForEachLowerBoundPiece(uint32_t(r), [&](int offset, const float* x, int size) {
+        for (int i = 0; i < k; ++i) out[i] += Dot(p.matrix.data() + size_t(i) * d + offset, x, size);
+      });
     }
   });
   return p;

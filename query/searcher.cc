@@ -311,6 +311,30 @@ class Searcher {
     TopK top(keep);
     std::vector<int32_t> rows(terms_.size());
     std::vector<double> bounds(terms_.size());
+    // A cluster's rows that pass the bounds wait here and are refined in increasing bound order,
+    // so the first exact distances are those of the likeliest neighbours: the k-th distance
+    // falls fast and the rest of the cluster is pruned by it (best-first, as in Hjaltason and
+    // Samet's incremental nearest-neighbour search), not refined in storage order.
+    struct Pending {
+      double bound;
+      uint32_t slot;
+      uint32_t bounds;  // offset of its per-term bounds in pending_bounds
+    };
+    std::vector<Pending> pending;
+    std::vector<double> pending_bounds;
+    auto refine_pending = [&](const SegmentPlan& plan) {
+      std::sort(pending.begin(), pending.end(),
+                [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
+      for (const Pending& p : pending) {
+        const double limit = top.limit();
+        if (p.bound - plan.slack > limit) break;  // and so are all after it
+        const double d = Exact(plan, p.slot, limit, pending_bounds.data() + p.bounds);
+        if (counters_) ++counters_->refined;
+        if (d < kInf) top.Offer({d, plan.seg->id(p.slot), uint32_t(plan.segment), p.slot});
+      }
+      pending.clear();
+      pending_bounds.clear();
+    };
     for (const ClusterRef& ref : order) {
       if (ref.bound > top.limit()) break;
       CheckStop(stop_);
@@ -346,15 +370,14 @@ class Searcher {
           pruned = total - plan.slack > limit;
         }
         if (pruned) continue;
-        const std::string& id = plan.seg->id(slot);
         if (by_bound) {
-          top.Offer({total, id, uint32_t(plan.segment), slot});
+          top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
           continue;
         }
-        const double d = Exact(plan, slot, limit, bounds.data());
-        if (counters_) ++counters_->refined;
-        if (d < kInf) top.Offer({d, id, uint32_t(plan.segment), slot});
+        pending.push_back({total, slot, uint32_t(pending_bounds.size())});
+        pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
       }
+      if (!pending.empty()) refine_pending(plan);
     }
     return top.Sorted();
   }

@@ -75,6 +75,19 @@ class TableLayout {
   int lb_dims() const { return embedding_dims_ + plain_dims_; }
   void LowerBoundVector(std::span<const float> values, std::span<const float> embedding,
                         std::span<float> out) const;
+  // Calls fn(offset, data, size) for each contiguous piece of a row's lower-bound vector (the
+  // embedding, then each non-axis range of its values), so a million rows are summed or
+  // projected without copying each into a vector first.
+  template <typename Fn>
+  void ForEachLowerBoundPiece(const float* row_values, const float* row_embedding, Fn fn) const {
+    int offset = 0;
+    if (embedding_dims_ > 0) fn(0, row_embedding, embedding_dims_);
+    offset = embedding_dims_;
+    for (const PlainRange& range : plain_) {
+      fn(offset, row_values + range.offset, range.size);
+      offset += range.size;
+    }
+  }
   // Squared lower-bound distance of a query (lower-bound vector) to a stored row (values and
   // embedding); returns early once the sum passes limit_sq.
   double LowerBoundSq(std::span<const float> query_lb, const float* row_values,

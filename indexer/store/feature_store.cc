@@ -376,19 +376,31 @@ std::vector<proto::FeatureVector> FeatureStore::LoadFeatures(const std::string& 
 void FeatureStore::ForEachFeature(const std::string& method, const std::string& data,
                                   const std::function<void(const proto::FeatureVector&)>& fn,
                                   std::string_view from_id, std::string_view to_id) const {
+  proto::FeatureVector f;
+  ForEachFeatureRecord(
+      method, data,
+      [&](std::string_view key, std::string_view value) {
+        if (!f.ParseFromArray(value.data(), static_cast<int>(value.size())))
+          throw StoreError("feature store: corrupt FeatureVector " + std::string(key));
+        fn(f);
+      },
+      from_id, to_id);
+}
+
+void FeatureStore::ForEachFeatureRecord(
+    const std::string& method, const std::string& data,
+    const std::function<void(std::string_view key, std::string_view value)>& fn,
+    std::string_view from_id, std::string_view to_id) const {
   const std::string prefix = FeaturePrefix(method, data);
   const std::string end = to_id.empty() ? "" : prefix + std::string(to_id);
   rocksdb::ReadOptions read;
   read.fill_cache = false;  // one pass; the caller keeps what it needs
   std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read, Cf(kFeaturesCf)));
-  proto::FeatureVector f;
   for (it->Seek(prefix + std::string(from_id));
        it->Valid() && StartsWith(it->key(), prefix) && (end.empty() || it->key().compare(end) < 0);
-       it->Next()) {
-    if (!f.ParseFromArray(it->value().data(), static_cast<int>(it->value().size())))
-      throw StoreError("feature store: corrupt FeatureVector " + it->key().ToString());
-    fn(f);
-  }
+       it->Next())
+    fn(std::string_view(it->key().data(), it->key().size()),
+       std::string_view(it->value().data(), it->value().size()));
   Check(it->status(), dir_, "scan features");
 }
 

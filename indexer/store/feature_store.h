@@ -121,6 +121,12 @@ class FeatureStore {
   void ForEachFeature(const std::string& method, const std::string& data,
                       const std::function<void(const proto::FeatureVector&)>& fn,
                       std::string_view from_id = {}, std::string_view to_id = {}) const;
+  // The same records undecoded: the key "method/data/id" and the serialised FeatureVector
+  // (views valid during the call), for a reader that decodes only what it needs.
+  void ForEachFeatureRecord(
+      const std::string& method, const std::string& data,
+      const std::function<void(std::string_view key, std::string_view value)>& fn,
+      std::string_view from_id = {}, std::string_view to_id = {}) const;
   void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const;
   std::optional<proto::FeatureVector> GetFeature(const std::string& method, const std::string& data,
                                                  const std::string& id) const;
