@@ -64,6 +64,14 @@ std::vector<TableKey> CatalogueLoader::KeysFrom(const TableKey& store_table) con
 std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
   auto snapshot = std::make_shared<Snapshot>();
   snapshot->sequence = store_.LatestSequence();
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();  // the process's, all threads
+  auto elapsed = [&] {
+    return std::to_string(
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
+           " s, " + std::to_string(double(std::clock() - cpu_start) / CLOCKS_PER_SEC) +
+           " s CPU since the load began";
+  };
   SegmentBuilder builder;
   std::unordered_map<std::string, uint32_t> slot_of;
   versions_.clear();
@@ -73,13 +81,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
     versions_[meta.id()] = Version(meta);
   });
 
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::to_string(
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
-           " s, " + std::to_string(double(std::clock()) / CLOCKS_PER_SEC) + " s CPU";
-  };
-  Log("loading: " + std::to_string(slot_of.size()) + " samples listed");
+  Log("loading: " + std::to_string(slot_of.size()) + " samples listed (" + elapsed() + ")");
   // The store tables to read, each with the tables loaded from it (its own, transformed ones).
   std::vector<TableKey> store_tables;
   for (const auto& [method, data] : store_.ListFeatureTables()) store_tables.push_back({method, data});

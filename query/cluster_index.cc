@@ -203,10 +203,10 @@ void ClusterIndex::Project(int term, std::span<const float> lb, std::span<float>
     out[r] = Dot(d.matrix.data() + size_t(r) * d.lb_dims, lb.data(), d.lb_dims);
 }
 
-double ClusterIndex::ClusterBound(int term, int cluster, std::span<const float> query_lb) const {
+double ClusterIndex::CentroidDistance(int term, int cluster, std::span<const float> query_lb) const {
   const TermData& d = data_[term];
   const float* c = d.centroids.data() + size_t(cluster) * d.lb_dims;
-  return std::max(0.0, std::sqrt(SquaredL2Double(query_lb.data(), c, d.lb_dims)) - d.radii[cluster]);
+  return std::sqrt(SquaredL2Double(query_lb.data(), c, d.lb_dims));
 }
 
 size_t ClusterIndex::MemoryBytes() const {

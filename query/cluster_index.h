@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -59,8 +60,11 @@ class ClusterIndex {
   }
   // P L(q) of a query's lower-bound vector.
   void Project(int term, std::span<const float> lb, std::span<float> out) const;
-  // max(0, ||L(q) - c|| - r) for one table of one cluster.
-  double ClusterBound(int term, int cluster, std::span<const float> query_lb) const;
+  // ||L(q) - c|| for one table of one cluster, and the bound max(0, ||L(q) - c|| - r).
+  double CentroidDistance(int term, int cluster, std::span<const float> query_lb) const;
+  double ClusterBound(int term, int cluster, double centroid_distance) const {
+    return std::max(0.0, centroid_distance - data_[term].radii[cluster]);
+  }
   size_t MemoryBytes() const;
 
  private:

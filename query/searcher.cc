@@ -291,22 +291,40 @@ class Searcher {
       uint32_t cluster;
     };
     std::vector<ClusterRef> order;
+    // Each segment's cluster whose centroid is nearest is searched first: it holds the
+    // likeliest neighbours, so the k-th distance is tight before the clusters are taken in
+    // bound order (wide clusters have bounds near 0 and would otherwise come first in any order).
+    std::vector<ClusterRef> seeds;
     for (uint32_t p = 0; p < plans_.size(); ++p) {
       const SegmentPlan& plan = plans_[p];
       const ClusterIndex& index = *plan.index;
       if (counters_) counters_->clusters_total += index.clusters();
+      double nearest = kInf;
       for (int c = 0; c < index.clusters(); ++c) {
-        double bound = 0;
+        double bound = 0, centre = 0;
         for (size_t i = 0; i < plan.query_term.size(); ++i) {
           const PreparedTerm& term = terms_[plan.query_term[i]];
-          bound += term.coefficient * index.ClusterBound(int(i), c, term.lb);
+          const double distance = index.CentroidDistance(int(i), c, term.lb);
+          bound += term.coefficient * index.ClusterBound(int(i), c, distance);
+          centre += term.coefficient * distance;
         }
         order.push_back({bound - plan.slack, p, uint32_t(c)});
+        if (centre < nearest) {
+          nearest = centre;
+          if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.back());
+          else seeds.back() = order.back();
+        }
       }
     }
     std::sort(order.begin(), order.end(), [](const ClusterRef& a, const ClusterRef& b) {
       return a.bound < b.bound;
     });
+    auto seeded = [&](const ClusterRef& ref) {
+      for (const ClusterRef& s : seeds)
+        if (s.plan == ref.plan && s.cluster == ref.cluster) return true;
+      return false;
+    };
+    order.insert(order.begin(), seeds.begin(), seeds.end());
 
     TopK top(keep);
     std::vector<int32_t> rows(terms_.size());
@@ -335,8 +353,14 @@ class Searcher {
       pending.clear();
       pending_bounds.clear();
     };
-    for (const ClusterRef& ref : order) {
-      if (ref.bound > top.limit()) break;
+    for (size_t o = 0; o < order.size(); ++o) {
+      const ClusterRef& ref = order[o];
+      if (o < seeds.size()) {
+        if (ref.bound > top.limit()) continue;
+      } else {
+        if (ref.bound > top.limit()) break;  // and so are all after it
+        if (seeded(ref)) continue;  // searched first
+      }
       CheckStop(stop_);
       if (counters_) ++counters_->clusters_visited;
       const SegmentPlan& plan = plans_[ref.plan];
