@@ -291,28 +291,76 @@ class Searcher {
       uint32_t cluster;
     };
     std::vector<ClusterRef> order;
+    // Each segment's cluster whose centroid is nearest is searched first: it holds the
+    // likeliest neighbours, so the k-th distance is tight before the clusters are taken in
+    // bound order (wide clusters have bounds near 0 and would otherwise come first in any order).
+    std::vector<ClusterRef> seeds;
     for (uint32_t p = 0; p < plans_.size(); ++p) {
       const SegmentPlan& plan = plans_[p];
       const ClusterIndex& index = *plan.index;
       if (counters_) counters_->clusters_total += index.clusters();
+      double nearest = kInf;
       for (int c = 0; c < index.clusters(); ++c) {
-        double bound = 0;
+        double bound = 0, centre = 0;
         for (size_t i = 0; i < plan.query_term.size(); ++i) {
           const PreparedTerm& term = terms_[plan.query_term[i]];
-          bound += term.coefficient * index.ClusterBound(int(i), c, term.lb);
+          const double distance = index.CentroidDistance(int(i), c, term.lb);
+          bound += term.coefficient * index.ClusterBound(int(i), c, distance);
+          centre += term.coefficient * distance;
         }
         order.push_back({bound - plan.slack, p, uint32_t(c)});
+        if (centre < nearest) {
+          nearest = centre;
+          if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.back());
+          else seeds.back() = order.back();
+        }
       }
     }
     std::sort(order.begin(), order.end(), [](const ClusterRef& a, const ClusterRef& b) {
       return a.bound < b.bound;
     });
+    auto seeded = [&](const ClusterRef& ref) {
+      for (const ClusterRef& s : seeds)
+        if (s.plan == ref.plan && s.cluster == ref.cluster) return true;
+      return false;
+    };
+    order.insert(order.begin(), seeds.begin(), seeds.end());
 
     TopK top(keep);
     std::vector<int32_t> rows(terms_.size());
     std::vector<double> bounds(terms_.size());
-    for (const ClusterRef& ref : order) {
-      if (ref.bound > top.limit()) break;
+    // A cluster's rows that pass the bounds wait here and are refined in increasing bound order,
+    // so the first exact distances are those of the likeliest neighbours: the k-th distance
+    // falls fast and the rest of the cluster is pruned by it (best-first, as in Hjaltason and
+    // Samet's incremental nearest-neighbour search), not refined in storage order.
+    struct Pending {
+      double bound;
+      uint32_t slot;
+      uint32_t bounds;  // offset of its per-term bounds in pending_bounds
+    };
+    std::vector<Pending> pending;
+    std::vector<double> pending_bounds;
+    auto refine_pending = [&](const SegmentPlan& plan) {
+      std::sort(pending.begin(), pending.end(),
+                [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
+      for (const Pending& p : pending) {
+        const double limit = top.limit();
+        if (p.bound - plan.slack > limit) break;  // and so are all after it
+        const double d = Exact(plan, p.slot, limit, pending_bounds.data() + p.bounds);
+        if (counters_) ++counters_->refined;
+        if (d < kInf) top.Offer({d, plan.seg->id(p.slot), uint32_t(plan.segment), p.slot});
+      }
+      pending.clear();
+      pending_bounds.clear();
+    };
+    for (size_t o = 0; o < order.size(); ++o) {
+      const ClusterRef& ref = order[o];
+      if (o < seeds.size()) {
+        if (ref.bound > top.limit()) continue;
+      } else {
+        if (ref.bound > top.limit()) break;  // and so are all after it
+        if (seeded(ref)) continue;  // searched first
+      }
       CheckStop(stop_);
       if (counters_) ++counters_->clusters_visited;
       const SegmentPlan& plan = plans_[ref.plan];
@@ -346,15 +394,14 @@ class Searcher {
           pruned = total - plan.slack > limit;
         }
         if (pruned) continue;
-        const std::string& id = plan.seg->id(slot);
         if (by_bound) {
-          top.Offer({total, id, uint32_t(plan.segment), slot});
+          top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
           continue;
         }
-        const double d = Exact(plan, slot, limit, bounds.data());
-        if (counters_) ++counters_->refined;
-        if (d < kInf) top.Offer({d, id, uint32_t(plan.segment), slot});
+        pending.push_back({total, slot, uint32_t(pending_bounds.size())});
+        pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
       }
+      if (!pending.empty()) refine_pending(plan);
     }
     return top.Sorted();
   }
