@@ -19,6 +19,7 @@
 #include "indexer/io/catalogue.h"
 #include "indexer/photometric/distributed_reconstruct.h"
 #include "indexer/photometric/reconstruct_error.h"
+#include "indexer/index/idle_wait.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
@@ -37,17 +38,19 @@ std::string MakeJobId() {
   return std::string(stamp) + "-" + std::to_string(getpid());
 }
 
+// The collectives between the job's phases wait without spinning (idle_wait.h): the other ranks
+// wait there while rank 0 opens the store or finishes its share.
 void BcastString(std::string* s, MPI_Comm comm) {
   uint64_t n = s->size();
-  MPI_Bcast(&n, 1, MPI_UINT64_T, 0, comm);
+  BcastIdle(&n, 1, MPI_UINT64_T, 0, comm);
   s->resize(n);
-  MPI_Bcast(s->data(), static_cast<int>(n), MPI_CHAR, 0, comm);
+  BcastIdle(s->data(), static_cast<int>(n), MPI_CHAR, 0, comm);
 }
 
 // Every rank's flag, AND-ed.
 bool AllOk(bool ok, MPI_Comm comm) {
   int mine = ok, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, comm);
+  AllreduceIdle(&mine, &all, 1, MPI_INT, MPI_MIN, comm);
   return all != 0;
 }
 
@@ -89,37 +92,49 @@ class Writer {
     ++indexed_;
   }
 
-  // One work message: ingest its SST batches (each atomically), then account for its results.
+  // One work message. On the SST path its batches wait with the other ranks' until kIngestSamples
+  // samples or kIngestAge have gathered (or the dynamic phase ends: IngestPending), and are then
+  // ingested together: one IngestExternalFiles, its MANIFEST write and memtable check, for many
+  // work messages (README, "Indexer throughput": the ingest per message was what rank 0 spent
+  // most of its CPU on). A sample counts as done (progress, job record) once its batch is in.
   void OnMessage(const std::string& bytes) {
     WorkMessage m = WorkMessage::Parse(bytes);
+    if (m.batches.empty() && m.store_fault.empty()) {  // the batch path; failures, skips
+      for (WorkResult& r : m.results) OnResult(r, {}, {});
+      return;
+    }
+    if (pending_.empty()) pending_since_ = SteadyClock::now();
+    for (const auto& batch : m.batches) pending_samples_ += batch.sample_ids.size();
+    const bool fault = !m.store_fault.empty();
+    pending_.push_back(std::move(m));
+    if (fault || pending_samples_ >= kIngestSamples) IngestPending();
+  }
+
+  // Ingests the waiting batches, then accounts for their messages' results.
+  void IngestPending() {
+    if (pending_.empty()) return;
+    std::vector<WorkMessage> messages = std::move(pending_);
+    pending_.clear();
+    pending_samples_ = 0;
+    std::vector<store::SstBatch> batches;
+    for (WorkMessage& m : messages)
+      for (store::SstBatch& batch : m.batches) batches.push_back(std::move(batch));
     std::set<std::string> ingested;
     std::map<std::string, std::string> refused;  // id -> why its batch was not ingested
-    for (const store::SstBatch& batch : m.batches) {
-      StageClock clock;
-      std::vector<std::string> clear;
-      for (const auto& id : batch.sample_ids)
-        if (errored_.count(id)) clear.push_back(id);
-      try {
-        store_->Ingest(batch, clear);
-        for (const auto& id : clear) errored_.erase(id);
-        ingested.insert(batch.sample_ids.begin(), batch.sample_ids.end());
-        ++ingests_;
-        ingested_bytes_ += batch.bytes;
-      } catch (const store::StoreWriteError&) {
-        throw;  // the store's disk, not the samples: the job stops (RunIndexJob)
-      } catch (const std::exception& e) {
-        for (const auto& id : batch.sample_ids) refused[id] = e.what();
-      }
-      ingest_times_.Add(Stage::kStore, clock);
-      commit_ms_ += clock.wall_ms();
-    }
-    // The batches written before the fault are in; the samples after it are not the samples'
+    // All together; if that is refused for another cause than the store's disk (a malformed
+    // file), each batch alone, so that only the samples of the bad one fail.
+    if (!Ingest(batches, &ingested, nullptr))
+      for (const store::SstBatch& batch : batches) Ingest({batch}, &ingested, &refused);
+    // The batches written before a fault are in; the samples after it are not the samples'
     // failures, so none is recorded against them.
-    if (!m.store_fault.empty())
-      throw store::StoreWriteError("feature store " + options_->db.string() + ": rank " +
-                                   std::to_string(m.results.empty() ? -1 : m.results.front().rank) +
-                                   " could not write its SST batch: " + m.store_fault);
-    for (WorkResult& r : m.results) OnResult(r, ingested, refused);
+    for (const WorkMessage& m : messages)
+      if (!m.store_fault.empty())
+        throw store::StoreWriteError(
+            "feature store " + options_->db.string() + ": rank " +
+            std::to_string(m.results.empty() ? -1 : m.results.front().rank) +
+            " could not write its SST batch: " + m.store_fault);
+    for (WorkMessage& m : messages)
+      for (WorkResult& r : m.results) OnResult(r, ingested, refused);
   }
 
   // A deferred sample after the collective pass; its times include the hash and first read.
@@ -131,6 +146,7 @@ class Writer {
   // Progress on stderr and, at most once per interval, in the job's record, so that a killed
   // job's record says how far it got.
   void Tick() {
+    if (!pending_.empty() && SteadyClock::now() - pending_since_ >= kIngestAge) IngestPending();
     progress_.MaybePrint();
     const auto now = SteadyClock::now();
     if (now - last_job_update_ < std::chrono::seconds(1)) return;
@@ -169,8 +185,10 @@ class Writer {
         {"indexed_per_s", wall_s > 0 ? indexed_ / wall_s : 0.0},
         {"processed_per_s", wall_s > 0 ? (indexed_ + failed) / wall_s : 0.0},
         {"commit_ms_per_sample", indexed_ > 0 ? commit_ms_ / indexed_ : 0.0},
-        {"sst_batches", ingests_},
-        {"ingest_ms_per_batch", ingests_ > 0 ? ingest_times_.wall(Stage::kStore) / ingests_ : 0.0},
+        {"sst_batches", batches_},
+        {"ingests", ingests_},
+        {"ingest_ms_per_batch", batches_ > 0 ? ingest_times_.wall(Stage::kStore) / batches_ : 0.0},
+        {"ingest_ms_per_ingest", ingests_ > 0 ? ingest_times_.wall(Stage::kStore) / ingests_ : 0.0},
         {"sst_bytes", ingested_bytes_},
         {"stages", StagesJson(stages, indexed_ + failed)},
         {"failures", failures_},
@@ -181,6 +199,42 @@ class Writer {
   int64_t failed() const { return static_cast<int64_t>(failures_.size()); }
 
  private:
+  // Waiting SST batches: at most this many samples, or this long since the first arrived.
+  static constexpr size_t kIngestSamples = 1024;
+  static constexpr auto kIngestAge = std::chrono::milliseconds(500);
+
+  // One IngestExternalFiles for `batches`. False, with each sample's cause in `refused` when
+  // given, if the store refused them for a cause of theirs; a store fault throws.
+  bool Ingest(const std::vector<store::SstBatch>& batches, std::set<std::string>* ingested,
+              std::map<std::string, std::string>* refused) {
+    StageClock clock;
+    std::vector<std::string> clear;
+    for (const auto& batch : batches)
+      for (const auto& id : batch.sample_ids)
+        if (errored_.count(id)) clear.push_back(id);
+    bool ok = true;
+    try {
+      store_->Ingest(batches, clear);
+      for (const auto& id : clear) errored_.erase(id);
+      for (const auto& batch : batches) {
+        ingested->insert(batch.sample_ids.begin(), batch.sample_ids.end());
+        ingested_bytes_ += batch.bytes;
+      }
+      batches_ += static_cast<int64_t>(batches.size());
+      ++ingests_;
+    } catch (const store::StoreWriteError&) {
+      throw;  // the store's disk, not the samples: the job stops (RunIndexJob)
+    } catch (const std::exception& e) {
+      ok = false;
+      if (refused)
+        for (const auto& batch : batches)
+          for (const auto& id : batch.sample_ids) (*refused)[id] = e.what();
+    }
+    ingest_times_.Add(Stage::kStore, clock);
+    commit_ms_ += clock.wall_ms();
+    return ok;
+  }
+
   void OnResult(WorkResult& r, const std::set<std::string>& ingested,
                 const std::map<std::string, std::string>& refused) {
     if (r.index < 0 || r.index >= static_cast<int64_t>(catalogue_->entries.size()))
@@ -231,9 +285,12 @@ class Writer {
   ProgressReporter progress_;
   StageTimes times_, ingest_times_;
   double commit_ms_ = 0;
-  int64_t indexed_ = 0, skipped_ = 0, ingests_ = 0;
+  int64_t indexed_ = 0, skipped_ = 0, batches_ = 0, ingests_ = 0;
   uint64_t ingested_bytes_ = 0;
   std::vector<WorkResult> deferred_;
+  std::vector<WorkMessage> pending_;  // work messages whose batches wait for their ingest
+  size_t pending_samples_ = 0;
+  SteadyClock::time_point pending_since_;
   json failures_ = json::array();
   SteadyClock::time_point last_job_update_ = SteadyClock::now();
 };
@@ -406,11 +463,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   queue.coordinator_works = options.coordinator_works == "yes" ||
                             (options.coordinator_works == "auto" && size <= 4) || size == 1;
   queue.max_chunk = sst ? std::max<int64_t>(1, options.chunk) : 1;
-  // Each chunk is an SST batch and an ingest on rank 0, a fixed cost (a MANIFEST write, L0 files
-  // of the features column family to compact): the guided tail stops at 16 samples. Measured
-  // (textile-index-bench ceiling, 4 ranks, 500 samples of 256 x 256): 50 ingests and 1.0-1.5 ms
-  // of rank 0's CPU per sample with single-sample tail chunks.
-  queue.min_chunk = sst ? std::min<int64_t>(16, queue.max_chunk) : 1;
+  // Each chunk is an SST batch, 3 files that its rank writes and rank 0 opens when it ingests
+  // them (the ingests themselves are gathered: Writer::OnMessage): the guided tail stops at 4
+  // samples, small enough that the ranks finish within ~4 samples' time of each other.
+  queue.min_chunk = sst ? std::min<int64_t>(4, queue.max_chunk) : 1;
   std::unique_ptr<BatchWriter> batches;  // used by the one thread of this rank that indexes
   auto process = [&](int64_t begin, int64_t end) {
     WorkMessage message;
@@ -462,6 +518,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   };
   std::unique_ptr<Writer> writer;
   double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
+  double dynamic_wall_s = 0;      // and its wall time
   if (rank == 0) {
     writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id, std::move(errored),
                                       job);
@@ -470,14 +527,17 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                  queue.coordinator_works ? "coordinates and indexes" : "coordinates",
                  sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
     const double cpu_start = ProcessCpuMs();
+    const auto dynamic_start = SteadyClock::now();
     try {
       RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
                      [&](std::string bytes) { writer->OnMessage(bytes); },
                      [&] { writer->Tick(); });
+      writer->IngestPending();
     } catch (const store::StoreError& e) {
       fatal = e.what();
     }
     coordinator_cpu_ms = ProcessCpuMs() - cpu_start;
+    dynamic_wall_s = MsSince(dynamic_start) / 1000.0;
   } else {
     RunWorker(comm, queue, process);
   }
@@ -488,9 +548,9 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   if (rank == 0)
     for (const auto& r : writer->deferred()) big.push_back(r.index);
   uint64_t num_big = big.size();
-  MPI_Bcast(&num_big, 1, MPI_UINT64_T, 0, comm);
+  BcastIdle(&num_big, 1, MPI_UINT64_T, 0, comm);
   big.resize(num_big);
-  MPI_Bcast(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm);
+  BcastIdle(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm);
   for (uint64_t k = 0; k < num_big; ++k) {
     const io::CatalogueEntry& entry = catalogue.entries[big[k]];
     WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
@@ -540,7 +600,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   double cpu_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
                  usage.ru_stime.tv_usec * 1e-6;
   double total_cpu_s = 0;
-  MPI_Reduce(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
+  ReduceIdle(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
 
   int exit_code = kExitOk;
   if (rank == 0) try {
@@ -556,6 +616,9 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     // With --coordinator-works no, what rank 0 spends per sample on messages, bookkeeping and the
     // store (RocksDB's background threads included): 1000 / it is the job's ceiling in samples/s
     // however many ranks index (textile-index-bench, "ceiling").
+    // wall_s less this: the store's opening, the resume check, the collective pass, the final
+    // flush (textile-index-bench prints both rates).
+    summary["dynamic_wall_s"] = dynamic_wall_s;
     summary["coordinator_cpu_ms_per_sample"] =
         processed > 0 ? coordinator_cpu_ms / static_cast<double>(processed) : 0.0;
     summary["schema_version"] = store->schema_version();
@@ -584,7 +647,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                   job_id, e.what());
     exit_code = kExitFatal;
   }
-  MPI_Bcast(&exit_code, 1, MPI_INT, 0, comm);
+  BcastIdle(&exit_code, 1, MPI_INT, 0, comm);
   return exit_code;
 }
 

@@ -1,5 +1,7 @@
 #include "indexer/index/work_queue.h"
 
+#include "indexer/index/idle_wait.h"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -15,8 +17,6 @@ namespace {
 
 constexpr int kTagAssign = 101;  // rank 0 -> worker: int64 [begin, end), or begin -1: no more work
 constexpr int kTagResult = 102;  // worker -> rank 0: result bytes (and a request for more)
-
-void SleepUs(int us) { std::this_thread::sleep_for(std::chrono::microseconds(us)); }
 
 }  // namespace
 
@@ -81,6 +81,7 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
 
   // Rank 0's own share, on a thread that never calls MPI.
   std::deque<std::string> local_results;
+  std::condition_variable local_ready;  // a local result (or the local share's end)
   bool local_done = !local_works;
   std::thread local;
   if (!local_done) {
@@ -90,16 +91,19 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
           std::string result = process(range[0], range[1]);
           std::lock_guard<std::mutex> lock(mutex);
           local_results.push_back(std::move(result));
+          local_ready.notify_one();
         }
       } catch (...) {
         fail(std::current_exception());
       }
       std::lock_guard<std::mutex> lock(mutex);
       local_done = true;
+      local_ready.notify_one();
     });
   }
 
   std::string buffer;
+  IdleBackoff backoff;
   while (true) {
     bool busy = false;
     for (;;) {
@@ -143,7 +147,16 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     for (int rank = 1; rank < size && finished; ++rank)
       finished = stopped[rank] && outstanding[rank] == 0;
     if (finished) break;
-    if (!busy) SleepUs(options.poll_us);
+    if (busy) {
+      backoff.Reset();
+    } else {
+      // Woken at once by a local result; MPI messages are looked for when the sleep ends.
+      std::unique_lock<std::mutex> lock(mutex);
+      const bool was_done = local_done;
+      local_ready.wait_for(lock, std::chrono::microseconds(backoff.us()),
+                           [&] { return !local_results.empty() || local_done != was_done; });
+      backoff.Grow();
+    }
   }
   if (local.joinable()) local.join();
   if (error) std::rethrow_exception(error);
@@ -155,15 +168,17 @@ void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& 
   std::array<int64_t, 2> incoming{};
   MPI_Request request;
   MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
+  IdleBackoff backoff;
   while (true) {
     while (!stopped) {
       int flag = 0;
       MPI_Test(&request, &flag, MPI_STATUS_IGNORE);
       if (!flag) {
         if (!pending.empty()) break;
-        SleepUs(options.poll_us);
+        backoff.Sleep();
         continue;
       }
+      backoff.Reset();
       if (incoming[0] < 0) {
         stopped = true;
       } else {
@@ -175,7 +190,9 @@ void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& 
     const std::array<int64_t, 2> range = pending.front();
     pending.pop_front();
     const std::string result = process(range[0], range[1]);
-    MPI_Send(result.data(), static_cast<int>(result.size()), MPI_BYTE, 0, kTagResult, comm);
+    MPI_Request send;
+    MPI_Isend(result.data(), static_cast<int>(result.size()), MPI_BYTE, 0, kTagResult, comm, &send);
+    WaitIdle(&send);
   }
 }
 

@@ -16,6 +16,9 @@ namespace textile::index {
 // Each worker keeps `prefetch` chunks queued so it never waits for rank 0 between samples.
 // With few ranks rank 0 also works, on a second thread that takes chunks from the same counter;
 // only rank 0's main thread calls MPI (MPI_THREAD_FUNNELED).
+// Nobody spins while waiting (idle_wait.h): the coordinator sleeps on a condition variable that
+// the local share signals, testing for MPI messages between sleeps of 50 us to 1 ms; a worker
+// sleeps likewise between tests of its next assignment and of its result's send.
 // A chunk is a range of consecutive tasks, guided self-scheduling (Polychronopoulos & Kuck
 // 1987): a quarter of the remaining tasks' share per worker, at most `max_chunk`, so the first
 // chunks are large (few messages) and the last ones `min_chunk` tasks (balance at the end).
@@ -24,8 +27,6 @@ struct WorkQueueOptions {
   bool coordinator_works = true;
   int64_t max_chunk = 1;
   int64_t min_chunk = 1;  // at most max_chunk
-  // Idle polling interval; sleeping rather than spinning keeps oversubscribed ranks cheap.
-  int poll_us = 200;
 };
 
 // Runs tasks [begin, end) and returns one result message for them all.

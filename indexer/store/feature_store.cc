@@ -259,33 +259,44 @@ void FeatureStore::Commit(SampleRecords records) {
 }
 
 void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>& clear_errors) {
+  Ingest(std::vector<SstBatch>{batch}, clear_errors);
+}
+
+void FeatureStore::Ingest(const std::vector<SstBatch>& batches,
+                          const std::vector<std::string>& clear_errors) {
   if (options_.read_only) throw StoreError("feature store " + dir_.string() + ": read-only");
-  if (batch.empty()) return;
+  size_t samples = 0;
+  for (const auto& batch : batches) samples += batch.sample_ids.size();
+  if (samples == 0) return;
   CheckWritable();
   // First, in one WriteBatch: a replaced sample's keys that its new version lacks, and its meta
   // without them and without its content hash, so that if the job dies before the ingest the
   // old version is still whole and the rerun re-indexes it; errors the batch clears. Usually
   // empty (a fresh catalogue, or a re-index with the same kinds of records).
   rocksdb::WriteBatch before;
-  for (const auto& replaced : batch.replaced) {
-    auto old = GetSample(replaced.id);
-    if (!old) continue;
-    const std::set<std::string> maps(replaced.map_keys.begin(), replaced.map_keys.end());
-    const std::set<std::string> features(replaced.feature_keys.begin(), replaced.feature_keys.end());
-    proto::SampleMeta kept = *old;
-    kept.clear_map_keys();
-    kept.clear_feature_keys();
-    kept.clear_content_hash();
-    bool stale = false;
-    for (const auto& key : old->map_keys()) {
-      if (maps.count(key)) kept.add_map_keys(key);
-      else Check(before.Delete(Cf(kMapsCf), key), dir_, "batch"), stale = true;
+  for (const auto& batch : batches) {
+    for (const auto& replaced : batch.replaced) {
+      auto old = GetSample(replaced.id);
+      if (!old) continue;
+      const std::set<std::string> maps(replaced.map_keys.begin(), replaced.map_keys.end());
+      const std::set<std::string> features(replaced.feature_keys.begin(),
+                                           replaced.feature_keys.end());
+      proto::SampleMeta kept = *old;
+      kept.clear_map_keys();
+      kept.clear_feature_keys();
+      kept.clear_content_hash();
+      bool stale = false;
+      for (const auto& key : old->map_keys()) {
+        if (maps.count(key)) kept.add_map_keys(key);
+        else Check(before.Delete(Cf(kMapsCf), key), dir_, "batch"), stale = true;
+      }
+      for (const auto& key : old->feature_keys()) {
+        if (features.count(key)) kept.add_feature_keys(key);
+        else Check(before.Delete(Cf(kFeaturesCf), key), dir_, "batch"), stale = true;
+      }
+      if (stale)
+        Check(before.Put(Cf(kSamplesCf), replaced.id, kept.SerializeAsString()), dir_, "batch");
     }
-    for (const auto& key : old->feature_keys()) {
-      if (features.count(key)) kept.add_feature_keys(key);
-      else Check(before.Delete(Cf(kFeaturesCf), key), dir_, "batch"), stale = true;
-    }
-    if (stale) Check(before.Put(Cf(kSamplesCf), replaced.id, kept.SerializeAsString()), dir_, "batch");
   }
   for (const auto& id : clear_errors)
     Check(before.Delete(Cf(kErrorsCf), SampleErrorKey(id)), dir_, "batch");
@@ -294,22 +305,26 @@ void FeatureStore::Ingest(const SstBatch& batch, const std::vector<std::string>&
   if (before.Count() > 0) CheckWrite(db_->Write(write, &before), "before ingest");
 
   std::vector<rocksdb::IngestExternalFileArg> args;
-  for (const auto& file : batch.files) {
-    auto it = std::find_if(args.begin(), args.end(),
-                           [&](const auto& a) { return a.column_family == Cf(file.cf); });
-    if (it == args.end()) {
-      args.emplace_back();
-      it = args.end() - 1;
-      it->column_family = Cf(file.cf);
-      it->options.move_files = true;
-      it->options.write_global_seqno = false;  // RocksDB's advice for new stores (options.h)
+  std::string first;
+  for (const auto& batch : batches) {
+    for (const auto& file : batch.files) {
+      if (first.empty()) first = file.path;
+      auto it = std::find_if(args.begin(), args.end(),
+                             [&](const auto& a) { return a.column_family == Cf(file.cf); });
+      if (it == args.end()) {
+        args.emplace_back();
+        it = args.end() - 1;
+        it->column_family = Cf(file.cf);
+        it->options.move_files = true;
+        it->options.write_global_seqno = false;  // RocksDB's advice for new stores (options.h)
+      }
+      it->external_files.push_back(file.path);
     }
-    it->external_files.push_back(file.path);
   }
-  // One MANIFEST record for every column family: all of the batch's samples or none.
+  // One MANIFEST record for every column family: all of the batches' samples or none.
   CheckWrite(db_->IngestExternalFiles(args),
-             "ingest " + std::to_string(batch.sample_ids.size()) + " samples from " +
-                 (batch.files.empty() ? std::string("?") : batch.files.front().path));
+             "ingest " + std::to_string(samples) + " samples from " +
+                 (first.empty() ? std::string("?") : first));
 }
 
 void FeatureStore::DeleteSample(const std::string& id) {

@@ -100,6 +100,9 @@ class FeatureStore {
   // kept whole, without its hash, until the ingest lands), and the error records of
   // `clear_errors` with them.
   void Ingest(const SstBatch& batch, const std::vector<std::string>& clear_errors = {});
+  // Several batches in one IngestExternalFiles, all or none (one MANIFEST write and one memtable
+  // check for all: textile-index ingests what its ranks wrote in the last 0.5 s together).
+  void Ingest(const std::vector<SstBatch>& batches, const std::vector<std::string>& clear_errors);
 
   // Removes a sample's records from every column family (also atomically).
   void DeleteSample(const std::string& id);

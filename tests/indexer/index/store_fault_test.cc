@@ -211,7 +211,8 @@ TEST_F(StoreFault, CorruptSstStopsTheJobNamingTheFileAndTheRestoredStoreComplete
   const fs::path db = work / "db";
   ASSERT_EQ(RunIndex(2, FirstSamples(*catalogue_, 6, "first6.jsonl"), db).exit_code, 0);
   const auto ssts = SstFiles(db, std::string(store::kSamplesCf));
-  ASSERT_EQ(ssts.size(), 1u) << "the job flushes the samples column family into one SST";
+  // One SST per batch (6 samples on 2 ranks: 1-2 batches); the resume check scans them all.
+  ASSERT_FALSE(ssts.empty()) << "the samples column family is in SST files";
   const fs::path backup = work / "backup.sst";
   fs::copy_file(ssts[0], backup);
   {  // Flip bytes inside the first data block (it starts at offset 0; the footer is at the end).

@@ -188,6 +188,50 @@ TEST_F(FeatureStoreTest, IngestedBatchesHoldWhatCommitWrites) {
   EXPECT_TRUE(writer.Finish().empty());  // nothing pending: no files
 }
 
+// textile-index gathers the batches of several ranks into one ingest: their features files
+// overlap (keys method/data/id), and all of them land as Commit would have written them.
+TEST_F(FeatureStoreTest, SeveralBatchesFromSeveralWritersIngestTogether) {
+  auto committed = FeatureStore::Open(tmp_ / "committed");
+  auto ingested = FeatureStore::Open(db_);
+  SstBatchWriter r1(StagingDir(db_), "test-r1"), r2(StagingDir(db_), "test-r2");
+  for (const char* id : {"a", "b", "c", "d", "e", "f"}) {
+    committed->Commit(MakeRecords(id, id[0]));
+    (id[0] % 2 ? r1 : r2).Add(MakeRecords(id, id[0]), false);  // r1: a c e, r2: b d f
+  }
+  std::vector<SstBatch> batches = {r1.Finish(), r2.Finish()};
+  for (const char* id : {"g", "h"}) {
+    committed->Commit(MakeRecords(id, id[0]));
+    (id[0] % 2 ? r1 : r2).Add(MakeRecords(id, id[0]), false);
+  }
+  batches.push_back(r1.Finish());
+  batches.push_back(r2.Finish());
+  ASSERT_EQ(batches.size(), 4u);
+  ingested->Ingest(batches, {});
+  for (const auto& batch : batches)
+    for (const auto& file : batch.files) EXPECT_FALSE(fs::exists(file.path)) << file.path;
+  for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf})
+    EXPECT_EQ(ingested->Scan(cf), committed->Scan(cf)) << cf;
+}
+
+TEST_F(FeatureStoreTest, IngestingSeveralBatchesIsAllOrNothing) {
+  auto store = FeatureStore::Open(db_);
+  SstBatchWriter writer(StagingDir(db_), "test-r1");
+  writer.Add(MakeRecords("a", 1), false);
+  SstBatch good = writer.Finish();
+  writer.Add(MakeRecords("b", 2), false);
+  SstBatch bad = writer.Finish();
+  fs::remove(bad.files.back().path);
+  try {
+    store->Ingest({good, bad}, {});
+    FAIL() << "ingested a batch with a missing file";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("ingest 2 samples"), std::string::npos) << e.what();
+  }
+  for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf}) EXPECT_TRUE(store->Scan(cf).empty()) << cf;
+  store->Ingest(good);  // the good batch's files are still there
+  EXPECT_TRUE(store->GetSample("a"));
+}
+
 TEST_F(FeatureStoreTest, IngestReplacingASampleRemovesItsStaleKeysAndClearsItsError) {
   auto store = FeatureStore::Open(db_);
   store->Commit(MakeRecords("a", 1));
