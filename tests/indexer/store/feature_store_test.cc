@@ -228,6 +228,8 @@ TEST_F(FeatureStoreTest, IngestingSeveralBatchesIsAllOrNothing) {
     EXPECT_NE(std::string(e.what()).find("ingest 2 samples"), std::string::npos) << e.what();
   }
   for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf}) EXPECT_TRUE(store->Scan(cf).empty()) << cf;
+  store.reset();  // a failed write is a store fault: no writes until it is reopened
+  store = FeatureStore::Open(db_);
   store->Ingest(good);  // the good batch's files are still there
   EXPECT_TRUE(store->GetSample("a"));
 }
