@@ -15,12 +15,14 @@ class IdleBackoff {
   static constexpr int kMinUs = 50;
   static constexpr int kMaxUs = 1000;
 
+  explicit IdleBackoff(int max_us = kMaxUs) : max_us_(max_us) {}
   int us() const { return us_; }
   void Reset() { us_ = kMinUs; }
-  void Grow() { us_ = us_ * 2 < kMaxUs ? us_ * 2 : kMaxUs; }
+  void Grow() { us_ = us_ * 2 < max_us_ ? us_ * 2 : max_us_; }
   void Sleep();  // sleeps us(), then Grow()
 
  private:
+  int max_us_;
   int us_ = kMinUs;
 };
 

@@ -103,7 +103,10 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
   }
 
   std::string buffer;
-  IdleBackoff backoff;
+  // Up to 5 ms between looks for MPI messages when idle: each wake-up costs rank 0 a few us of
+  // CPU (measured: 1,000 a second were ~10 % of its CPU per sample in the ceiling simulation),
+  // and each worker has `prefetch` chunks queued, so a late look does not starve it.
+  IdleBackoff backoff(5000);
   while (true) {
     bool busy = false;
     for (;;) {
