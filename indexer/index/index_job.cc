@@ -518,7 +518,8 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   };
   std::unique_ptr<Writer> writer;
   double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
-  double dynamic_wall_s = 0;      // and its wall time
+  double coordinator_thread_cpu_ms = 0;  // of which its main thread's (the serial part)
+  double dynamic_wall_s = 0;             // and its wall time
   if (rank == 0) {
     writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id, std::move(errored),
                                       job);
@@ -526,7 +527,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                  catalogue.entries.size(), size,
                  queue.coordinator_works ? "coordinates and indexes" : "coordinates",
                  sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
-    const double cpu_start = ProcessCpuMs();
+    const double cpu_start = ProcessCpuMs(), thread_cpu_start = ThreadCpuMs();
     const auto dynamic_start = SteadyClock::now();
     try {
       RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
@@ -537,6 +538,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       fatal = e.what();
     }
     coordinator_cpu_ms = ProcessCpuMs() - cpu_start;
+    coordinator_thread_cpu_ms = ThreadCpuMs() - thread_cpu_start;
     dynamic_wall_s = MsSince(dynamic_start) / 1000.0;
   } else {
     RunWorker(comm, queue, process);
@@ -621,6 +623,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     summary["dynamic_wall_s"] = dynamic_wall_s;
     summary["coordinator_cpu_ms_per_sample"] =
         processed > 0 ? coordinator_cpu_ms / static_cast<double>(processed) : 0.0;
+    // Its main thread alone (messages, bookkeeping, ingests or commits); the rest is RocksDB's
+    // background flushes and compactions, which run beside it on other cores.
+    summary["coordinator_thread_cpu_ms_per_sample"] =
+        processed > 0 ? coordinator_thread_cpu_ms / static_cast<double>(processed) : 0.0;
     summary["schema_version"] = store->schema_version();
     summary["upgraded_from_schema"] = store->upgraded_from();
     summary["store_bytes"] = store->DiskBytes();
