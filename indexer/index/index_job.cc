@@ -95,8 +95,8 @@ class Writer {
   // One work message. On the SST path its batches wait with the other ranks' until kIngestSamples
   // samples or kIngestAge have gathered (or the dynamic phase ends: IngestPending), and are then
   // ingested together: one IngestExternalFiles, its MANIFEST write and memtable check, for many
-  // work messages (README, "Indexer throughput": the ingest per message was what rank 0 spent
-  // most of its CPU on). A sample counts as done (progress, job record) once its batch is in.
+  // work messages (README, "Indexer throughput": one ingest per message was a large share of
+  // rank 0's CPU per sample). A sample counts as done (progress, job record) once its batch is in.
   void OnMessage(const std::string& bytes) {
     WorkMessage m = WorkMessage::Parse(bytes);
     if (m.batches.empty() && m.store_fault.empty()) {  // the batch path; failures, skips
