@@ -4,22 +4,26 @@
 # their store. Not part of CI.
 #
 #   deploy/soak.sh [--minutes M] [--out DIR] [--query-concurrency C] [--render-clients R]
-#                  [--index-every S] [--add N] [--window S]
+#                  [--index-every S] [--add N] [--window S] [--query-wrapper CMD]
 #
 # Load: textile-query-load rounds (stored ids, the default fused ranking and polarogram/normal
 # in turn) at concurrency C; R render clients looping textile-render --server over the stored ids
 # with random geometries and cameras (so both cache hits and fresh renders); every S seconds
 # textile-index adds the next N (default 2; 0: none, a constant catalogue) samples of the catalogue to the store (the query server catches
 # up as a secondary; the render server reads the store as it was opened). Sampled every 5 s: the
-# resident memory (VmRSS) of both servers. Reported per window (default 60 s): errors, p50 and
+# resident memory (VmRSS) of both servers; after each query round, the query server's own count of
+# the bytes its catalogue holds (Stats: every table's values, embedding and index). Reported per window (default 60 s): errors, p50 and
 # p99 of each kind of call (render: the server's time for the call, as textile-render prints it;
-# query: textile-query-load's client latency), RSS; at the end the RSS growth after the first window. Exits 1 on any
-# error, RSS growth over 10 %, a server not exiting 0 on SIGTERM, or a last-window p99 more than
-# twice the first's. Output: DIR/soak.json, DIR/soak.png, the raw logs.
+# query: textile-query-load's client latency), RSS; at the end the RSS growth after the first
+# window, and the query server's growth net of its catalogue's own bytes (what the samples added
+# hold; equal to the raw growth when --add 0). Exits 1 on any error, a growth over 10 % (render:
+# RSS; query: net of the catalogue's bytes), a server not exiting 0 on SIGTERM, or a last-window
+# p99 more than twice the first's. --query-wrapper runs the query server under CMD (a profiler:
+# "heaptrack -o DIR/heaptrack"). Output: DIR/soak.json, DIR/soak.png, the raw logs.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${BUILD_DIR:-$ROOT/build}/bin
-MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 ADD=2 WINDOW=60
+MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 ADD=2 WINDOW=60 WRAPPER=
 while (($#)); do
   case $1 in
     --minutes) MINUTES=$2; shift 2 ;;
@@ -29,7 +33,8 @@ while (($#)); do
     --index-every) INDEX_EVERY=$2; shift 2 ;;
     --add) ADD=$2; shift 2 ;;
     --window) WINDOW=$2; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --query-wrapper) WRAPPER=$2; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "soak: unknown argument '$1' (--help)" >&2; exit 2 ;;
   esac
 done
@@ -72,9 +77,13 @@ start_server() {  # NAME ARGS...: starts it, waits for `listening on`, sets PORT
   done
   echo "soak: $name did not start" >&2; exit 1
 }
-start_server query "$BIN/textile-query-server" --db "$OUT/store" --listen 127.0.0.1:0 --catch-up-interval 2 \
+# shellcheck disable=SC2086  # the wrapper is a command and its words
+start_server query $WRAPPER "$BIN/textile-query-server" --db "$OUT/store" --listen 127.0.0.1:0 --catch-up-interval 2 \
   --secondary-dir "$OUT/secondary"
-QUERY_PID=$PID QUERY=127.0.0.1:$PORT
+QUERY_PID=$PID QUERY=127.0.0.1:$PORT QUERY_WAIT=$PID
+# Under a wrapper the server is its child: RSS and SIGTERM go to the server, the exit status
+# comes through the wrapper.
+[[ -n $WRAPPER ]] && QUERY_PID=$(pgrep -P "$PID" -f textile-query-server | head -1)
 start_server render "$BIN/textile-render-server" --db "$OUT/store" --listen 127.0.0.1:0 --workers 1 --queue 8
 RENDER_PID=$PID RENDER=127.0.0.1:$PORT
 echo "soak: query server $QUERY (pid $QUERY_PID), render server $RENDER (pid $RENDER_PID), $INDEXED of $TOTAL samples stored, $MINUTES min"
@@ -141,7 +150,7 @@ echo "soak: the last sample added, $LAST_ID, searched on the query server: first
 # The servers drain and exit 0 on SIGTERM.
 kill -TERM "$QUERY_PID" "$RENDER_PID"
 QUERY_RC=0 RENDER_RC=0
-wait "$QUERY_PID" || QUERY_RC=$?
+wait "$QUERY_WAIT" || QUERY_RC=$?
 wait "$RENDER_PID" || RENDER_RC=$?
 PIDS=()
 touch "$OUT/index.txt"
@@ -194,14 +203,29 @@ for w in range(max(1, int(end / window_s + 0.5))):
         "query_worst_p99_ms": max([x["p99_ms"] for x in q if "p99_ms" in x], default=float("nan")),
         "query_rss_mb": m[-1][1] / 1024 if m else float("nan"),
         "render_rss_mb": m[-1][2] / 1024 if m else float("nan"),
+        "query_catalogue_mb": catalogue_at(hi)[1] / 1024,
     })
 # Growth after the first window (warm-up: loaded tables, caches filled, EGL contexts made).
 warm = [x for x in rss if x[0] / 1000 >= window_s] or rss
 growth = {name: (max(x[i] for x in warm) - warm[0][i]) / warm[0][i] for i, name in ((1, "query"), (2, "render"))}
+# The query server's catalogue bytes (its Stats after each round: tables, embeddings, indexes) at
+# time t, from the last round ended by then; its growth net of them: what samples added cost
+# beyond their own bytes (the structures rebuilt at catch-up, the allocator).
+rounds = [(t, q["table_bytes"] / 1024, q["samples"]) for t, q in queries if "table_bytes" in q]
+def catalogue_at(t):
+    before = [r for r in rounds if r[0] <= t]
+    return (before[-1] if before else rounds[0]) if rounds else (t, 0.0, 0)
+net = [x[1] - catalogue_at(x[0] / 1000)[1] for x in warm]
+growth["query_net_of_catalogue"] = (max(net) - net[0]) / warm[0][1]
+catalogue = {"start_mb": catalogue_at(warm[0][0] / 1000)[1] / 1024, "end_mb": catalogue_at(end)[1] / 1024,
+             "samples_start": catalogue_at(warm[0][0] / 1000)[2], "samples_end": catalogue_at(end)[2]}
 errors = sum(w["render_errors"] + w["query_errors"] for w in windows) + index_failures
 first, last = windows[0], windows[-1] if len(windows) > 1 else windows[0]
 steady = all(last[k] <= 2 * first[k] for k in ("render_p99_ms", "query_p99_ms"))
-summary = {"duration_s": end, "windows": windows, "rss_growth": growth, "errors": errors,
+summary = {"duration_s": end, "windows": windows, "rss_growth": growth, "query_catalogue": catalogue,
+           "rss_start_mb": {"query": warm[0][1] / 1024, "render": warm[0][2] / 1024},
+           "rss_end_mb": {"query": warm[-1][1] / 1024, "render": warm[-1][2] / 1024},
+           "load_average": open("/proc/loadavg").read().split()[:3], "errors": errors,
            "renders": len(renders), "searches": sum(w["query_searches"] for w in windows),
            "samples_stored_at_end": stored, "index_runs": len(index_runs),
            "index_failures": index_failures, "query_exit": query_rc, "render_exit": render_rc,
@@ -219,10 +243,15 @@ for w in windows:
         w["render_p99_ms"], w["query_searches"], w["query_errors"], w["query_p50_ms"], w["query_p99_ms"],
         w["query_rss_mb"], w["render_rss_mb"]))
 print("soak: %.0f s, %d renders, %d searches, %d errors, samples stored %d (the last added searchable: %s); RSS growth after the first window: "
-      "query %+.1f %%, render %+.1f %%; p99 steady: %s; servers exited %d and %d on SIGTERM" % (
-      end, len(renders), summary["searches"], errors, stored, "yes" if caught_up else "no", 100 * growth["query"], 100 * growth["render"],
-      "yes" if steady else "no", query_rc, render_rc))
-ok = caught_up and errors == 0 and max(growth.values()) <= 0.10 and steady and query_rc == 0 and render_rc == 0
+      "query %+.1f %% (%.1f -> %.1f MiB; net of its catalogue's own bytes, %.2f -> %.2f MiB for %d -> %d samples: %+.1f %%), "
+      "render %+.1f %% (%.1f -> %.1f MiB); p99 steady: %s; servers exited %d and %d on SIGTERM; load average %s" % (
+      end, len(renders), summary["searches"], errors, stored, "yes" if caught_up else "no", 100 * growth["query"],
+      summary["rss_start_mb"]["query"], summary["rss_end_mb"]["query"], catalogue["start_mb"], catalogue["end_mb"],
+      catalogue["samples_start"], catalogue["samples_end"], 100 * growth["query_net_of_catalogue"],
+      100 * growth["render"], summary["rss_start_mb"]["render"], summary["rss_end_mb"]["render"],
+      "yes" if steady else "no", query_rc, render_rc, " ".join(summary["load_average"])))
+ok = (caught_up and errors == 0 and growth["query_net_of_catalogue"] <= 0.10 and growth["render"] <= 0.10
+      and steady and query_rc == 0 and render_rc == 0)
 sys.exit(0 if ok else 1)
 EOF
 gnuplot <<EOF || true

@@ -47,64 +47,41 @@ QueryService::QueryService(SearchEngine& engine, ServiceOptions options)
 
 QueryService::~QueryService() = default;
 
-grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* context,
-                                               const v1::SearchRequest* request,
-                                               v1::SearchResponse* response) {
-  auto stop = std::make_shared<StopToken>();
-  const auto deadline = serving::CallDeadline(*context, options_.max_call_s);
-  if (deadline != std::chrono::steady_clock::time_point::max()) stop->SetDeadline(deadline);
-  auto* reactor = new SearchReactor(stop);
-  ++searches_;
-  auto finish = [this, reactor](const grpc::Status& status) {
-    if (!status.ok()) ++errors_;
-    reactor->Finish(status);
-  };
-  const bool queued = pool_.TrySubmit([this, request, response, stop, finish] {
-    try {
-      if (stop->cancelled()) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "cancelled"));
-      if (stop->expired())
-        return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
-      const auto info = engine_.Info();
-      SearchPlan plan;
-      if (auto status = PlanSearch(*request, *info, featurizer_, options_.limits, &plan);
-          !status.ok())
-        return finish(status);
-      engine_.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
-        if (out.status.ok())
-          FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
-        finish(out.status);
-      });
-    } catch (const std::exception& e) {
-      finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
-    }
-  });
-  if (!queued)
-    finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        "server busy: " + std::to_string(options_.max_queue) +
-                            " searches already queued"));
-  return reactor;
+void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
+                  const RequestLimits& limits, const v1::SearchRequest& request,
+                  std::shared_ptr<const StopToken> stop, v1::SearchResponse* response,
+                  std::function<void(const grpc::Status&)> finish) {
+  try {
+    if (stop->cancelled()) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "cancelled"));
+    if (stop->expired())
+      return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
+    const auto info = engine.Info();
+    SearchPlan plan;
+    if (auto status = PlanSearch(request, *info, featurizer, limits, &plan); !status.ok())
+      return finish(status);
+    engine.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
+      if (out.status.ok())
+        FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
+      finish(out.status);
+    });
+  } catch (const std::exception& e) {
+    finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
+  }
 }
 
-grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* context,
-                                                  const v1::GetSampleRequest* request,
-                                                  v1::Sample* response) {
-  auto* reactor = context->DefaultReactor();
-  if (request->id().empty() || request->id().size() > options_.limits.max_name) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "id is empty or too long"));
-    return reactor;
-  }
+grpc::Status AnswerGetSample(const SearchEngine& engine, const RequestLimits& limits,
+                             const v1::GetSampleRequest& request, v1::Sample* response) {
+  if (request.id().empty() || request.id().size() > limits.max_name)
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "id is empty or too long");
   std::optional<proto::SampleMeta> meta;
   try {
-    meta = engine_.GetSample(request->id());
+    meta = engine.GetSample(request.id());
   } catch (const std::exception& e) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what()));
-    return reactor;
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what());
   }
-  if (!meta) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND,
-                                 "sample '" + request->id() + "' is not in the catalogue"));
-    return reactor;
-  }
+  if (!meta)
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        "sample '" + request.id() + "' is not in the catalogue");
   response->set_id(meta->id());
   response->set_class_name(meta->class_name());
   response->set_source_path(meta->source_path());
@@ -130,7 +107,36 @@ grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* c
     table->set_method(table_key.method);
     table->set_data(table_key.data);
   }
-  reactor->Finish(grpc::Status::OK);
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* context,
+                                               const v1::SearchRequest* request,
+                                               v1::SearchResponse* response) {
+  auto stop = std::make_shared<StopToken>();
+  const auto deadline = serving::CallDeadline(*context, options_.max_call_s);
+  if (deadline != std::chrono::steady_clock::time_point::max()) stop->SetDeadline(deadline);
+  auto* reactor = new SearchReactor(stop);
+  ++searches_;
+  auto finish = [this, reactor](const grpc::Status& status) {
+    if (!status.ok()) ++errors_;
+    reactor->Finish(status);
+  };
+  const bool queued = pool_.TrySubmit([this, request, response, stop, finish] {
+    AnswerSearch(engine_, featurizer_, options_.limits, *request, stop, response, finish);
+  });
+  if (!queued)
+    finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "server busy: " + std::to_string(options_.max_queue) +
+                            " searches already queued"));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* context,
+                                                  const v1::GetSampleRequest* request,
+                                                  v1::Sample* response) {
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(AnswerGetSample(engine_, options_.limits, *request, response));
   return reactor;
 }
 

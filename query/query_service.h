@@ -3,6 +3,8 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <functional>
+#include <memory>
 
 #include "proto/textile/v1/query.grpc.pb.h"
 #include "query/query_featurizer.h"
@@ -53,5 +55,19 @@ class QueryService final : public v1::QueryService::CallbackService {
 };
 
 void FillTable(const TableKey& key, const TableInfo& table, v1::Table* out);
+
+// What a Search call does once the worker pool runs it, without gRPC (the handler's body, also
+// driven by tests/fuzz/query_request_fuzzer.cc): the request validated and planned on the
+// engine's catalogue (PlanSearch), run on the engine (ResolveStoredQuery, FinishPlan, Search),
+// the response filled; `finish` gets the call's status exactly once. An exception the plan or
+// the search did not expect becomes INTERNAL.
+void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
+                  const RequestLimits& limits, const v1::SearchRequest& request,
+                  std::shared_ptr<const StopToken> stop, v1::SearchResponse* response,
+                  std::function<void(const grpc::Status&)> finish);
+// A GetSample call: INVALID_ARGUMENT for an empty or too long id, NOT_FOUND for one not stored,
+// UNAVAILABLE when the store cannot be read.
+grpc::Status AnswerGetSample(const SearchEngine& engine, const RequestLimits& limits,
+                             const v1::GetSampleRequest& request, v1::Sample* response);
 
 }  // namespace textile::query

@@ -1,5 +1,6 @@
 #include "query/search_plan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -42,6 +43,28 @@ const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
   for (const auto& [key, table] : info.tables)
     if (key.Base() == base) return &table;
   return nullptr;
+}
+
+// An upload's images (and mask) decode to at most limits.max_upload_pixels, as their headers
+// declare them: checked before anything is decoded. Bytes that are neither PNG nor TIFF are
+// left to the featuriser, which names them.
+grpc::Status CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
+                               const RequestLimits& limits) {
+  uint64_t pixels = 0;
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (ImageExtension(*images[i]).empty()) continue;
+    const std::optional<uint64_t> declared = DeclaredPixels(*images[i]);
+    if (!declared)
+      return Invalid(id + ": uploaded image " + std::to_string(i) +
+                     " is cut short before its size (not a whole PNG or TIFF)");
+    pixels += std::min(*declared, limits.max_upload_pixels + 1);
+  }
+  if (pixels > limits.max_upload_pixels)
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        id + ": the uploaded images hold more than " +
+                            std::to_string(limits.max_upload_pixels) +
+                            " pixels, the server's limit (--max-upload-pixels)");
+  return grpc::Status::OK;
 }
 
 }  // namespace
@@ -114,11 +137,18 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
         break;
       case v1::SearchRequest::kImage:
         if (request.image().empty()) return Invalid("the image is empty");
+        if (auto status = CheckUploadPixels({&request.image()}, id, limits); !status.ok())
+          return status;
         plan->vectors = featurizer.FromImage(request.image(), id);
         break;
-      case v1::SearchRequest::kCapture:
+      case v1::SearchRequest::kCapture: {
+        std::vector<const std::string*> images;
+        for (const std::string& image : request.capture().images()) images.push_back(&image);
+        images.push_back(&request.capture().mask());
+        if (auto status = CheckUploadPixels(images, id, limits); !status.ok()) return status;
         plan->vectors = featurizer.FromCapture(request.capture(), id);
         break;
+      }
       case v1::SearchRequest::kVectors:
         for (const v1::FeatureQuery& q : request.vectors().vectors()) {
           TableKey key;

@@ -40,6 +40,9 @@ struct CatalogueInfo {
 struct RequestLimits {
   int max_k = 100000;
   size_t max_name = 1024;  // ids, class names, prefixes
+  // Pixels an upload may decode to, its images and mask together (96 DiLiGenT images of
+  // 612 x 512 fit): about 16 bytes each while it is featurised.
+  uint64_t max_upload_pixels = uint64_t(32) << 20;
 };
 
 // A validated SearchRequest. Its vectors are known for uploads; a stored sample's are looked up
@@ -55,7 +58,7 @@ struct SearchPlan {
 };
 
 // INVALID_ARGUMENT (naming the valid method or data names, or the loaded tables) for anything
-// malformed, RESOURCE_EXHAUSTED for k beyond the limit; featurises uploaded images and captures
+// malformed, RESOURCE_EXHAUSTED for k or an upload's pixels beyond the limits; featurises uploaded images and captures
 // (their bad input is INVALID_ARGUMENT naming the query).
 grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
                         const QueryFeaturizer& featurizer, const RequestLimits& limits,

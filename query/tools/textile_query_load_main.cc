@@ -22,12 +22,15 @@ namespace {
 using namespace textile;
 using Clock = std::chrono::steady_clock;
 
-int64_t ResidentBytes(v1::QueryService::Stub& stub) {
+// The server's Stats; resident_bytes -1 when it does not answer.
+v1::StatsResponse ServerStats(v1::QueryService::Stub& stub) {
   grpc::ClientContext context;
   v1::StatsResponse stats;
-  if (!stub.Stats(&context, v1::StatsRequest(), &stats).ok()) return -1;
-  return stats.resident_bytes();
+  if (!stub.Stats(&context, v1::StatsRequest(), &stats).ok()) stats.set_resident_bytes(-1);
+  return stats;
 }
+
+int64_t ResidentBytes(v1::QueryService::Stub& stub) { return ServerStats(stub).resident_bytes(); }
 
 }  // namespace
 
@@ -124,7 +127,10 @@ int main(int argc, char** argv) {
     });
   for (auto& t : threads) t.join();
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  const int64_t rss_end = ResidentBytes(*stats_stub);
+  const v1::StatsResponse end_stats = ServerStats(*stats_stub);
+  const int64_t rss_end = end_stats.resident_bytes();
+  int64_t table_bytes = 0;  // what the catalogue itself holds: its tables and indexes
+  for (const v1::Table& t : end_stats.tables()) table_bytes += t.bytes();
   if (rss_end < 0 || rss_warm <= 0) {  // a growth figure without both readings would pass by default
     std::cerr << "textile-query-load: " << server << " did not answer Stats after the load\n";
     return 2;
@@ -138,7 +144,8 @@ int main(int argc, char** argv) {
                      {"errors", failed},     {"qps", searches / wall_s},
                      {"p50_ms", pct(0.5)},   {"p99_ms", pct(0.99)},
                      {"rss_start", rss_start}, {"rss_warm", rss_warm.load()},
-                     {"rss_end", rss_end},   {"growth", growth}};
+                     {"rss_end", rss_end},   {"growth", growth},
+                     {"samples", end_stats.samples()}, {"table_bytes", table_bytes}};
   nlohmann::json codes = nlohmann::json::object();
   for (const auto& [code, n] : errors) codes[code < 0 ? "empty" : std::to_string(code)] = n;
   out["error_codes"] = codes;

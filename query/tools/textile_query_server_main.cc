@@ -71,6 +71,9 @@ int main(int argc, char** argv) {
                  "directory for the RocksDB secondary instance's own files (default: a temp dir)");
   app.add_option("--max-k", service.limits.max_k, "largest k a search may ask for")
       ->capture_default_str();
+  app.add_option("--max-upload-pixels", service.limits.max_upload_pixels,
+                 "pixels an uploaded image or capture (all its images and mask) may decode to")
+      ->capture_default_str();
   app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
       ->capture_default_str();
   app.add_option("--projection-dims", index.projection_dims,
