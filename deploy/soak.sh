@@ -4,13 +4,15 @@
 # their store. Not part of CI.
 #
 #   deploy/soak.sh [--minutes M] [--out DIR] [--query-concurrency C] [--render-clients R]
-#                  [--index-every S] [--add N] [--window S] [--query-wrapper CMD]
+#                  [--index-every S] [--add N] [--reindex N] [--window S] [--query-wrapper CMD]
 #
 # Load: textile-query-load rounds (stored ids, the default fused ranking and polarogram/normal
 # in turn) at concurrency C; R render clients looping textile-render --server over the stored ids
 # with random geometries and cameras (so both cache hits and fresh renders); every S seconds
 # textile-index adds the next N (default 2; 0: none, a constant catalogue) samples of the catalogue to the store (the query server catches
-# up as a secondary; the render server reads the store as it was opened). Sampled every 5 s: the
+# up as a secondary; the render server reads the store as it was opened); --reindex N instead
+# re-indexes (--force) the next N stored samples in turn: the catch-up work of adding, at a
+# constant catalogue (each re-indexed sample's old version is hidden, the new one a new segment). Sampled every 5 s: the
 # resident memory (VmRSS) of both servers; after each query round, the query server's own count of
 # the bytes its catalogue holds (Stats: every table's values, embedding and index). Reported per window (default 60 s): errors, p50 and
 # p99 of each kind of call (render: the server's time for the call, as textile-render prints it;
@@ -23,7 +25,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${BUILD_DIR:-$ROOT/build}/bin
-MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 ADD=2 WINDOW=60 WRAPPER=
+MINUTES=10 OUT=$ROOT/out/soak QUERY_C=2 RENDER_CLIENTS=2 INDEX_EVERY=30 ADD=2 WINDOW=60 WRAPPER= REINDEX=0
 while (($#)); do
   case $1 in
     --minutes) MINUTES=$2; shift 2 ;;
@@ -32,6 +34,7 @@ while (($#)); do
     --render-clients) RENDER_CLIENTS=$2; shift 2 ;;
     --index-every) INDEX_EVERY=$2; shift 2 ;;
     --add) ADD=$2; shift 2 ;;
+    --reindex) REINDEX=$2; ADD=0; shift 2 ;;
     --window) WINDOW=$2; shift 2 ;;
     --query-wrapper) WRAPPER=$2; shift 2 ;;
     -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
@@ -93,9 +96,11 @@ END=$(( $(date +%s) + ${MINUTES%.*} * 60 ))
 [[ $MINUTES == *.* ]] && END=$(( $(date +%s) + $(awk "BEGIN { print int($MINUTES * 60) }") ))
 now_ms() { echo $(( ($(date +%s%N) - T0) / 1000000 )); }
 
-# Resident memory of both servers every 5 s: ms query_kB render_kB.
+# Resident memory of both servers every 5 s: ms query_kB render_kB, then the query server's
+# anonymous (heap, stacks) and file-backed (code, read-only data) parts.
 ( while (( $(date +%s) < END )); do
-    echo "$(now_ms) $(awk '/VmRSS/ {print $2}' /proc/$QUERY_PID/status) $(awk '/VmRSS/ {print $2}' /proc/$RENDER_PID/status)"
+    echo "$(now_ms) $(awk '/VmRSS/ {print $2}' /proc/$QUERY_PID/status) $(awk '/VmRSS/ {print $2}' /proc/$RENDER_PID/status)" \
+      "$(awk '/RssAnon|RssFile/ {printf "%s ", $2}' /proc/$QUERY_PID/status)"
     sleep 5
   done ) > "$OUT/rss.txt" &
 PIDS+=($!)
@@ -137,6 +142,15 @@ while (( $(date +%s) < END )); do
     index_first $INDEXED || rc=$?
     echo "$(now_ms) $INDEXED $rc" >> "$OUT/index.txt"
     echo "soak: $(( ($(now_ms)) / 1000 )) s: textile-index -> $INDEXED samples (exit $rc)"
+  elif (( REINDEX > 0 && $(date +%s) < END )); then
+    head -n "$INDEXED" "$MANIFEST" | awk -v from="${NEXT_REINDEX:-0}" -v n="$REINDEX" -v total="$INDEXED" \
+      '{ line[NR - 1] = $0 } END { for (i = 0; i < n; ++i) print line[(from + i) % total] }' > "$OUT/catalogue/reindex.jsonl"
+    NEXT_REINDEX=$(( (${NEXT_REINDEX:-0} + REINDEX) % INDEXED ))
+    rc=0
+    "$BIN/textile-index" --catalogue "$OUT/catalogue/reindex.jsonl" --root "$OUT/catalogue" --db "$OUT/store" \
+      --threads 1 --force --progress-interval 60 >> "$OUT/logs/index.log" 2>&1 || rc=$?
+    echo "$(now_ms) $INDEXED $rc" >> "$OUT/index.txt"
+    echo "soak: $(( ($(now_ms)) / 1000 )) s: textile-index re-indexed $REINDEX of the $INDEXED samples (exit $rc)"
   fi
 done
 wait "${PIDS[@]:2}" 2>/dev/null || true  # the load loops finish their last call
@@ -174,10 +188,16 @@ queries = []  # (s, round json)
 for line in open(out + "/query.txt"):
     t, rest = line.split(" ", 1)
     queries.append((int(t) / 1000, json.loads(rest)))
+# The query server's catalogue bytes (its Stats after each round: tables, embeddings, indexes) at
+# time t, from the last round ended by then.
+rounds = [(t, q["table_bytes"] / 1024, q["samples"]) for t, q in queries if "table_bytes" in q]
+def catalogue_at(t):
+    before = [r for r in rounds if r[0] <= t]
+    return (before[-1] if before else rounds[0]) if rounds else (t, 0.0, 0)
 index_runs = [tuple(map(int, l.split())) for l in open(out + "/index.txt")]  # (ms, stored, rc)
 index_failures = sum(1 for x in index_runs if x[2] != 0)
 stored = index_runs[-1][1] if index_runs else 12
-rss = [tuple(map(float, l.split())) for l in open(out + "/rss.txt") if len(l.split()) == 3]
+rss = [tuple(map(float, l.split())) for l in open(out + "/rss.txt") if len(l.split()) >= 3]
 end = max([r[0] for r in renders] + [q[0] for q in queries] + [r[0] / 1000 for r in rss])
 windows = []
 # Whole windows only (a last one shorter than half a window joins the one before).
@@ -208,13 +228,8 @@ for w in range(max(1, int(end / window_s + 0.5))):
 # Growth after the first window (warm-up: loaded tables, caches filled, EGL contexts made).
 warm = [x for x in rss if x[0] / 1000 >= window_s] or rss
 growth = {name: (max(x[i] for x in warm) - warm[0][i]) / warm[0][i] for i, name in ((1, "query"), (2, "render"))}
-# The query server's catalogue bytes (its Stats after each round: tables, embeddings, indexes) at
-# time t, from the last round ended by then; its growth net of them: what samples added cost
-# beyond their own bytes (the structures rebuilt at catch-up, the allocator).
-rounds = [(t, q["table_bytes"] / 1024, q["samples"]) for t, q in queries if "table_bytes" in q]
-def catalogue_at(t):
-    before = [r for r in rounds if r[0] <= t]
-    return (before[-1] if before else rounds[0]) if rounds else (t, 0.0, 0)
+# Its growth net of them: what samples added cost beyond their own bytes (the structures rebuilt
+# at catch-up, the allocator).
 net = [x[1] - catalogue_at(x[0] / 1000)[1] for x in warm]
 growth["query_net_of_catalogue"] = (max(net) - net[0]) / warm[0][1]
 catalogue = {"start_mb": catalogue_at(warm[0][0] / 1000)[1] / 1024, "end_mb": catalogue_at(end)[1] / 1024,
@@ -222,6 +237,10 @@ catalogue = {"start_mb": catalogue_at(warm[0][0] / 1000)[1] / 1024, "end_mb": ca
 errors = sum(w["render_errors"] + w["query_errors"] for w in windows) + index_failures
 first, last = windows[0], windows[-1] if len(windows) > 1 else windows[0]
 steady = all(last[k] <= 2 * first[k] for k in ("render_p99_ms", "query_p99_ms"))
+split = [x for x in warm if len(x) >= 5]  # the query server's RssAnon, RssFile
+if split:
+    growth["query_anon_mb"] = (split[-1][3] - split[0][3]) / 1024
+    growth["query_file_mb"] = (split[-1][4] - split[0][4]) / 1024
 summary = {"duration_s": end, "windows": windows, "rss_growth": growth, "query_catalogue": catalogue,
            "rss_start_mb": {"query": warm[0][1] / 1024, "render": warm[0][2] / 1024},
            "rss_end_mb": {"query": warm[-1][1] / 1024, "render": warm[-1][2] / 1024},

@@ -1,5 +1,7 @@
 #include "query/local_engine.h"
 
+#include <malloc.h>
+
 #include <chrono>
 
 namespace textile::query {
@@ -35,12 +37,19 @@ bool LocalEngine::CatchUpOnce() {
   const uint64_t before = catalogue_.Current()->sequence;
   if (catalogue_.CatchUp() == before) return false;
   bool changed = false;
-  auto next = catalogue_.Prepare(&changed);
-  Publish(next);
-  if (changed && log_)
-    log_("caught up: sequence " + std::to_string(next->sequence) + ", " +
-         std::to_string(next->Samples()) + " samples in " + std::to_string(next->segments.size()) +
-         " segments");
+  {
+    auto next = catalogue_.Prepare(&changed);
+    Publish(next);
+    if (changed && log_)
+      log_("caught up: sequence " + std::to_string(next->sequence) + ", " +
+           std::to_string(next->Samples()) + " samples in " +
+           std::to_string(next->segments.size()) + " segments");
+  }
+  // A catch-up builds the new segment, merges and scales while the old snapshot still serves,
+  // then frees the old one (here, or when its last search ends): glibc keeps those pages in
+  // its arenas, so without a trim the resident set keeps the high-water mark of every
+  // catch-up (README, "Soak").
+  if (changed) malloc_trim(0);
   return true;
 }
 

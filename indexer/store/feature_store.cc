@@ -426,8 +426,11 @@ std::optional<proto::FeatureVector> FeatureStore::GetFeature(const std::string& 
                                                              const std::string& data,
                                                              const std::string& id) const {
   std::string value;
-  const auto status =
-      db_->Get(rocksdb::ReadOptions(), Cf(kFeaturesCf), FeatureKey(method, data, id), &value);
+  // Read once by the query service's loader, which keeps the vector in its tables: caching the
+  // block as well would only fill RocksDB's block cache with a copy at every catch-up.
+  rocksdb::ReadOptions read;
+  read.fill_cache = false;
+  const auto status = db_->Get(read, Cf(kFeaturesCf), FeatureKey(method, data, id), &value);
   if (status.IsNotFound()) return std::nullopt;
   Check(status, dir_, "get feature");
   proto::FeatureVector f;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "indexer/features/distance.h"
 #include "query/fusion_defaults.h"
@@ -228,6 +229,23 @@ TEST_F(Server, BadRequestsGetClearStatusesAndTheServerKeepsServing) {
   EXPECT_EQ(testing::Call(*stub, image, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   image.set_image(std::string(5000000, 'x'));
   EXPECT_EQ(testing::Call(*stub, image, &response).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // A decompression bomb: a real 6000 x 6000 PNG of ~100 KB that decodes to 36 Mpx, above
+  // --max-upload-pixels (32 Mi): refused from its header, before any pixel is allocated; so is a
+  // capture whose images together hold more.
+  std::vector<uchar> png;
+  cv::imencode(".png", cv::Mat(6000, 6000, CV_8UC3, cv::Scalar(90, 120, 200)), png);
+  ASSERT_LT(png.size(), 1000000u);
+  image.set_image(std::string(png.begin(), png.end()));
+  s = testing::Call(*stub, image, &response);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(s.error_message().find("--max-upload-pixels"), std::string::npos) << s.error_message();
+  cv::imencode(".png", cv::Mat(3500, 3500, CV_16UC3, cv::Scalar(900, 1200, 2000)), png);
+  v1::SearchRequest bombs;
+  for (int i = 0; i < 3; ++i) {
+    bombs.mutable_capture()->add_images(std::string(png.begin(), png.end()));
+    bombs.mutable_capture()->add_lights()->set_z(1);
+  }
+  EXPECT_EQ(testing::Call(*stub, bombs, &response).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   // A capture with mismatched images and lights.
   v1::SearchRequest capture;
   capture.mutable_capture()->add_images("x");
