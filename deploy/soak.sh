@@ -252,8 +252,8 @@ summary = {"duration_s": end, "windows": windows, "rss_growth": growth, "query_c
 json.dump(summary, open(out + "/soak.json", "w"), indent=1)
 with open(out + "/soak.dat", "w") as f:
     for w in windows:
-        f.write("%g %g %g %g %g\n" % (w["window_s"][1] / 60, w["render_p99_ms"], w["query_p99_ms"],
-                                      w["query_rss_mb"], w["render_rss_mb"]))
+        f.write("%g %g %g %g %g %g\n" % (w["window_s"][1] / 60, w["render_p99_ms"], w["query_p99_ms"],
+                                         w["query_rss_mb"], w["render_rss_mb"], w["query_catalogue_mb"]))
 print("%-9s %8s %6s %9s %9s %9s %6s %9s %9s %9s %9s" % ("window", "renders", "errors", "r_p50_ms", "r_p99_ms",
       "searches", "errors", "q_p50_ms", "q_p99_ms", "q_rss_MB", "r_rss_MB"))
 for w in windows:
@@ -276,7 +276,7 @@ EOF
 gnuplot <<EOF || true
 set terminal pngcairo size 900,520
 set output "$OUT/soak.png"
-set title "soak: p99 latency and resident memory per window"
+set title "soak: p99 latency and memory per window"
 set xlabel "minutes"
 set ylabel "p99 ms"
 set y2label "RSS MB"
@@ -285,7 +285,8 @@ set key top left
 plot "$OUT/soak.dat" using 1:2 with linespoints title "render p99 (server time)", \
      "$OUT/soak.dat" using 1:3 with linespoints title "query p99 (median round)", \
      "$OUT/soak.dat" using 1:4 axes x1y2 with lines dashtype 2 title "query server RSS", \
-     "$OUT/soak.dat" using 1:5 axes x1y2 with lines dashtype 3 title "render server RSS"
+     "$OUT/soak.dat" using 1:5 axes x1y2 with lines dashtype 3 title "render server RSS", \
+     "$OUT/soak.dat" using 1:6 axes x1y2 with lines dashtype 4 title "query server's catalogue (tables, indexes)"
 EOF
 echo "soak: $OUT/soak.json, $OUT/soak.png"
 exit $STATUS

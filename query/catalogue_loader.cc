@@ -127,7 +127,9 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         if (next >= parts.size()) return;
         part = &parts[next++];
       }
-      const auto& [base, loaded] = groups[part->group];
+      // Plain references: clang 14 cannot capture a structured binding in a lambda.
+      const auto& base = groups[part->group].first;
+      const auto& loaded = groups[part->group].second;
       std::vector<FeatureTable*> out;
       size_t part_skipped = 0;
       try {

@@ -144,7 +144,9 @@ std::map<TableKey, double> ScalesFromDraw(
     const std::vector<std::map<TableKey, std::vector<uint32_t>>>& needed,
     const std::vector<std::map<TableKey, std::vector<float>>>& values) {
   std::map<TableKey, double> scales;
-  for (const auto& [key, pairs] : draw) {
+  for (const auto& entry : draw) {
+    const TableKey& key = entry.first;  // a plain reference: clang 14 cannot capture a binding
+    const auto& pairs = entry.second;
     const auto layout = layouts.find(key);
     if (layout == layouts.end()) throw std::logic_error("no layout of " + key.ToString());
     const size_t dims = size_t(layout->second->dims());
