@@ -112,6 +112,14 @@ void CheckAnswer(const textile::v1::SearchRequest& request,
 
 }  // namespace
 
+// The catalogue is made before the first input (libFuzzer's -timeout is per input; under ASan on
+// a busy machine the store and its load take longer than one). The corpus replay test makes it
+// at its first input.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  TheCatalogue();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   textile::v1::SearchRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;  // gRPC refuses it first
