@@ -19,10 +19,12 @@ std::mutex& CacheMutex() {
   return mutex;
 }
 
-// Plans live for the process (FFTW plans are cheap to keep; sizes are few).
+// Plans live for the process (FFTW plans are cheap to keep; sizes are few). The map is never
+// destroyed: destroyed at exit it would leave the plans unreachable before LeakSanitizer's exit
+// check, which then reports them (the query_request fuzzer did).
 std::map<std::tuple<int, int, int, int>, fftw_plan>& Cache() {
-  static std::map<std::tuple<int, int, int, int>, fftw_plan> cache;
-  return cache;
+  static auto* cache = new std::map<std::tuple<int, int, int, int>, fftw_plan>();
+  return *cache;
 }
 
 std::string Size(int rows, int cols) { return std::to_string(cols) + "x" + std::to_string(rows); }
