@@ -132,7 +132,9 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         if (next >= parts.size()) return;
         part = &parts[next++];
       }
-      const auto& [base, loaded] = groups[part->group];
+      // Plain references: clang 14 cannot capture a structured binding in a lambda.
+      const auto& base = groups[part->group].first;
+      const auto& loaded = groups[part->group].second;
       // The range's tables, an untransformed one first: records are decoded straight into
       // its row and copied (or transformed) into the others.
       std::vector<FeatureTable*> out;
