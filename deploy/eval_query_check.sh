@@ -75,12 +75,13 @@ for dir in "$OUT"/sets/*/; do
   tables=$("$BIN/textile-eval-check" tables --results "$results" --set "$name" "${all[@]}")
 
   # Port 0: the server prints the port it got.
+  : > "$OUT/stores/$name.server.out"
   "$BIN/textile-query-server" --db "$OUT/stores/$name" --listen 127.0.0.1:0 --tables "$tables" \
     --catch-up-interval 0 > "$OUT/stores/$name.server.out" 2> "$OUT/stores/$name.server.err" &
   server=$!
   address=""
   for _ in $(seq 600); do
-    address=$(sed -n 's/^listening on //p' "$OUT/stores/$name.server.out")
+    address=$(sed -n 's/^listening on //p' "$OUT/stores/$name.server.out" || true)
     [[ -n $address ]] && break
     kill -0 "$server" 2>/dev/null || fail "textile-query-server exited: $(cat "$OUT/stores/$name.server.err")"
     sleep 0.2

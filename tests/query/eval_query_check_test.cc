@@ -99,13 +99,12 @@ class EvalQueryCheck : public ::testing::Test {
 testing::TempDir* EvalQueryCheck::dir_ = nullptr;
 testing::CommandResult* EvalQueryCheck::all_ = nullptr;
 
-TEST_F(EvalQueryCheck, EveryRankingThroughTheServiceEqualsTheReport) {
+TEST_F(EvalQueryCheck, ThroughTheServiceEqualsTheReportAndAChangedFigureFails) {
   const testing::CommandResult& r = *all_;
   ASSERT_TRUE(testing::ExitedWith(r, 0)) << r.out;
   EXPECT_NE(r.out.find("eval_query_check: every ranking equal"), std::string::npos) << r.out;
   // Every row of each set was replayed and scored: one "equal" line per distinct table.
-  const json results =
-      json::parse(std::ifstream(dir_->path() / "check" / "eval" / "results.json"));
+  json results = json::parse(std::ifstream(dir_->path() / "check" / "eval" / "results.json"));
   std::set<std::string> rows;
   for (const json& row : results["retrieval"])
     rows.insert(row["set"].get<std::string>() + " " + row["table"].get<std::string>());
@@ -123,12 +122,9 @@ TEST_F(EvalQueryCheck, EveryRankingThroughTheServiceEqualsTheReport) {
   EXPECT_NE(r.out.find("brodatz-rotated: 12 gallery samples, 24 queries"), std::string::npos);
   EXPECT_NE(r.out.find("kth-tips: 12 gallery samples, 12 queries (all against all"),
             std::string::npos);
-}
 
-TEST_F(EvalQueryCheck, AChangedFigureFails) {
-  // The report's figures of the tiny sets, with one mAP moved by 0.001.
-  ASSERT_TRUE(testing::ExitedWith(*all_, 0)) << all_->out;
-  json results = json::parse(std::ifstream(dir_->path() / "check" / "eval" / "results.json"));
+  // The same replay against the report's figures with one mAP moved by 0.001 must fail.
+  results = json::parse(std::ifstream(dir_->path() / "check" / "eval" / "results.json"));
   bool changed = false;
   for (json& row : results["retrieval"])
     if (row["set"] == "kth-tips" && row["method"] == "fused" && row["data"] == "albedo") {
@@ -138,11 +134,12 @@ TEST_F(EvalQueryCheck, AChangedFigureFails) {
   ASSERT_TRUE(changed);
   const fs::path tampered = dir_->path() / "tampered.json";
   std::ofstream(tampered) << results.dump();
-  const auto r = Check({"--results", tampered.string()});
-  EXPECT_TRUE(testing::ExitedWith(r, 1)) << r.out;
-  EXPECT_EQ(Count(r.out, "): DIFFERENT"), 1) << r.out;  // that row; the other three agree
-  EXPECT_EQ(Count(r.out, "): equal"), 3) << r.out;
-  EXPECT_NE(r.out.find("eval_query_check: DIFFERENT"), std::string::npos) << r.out;
+  const auto changed_run = Check({"--results", tampered.string()});
+  const std::string& out = changed_run.out;
+  EXPECT_TRUE(testing::ExitedWith(changed_run, 1)) << out;
+  EXPECT_EQ(Count(out, "): DIFFERENT"), 1) << out;  // that row; the other three agree
+  EXPECT_EQ(Count(out, "): equal"), 3) << out;
+  EXPECT_NE(out.find("eval_query_check: DIFFERENT"), std::string::npos) << out;
 }
 
 }  // namespace
