@@ -146,9 +146,13 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
             base.method, base.data,
             [&](std::string_view key, std::string_view value) {
               const uint32_t row = part->first + part->rows;
+              // Decoded straight into the next row only while the range has rows left: past
+              // its last sample, records are other shards' (or have no sample record), and
+              // the row after the range is the next range's (or past the table's end).
+              const bool row_free = row < part->end;
               float* direct = nullptr;
               if (reader) {
-                direct = out.front()->layout().transform() == Transform::kNone
+                direct = out.front()->layout().transform() == Transform::kNone && row_free
                              ? out.front()->mutable_values(row)
                              : raw.data();
               }
@@ -174,7 +178,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
                   });
                   reader.emplace(out.front()->layout().dims());
                   raw.resize(size_t(out.front()->layout().dims()));
-                  direct = out.front()->layout().transform() == Transform::kNone
+                  direct = out.front()->layout().transform() == Transform::kNone && row_free
                                ? out.front()->mutable_values(row)
                                : raw.data();
                 }
@@ -195,6 +199,9 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
                 if (it == slot_of.end()) return;  // another shard's, or no sample record
                 slot = it->second;
               }
+              if (!row_free)
+                throw store::StoreError("feature record " + std::string(key) +
+                                        " has no row left in its id range");
               ++part->rows;
               const std::span<const float> values(direct, size_t(out.front()->layout().dims()));
               for (FeatureTable* table : out) {
