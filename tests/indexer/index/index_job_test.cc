@@ -44,7 +44,9 @@ using testing::IndexRun;
 using testing::RunIndex;
 
 std::unique_ptr<store::FeatureStore> OpenStore(const fs::path& db) {
-  return store::FeatureStore::Open(db, {/*create_if_missing=*/false});
+  store::StoreOptions options;
+  options.create_if_missing = false;
+  return store::FeatureStore::Open(db, options);
 }
 
 // Every record of a store but the fields that name the job or the time.

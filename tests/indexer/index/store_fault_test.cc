@@ -39,7 +39,9 @@ constexpr int kSamples = 12;  // 32..64 px: ~75 KB of records each, ~0.9 MB in a
 
 // The samples a store holds, each checked whole (its meta, every map and feature it names).
 size_t WholeSamples(const fs::path& db) {
-  auto store = store::FeatureStore::Open(db, {/*create_if_missing=*/false});
+  store::StoreOptions options;
+  options.create_if_missing = false;
+  auto store = store::FeatureStore::Open(db, options);
   const auto samples = store->ListSamples();
   for (const auto& meta : samples) {
     EXPECT_GT(meta.feature_keys_size(), 0) << meta.id();
@@ -129,27 +131,6 @@ TEST_F(StoreFault, FileSizeLimitStopsTheJobWithTheCauseAndTheRerunCompletes) {
   ExpectRerunCompletes(*catalogue_, db, kept);
 }
 
-TEST_F(StoreFault, FullTmpfsStopsTheJobWithTheCauseAndTheRerunCompletes) {
-  testing::TempDir work("store_fault_tmpfs");
-  const fs::path disk = work / "disk";
-  fs::create_directories(disk);
-  ScopedMount tmpfs(disk, "tmpfs", "tmpfs", 0, "size=400k");
-  if (!tmpfs.mounted())
-    GTEST_SKIP() << "cannot mount a 400 KB tmpfs (" << tmpfs.error()
-                 << "; needs root): the file size limit test covers a full disk";
-  // The SST path in batches of 2 samples: the ranks' SST files fill the disk after a few ingests.
-  const IndexRun run = RunIndex(2, catalogue_->manifest, disk / "db", {"--write-path", "sst", "--chunk", "2"});
-  ExpectStoppedWithCause(run, "No space left on device");
-  // The fault removed: the store moved to a disk with room (copied out of the full tmpfs).
-  const fs::path db = work / "db";
-  fs::copy(disk / "db", db, fs::copy_options::recursive);
-  tmpfs.Unmount();
-  const size_t kept = WholeSamples(db);
-  EXPECT_GT(kept, 0u);
-  EXPECT_LT(kept, catalogue_->ids.size());
-  ExpectRerunCompletes(*catalogue_, db, kept);
-}
-
 // The first `n` samples of the catalogue, as a manifest of their own beside it.
 fs::path FirstSamples(const testing::TestCatalogue& cat, int n, const std::string& name) {
   std::ifstream in(cat.manifest);
@@ -158,6 +139,36 @@ fs::path FirstSamples(const testing::TestCatalogue& cat, int n, const std::strin
   std::string line;
   for (int i = 0; i < n && std::getline(in, line); ++i) out << line << "\n";
   return manifest;
+}
+
+TEST_F(StoreFault, FullTmpfsStopsTheJobWithTheCauseAndTheRerunCompletes) {
+  testing::TempDir work("store_fault_tmpfs");
+  const fs::path disk = work / "disk";
+  fs::create_directories(disk);
+  ScopedMount tmpfs(disk, "tmpfs", "tmpfs", 0, "size=400k");
+  if (!tmpfs.mounted())
+    GTEST_SKIP() << "cannot mount a 400 KB tmpfs (" << tmpfs.error()
+                 << "; needs root): the file size limit test covers a full disk";
+  // A first job commits 2 samples; the second, the SST path in batches of 2, fills the disk.
+  // Which of its own batches get in before that depends on timing (ingests are gathered for up
+  // to 500 ms, and the ingest's MANIFEST write itself fails on a full disk), the first job's
+  // samples must be kept whatever the timing.
+  constexpr size_t kFirst = 2;
+  ASSERT_EQ(RunIndex(2, FirstSamples(*catalogue_, kFirst, "first2.jsonl"), disk / "db",
+                     {"--write-path", "sst", "--chunk", "2"})
+                .exit_code,
+            0);
+  const IndexRun run =
+      RunIndex(2, catalogue_->manifest, disk / "db", {"--write-path", "sst", "--chunk", "2"});
+  ExpectStoppedWithCause(run, "No space left on device");
+  // The fault removed: the store moved to a disk with room (copied out of the full tmpfs).
+  const fs::path db = work / "db";
+  fs::copy(disk / "db", db, fs::copy_options::recursive);
+  tmpfs.Unmount();
+  const size_t kept = WholeSamples(db);
+  EXPECT_GE(kept, kFirst);
+  EXPECT_LT(kept, catalogue_->ids.size());
+  ExpectRerunCompletes(*catalogue_, db, kept);
 }
 
 TEST_F(StoreFault, ReadOnlyStoreIsRefusedWithTheCauseUnchangedAndTheRerunCompletes) {
