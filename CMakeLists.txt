@@ -29,6 +29,8 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3 fftw3f)
 # XXH3 content hashes (libxxhash-dev: pkg-config file, no CMake config).
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# Whole-buffer inflate of the captures' PNGs (libdeflate-dev: pkg-config file, no CMake config).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_library(FFTW3_MPI_LIBRARY NAMES fftw3_mpi REQUIRED)
 find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

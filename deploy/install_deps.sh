@@ -16,7 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   python3-grpcio python3-protobuf
-  libxxhash-dev
+  libxxhash-dev libdeflate-dev
   gnuplot-nox
   clang libclang-rt-14-dev
 )

@@ -13,6 +13,7 @@
 
 #include "indexer/core/parse_number.h"
 #include "indexer/core/sample_error.h"
+#include "indexer/io/png_fast_decode.h"
 
 namespace textile::io {
 namespace fs = std::filesystem;
@@ -170,6 +171,12 @@ bool IsImageFile(const fs::path& path) {
 }
 
 cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id) {
+  if (std::optional<cv::Mat> fast = DecodePngLinearRgb(bytes)) return std::move(*fast);
+  return DecodeLinearImageOpenCv(bytes, name, id);
+}
+
+cv::Mat DecodeLinearImageOpenCv(std::string_view bytes, const std::string& name,
+                                const std::string& id) {
   const cv::Mat raw = DecodeBytes(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (raw.empty()) throw SampleError(id, "corrupt or unreadable image " + name);
   double scale = 1.0;

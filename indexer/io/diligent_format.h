@@ -52,8 +52,14 @@ std::vector<cv::Vec3d> ParseLightTriples(std::string_view text, const std::strin
 
 // Reads one image file into CV_32FC3 RGB in [0, 1]; throws SampleError on failure.
 cv::Mat ReadLinearImage(const std::filesystem::path& path, const std::string& id);
-// The same from the file's bytes; `name` names it in messages.
+// The same from the file's bytes; `name` names it in messages. Plain 8/16-bit grey and RGB PNGs
+// (the captures) take io::DecodePngLinearRgb's fast path, everything else
+// DecodeLinearImageOpenCv; the pixels are the same either way.
 cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id);
+// DecodeLinearImage with OpenCV's imdecode for every file: the fast path's fallback, and the
+// reference it is tested and benchmarked against.
+cv::Mat DecodeLinearImageOpenCv(std::string_view bytes, const std::string& name,
+                                const std::string& id);
 
 // True when a path names a file that OpenCV reads as an image (by extension).
 bool IsImageFile(const std::filesystem::path& path);

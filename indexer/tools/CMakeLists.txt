@@ -33,3 +33,4 @@ configure_file(textile_index_bench.sh.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/texti
 configure_file(textile_index_long_run.py.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/textile-index-long-run
   @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
   WORLD_READ WORLD_EXECUTE)
+textile_add_benchmark(NAME decode_benchmark SRCS decode_benchmark.cc DEPS textile::io textile::synth)

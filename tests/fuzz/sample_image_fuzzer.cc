@@ -1,9 +1,13 @@
 // Image decoding of a sample (io::ReadLinearImage: PNG or TIFF, 8/16 bit, grey or RGB, to linear
-// float RGB): refuses with SampleError.
+// float RGB): refuses with SampleError. Whatever io::DecodePngLinearRgb's fast path decodes,
+// OpenCV's decode (the path before it) must read too, to the same bits.
 #include <cmath>
+#include <cstring>
+#include <string_view>
 
 #include "indexer/core/sample_error.h"
 #include "indexer/io/diligent_format.h"
+#include "indexer/io/png_fast_decode.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -14,6 +18,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const cv::Mat image = textile::io::ReadLinearImage(path, "fuzz");
     if (image.type() != CV_32FC3 || !cv::checkRange(image)) __builtin_trap();
   } catch (const textile::SampleError&) {
+  }
+  const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+  if (const auto fast = textile::io::DecodePngLinearRgb(bytes)) {
+    cv::Mat reference;
+    try {
+      reference = textile::io::DecodeLinearImageOpenCv(bytes, "img.png", "fuzz");
+    } catch (const textile::SampleError&) {
+      __builtin_trap();  // the fast path read a file OpenCV refuses
+    }
+    if (reference.size() != fast->size() || reference.type() != fast->type() ||
+        std::memcmp(reference.data, fast->data, reference.total() * reference.elemSize()) != 0)
+      __builtin_trap();
   }
   return 0;
 }

@@ -1,0 +1,207 @@
+#include "indexer/io/png_fast_decode.h"
+
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include <libdeflate.h>
+
+namespace textile::io {
+namespace {
+
+// PNG (ISO/IEC 15948, W3C PNG 2nd edition) and the limits a libpng 1.6 read and OpenCV 4.6's
+// imdecode apply: a file beyond them is left to OpenCV, which refuses it as before.
+constexpr unsigned char kSignature[8] = {137, 'P', 'N', 'G', '\r', '\n', 26, '\n'};
+constexpr uint32_t kMaxChunkBytes = 8000000;    // libpng PNG_USER_CHUNK_MALLOC_MAX
+constexpr uint32_t kMaxSide = 1000000;          // libpng PNG_USER_WIDTH_MAX, _HEIGHT_MAX
+constexpr uint64_t kMaxPixels = uint64_t{1} << 30;  // OpenCV CV_IO_MAX_IMAGE_PIXELS
+// Scratch kept by a thread between images up to this size (a 2048 x 2048 RGB16 capture).
+constexpr size_t kKeepScratchBytes = size_t{32} << 20;
+// Exactly the factors OpenCV's convertTo applies (it rounds the double scale to float and
+// computes src * scale + 0 in float), so that the pixels are bit for bit the same.
+const float kScale8 = static_cast<float>(1.0 / 255.0);
+const float kScale16 = static_cast<float>(1.0 / 65535.0);
+
+uint32_t Be32(const unsigned char* p) {
+  return uint32_t{p[0]} << 24 | uint32_t{p[1]} << 16 | uint32_t{p[2]} << 8 | p[3];
+}
+
+constexpr uint32_t Tag(const char (&s)[5]) {
+  return uint32_t(uint8_t(s[0])) << 24 | uint32_t(uint8_t(s[1])) << 16 |
+         uint32_t(uint8_t(s[2])) << 8 | uint8_t(s[3]);
+}
+
+bool IsLetter(unsigned char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
+
+struct Header {
+  uint32_t width = 0, height = 0;
+  int channels = 0;          // 1 grey, 3 RGB
+  int bytes_per_sample = 0;  // 1 or 2
+  size_t row_bytes() const { return size_t{width} * channels * bytes_per_sample; }
+};
+
+// IHDR's 13 bytes; false for what the fast path leaves to OpenCV.
+bool ParseHeader(const unsigned char* p, Header* h) {
+  h->width = Be32(p);
+  h->height = Be32(p + 4);
+  const int depth = p[8], colour = p[9];
+  if (h->width == 0 || h->height == 0 || h->width > kMaxSide || h->height > kMaxSide ||
+      uint64_t{h->width} * h->height > kMaxPixels)
+    return false;
+  if (depth != 8 && depth != 16) return false;
+  if (colour != 0 && colour != 2) return false;  // palette and alpha go to OpenCV
+  if (p[10] != 0 || p[11] != 0 || p[12] != 0) return false;  // deflate, filter 0, no interlace
+  h->channels = colour == 2 ? 3 : 1;
+  h->bytes_per_sample = depth / 8;
+  return true;
+}
+
+// PNG filter types (PNG spec, 9.2-9.4) undone in place; `prev` is the previous row, unfiltered
+// (zeros for the first row).
+bool Unfilter(int type, unsigned char* row, const unsigned char* prev, size_t n, size_t bpp) {
+  switch (type) {
+    case 0: return true;
+    case 1:
+      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + row[i - bpp]);
+      return true;
+    case 2:
+      for (size_t i = 0; i < n; ++i) row[i] = uint8_t(row[i] + prev[i]);
+      return true;
+    case 3:
+      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + (prev[i] >> 1));
+      for (size_t i = bpp; i < n; ++i)
+        row[i] = uint8_t(row[i] + ((unsigned{row[i - bpp]} + prev[i]) >> 1));
+      return true;
+    case 4:
+      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + prev[i]);
+      for (size_t i = bpp; i < n; ++i) {
+        const int a = row[i - bpp], b = prev[i], c = prev[i - bpp];
+        const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+        row[i] = uint8_t(row[i] + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c));
+      }
+      return true;
+    default: return false;  // libpng: "bad adaptive filter value"
+  }
+}
+
+template <int kBytes, int kChannels>
+void RowToFloat(const unsigned char* row, float* out, uint32_t width) {
+  for (uint32_t x = 0; x < width; ++x) {
+    for (int c = 0; c < 3; ++c) {
+      const unsigned char* s = row + (size_t{x} * kChannels + (kChannels == 3 ? c : 0)) * kBytes;
+      if constexpr (kBytes == 2)
+        out[3 * x + c] = static_cast<float>(unsigned{s[0]} << 8 | s[1]) * kScale16;
+      else
+        out[3 * x + c] = static_cast<float>(s[0]) * kScale8;
+    }
+  }
+}
+
+struct DecompressorDeleter {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+// Per-thread state: the decompressor and buffers reused from image to image (a fresh buffer
+// per image costs its page faults again, which dominated the old path on this VM).
+struct Scratch {
+  std::unique_ptr<libdeflate_decompressor, DecompressorDeleter> inflater{
+      libdeflate_alloc_decompressor()};
+  std::vector<unsigned char> idat, raw, zero_row;
+  void Trim() {
+    for (auto* v : {&idat, &raw, &zero_row})
+      if (v->capacity() > kKeepScratchBytes) std::vector<unsigned char>().swap(*v);
+  }
+};
+
+std::optional<cv::Mat> Decode(const unsigned char* data, size_t size, Scratch& scratch) {
+  if (size < sizeof kSignature || std::memcmp(data, kSignature, sizeof kSignature) != 0)
+    return std::nullopt;
+  Header header;
+  bool have_header = false, idat_done = false, have_end = false;
+  const unsigned char* single_idat = nullptr;  // the data when there is one IDAT, not copied
+  size_t idat_bytes = 0, idat_chunks = 0;
+  scratch.idat.clear();
+  for (size_t pos = sizeof kSignature; !have_end;) {
+    if (size - pos < 12) return std::nullopt;  // truncated
+    const uint32_t length = Be32(data + pos);
+    const unsigned char* type = data + pos + 4;
+    if (length > size - pos - 12) return std::nullopt;  // truncated
+    for (int i = 0; i < 4; ++i)
+      if (!IsLetter(type[i])) return std::nullopt;
+    const unsigned char* body = type + 4;
+    if (libdeflate_crc32(0, type, size_t{length} + 4) != Be32(body + length)) return std::nullopt;
+    const uint32_t tag = Be32(type);
+    const bool critical = (type[0] & 0x20) == 0;
+    if (!have_header) {
+      if (tag != Tag("IHDR") || length != 13 || !ParseHeader(body, &header)) return std::nullopt;
+      have_header = true;
+    } else if (tag == Tag("IDAT")) {
+      if (idat_done) return std::nullopt;  // IDATs not consecutive
+      const uint64_t raw_bytes = uint64_t{header.height} * (header.row_bytes() + 1);
+      if (length > kMaxChunkBytes && length > raw_bytes) return std::nullopt;  // libpng's limit
+      if (idat_chunks == 1) scratch.idat.assign(single_idat, single_idat + idat_bytes);
+      if (idat_chunks >= 1) scratch.idat.insert(scratch.idat.end(), body, body + length);
+      single_idat = body;
+      idat_bytes += length;
+      ++idat_chunks;
+    } else {
+      if (idat_chunks > 0) idat_done = true;
+      if (tag == Tag("IEND")) {
+        if (idat_chunks == 0 || length != 0) return std::nullopt;
+        have_end = true;
+      } else if (critical || tag == Tag("tRNS") || tag == Tag("eXIf") || length > kMaxChunkBytes) {
+        return std::nullopt;  // IHDR again, PLTE, unknown critical chunks, transparency, EXIF
+      }
+    }
+    pos += size_t{length} + 12;
+  }
+
+  const size_t row_bytes = header.row_bytes(), stride = row_bytes + 1;
+  const size_t raw_bytes = size_t{header.height} * stride;
+  scratch.raw.resize(raw_bytes);
+  const unsigned char* in = idat_chunks == 1 ? single_idat : scratch.idat.data();
+  size_t consumed = 0;
+  // nullptr for the output size: success means exactly raw_bytes came out.
+  if (libdeflate_zlib_decompress_ex(scratch.inflater.get(), in, idat_bytes, scratch.raw.data(),
+                                    raw_bytes, &consumed, nullptr) != LIBDEFLATE_SUCCESS ||
+      consumed != idat_bytes)
+    return std::nullopt;
+
+  const size_t bpp = size_t(header.channels) * header.bytes_per_sample;
+  scratch.zero_row.assign(row_bytes, 0);
+  cv::Mat out(int(header.height), int(header.width), CV_32FC3);
+  const unsigned char* prev = scratch.zero_row.data();
+  for (uint32_t y = 0; y < header.height; ++y) {
+    unsigned char* row = scratch.raw.data() + size_t{y} * stride;
+    if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
+    float* dst = out.ptr<float>(int(y));
+    if (header.bytes_per_sample == 2)
+      header.channels == 3 ? RowToFloat<2, 3>(row + 1, dst, header.width)
+                           : RowToFloat<2, 1>(row + 1, dst, header.width);
+    else
+      header.channels == 3 ? RowToFloat<1, 3>(row + 1, dst, header.width)
+                           : RowToFloat<1, 1>(row + 1, dst, header.width);
+    prev = row + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<cv::Mat> DecodePngLinearRgb(std::string_view bytes) {
+  thread_local Scratch scratch;
+  if (!scratch.inflater) return std::nullopt;  // out of memory: OpenCV's path decides
+  std::optional<cv::Mat> out;
+  try {
+    out = Decode(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), scratch);
+  } catch (const std::bad_alloc&) {  // a huge image: OpenCV's path decides, as before
+  } catch (const cv::Exception&) {
+  }
+  scratch.Trim();
+  return out;
+}
+
+}  // namespace textile::io
