@@ -286,7 +286,9 @@ PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::s
   }
 
   if (const SampleFile* mask_file = files.Find("mask.png")) {
-    const cv::Mat raw = DecodeBytes(mask_file->bytes, cv::IMREAD_GRAYSCALE);
+    std::optional<cv::Mat> fast = DecodePngGrey8(mask_file->bytes);
+    const cv::Mat raw =
+        fast ? std::move(*fast) : DecodeBytes(mask_file->bytes, cv::IMREAD_GRAYSCALE);
     if (raw.empty()) throw SampleError(id, "corrupt or unreadable mask.png");
     if (raw.size() != sample.images[0].size())
       throw SampleError(id, "mask.png size differs from the images");

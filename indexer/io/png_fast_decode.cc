@@ -5,9 +5,13 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include <libdeflate.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace textile::io {
 namespace {
@@ -34,6 +38,13 @@ constexpr uint32_t Tag(const char (&s)[5]) {
          uint32_t(uint8_t(s[2])) << 8 | uint8_t(s[3]);
 }
 
+#if defined(__SSE2__)
+__m128i Load8(const unsigned char* p) {
+  return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+}
+void Store8(unsigned char* p, __m128i v) { _mm_storel_epi64(reinterpret_cast<__m128i*>(p), v); }
+#endif
+
 bool IsLetter(unsigned char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
 
 struct Header {
@@ -59,43 +70,87 @@ bool ParseHeader(const unsigned char* p, Header* h) {
   return true;
 }
 
-// PNG filter types (PNG spec, 9.2-9.4) undone in place; `prev` is the previous row, unfiltered
-// (zeros for the first row).
-bool Unfilter(int type, unsigned char* row, const unsigned char* prev, size_t n, size_t bpp) {
+// PNG filter types (PNG spec, 9.2-9.4) undone from `src` (a row as stored, after its filter
+// byte) into `cur`, given `prev`, the previous row unfiltered (zeros for the first row). Both
+// row buffers and `src` may be read and `cur` written up to 16 bytes past the row's end (the
+// scratch buffers are padded): Sub and Average move a pixel (bpp <= 6 bytes) per 8-byte SSE2
+// load and store, carrying the previous pixel in a register instead of through memory (the
+// byte loop's store-to-load dependency was most of the decode after the inflate).
+bool Unfilter(int type, const unsigned char* __restrict src, const unsigned char* __restrict prev,
+              unsigned char* __restrict cur, size_t n, size_t bpp) {
   switch (type) {
-    case 0: return true;
-    case 1:
-      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + row[i - bpp]);
+    case 0: std::memcpy(cur, src, n); return true;
+    case 1: {
+#if defined(__SSE2__)
+      __m128i a = _mm_setzero_si128();
+      for (size_t i = 0; i < n; i += bpp) {
+        a = _mm_add_epi8(a, Load8(src + i));
+        Store8(cur + i, a);
+      }
+#else
+      for (size_t i = 0; i < n; ++i) cur[i] = uint8_t(src[i] + (i >= bpp ? cur[i - bpp] : 0));
+#endif
       return true;
+    }
     case 2:
-      for (size_t i = 0; i < n; ++i) row[i] = uint8_t(row[i] + prev[i]);
+      for (size_t i = 0; i < n; ++i) cur[i] = uint8_t(src[i] + prev[i]);
       return true;
-    case 3:
-      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + (prev[i] >> 1));
-      for (size_t i = bpp; i < n; ++i)
-        row[i] = uint8_t(row[i] + ((unsigned{row[i - bpp]} + prev[i]) >> 1));
+    case 3: {
+#if defined(__SSE2__)
+      // floor((a + b) / 2) per byte = (a & b) + ((a ^ b) >> 1), without 9-bit sums.
+      const __m128i low7 = _mm_set1_epi8(0x7f);
+      __m128i a = _mm_setzero_si128();
+      for (size_t i = 0; i < n; i += bpp) {
+        const __m128i b = Load8(prev + i);
+        const __m128i mean = _mm_add_epi8(
+            _mm_and_si128(a, b), _mm_and_si128(_mm_srli_epi16(_mm_xor_si128(a, b), 1), low7));
+        a = _mm_add_epi8(Load8(src + i), mean);
+        Store8(cur + i, a);
+      }
+#else
+      for (size_t i = 0; i < n; ++i)
+        cur[i] = uint8_t(src[i] + ((unsigned{i >= bpp ? cur[i - bpp] : uint8_t{0}} + prev[i]) >> 1));
+#endif
       return true;
+    }
     case 4:
-      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + prev[i]);
+      for (size_t i = 0; i < bpp; ++i) cur[i] = uint8_t(src[i] + prev[i]);
       for (size_t i = bpp; i < n; ++i) {
-        const int a = row[i - bpp], b = prev[i], c = prev[i - bpp];
+        const int a = cur[i - bpp], b = prev[i], c = prev[i - bpp];
         const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
-        row[i] = uint8_t(row[i] + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c));
+        cur[i] = uint8_t(src[i] + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c));
       }
       return true;
     default: return false;  // libpng: "bad adaptive filter value"
   }
 }
 
-template <int kBytes, int kChannels>
-void RowToFloat(const unsigned char* row, float* out, uint32_t width) {
-  for (uint32_t x = 0; x < width; ++x) {
-    for (int c = 0; c < 3; ++c) {
-      const unsigned char* s = row + (size_t{x} * kChannels + (kChannels == 3 ? c : 0)) * kBytes;
-      if constexpr (kBytes == 2)
-        out[3 * x + c] = static_cast<float>(unsigned{s[0]} << 8 | s[1]) * kScale16;
-      else
-        out[3 * x + c] = static_cast<float>(s[0]) * kScale8;
+// An unfiltered row to linear RGB floats: 16-bit samples are big-endian.
+void RowToFloat(const unsigned char* row, float* out, uint32_t width, int channels, int bytes) {
+  if (channels == 3 && bytes == 2) {
+    const size_t n = size_t{width} * 3;
+    size_t i = 0;
+#if defined(__SSE2__)
+    const __m128 scale = _mm_set1_ps(kScale16);
+    const __m128i zero = _mm_setzero_si128();
+    for (; i + 8 <= n; i += 8) {
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + 2 * i));
+      v = _mm_or_si128(_mm_slli_epi16(v, 8), _mm_srli_epi16(v, 8));  // to host order
+      // Exact: the samples are below 2^24, and mulps rounds as mulss (and convertTo) does.
+      _mm_storeu_ps(out + i, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(v, zero)), scale));
+      _mm_storeu_ps(out + i + 4, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(v, zero)), scale));
+    }
+#endif
+    for (; i < n; ++i)
+      out[i] = static_cast<float>(unsigned{row[2 * i]} << 8 | row[2 * i + 1]) * kScale16;
+  } else if (channels == 3) {
+    for (size_t i = 0; i < size_t{width} * 3; ++i) out[i] = static_cast<float>(row[i]) * kScale8;
+  } else {
+    for (uint32_t x = 0; x < width; ++x) {
+      const float v = bytes == 2
+                          ? static_cast<float>(unsigned{row[2 * x]} << 8 | row[2 * x + 1]) * kScale16
+                          : static_cast<float>(row[x]) * kScale8;
+      out[3 * x] = out[3 * x + 1] = out[3 * x + 2] = v;
     }
   }
 }
@@ -109,14 +164,17 @@ struct DecompressorDeleter {
 struct Scratch {
   std::unique_ptr<libdeflate_decompressor, DecompressorDeleter> inflater{
       libdeflate_alloc_decompressor()};
-  std::vector<unsigned char> idat, raw, zero_row;
+  std::vector<unsigned char> idat, raw, rows[2];
   void Trim() {
-    for (auto* v : {&idat, &raw, &zero_row})
+    for (auto* v : {&idat, &raw, &rows[0], &rows[1]})
       if (v->capacity() > kKeepScratchBytes) std::vector<unsigned char>().swap(*v);
   }
 };
 
-std::optional<cv::Mat> Decode(const unsigned char* data, size_t size, Scratch& scratch) {
+enum class Output { kLinearRgb, kGrey8 };
+
+std::optional<cv::Mat> Decode(const unsigned char* data, size_t size, Output output,
+                              Scratch& scratch) {
   if (size < sizeof kSignature || std::memcmp(data, kSignature, sizeof kSignature) != 0)
     return std::nullopt;
   Header header;
@@ -159,9 +217,12 @@ std::optional<cv::Mat> Decode(const unsigned char* data, size_t size, Scratch& s
     pos += size_t{length} + 12;
   }
 
+  if (output == Output::kGrey8 && (header.channels != 1 || header.bytes_per_sample != 1))
+    return std::nullopt;
   const size_t row_bytes = header.row_bytes(), stride = row_bytes + 1;
   const size_t raw_bytes = size_t{header.height} * stride;
-  scratch.raw.resize(raw_bytes);
+  constexpr size_t kPad = 16;  // Unfilter's and RowToFloat's reads and writes past a row
+  scratch.raw.resize(raw_bytes + kPad);
   const unsigned char* in = idat_chunks == 1 ? single_idat : scratch.idat.data();
   size_t consumed = 0;
   // nullptr for the output size: success means exactly raw_bytes came out.
@@ -171,37 +232,45 @@ std::optional<cv::Mat> Decode(const unsigned char* data, size_t size, Scratch& s
     return std::nullopt;
 
   const size_t bpp = size_t(header.channels) * header.bytes_per_sample;
-  scratch.zero_row.assign(row_bytes, 0);
-  cv::Mat out(int(header.height), int(header.width), CV_32FC3);
-  const unsigned char* prev = scratch.zero_row.data();
+  unsigned char* prev = (scratch.rows[0].assign(row_bytes + kPad, 0), scratch.rows[0].data());
+  unsigned char* cur = (scratch.rows[1].resize(row_bytes + kPad), scratch.rows[1].data());
+  const bool grey8 = output == Output::kGrey8;
+  cv::Mat out(int(header.height), int(header.width), grey8 ? CV_8UC1 : CV_32FC3);
   for (uint32_t y = 0; y < header.height; ++y) {
-    unsigned char* row = scratch.raw.data() + size_t{y} * stride;
-    if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
-    float* dst = out.ptr<float>(int(y));
-    if (header.bytes_per_sample == 2)
-      header.channels == 3 ? RowToFloat<2, 3>(row + 1, dst, header.width)
-                           : RowToFloat<2, 1>(row + 1, dst, header.width);
+    const unsigned char* row = scratch.raw.data() + size_t{y} * stride;
+    if (!Unfilter(row[0], row + 1, prev, cur, row_bytes, bpp)) return std::nullopt;
+    if (grey8)
+      std::memcpy(out.ptr(int(y)), cur, row_bytes);
     else
-      header.channels == 3 ? RowToFloat<1, 3>(row + 1, dst, header.width)
-                           : RowToFloat<1, 1>(row + 1, dst, header.width);
-    prev = row + 1;
+      RowToFloat(cur, out.ptr<float>(int(y)), header.width, header.channels,
+                 header.bytes_per_sample);
+    std::swap(prev, cur);
   }
+  return out;
+}
+
+std::optional<cv::Mat> DecodeWithScratch(std::string_view bytes, Output output) {
+  thread_local Scratch scratch;
+  if (!scratch.inflater) return std::nullopt;  // out of memory: OpenCV's path decides
+  std::optional<cv::Mat> out;
+  try {
+    out = Decode(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), output,
+                 scratch);
+  } catch (const std::bad_alloc&) {  // a huge image: OpenCV's path decides, as before
+  } catch (const cv::Exception&) {
+  }
+  scratch.Trim();
   return out;
 }
 
 }  // namespace
 
 std::optional<cv::Mat> DecodePngLinearRgb(std::string_view bytes) {
-  thread_local Scratch scratch;
-  if (!scratch.inflater) return std::nullopt;  // out of memory: OpenCV's path decides
-  std::optional<cv::Mat> out;
-  try {
-    out = Decode(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), scratch);
-  } catch (const std::bad_alloc&) {  // a huge image: OpenCV's path decides, as before
-  } catch (const cv::Exception&) {
-  }
-  scratch.Trim();
-  return out;
+  return DecodeWithScratch(bytes, Output::kLinearRgb);
+}
+
+std::optional<cv::Mat> DecodePngGrey8(std::string_view bytes) {
+  return DecodeWithScratch(bytes, Output::kGrey8);
 }
 
 }  // namespace textile::io

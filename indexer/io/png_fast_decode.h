@@ -20,4 +20,8 @@ namespace textile::io {
 // data, filter types 0-4, libpng's and OpenCV's size limits).
 std::optional<cv::Mat> DecodePngLinearRgb(std::string_view bytes);
 
+// The same fast path for masks: a plain 8-bit grey PNG as CV_8UC1, bit for bit what
+// cv::imdecode(IMREAD_GRAYSCALE) gives; nullopt for every other file (RGB masks included).
+std::optional<cv::Mat> DecodePngGrey8(std::string_view bytes);
+
 }  // namespace textile::io

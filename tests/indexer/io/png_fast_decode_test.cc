@@ -63,6 +63,19 @@ bool ExpectSameAsOpenCv(const std::string& bytes, const std::string& what) {
   return false;
 }
 
+// The mask's fast path against cv::imdecode(IMREAD_GRAYSCALE), what DecodePhotometricSample
+// used before: whatever the fast path reads, OpenCV reads the same.
+bool ExpectSameMaskAsOpenCv(const std::string& bytes, const std::string& what) {
+  const std::optional<cv::Mat> fast = io::DecodePngGrey8(bytes);
+  if (!fast) return false;
+  const cv::Mat ref = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8UC1,
+                                           const_cast<char*>(bytes.data())),
+                                   cv::IMREAD_GRAYSCALE);
+  EXPECT_FALSE(ref.empty()) << what << ": the fast path decoded a mask OpenCV refuses";
+  EXPECT_TRUE(SameBits(*fast, ref)) << what;
+  return true;
+}
+
 std::string Encode(const cv::Mat& image) {
   std::vector<uchar> buffer;
   EXPECT_TRUE(cv::imencode(".png", image, buffer));
@@ -133,6 +146,9 @@ TEST(PngFastDecode, EveryPixelValueConvertsExactlyAsOpenCv) {
   for (const auto& [image, name] : {std::pair{grey16, "grey16"}, std::pair{grey8, "grey8"},
                                     std::pair{bgr16, "rgb16"}, std::pair{bgr8, "rgb8"}})
     EXPECT_TRUE(ExpectSameAsOpenCv(Encode(image), name)) << name << " left the fast path";
+  EXPECT_TRUE(ExpectSameMaskAsOpenCv(Encode(grey8), "grey8 mask"));
+  EXPECT_FALSE(io::DecodePngGrey8(Encode(grey16))) << "a 16-bit mask took the 8-bit path";
+  EXPECT_FALSE(io::DecodePngGrey8(Encode(bgr8))) << "an RGB mask took the grey path";
 }
 
 TEST(PngFastDecode, EveryFilterTypeAndFormat) {
@@ -148,9 +164,9 @@ TEST(PngFastDecode, EveryFilterTypeAndFormat) {
                                  (depth / 8);
         const std::string what = std::string(filter_name) + " colour " + std::to_string(colour) +
                                  " depth " + std::to_string(depth);
-        EXPECT_TRUE(ExpectSameAsOpenCv(
-            EncodeWithLibpng(spec, RandomRows(spec.height, row_bytes, seed++)), what))
-            << what << " left the fast path";
+        const std::string png = EncodeWithLibpng(spec, RandomRows(spec.height, row_bytes, seed++));
+        EXPECT_TRUE(ExpectSameAsOpenCv(png, what)) << what << " left the fast path";
+        EXPECT_EQ(ExpectSameMaskAsOpenCv(png, what), colour == PNG_COLOR_TYPE_GRAY && depth == 8);
       }
 }
 
@@ -196,18 +212,24 @@ TEST(PngFastDecode, TestCatalogueAndDiligentPixelsUnchanged) {
   const testing::TestCatalogue cat = testing::WriteCatalogue(temp / "cat", 5, 31, 64);
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(cat.root))
-    if (entry.path().extension() == ".png" && entry.path().filename() != "mask.png") {
-      EXPECT_TRUE(ExpectSameAsOpenCv(testing::ReadFile(entry.path()), entry.path().string()));
+    if (entry.path().extension() == ".png") {
+      const std::string bytes = testing::ReadFile(entry.path());
+      EXPECT_TRUE(ExpectSameAsOpenCv(bytes, entry.path().string()));
+      if (entry.path().filename() == "mask.png") {
+        EXPECT_TRUE(ExpectSameMaskAsOpenCv(bytes, entry.path().string()));
+      }
       ++files;
     }
-  EXPECT_EQ(files, 20);
+  EXPECT_EQ(files, 25);
   const fs::path diligent = "../shared/data/diligent";
   if (!fs::is_directory(diligent)) GTEST_SKIP() << diligent << " absent";
   int real = 0;
   for (const auto& entry : fs::recursive_directory_iterator(diligent))
     if (entry.path().extension() == ".png") {
-      // The masks too: 8-bit grey and RGB.
-      EXPECT_TRUE(ExpectSameAsOpenCv(testing::ReadFile(entry.path()), entry.path().string()));
+      // The masks too: 8-bit grey (the mask path's too) and RGB.
+      const std::string bytes = testing::ReadFile(entry.path());
+      EXPECT_TRUE(ExpectSameAsOpenCv(bytes, entry.path().string()));
+      if (entry.path().filename() == "mask.png") ExpectSameMaskAsOpenCv(bytes, entry.path().string());
       ++real;
     }
   EXPECT_GT(real, 100);
@@ -229,6 +251,7 @@ TEST(PngFastDecode, CorruptAndTruncatedFilesFailAsBefore) {
   for (const std::string& source : sources) {
     for (size_t cut = 0; cut < source.size(); cut += 1 + cut / 16) {
       EXPECT_FALSE(ExpectSameAsOpenCv(source.substr(0, cut), "cut at " + std::to_string(cut)));
+      EXPECT_FALSE(io::DecodePngGrey8(source.substr(0, cut)));
       ++refused;
     }
     for (int trial = 0; trial < 600; ++trial) {
@@ -249,6 +272,7 @@ TEST(PngFastDecode, CorruptAndTruncatedFilesFailAsBefore) {
       refused += !ref.error.empty();
       accepted += ref.error.empty();
       fast += ExpectSameAsOpenCv(bytes, "trial " + std::to_string(trial));
+      ExpectSameMaskAsOpenCv(bytes, "mask trial " + std::to_string(trial));
     }
   }
   // Both kinds happened (the seed is fixed: 1,323 refused, 18 still read by OpenCV, 12 of them
