@@ -41,6 +41,12 @@ if(sanitize_flags)
   add_link_options(${sanitize_flags})
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_link_options(-fuse-ld=gold)
+    # Debian's GCC links with --as-needed except under -fsanitize (its specs: %{!fsanitize=*:
+    # --as-needed}); without it every test NEEDs libgrpc++_reflection, whose descriptors then
+    # clash with the tests' own reflection client (tests/testing/grpc_reflection_client.proto,
+    # same package): "Symbol name grpc.reflection.v1alpha.ServerReflectionRequest conflicts" at
+    # start-up. The sanitizer runtimes are linked --no-as-needed by the specs either way.
+    add_link_options(LINKER:--as-needed)
   endif()
   set(dir ${CMAKE_CURRENT_LIST_DIR}/sanitizers)
   foreach(kind lsan ubsan tsan)
