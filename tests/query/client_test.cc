@@ -1,6 +1,7 @@
 // End to end with the real indexer: textile-index writes the store, the server serves it, and
 // the client (textile-query, the Python example) asks by id, by upload, by manifest; a server
 // following a running textile-index sees its new samples.
+#include <cstdlib>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -208,6 +209,14 @@ TEST(Follow, SamplesARunningIndexerAddsBecomeSearchable) {
 
 TEST(Load, ConcurrentSearchesWithoutErrorsOrGrowth) {
   TempDir dir("query_load");
+#ifdef __SANITIZE_ADDRESS__
+  // ASan holds freed memory in its quarantine (256 MB by default) before reuse, so resident
+  // memory grows with every allocation the searches free until the quarantine is full: the
+  // growth would measure the quarantine, not the server. The server and the load tool (children,
+  // which read ASAN_OPTIONS at start) run this test without one; use after free is checked with
+  // the quarantine by every other test.
+  ASSERT_EQ(setenv("ASAN_OPTIONS", "quarantine_size_mb=0", 1), 0);
+#endif
   testing::WriteStore(dir / "store", textile::testing::ProceduralFeatureCatalogue(8, {0, 70}));
   ServerProcess server({testing::Bin("textile-query-server"), "--db", (dir / "store").string(),
                         "--listen", "127.0.0.1:0", "--tables",
