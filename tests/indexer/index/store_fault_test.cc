@@ -113,6 +113,12 @@ class ScopedMount {
 };
 
 TEST_F(StoreFault, FileSizeLimitStopsTheJobWithTheCauseAndTheRerunCompletes) {
+#ifdef __SANITIZE_THREAD__
+  // Under RLIMIT_FSIZE ThreadSanitizer's runtime dies with SIGBUS in its shadow memory before
+  // main (in the protobuf descriptors' static initialisation; GCC 12's libtsan): the limit
+  // breaks the runtime, not the job. The full-tmpfs case below covers a full disk under TSan.
+  GTEST_SKIP() << "ThreadSanitizer's runtime cannot run under a file size limit (SIGBUS)";
+#endif
   testing::TempDir work("store_fault_fsize");
   const fs::path db = work / "db";
   // RLIMIT_FSIZE of 300 KB on the ranks: the WAL reaches it after a few samples; write() then
