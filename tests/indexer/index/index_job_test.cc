@@ -431,8 +431,9 @@ TEST_P(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
     // Each kill lands after 10-25% more of the catalogue, leaving work for the next run.
     std::uniform_int_distribution<int> more(kCrashSamples / 10, kCrashSamples / 4);
     const int target = std::min(static_cast<int>(stored_before) + more(rng), kCrashSamples - 100);
+    // At most 2 minutes: a sanitizer build (TSan runs 5-15x slower) starts and reports late.
     int reported = 0;
-    for (int i = 0; i < 3000 && reported < target; ++i) {
+    for (int i = 0; i < 40000 && reported < target; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(3));
       std::ifstream in(log, std::ios::ate);
       const std::streamoff size = in.tellg();
