@@ -56,14 +56,6 @@ function(textile_add_test)
   elseif(TEXTILE_SANITIZE STREQUAL "thread")
     math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 6")
   endif()
-  # Under TSan, OpenCV's parallel_for_ runs its body on the calling thread (the tests and the
-  # programs they start inherit the variable): Debian's TBB, which OpenCV hands the body to, is not
-  # instrumented, so TSan sees none of its hand-off and reports every body's writes as racing the
-  # caller (README, Sanitizers). Our own threads (gRPC, worker pools, queues) are still checked.
-  set(environment "")
-  if(TEXTILE_SANITIZE STREQUAL "thread")
-    set(environment ENVIRONMENT OPENCV_FOR_THREADS_NUM=1)
-  endif()
   add_executable(${ARG_NAME} ${ARG_SRCS} ${TEXTILE_SANITIZER_OBJECTS})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
@@ -73,7 +65,7 @@ function(textile_add_test)
   target_compile_options(${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
   include(GoogleTest)
   gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${ARG_PREFIX}."
-    NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" ${environment})
+    NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
 function(textile_add_benchmark)
