@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -22,15 +23,13 @@ namespace {
 using namespace textile;
 using Clock = std::chrono::steady_clock;
 
-// The server's Stats; resident_bytes -1 when it does not answer.
-v1::StatsResponse ServerStats(v1::QueryService::Stub& stub) {
+// The server's Stats; none when it does not answer.
+std::optional<v1::StatsResponse> ServerStats(v1::QueryService::Stub& stub) {
   grpc::ClientContext context;
   v1::StatsResponse stats;
-  if (!stub.Stats(&context, v1::StatsRequest(), &stats).ok()) stats.set_resident_bytes(-1);
+  if (!stub.Stats(&context, v1::StatsRequest(), &stats).ok()) return std::nullopt;
   return stats;
 }
-
-int64_t ResidentBytes(v1::QueryService::Stub& stub) { return ServerStats(stub).resident_bytes(); }
 
 }  // namespace
 
@@ -80,15 +79,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   auto stats_stub = v1::QueryService::NewStub(channel);
-  const int64_t rss_start = ResidentBytes(*stats_stub);
-  if (rss_start < 0) {
+  const auto start_stats = ServerStats(*stats_stub);
+  if (!start_stats) {
     std::cerr << "textile-query-load: " << server << " does not answer Stats\n";
     return 2;
   }
 
   const int warmup = std::max(1, searches / 10);
   std::atomic<int> next{0}, done{0};
-  std::atomic<int64_t> rss_warm{0};
+  const int64_t rss_start = start_stats->resident_bytes();
+  std::atomic<int64_t> rss_warm{0};  // 0 until the reading after the warm-up
   std::mutex mutex;
   std::map<int, int> errors;  // status code -> count
   std::vector<double> latency_ms(size_t(searches), 0.0);
@@ -116,7 +116,8 @@ int main(int argc, char** argv) {
           std::lock_guard<std::mutex> lock(mutex);
           ++errors[status.ok() ? -1 : int(status.error_code())];
         }
-        if (done.fetch_add(1) + 1 == warmup) rss_warm = ResidentBytes(*stub);
+        if (done.fetch_add(1) + 1 == warmup)
+          if (const auto stats = ServerStats(*stub)) rss_warm = stats->resident_bytes();
         const int d = done.load();
         if (d % 2000 == 0) {
           const double s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -127,14 +128,14 @@ int main(int argc, char** argv) {
     });
   for (auto& t : threads) t.join();
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  const v1::StatsResponse end_stats = ServerStats(*stats_stub);
-  const int64_t rss_end = end_stats.resident_bytes();
-  int64_t table_bytes = 0;  // what the catalogue itself holds: its tables and indexes
-  for (const v1::Table& t : end_stats.tables()) table_bytes += t.bytes();
-  if (rss_end < 0 || rss_warm <= 0) {  // a growth figure without both readings would pass by default
+  const auto end_stats = ServerStats(*stats_stub);
+  if (!end_stats || rss_warm <= 0) {  // a growth figure without both readings would pass by default
     std::cerr << "textile-query-load: " << server << " did not answer Stats after the load\n";
     return 2;
   }
+  const int64_t rss_end = end_stats->resident_bytes();
+  int64_t table_bytes = 0;  // what the catalogue itself holds: its tables and indexes
+  for (const v1::Table& t : end_stats->tables()) table_bytes += t.bytes();
   int failed = 0;
   for (const auto& [code, n] : errors) failed += n;
   std::sort(latency_ms.begin(), latency_ms.end());
@@ -145,7 +146,7 @@ int main(int argc, char** argv) {
                      {"p50_ms", pct(0.5)},   {"p99_ms", pct(0.99)},
                      {"rss_start", rss_start}, {"rss_warm", rss_warm.load()},
                      {"rss_end", rss_end},   {"growth", growth},
-                     {"samples", end_stats.samples()}, {"table_bytes", table_bytes}};
+                     {"samples", end_stats->samples()}, {"table_bytes", table_bytes}};
   nlohmann::json codes = nlohmann::json::object();
   for (const auto& [code, n] : errors) codes[code < 0 ? "empty" : std::to_string(code)] = n;
   out["error_codes"] = codes;
