@@ -118,7 +118,8 @@ WorkResult IndexSample(const io::CatalogueEntry& entry, int64_t index, const Ind
   std::string stage = "read";
   try {
     StageClock clock;
-    const io::SampleFiles files = io::ReadSampleFiles(entry.path, entry.id);
+    thread_local io::SampleFiles files;  // its buffers reused from sample to sample
+    io::ReadSampleFiles(entry.path, entry.id, &files);
     result.times.Add(Stage::kRead, clock);
     clock.Restart();
     result.content_hash = SampleContentHash(files, OptionsFingerprint(options));

@@ -19,6 +19,9 @@ namespace textile::io {
 namespace fs = std::filesystem;
 namespace {
 
+// Buffers ReadSampleFiles(path, id, out) keeps for the next sample up to this size each.
+constexpr size_t kKeepReadBufferBytes = size_t{64} << 20;
+
 std::string LineError(const std::string& name, int line_number, const std::string& what) {
   return name + " line " + std::to_string(line_number) + ": " + what;
 }
@@ -39,20 +42,34 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image)) throw std::runtime_error("cannot write " + path.string());
 }
 
-// The whole file in one read; nullopt when it cannot be opened or read.
-std::optional<std::string> ReadWholeFile(const fs::path& path) {
+// The whole file in one read into `bytes` (its capacity reused; only bytes past its old size are
+// zeroed first); false when it cannot be opened or read.
+bool ReadWholeFileInto(const fs::path& path, std::string* bytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return std::nullopt;
-  std::string bytes(static_cast<size_t>(in.tellg()), '\0');
+  if (!in) return false;
+  const auto size = static_cast<size_t>(in.tellg());
+  if (bytes->size() < size) bytes->resize(size);
+  bytes->resize(size);
   in.seekg(0);
-  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) return std::nullopt;
+  return static_cast<bool>(in.read(bytes->data(), static_cast<std::streamsize>(size)));
+}
+
+std::optional<std::string> ReadWholeFile(const fs::path& path) {
+  std::string bytes;
+  if (!ReadWholeFileInto(path, &bytes)) return std::nullopt;
   return bytes;
 }
 
-SampleFile ReadInput(const fs::path& path, const std::string& id) {
-  auto bytes = ReadWholeFile(path);
-  if (!bytes) throw SampleError(id, "cannot read " + path.filename().string());
-  return {path.filename().string(), std::move(*bytes)};
+// Reads `path` as the next of `out`'s files, into the buffer of the file in that place before.
+void ReadInput(const fs::path& path, const std::string& id, SampleFiles* out,
+               std::vector<SampleFile>* before) {
+  const size_t place = out->files.size();
+  SampleFile file{path.filename().string(), {}};
+  if (place < before->size() && (*before)[place].bytes.capacity() <= kKeepReadBufferBytes)
+    file.bytes = std::move((*before)[place].bytes);
+  if (!ReadWholeFileInto(path, &file.bytes))
+    throw SampleError(id, "cannot read " + path.filename().string());
+  out->files.push_back(std::move(file));
 }
 
 // filenames.txt: one image name per line, surrounding blanks trimmed, blank lines skipped.
@@ -107,26 +124,34 @@ uint64_t SampleFiles::bytes() const {
 
 SampleFiles ReadSampleFiles(const fs::path& path, const std::string& id) {
   SampleFiles out;
-  out.path = path;
+  ReadSampleFiles(path, id, &out);
+  return out;
+}
+
+void ReadSampleFiles(const fs::path& path, const std::string& id, SampleFiles* out) {
+  std::vector<SampleFile> before = std::move(out->files);
+  out->files.clear();
+  out->image_names.clear();
+  out->single_image = false;
+  out->path = path;
   std::error_code ec;
   const auto status = fs::status(path, ec);
   if (ec || !fs::exists(status)) throw SampleError(id, "missing sample path " + path.string());
   if (fs::is_regular_file(status)) {
-    out.single_image = true;
-    out.files.push_back(ReadInput(path, id));
-    out.image_names = {out.files[0].name};
-    return out;
+    out->single_image = true;
+    ReadInput(path, id, out, &before);
+    out->image_names = {out->files[0].name};
+    return;
   }
   if (!fs::is_directory(status))
     throw SampleError(id, "neither a file nor a directory: " + path.string());
   for (const char* name : {"filenames.txt", "light_directions.txt", "light_intensities.txt", "mask.png"})
-    if (fs::is_regular_file(path / name)) out.files.push_back(ReadInput(path / name, id));
-  const SampleFile* list = out.Find("filenames.txt");
-  out.image_names = list ? ParseFilenames(list->bytes) : ListImages(path, id);
+    if (fs::is_regular_file(path / name)) ReadInput(path / name, id, out, &before);
+  const SampleFile* list = out->Find("filenames.txt");
+  out->image_names = list ? ParseFilenames(list->bytes) : ListImages(path, id);
   // A listed image that is missing is left to the decoder, which names it in its error.
-  for (const std::string& name : out.image_names)
-    if (fs::is_regular_file(path / name)) out.files.push_back(ReadInput(path / name, id));
-  return out;
+  for (const std::string& name : out->image_names)
+    if (fs::is_regular_file(path / name)) ReadInput(path / name, id, out, &before);
 }
 
 std::vector<cv::Vec3d> ParseLightTriples(std::string_view text, const std::string& name,

@@ -38,6 +38,10 @@ struct SampleFiles {
 };
 // Throws SampleError when the path is missing or a file cannot be read.
 SampleFiles ReadSampleFiles(const std::filesystem::path& path, const std::string& id);
+// The same into `out`, whose earlier files' buffers are reused place by place: a reader of
+// sample after sample keeps one SampleFiles, so that its buffers are not allocated, page-faulted
+// and zeroed again for every sample (README, "Indexer throughput").
+void ReadSampleFiles(const std::filesystem::path& path, const std::string& id, SampleFiles* out);
 // The sample those bytes hold, with ReadPhotometricSample's checks and messages.
 PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::string& id);
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <rocksdb/env.h>
+#include <rocksdb/file_system.h>
 #include <rocksdb/sst_file_writer.h>
 
 #include "indexer/store/byte_codec.h"
@@ -27,6 +29,55 @@ std::vector<std::string> GetStrings(ByteReader* in) {
 
 uint64_t Bytes(const std::pair<std::string, std::string>& row) {
   return row.first.size() + row.second.size();
+}
+
+// A staging file as SstFileWriter writes it, but without the fdatasync of its Finish. The sync is
+// the ingest's to make: FeatureStore::Ingest moves the files in (move_files), and RocksDB 7.8's
+// ExternalSstFileIngestionJob::Prepare then, for every file it links into the store, reopens the
+// link and syncs it ("It is unsafe to assume application had sync the file and file directory
+// before ingest the file") and fsyncs the store's directory, all before the MANIFEST edit that
+// makes the file part of the store is written and synced (strace of a job: link, fdatasync of the
+// link, fsync of the directory, then the MANIFEST's fdatasync). A staging file itself is never
+// read after a crash: whatever a killed job left in staging/ is deleted by the next job's writer.
+// So the writer's own sync only wrote the same pages a first time and waited for the disk
+// (~1.3 ms of a worker's wall per 256 x 256 sample, README, "Indexer throughput").
+class UnsyncedFile : public rocksdb::FSWritableFileOwnerWrapper {
+ public:
+  using FSWritableFileOwnerWrapper::FSWritableFileOwnerWrapper;
+  rocksdb::IOStatus Sync(const rocksdb::IOOptions&, rocksdb::IODebugContext*) override {
+    return rocksdb::IOStatus::OK();
+  }
+  rocksdb::IOStatus Fsync(const rocksdb::IOOptions&, rocksdb::IODebugContext*) override {
+    return rocksdb::IOStatus::OK();
+  }
+  rocksdb::IOStatus RangeSync(uint64_t, uint64_t, const rocksdb::IOOptions&,
+                              rocksdb::IODebugContext*) override {
+    return rocksdb::IOStatus::OK();
+  }
+};
+
+class StagingFileSystem : public rocksdb::FileSystemWrapper {
+ public:
+  StagingFileSystem() : FileSystemWrapper(rocksdb::FileSystem::Default()) {}
+  const char* Name() const override { return "TextileStagingFileSystem"; }
+  rocksdb::IOStatus NewWritableFile(const std::string& path, const rocksdb::FileOptions& options,
+                                    std::unique_ptr<rocksdb::FSWritableFile>* file,
+                                    rocksdb::IODebugContext* dbg) override {
+    std::unique_ptr<rocksdb::FSWritableFile> target;
+    const rocksdb::IOStatus status = target_->NewWritableFile(path, options, &target, dbg);
+    if (status.ok()) *file = std::make_unique<UnsyncedFile>(std::move(target));
+    return status;
+  }
+};
+
+// The staging files' write buffer: the small rows (features, samples) are gathered into writes
+// of this size, anything larger is written straight from the table builder's block.
+constexpr size_t kWriteBufferBytes = 64 << 10;
+
+rocksdb::Env* StagingEnv() {
+  static const std::unique_ptr<rocksdb::Env> env =
+      rocksdb::NewCompositeEnv(std::make_shared<StagingFileSystem>());
+  return env.get();
 }
 
 }  // namespace
@@ -96,8 +147,16 @@ SstBatch SstBatchWriter::Finish() {
               [](const auto& a, const auto& b) { return a.first < b.first; });
     const std::string path =
         (dir_ / (prefix_ + "-" + number + "-" + std::string(cf) + ".sst")).string();
-    const rocksdb::Options options(StoreDbOptions(), StoreColumnFamilyOptions(cf));
-    rocksdb::SstFileWriter writer(rocksdb::EnvOptions(), options);
+    rocksdb::Options options(StoreDbOptions(), StoreColumnFamilyOptions(cf));
+    options.env = StagingEnv();
+    // invalidate_page_cache false: the default drops the file's pages every 1 MB written
+    // (fadvise DONTNEED, which also starts their writeback), so that the writer rank's ingest,
+    // which reads the file's properties and index right after, read them back from disk.
+    rocksdb::EnvOptions env_options;
+    // A map's block (one value of up to a few MB) then goes to write() as it is: with the default
+    // 1 MB the file's write buffer grows to 1 MB and every block is copied into it first.
+    env_options.writable_file_max_buffer_size = kWriteBufferBytes;
+    rocksdb::SstFileWriter writer(env_options, options, nullptr, /*invalidate_page_cache=*/false);
     auto check = [&](const rocksdb::Status& status, const char* what) {
       if (!status.ok()) throw StoreError("SST batch " + path + ": " + what + ": " + status.ToString());
     };
