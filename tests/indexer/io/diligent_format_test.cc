@@ -10,6 +10,7 @@
 #include "indexer/core/sample_error.h"
 #include "tests/testing/read_file.h"
 #include "tests/testing/temp_dir.h"
+#include "tests/testing/test_catalogue.h"
 
 namespace textile {
 namespace {
@@ -144,6 +145,37 @@ TEST(PhotometricSample, PlainImageIsAlbedoOnly) {
   ASSERT_EQ(s.images.size(), 1u);
   // R, G, B order: the red channel is the BGR image's third.
   EXPECT_NEAR(s.images[0].at<cv::Vec3f>(0, 0)[0], 30 / 255.0, 1e-6);
+}
+
+void ExpectSameFiles(const io::SampleFiles& got, const io::SampleFiles& want) {
+  EXPECT_EQ(got.path, want.path);
+  EXPECT_EQ(got.single_image, want.single_image);
+  EXPECT_EQ(got.image_names, want.image_names);
+  ASSERT_EQ(got.files.size(), want.files.size());
+  for (size_t i = 0; i < want.files.size(); ++i) {
+    EXPECT_EQ(got.files[i].name, want.files[i].name);
+    EXPECT_EQ(got.files[i].bytes, want.files[i].bytes) << want.files[i].name;
+  }
+}
+
+// The indexer reads sample after sample into one SampleFiles, reusing its buffers: whatever it
+// held before (a larger or smaller sample, more or fewer files, a plain image, a failed read), the
+// files read are a fresh read's.
+TEST(SampleFiles, ReadingIntoUsedFilesIsAFreshRead) {
+  const testing::TempDir dir("reuse");
+  testing::WriteSample(dir / "large", 48, 40, 1, 6);
+  testing::WriteSample(dir / "small", 16, 12, 2, 3);
+  cv::imwrite((dir / "plain.png").string(), cv::Mat(4, 5, CV_8UC3, cv::Scalar(10, 20, 30)));
+  io::SampleFiles files;
+  for (const char* name : {"large", "small", "large", "plain.png", "small", "missing", "large"}) {
+    const fs::path path = dir / name;
+    if (std::string(name) == "missing") {
+      EXPECT_THROW(io::ReadSampleFiles(path, name, &files), SampleError);
+      continue;
+    }
+    io::ReadSampleFiles(path, name, &files);
+    ExpectSameFiles(files, io::ReadSampleFiles(path, name));
+  }
 }
 
 TEST(PhotometricSample, MissingPathIsAnError) {
