@@ -59,13 +59,16 @@ function(textile_add_test)
   add_executable(${ARG_NAME} ${ARG_SRCS} ${TEXTILE_SANITIZER_OBJECTS})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest textile_gtest_main GTest::gmock)
   target_compile_definitions(${ARG_NAME} PRIVATE
     TEXTILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TEXTILE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(${ARG_NAME} PRIVATE ${TEXTILE_WARNINGS})
   include(GoogleTest)
+  # A test is skipped only when it says so and nothing failed (tests/testing/gtest_main.cc); the
+  # later SKIP_REGULAR_EXPRESSION replaces gtest_discover_tests' own "[  SKIPPED ]".
   gtest_discover_tests(${ARG_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${ARG_PREFIX}."
-    NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+    NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+    SKIP_REGULAR_EXPRESSION "textile-tests: .+ skipped, none failed")
 endfunction()
 
 function(textile_add_benchmark)

@@ -3,6 +3,9 @@
 textile_add_library(NAME testing
   SRCS procedural_texture.cc command_runner.cc temp_dir.cc tls_certificates.cc
   DEPS textile::core opencv_core GTest::gtest)
+# Every test's main (gtest_main.cc: a failed SetUpTestSuite fails, it is not a skip).
+add_library(textile_gtest_main OBJECT gtest_main.cc)
+target_link_libraries(textile_gtest_main PUBLIC GTest::gtest)
 textile_add_test(NAME command_runner_test SRCS command_runner_test.cc DEPS textile::testing)
 # Maps and stores for the render tests, and servers they start (child_process: read its stdout,
 # signal it).
