@@ -274,14 +274,16 @@ ok = (caught_up and errors == 0 and growth["query_net_of_catalogue"] <= 0.10 and
 sys.exit(0 if ok else 1)
 EOF
 gnuplot <<EOF || true
-set terminal pngcairo size 900,520
+set terminal pngcairo size 900,600
 set output "$OUT/soak.png"
 set title "soak: p99 latency and memory per window"
 set xlabel "minutes"
 set ylabel "p99 ms"
 set y2label "RSS MB"
 set y2tics
-set key top left
+set autoscale xfix
+set offsets 0.3, 0.3, 0, 0
+set key below
 plot "$OUT/soak.dat" using 1:2 with linespoints title "render p99 (server time)", \
      "$OUT/soak.dat" using 1:3 with linespoints title "query p99 (median round)", \
      "$OUT/soak.dat" using 1:4 axes x1y2 with lines dashtype 2 title "query server RSS", \
