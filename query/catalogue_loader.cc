@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <functional>
 #include <mutex>
+#include <optional>
 #include <set>
+#include <span>
 #include <thread>
 
 #include <xxhash.h>
@@ -40,6 +43,102 @@ bool SameShape(const proto::FeatureVector& p, const TableLayout& layout) {
   }
   return true;
 }
+
+// One id range of one store table, read by one thread: `rows` of the slots [first, end) filled.
+struct IdRange {
+  size_t group;          // the store table and the tables loaded from it
+  uint32_t first, end;   // slots
+  uint32_t rows = 0;
+};
+
+// Reads the records of an id range into the rows of the tables loaded from its store table: each
+// record is decoded straight into the row of the first table (an untransformed one if there is
+// one) and copied, or transformed, into the others. Slots follow id order, and so do the records,
+// so a cursor finds a record's slot.
+class RangeReader {
+ public:
+  // make_tables: the tables loaded from the store table, made (once, for every range) from the
+  // first record that has to be parsed in full.
+  using MakeTables = std::function<std::vector<FeatureTable*>(const proto::FeatureVector&)>;
+  RangeReader(IdRange& range, const std::vector<std::string>& ids,
+              const std::unordered_map<std::string, uint32_t>& slot_of, MakeTables make_tables)
+      : range_(range), ids_(ids), slot_of_(slot_of), make_tables_(std::move(make_tables)),
+        cursor_(range.first) {}
+
+  void Read(std::string_view key, std::string_view value) {
+    const uint32_t row = range_.first + range_.rows;
+    // Decoded straight into the next row only while the range has rows left: past its last
+    // sample, records are other shards' (or have no sample record), and the row after the range
+    // is the next range's (or past the table's end).
+    const bool row_free = row < range_.end;
+    float* direct = reader_ ? Destination(row, row_free) : nullptr;
+    std::string_view id;
+    if (!reader_ || !reader_->Read(value, &id, direct)) {
+      if (!parsed_.ParseFromArray(value.data(), int(value.size())))
+        throw store::StoreError("corrupt FeatureVector " + std::string(key));
+      id = parsed_.sample_id();
+      if (!slot_of_.count(parsed_.sample_id())) return;  // another shard's, or no sample
+      if (out_.empty()) {
+        out_ = make_tables_(parsed_);
+        reader_.emplace(dims());
+        raw_.resize(dims());
+        direct = Destination(row, row_free);
+      }
+      if (!SameShape(parsed_, out_.front()->layout())) {
+        ++skipped_;
+        return;
+      }
+      if (!reader_->has_reference()) reader_->SetReference(value);
+      std::copy(parsed_.values().begin(), parsed_.values().end(), direct);
+    }
+    const std::optional<uint32_t> slot = SlotOf(id);
+    if (!slot) return;  // another shard's, or no sample record
+    if (!row_free)
+      throw store::StoreError("feature record " + std::string(key) +
+                              " has no row left in its id range");
+    ++range_.rows;
+    const std::span<const float> values(direct, dims());
+    for (FeatureTable* table : out_) {
+      table->set_slot(row, *slot);
+      float* to = table->mutable_values(row);
+      if (to == direct) continue;
+      std::copy(values.begin(), values.end(), to);
+      table->layout().ApplyTransform({to, values.size()}, id);
+    }
+  }
+
+  // Records of the store table whose layout differs from the loaded tables'.
+  size_t skipped() const { return skipped_; }
+
+ private:
+  size_t dims() const { return size_t(out_.front()->layout().dims()); }
+
+  float* Destination(uint32_t row, bool row_free) {
+    return out_.front()->layout().transform() == Transform::kNone && row_free
+               ? out_.front()->mutable_values(row)
+               : raw_.data();
+  }
+
+  // The next slots in id order, else (an id out of order) a lookup.
+  std::optional<uint32_t> SlotOf(std::string_view id) {
+    while (cursor_ < range_.end && ids_[cursor_] < id) ++cursor_;
+    if (cursor_ < range_.end && ids_[cursor_] == id) return cursor_++;
+    auto it = slot_of_.find(std::string(id));
+    if (it == slot_of_.end()) return std::nullopt;
+    return it->second;
+  }
+
+  IdRange& range_;
+  const std::vector<std::string>& ids_;
+  const std::unordered_map<std::string, uint32_t>& slot_of_;
+  MakeTables make_tables_;
+  uint32_t cursor_;
+  std::vector<FeatureTable*> out_;
+  std::optional<FeatureRecordReader> reader_;
+  proto::FeatureVector parsed_;  // records the fast reader leaves to the full parse
+  std::vector<float> raw_;
+  size_t skipped_ = 0;
+};
 
 }  // namespace
 
@@ -108,12 +207,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
   const int threads = std::max(1, options_.threads);
   // Several ranges per thread, so the last ones finish together.
   const size_t ranges = ids.size() < 1000 ? 1 : size_t(4 * threads);
-  struct Part {
-    size_t group;
-    uint32_t first, end;  // slots
-    uint32_t rows = 0;
-  };
-  std::vector<Part> parts;
+  std::vector<IdRange> parts;
   for (size_t g = 0; g < groups.size(); ++g)
     for (size_t r = 0; r < ranges; ++r)
       parts.push_back({g, uint32_t(ids.size() * r / ranges), uint32_t(ids.size() * (r + 1) / ranges)});
@@ -121,97 +215,42 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
   std::vector<size_t> skipped(groups.size(), 0);
   std::mutex mutex;
   std::vector<std::string> errors;
+  // The tables loaded from a group's store table, made by the first range that needs them.
+  auto tables_of = [&](size_t group, const proto::FeatureVector& p) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const features::FeatureVector example = index::FromProto(p);
+    std::vector<FeatureTable*> out;
+    for (size_t t : groups[group].second) {
+      auto& table = built[t];
+      if (!table) {
+        table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
+        table->Allocate(ids.size());
+      }
+      out.push_back(&*table);
+    }
+    std::stable_partition(out.begin(), out.end(), [](const FeatureTable* t) {
+      return t->layout().transform() == Transform::kNone;
+    });
+    return out;
+  };
   size_t next = 0;
   auto worker = [&]() {
-    proto::FeatureVector p;  // records the fast reader leaves to the full parse
-    std::vector<float> raw;
     for (;;) {
-      Part* part;
+      IdRange* part;
       {
         std::lock_guard<std::mutex> lock(mutex);
         if (next >= parts.size()) return;
         part = &parts[next++];
       }
-      // Plain references: clang 14 cannot capture a structured binding in a lambda.
+      // A plain reference: clang 14 cannot capture a structured binding in a lambda.
       const auto& base = groups[part->group].first;
-      const auto& loaded = groups[part->group].second;
-      // The range's tables, an untransformed one first: records are decoded straight into
-      // its row and copied (or transformed) into the others.
-      std::vector<FeatureTable*> out;
-      std::optional<FeatureRecordReader> reader;
-      size_t part_skipped = 0;
-      uint32_t cursor = part->first;  // slots follow id order, and so do the records
+      const size_t group = part->group;
+      RangeReader reader(*part, ids, slot_of,
+                         [&](const proto::FeatureVector& p) { return tables_of(group, p); });
       try {
         store_.ForEachFeatureRecord(
             base.method, base.data,
-            [&](std::string_view key, std::string_view value) {
-              const uint32_t row = part->first + part->rows;
-              // Decoded straight into the next row only while the range has rows left: past
-              // its last sample, records are other shards' (or have no sample record), and
-              // the row after the range is the next range's (or past the table's end).
-              const bool row_free = row < part->end;
-              float* direct = nullptr;
-              if (reader) {
-                direct = out.front()->layout().transform() == Transform::kNone && row_free
-                             ? out.front()->mutable_values(row)
-                             : raw.data();
-              }
-              std::string_view id;
-              if (!reader || !reader->Read(value, &id, direct)) {
-                if (!p.ParseFromArray(value.data(), int(value.size())))
-                  throw store::StoreError("corrupt FeatureVector " + std::string(key));
-                id = p.sample_id();
-                if (!slot_of.count(p.sample_id())) return;  // another shard's, or no sample
-                if (out.empty()) {
-                  std::lock_guard<std::mutex> lock(mutex);
-                  const features::FeatureVector example = index::FromProto(p);
-                  for (size_t t : loaded) {
-                    auto& table = built[t];
-                    if (!table) {
-                      table.emplace(std::make_shared<const TableLayout>(example, tables[t].transform));
-                      table->Allocate(ids.size());
-                    }
-                    out.push_back(&*table);
-                  }
-                  std::stable_partition(out.begin(), out.end(), [](const FeatureTable* t) {
-                    return t->layout().transform() == Transform::kNone;
-                  });
-                  reader.emplace(out.front()->layout().dims());
-                  raw.resize(size_t(out.front()->layout().dims()));
-                  direct = out.front()->layout().transform() == Transform::kNone && row_free
-                               ? out.front()->mutable_values(row)
-                               : raw.data();
-                }
-                if (!SameShape(p, out.front()->layout())) {
-                  ++part_skipped;
-                  return;
-                }
-                if (!reader->has_reference()) reader->SetReference(value);
-                std::copy(p.values().begin(), p.values().end(), direct);
-              }
-              // The sample's slot: the next ones in id order, else (an id out of order) a lookup.
-              while (cursor < part->end && ids[cursor] < id) ++cursor;
-              uint32_t slot;
-              if (cursor < part->end && ids[cursor] == id) {
-                slot = cursor++;
-              } else {
-                auto it = slot_of.find(std::string(id));
-                if (it == slot_of.end()) return;  // another shard's, or no sample record
-                slot = it->second;
-              }
-              if (!row_free)
-                throw store::StoreError("feature record " + std::string(key) +
-                                        " has no row left in its id range");
-              ++part->rows;
-              const std::span<const float> values(direct, size_t(out.front()->layout().dims()));
-              for (FeatureTable* table : out) {
-                table->set_slot(row, slot);
-                float* to = table->mutable_values(row);
-                if (to == direct) continue;
-                std::copy(values.begin(), values.end(), to);
-                table->layout().ApplyTransform({to, values.size()}, id);
-              }
-            },
+            [&](std::string_view key, std::string_view value) { reader.Read(key, value); },
             part->first < ids.size() ? std::string_view(ids[part->first]) : std::string_view(),
             part->end < ids.size() ? std::string_view(ids[part->end]) : std::string_view());
       } catch (const std::exception& e) {
@@ -220,7 +259,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex);
-      skipped[part->group] += part_skipped;
+      skipped[part->group] += reader.skipped();
     }
   };
   std::vector<std::thread> pool;
@@ -233,7 +272,7 @@ std::shared_ptr<Snapshot> CatalogueLoader::FullLoad() {
       Log("table " + groups[g].first.ToString() + ": " + std::to_string(skipped[g]) +
           " vectors with another layout skipped");
     std::vector<std::pair<uint32_t, uint32_t>> runs;
-    for (const Part& p : parts)
+    for (const IdRange& p : parts)
       if (p.group == g) runs.emplace_back(p.first, p.rows);
     for (size_t t : groups[g].second) {
       if (!built[t]) continue;
