@@ -66,6 +66,34 @@ std::vector<int> Assign(const cv::Mat& points, const cv::Mat& centers, uint64_t 
   return labels;
 }
 
+// Orders the rows [first, last) (indices into features' rows) as the leaves of a k-d tree: split
+// at the median of the widest feature, until at most max_rows are left; appends the leaves' sizes.
+void SplitIntoBlocks(const cv::Mat& features, int* first, int* last, int max_rows,
+                     std::vector<uint32_t>* sizes) {
+  const int count = int(last - first);
+  if (count <= max_rows) {
+    sizes->push_back(uint32_t(count));
+    return;
+  }
+  int widest = 0;
+  float widest_span = -1;
+  for (int j = 0; j < features.cols; ++j) {
+    float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+    for (const int* p = first; p < last; ++p) {
+      const float v = features.ptr<float>(*p)[j];
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    if (hi - lo > widest_span) widest_span = hi - lo, widest = j;
+  }
+  int* mid = first + count / 2;
+  std::nth_element(first, mid, last, [&](int a, int b) {
+    return features.ptr<float>(a)[widest] < features.ptr<float>(b)[widest];
+  });
+  SplitIntoBlocks(features, first, mid, max_rows, sizes);
+  SplitIntoBlocks(features, mid, last, max_rows, sizes);
+}
+
 }  // namespace
 
 std::unique_ptr<ClusterIndex> ClusterIndex::Build(
@@ -104,7 +132,10 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     TermData& d = index->data_[t];
     d.lb_dims = tables[t]->layout().lb_dims();
     d.dims = maps[t]->dims;
-    d.matrix = maps[t]->matrix;
+    d.map.dims = maps[t]->dims;
+    d.map.axes = maps[t]->axes;
+    d.map.lb_dims = maps[t]->lb_dims;
+    d.map.matrix = maps[t]->matrix;
     feature_dims += d.dims;
   }
   cv::Mat features(n, std::max(1, feature_dims), CV_32F, cv::Scalar(0));
@@ -136,7 +167,6 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     labels = Assign(features, centers, options.seed);
     k = centers.rows;
   }
-  features.release();
 
   // Counting sort by cluster; empty clusters dropped.
   std::vector<uint32_t> count(k, 0);
@@ -151,6 +181,27 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
   for (int c = 0; c < clusters; ++c) index->cluster_begin_[c + 1] += index->cluster_begin_[c];
   std::vector<uint32_t> position(n), next(index->cluster_begin_.begin(), index->cluster_begin_.end() - 1);
   for (int i = 0; i < n; ++i) position[i] = next[renumber[labels[i]]]++;
+  // Each cluster's rows reordered into blocks (k-d leaves over the clustering features).
+  {
+    std::vector<int> member_at(n);
+    for (int i = 0; i < n; ++i) member_at[position[i]] = i;
+    std::vector<std::vector<uint32_t>> block_sizes(clusters);
+    const int block_rows = std::max(1, options.block_rows);
+    cv::parallel_for_(cv::Range(0, clusters), [&](const cv::Range& range) {
+      for (int c = range.start; c < range.end; ++c)
+        SplitIntoBlocks(features, member_at.data() + index->cluster_begin_[c],
+                        member_at.data() + index->cluster_begin_[c + 1], block_rows,
+                        &block_sizes[c]);
+    });
+    for (int p = 0; p < n; ++p) position[member_at[p]] = uint32_t(p);
+    index->cluster_block_.assign(1, 0);
+    index->block_begin_.assign(1, 0);
+    for (int c = 0; c < clusters; ++c) {
+      for (uint32_t size : block_sizes[c]) index->block_begin_.push_back(index->block_begin_.back() + size);
+      index->cluster_block_.push_back(uint32_t(index->block_begin_.size() - 1));
+    }
+  }
+  features.release();
   index->slots_.resize(n);
   std::vector<std::vector<int32_t>> rows_at(num_terms, std::vector<int32_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -163,6 +214,34 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     for (int i = 0; i < n; ++i)
       std::copy_n(maps[t]->rows.data() + size_t(rows[t][i]) * d.dims, d.dims,
                   d.projected.data() + size_t(position[i]) * d.dims);
+  }
+
+  // Boxes of the blocks and of the clusters in each table's P space.
+  for (int t = 0; t < num_terms; ++t) {
+    TermData& d = index->data_[t];
+    const int dims = d.dims;
+    const uint32_t blocks = uint32_t(index->block_begin_.size() - 1);
+    d.block_box.resize(size_t(blocks) * 2 * dims);
+    d.cluster_box.resize(size_t(clusters) * 2 * dims);
+    cv::parallel_for_(cv::Range(0, clusters), [&](const cv::Range& range) {
+      for (int c = range.start; c < range.end; ++c) {
+        float* clo = d.cluster_box.data() + size_t(c) * 2 * dims;
+        float* chi = clo + dims;
+        std::fill(clo, clo + dims, std::numeric_limits<float>::max());
+        std::fill(chi, chi + dims, std::numeric_limits<float>::lowest());
+        for (uint32_t b = index->cluster_block_[c]; b < index->cluster_block_[c + 1]; ++b) {
+          float* lo = d.block_box.data() + size_t(b) * 2 * dims;
+          float* hi = lo + dims;
+          std::fill(lo, lo + dims, std::numeric_limits<float>::max());
+          std::fill(hi, hi + dims, std::numeric_limits<float>::lowest());
+          for (uint32_t p = index->block_begin_[b]; p < index->block_begin_[b + 1]; ++p) {
+            const float* x = d.projected.data() + size_t(p) * dims;
+            for (int j = 0; j < dims; ++j) lo[j] = std::min(lo[j], x[j]), hi[j] = std::max(hi[j], x[j]);
+          }
+          for (int j = 0; j < dims; ++j) clo[j] = std::min(clo[j], lo[j]), chi[j] = std::max(chi[j], hi[j]);
+        }
+      }
+    });
   }
 
   // Centroids and radii in each table's full lower-bound space.
@@ -198,9 +277,7 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
 }
 
 void ClusterIndex::Project(int term, std::span<const float> lb, std::span<float> out) const {
-  const TermData& d = data_[term];
-  for (int r = 0; r < d.dims; ++r)
-    out[r] = Dot(d.matrix.data() + size_t(r) * d.lb_dims, lb.data(), d.lb_dims);
+  data_[term].map.Apply(lb.data(), out.data());
 }
 
 double ClusterIndex::CentroidDistance(int term, int cluster, std::span<const float> query_lb) const {
@@ -210,10 +287,12 @@ double ClusterIndex::CentroidDistance(int term, int cluster, std::span<const flo
 }
 
 size_t ClusterIndex::MemoryBytes() const {
-  size_t bytes = cluster_begin_.capacity() * 4 + slots_.capacity() * 4;
+  size_t bytes = (cluster_begin_.capacity() + slots_.capacity() + cluster_block_.capacity() +
+                  block_begin_.capacity()) * 4;
   for (const TermData& d : data_)
-    bytes += (d.matrix.capacity() + d.projected.capacity() + d.centroids.capacity()) * 4 +
-             d.radii.capacity() * 8;
+    bytes += (d.projected.capacity() + d.centroids.capacity() + d.block_box.capacity() +
+              d.cluster_box.capacity()) * 4 +
+             (d.map.matrix.capacity() + d.radii.capacity()) * 8;
   return bytes;
 }
 

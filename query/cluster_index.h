@@ -1,6 +1,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -27,6 +28,7 @@ struct ClusterIndexOptions {
   int pca_rows = 4096;       // rows the projection learns from
   int train_rows = 16384;    // rows k-means learns from (at least 8 per cluster)
   int kmeans_iterations = 10;
+  int block_rows = 32;  // rows per block (at most) of a cluster's bounding boxes
   uint64_t seed = 1;
 };
 
@@ -36,10 +38,15 @@ struct ClusterIndexOptions {
 //  - clusters (k-means) with centroid c and radius r = max ||L(x) - c|| over members, so every
 //    member x has ||L(q) - L(x)|| >= ||L(q) - c|| - r (triangle inequality): a whole cluster is
 //    skipped when that bound passes the k-th best distance;
-//  - a contractive projection P (the first PCA axes, orthonormal rows, scaled by 1 - 1e-6), so
-//    ||P L(q) - P L(x)|| <= ||L(q) - L(x)||: a few floats per row, read in cluster order, checked
-//    before a row's full bound. For several tables (a fused ranking) every bound is the
-//    coefficient-weighted sum of the tables' bounds.
+//  - a contractive map P (TableProjection: the first PCA axes, scaled by 1 - 1e-6, and the norm
+//    of the residual), so ||P L(q) - P L(x)|| <= ||L(q) - L(x)||: a few floats per row, read in cluster order, checked
+//    before a row's full bound;
+//  - blocks: each cluster's rows ordered by median splits along the widest axis of P (a k-d
+//    tree's leaves, at most block_rows rows each) with their bounding box in P's space, so
+//    ||P L(q) - P L(x)|| >= the distance of P L(q) to the box skips a block of rows with one
+//    check, and the clusters' boxes (the union of theirs) tighten the cluster bound.
+// For several tables (a fused ranking) every bound is the coefficient-weighted sum of the
+// tables' bounds.
 class ClusterIndex {
  public:
   // projections: every term's table's (ComputeProjection), shared by a segment's indexes.
@@ -52,13 +59,24 @@ class ClusterIndex {
   uint32_t begin(int cluster) const { return cluster_begin_[cluster]; }
   uint32_t end(int cluster) const { return cluster_begin_[cluster + 1]; }
   uint32_t slot(uint32_t position) const { return slots_[position]; }
+  // Blocks of a cluster: [first_block(c), first_block(c + 1)), block b spans positions
+  // [block_begin(b), block_begin(b + 1)).
+  uint32_t first_block(int cluster) const { return cluster_block_[cluster]; }
+  uint32_t block_begin(uint32_t block) const { return block_begin_[block]; }
+  // Distance of a projected query (Project) to a block's / a cluster's box in P's space.
+  double BlockBound(int term, uint32_t block, std::span<const float> projected) const {
+    return BoxDistance(data_[term].block_box, data_[term].dims, block, projected);
+  }
+  double ClusterBoxBound(int term, int cluster, std::span<const float> projected) const {
+    return BoxDistance(data_[term].cluster_box, data_[term].dims, uint32_t(cluster), projected);
+  }
   uint32_t positions() const { return uint32_t(slots_.size()); }
 
   int projection_dims(int term) const { return data_[term].dims; }
   const float* projection(int term, uint32_t position) const {
     return data_[term].projected.data() + size_t(position) * data_[term].dims;
   }
-  // P L(q) of a query's lower-bound vector.
+  // f(L(q)) of a query's lower-bound vector (TableProjection: the axes, then the residual).
   void Project(int term, std::span<const float> lb, std::span<float> out) const;
   // ||L(q) - c|| for one table of one cluster, and the bound max(0, ||L(q) - c|| - r).
   double CentroidDistance(int term, int cluster, std::span<const float> query_lb) const;
@@ -71,13 +89,29 @@ class ClusterIndex {
   struct TermData {
     int lb_dims = 0;
     int dims = 0;                   // projection dims
-    std::vector<float> matrix;      // dims x lb_dims (the table's TableProjection)
+    TableProjection map;            // the table's f (its rows left out)
     HugeVector<float> projected;    // positions x dims, in cluster order
     std::vector<float> centroids;   // clusters x lb_dims
     std::vector<double> radii;      // clusters
+    std::vector<float> block_box;   // blocks x 2 dims
+    std::vector<float> cluster_box; // clusters x 2 dims
   };
+  // boxes: per box, dims lows then dims highs.
+  static double BoxDistance(const std::vector<float>& boxes, int dims, uint32_t box,
+                            std::span<const float> q) {
+    const float* lo = boxes.data() + size_t(box) * 2 * dims;
+    const float* hi = lo + dims;
+    double sq = 0;
+    for (int j = 0; j < dims; ++j) {
+      const double gap = std::max({0.0, double(lo[j]) - q[j], double(q[j]) - hi[j]});
+      sq += gap * gap;
+    }
+    return std::sqrt(sq);
+  }
   std::vector<IndexTerm> terms_;
   std::vector<uint32_t> cluster_begin_;
+  std::vector<uint32_t> cluster_block_;  // clusters + 1
+  std::vector<uint32_t> block_begin_;    // blocks + 1
   std::vector<uint32_t> slots_;
   std::vector<TermData> data_;
 };

@@ -39,25 +39,58 @@ void Orthonormalise(std::vector<double>& v, int d, int k, std::mt19937_64& rng) 
   }
 }
 
+// f of one vector given as contiguous pieces (TableLayout::ForEachLowerBoundPiece): U x and
+// ||x||^2 summed piece by piece in double, then written as floats.
+class Mapper {
+ public:
+  explicit Mapper(const TableProjection& p) : p_(p), y_(p.axes) {}
+  void Start() {
+    std::fill(y_.begin(), y_.end(), 0.0);
+    norm_sq_ = 0;
+  }
+  void Add(int offset, const float* x, int size) {
+    for (int i = 0; i < p_.axes; ++i)
+      y_[i] += DotDouble(p_.matrix.data() + size_t(i) * p_.lb_dims + offset, x, size);
+    for (int j = 0; j < size; ++j) norm_sq_ += double(x[j]) * x[j];
+  }
+  void Write(float* out) const {
+    double along = 0;
+    for (int i = 0; i < p_.axes; ++i) {
+      out[i] = float(y_[i] * kContraction);
+      along += y_[i] * y_[i];
+    }
+    // With orthonormal U in double, ||x_perp||^2 = ||x||^2 - ||U x||^2 up to ~1e-15 ||x||^2.
+    if (p_.dims > p_.axes) out[p_.axes] = float(std::sqrt(std::max(0.0, norm_sq_ - along)));
+  }
+
+ private:
+  const TableProjection& p_;
+  std::vector<double> y_;
+  double norm_sq_ = 0;
+};
+
 }  // namespace
 
 void TableProjection::Apply(const float* lb, float* out) const {
-  for (int r = 0; r < dims; ++r) out[r] = Dot(matrix.data() + size_t(r) * lb_dims, lb, lb_dims);
+  Mapper mapper(*this);
+  mapper.Start();
+  mapper.Add(0, lb, lb_dims);
+  mapper.Write(out);
 }
 
 TableProjection ComputeProjection(const FeatureTable& table, int dims, int train_rows) {
   TableProjection p;
   p.lb_dims = table.layout().lb_dims();
   const int n = int(table.rows());
-  p.dims = std::min(dims, p.lb_dims);
-  if (p.dims <= 0 || n == 0) {
-    p.dims = 0;
+  p.axes = std::min(dims, p.lb_dims);
+  if (p.axes <= 0 || n == 0) {
+    p.axes = 0;
     return p;
   }
-  const int d = p.lb_dims, k = p.dims;
+  const int d = p.lb_dims, k = p.axes;
+  p.dims = k < d ? k + 1 : k;
   std::vector<double> axes(size_t(d) * k, 0.0);  // column-major d x k
   if (k == d || n < 2 * k) {
-    p.dims = k;
     for (int c = 0; c < k; ++c) axes[size_t(c) * d + c] = 1;
   } else {
     // Centred training rows, transposed (d x m) so each covariance entry is one dot product.
@@ -112,19 +145,17 @@ TableProjection ComputeProjection(const FeatureTable& table, int dims, int train
       Orthonormalise(axes, d, k, rng);
     }
   }
-  p.matrix.resize(size_t(k) * d);
-  for (int r = 0; r < k; ++r)
-    for (int c = 0; c < d; ++c)
-      p.matrix[size_t(r) * d + c] = float(axes[size_t(r) * d + c] * kContraction);
+  p.matrix = std::move(axes);  // column-major d x k is row-major k x d
 
-  p.rows.resize(size_t(n) * k);
+  p.rows.resize(size_t(n) * p.dims);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    Mapper mapper(p);
     for (int r = range.start; r < range.end; ++r) {
-      float* out = p.rows.data() + size_t(r) * k;
-      std::fill(out, out + k, 0.f);
+      mapper.Start();
       table.ForEachLowerBoundPiece(uint32_t(r), [&](int offset, const float* x, int size) {
-        for (int i = 0; i < k; ++i) out[i] += Dot(p.matrix.data() + size_t(i) * d + offset, x, size);
+        mapper.Add(offset, x, size);
       });
+      mapper.Write(p.rows.data() + size_t(r) * p.dims);
     }
   });
   return p;

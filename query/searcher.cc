@@ -301,14 +301,16 @@ class Searcher {
       if (counters_) counters_->clusters_total += index.clusters();
       double nearest = kInf;
       for (int c = 0; c < index.clusters(); ++c) {
-        double bound = 0, centre = 0;
+        double bound = 0, box = 0, centre = 0;
         for (size_t i = 0; i < plan.query_term.size(); ++i) {
           const PreparedTerm& term = terms_[plan.query_term[i]];
           const double distance = index.CentroidDistance(int(i), c, term.lb);
           bound += term.coefficient * index.ClusterBound(int(i), c, distance);
+          box += term.coefficient * index.ClusterBoxBound(int(i), c, plan.projected[i]);
           centre += term.coefficient * distance;
         }
-        order.push_back({bound - plan.slack, p, uint32_t(c)});
+        // Both bound every member: the ball in the full space, the box in P's.
+        order.push_back({std::max(bound - plan.slack, box - plan.projection_slack), p, uint32_t(c)});
         if (centre < nearest) {
           nearest = centre;
           if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.back());
@@ -365,7 +367,16 @@ class Searcher {
       if (counters_) ++counters_->clusters_visited;
       const SegmentPlan& plan = plans_[ref.plan];
       const ClusterIndex& index = *plan.index;
-      for (uint32_t pos = index.begin(ref.cluster); pos < index.end(ref.cluster); ++pos) {
+      for (uint32_t block = index.first_block(int(ref.cluster));
+           block < index.first_block(int(ref.cluster) + 1); ++block) {
+       if (top.limit() < kInf) {  // the block's box bound
+         double bound = 0;
+         for (size_t i = 0; i < plan.query_term.size(); ++i)
+           bound += terms_[plan.query_term[i]].coefficient *
+                    index.BlockBound(int(i), block, plan.projected[i]);
+         if (bound - plan.projection_slack > top.limit()) continue;
+       }
+       for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
         const uint32_t slot = index.slot(pos);
         const double limit = top.limit();
         if (limit < kInf) {  // projection bound
@@ -400,6 +411,7 @@ class Searcher {
         }
         pending.push_back({total, slot, uint32_t(pending_bounds.size())});
         pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
+       }
       }
       if (!pending.empty()) refine_pending(plan);
     }

@@ -26,6 +26,15 @@ inline float Dot(const float* a, const float* b, int n) {
   return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
 }
 
+inline double DotDouble(const double* a, const float* b, int n) {
+  double acc[4] = {0, 0, 0, 0};
+  int i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; ++j) acc[j] += a[i + j] * double(b[i + j]);
+  for (; i < n; ++i) acc[0] += a[i] * double(b[i]);
+  return (acc[0] + acc[1]) + (acc[2] + acc[3]);
+}
+
 // The same in double (lower bounds: error ~1e-16 relative).
 inline double SquaredL2Double(const float* a, const float* b, int n) {
   double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};

@@ -15,7 +15,7 @@ add_dependencies(query_accuracy_test textile-fusion-study)
 # Query service tests (`ctest -L query`): exactness against brute force, the loader and its
 # catch-up, the gRPC server started for real on port 0, MPI shards with real mpirun.
 
-foreach(name searcher catalogue_loader feature_record server mpi client server_security)
+foreach(name searcher projection cluster_index catalogue_loader feature_record server mpi client server_security)
   textile_add_test(NAME query_${name}_test SRCS ${name}_test.cc
     DEPS textile::query textile::testing_query textile::testing_grpc)
 endforeach()

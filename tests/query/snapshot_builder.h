@@ -11,7 +11,7 @@
 namespace textile::query::testing {
 
 // A one-segment snapshot of feature samples (no store), with index options small catalogues
-// exercise (several clusters even for a few hundred rows). Like the loader, it adds the
+// exercise (several clusters even for a few hundred rows, blocks of at most 4 rows). Like the loader, it adds the
 // transformed tables of the default fused rankings (DefaultTables), their rows transformed.
 inline std::shared_ptr<const Segment> BuildSegment(
     const std::vector<textile::testing::FeatureSample>& samples, int clusters = 8) {
@@ -33,6 +33,7 @@ inline std::shared_ptr<const Segment> BuildSegment(
   SegmentOptions options;
   options.index.clusters = clusters;
   options.index.projection_dims = 8;
+  options.index.block_rows = 4;
   options.fused_indexes = DefaultFusionIndexes;
   return builder.Build(options);
 }
