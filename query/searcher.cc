@@ -342,6 +342,17 @@ class Searcher {
     };
     std::vector<Pending> pending;
     std::vector<double> pending_bounds;
+    auto projection_bound = [&](const SegmentPlan& plan, uint32_t pos) {
+      double bound = 0;
+      for (size_t i = 0; i < plan.query_term.size(); ++i)
+        bound += terms_[plan.query_term[i]].coefficient *
+                 std::sqrt(double(SquaredL2(plan.projected[i].data(),
+                                            plan.index->projection(int(i), pos),
+                                            plan.index->projection_dims(int(i)))));
+      if (counters_) ++counters_->scanned;
+      return bound;
+    };
+
     auto refine_pending = [&](const SegmentPlan& plan) {
       std::sort(pending.begin(), pending.end(),
                 [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
@@ -369,49 +380,43 @@ class Searcher {
       const ClusterIndex& index = *plan.index;
       for (uint32_t block = index.first_block(int(ref.cluster));
            block < index.first_block(int(ref.cluster) + 1); ++block) {
-       if (top.limit() < kInf) {  // the block's box bound
-         double bound = 0;
-         for (size_t i = 0; i < plan.query_term.size(); ++i)
-           bound += terms_[plan.query_term[i]].coefficient *
-                    index.BlockBound(int(i), block, plan.projected[i]);
-         if (bound - plan.projection_slack > top.limit()) continue;
-       }
-       for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
-        const uint32_t slot = index.slot(pos);
-        const double limit = top.limit();
-        if (limit < kInf) {  // projection bound
+        if (top.limit() < kInf) {  // the block's box bound
           double bound = 0;
           for (size_t i = 0; i < plan.query_term.size(); ++i)
             bound += terms_[plan.query_term[i]].coefficient *
-                     std::sqrt(double(SquaredL2(plan.projected[i].data(), index.projection(int(i), pos),
-                                                index.projection_dims(int(i)))));
-          if (bound - plan.projection_slack > limit) continue;
+                     index.BlockBound(int(i), block, plan.projected[i]);
+          if (counters_) ++counters_->boxes;
+          if (bound - plan.projection_slack > top.limit()) continue;
         }
-        if (!Admit(plan, slot, rows.data())) continue;
-        if (counters_) ++counters_->candidates;
-        double total = 0;  // full lower bound
-        bool pruned = false;
-        for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
-          const PreparedTerm& term = terms_[t];
-          double limit_sq = kInf;
-          if (limit < kInf && term.coefficient > 0) {
-            const double room = (limit + plan.slack - total) / term.coefficient;
-            limit_sq = room > 0 ? room * room : 0;
+        for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
+          const uint32_t slot = index.slot(pos);
+          const double limit = top.limit();
+          if (limit < kInf && projection_bound(plan, pos) - plan.projection_slack > limit) continue;
+          if (!Admit(plan, slot, rows.data())) continue;
+          if (counters_) ++counters_->candidates;
+          double total = 0;  // full lower bound
+          bool pruned = false;
+          for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
+            const PreparedTerm& term = terms_[t];
+            double limit_sq = kInf;
+            if (limit < kInf && term.coefficient > 0) {
+              const double room = (limit + plan.slack - total) / term.coefficient;
+              limit_sq = room > 0 ? room * room : 0;
+            }
+            const FeatureTable& table = *plan.tables[t];
+            bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
+                                                             table.embedding(rows[t]), limit_sq));
+            total += term.coefficient * bounds[t];
+            pruned = total - plan.slack > limit;
           }
-          const FeatureTable& table = *plan.tables[t];
-          bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
-                                                           table.embedding(rows[t]), limit_sq));
-          total += term.coefficient * bounds[t];
-          pruned = total - plan.slack > limit;
+          if (pruned) continue;
+          if (by_bound) {
+            top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
+            continue;
+          }
+          pending.push_back({total, slot, uint32_t(pending_bounds.size())});
+          pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
         }
-        if (pruned) continue;
-        if (by_bound) {
-          top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
-          continue;
-        }
-        pending.push_back({total, slot, uint32_t(pending_bounds.size())});
-        pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
-       }
       }
       if (!pending.empty()) refine_pending(plan);
     }

@@ -68,6 +68,8 @@ inline bool HitBefore(const Hit& a, const Hit& b) {
 struct SearchCounters {
   int64_t candidates = 0;  // visible rows the search looked at
   int64_t refined = 0;     // exact distances computed
+  int64_t scanned = 0;     // rows whose projection bound was computed
+  int64_t boxes = 0;       // block boxes checked (ClusterIndex: a block skipped with one check)
   int64_t clusters_visited = 0;
   int64_t clusters_total = 0;
 };

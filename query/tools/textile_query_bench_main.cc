@@ -142,6 +142,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--projection-dims", index.projection_dims, "projection dimensions")
       ->capture_default_str();
+  app.add_option("--block-rows", index.block_rows, "rows per bounding box inside a cluster")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
   app.add_flag("--json", json, "print the results as one JSON object");
   CLI11_PARSE(app, argc, argv);
 
@@ -231,8 +234,10 @@ int main(int argc, char** argv) {
                        {"concurrency", conc}, {"k", k},
                        {"p50_ms", Percentile(r.ms, 0.5)}, {"p99_ms", Percentile(r.ms, 0.99)},
                        {"qps", r.ms.size() / r.wall_s}, {"recall", recall}};
-      double refined = 0, candidates = 0, visited = 0, total = 0;
+      double refined = 0, candidates = 0, visited = 0, total = 0, scanned = 0, boxes = 0;
       for (const SearchCounters& n : r.counters) {
+        scanned += double(n.scanned) / r.counters.size();
+        boxes += double(n.boxes) / r.counters.size();
         refined += double(n.refined) / r.counters.size();
         candidates += double(n.candidates) / r.counters.size();
         visited += double(n.clusters_visited) / r.counters.size();
@@ -240,15 +245,17 @@ int main(int argc, char** argv) {
       }
       j["refined"] = refined;
       j["candidates"] = candidates;
+      j["scanned"] = scanned;
+      j["boxes"] = boxes;
       j["cpu_p50_ms"] = Percentile(r.cpu_ms, 0.5);
       j["cpu_p99_ms"] = Percentile(r.cpu_ms, 0.99);
       std::fprintf(stderr,
                    "%-20s %-6s c=%d  p50 %9.2f ms  p99 %9.2f ms (cpu %7.2f / %7.2f)  %8.1f q/s  "
-                   "recall %.4f  refined %.0f candidates %.0f clusters %.0f/%.0f\n",
+                   "recall %.4f  refined %.0f candidates %.0f scanned %.0f boxes %.0f clusters %.0f/%.0f\n",
                    (c.method + "/" + c.data).c_str(), mode, conc, j["p50_ms"].get<double>(),
                    j["p99_ms"].get<double>(), j["cpu_p50_ms"].get<double>(),
                    j["cpu_p99_ms"].get<double>(), j["qps"].get<double>(), recall, refined,
-                   candidates, visited, total);
+                   candidates, scanned, boxes, visited, total);
       results.push_back(j);
     };
     for (const Config& c : configs) {

@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
   app.add_option("--projection-dims", index.projection_dims,
                  "dimensions of the contractive projection checked first")
       ->capture_default_str();
+  app.add_option("--block-rows", index.block_rows,
+                 "rows per bounding box inside a cluster (a block skipped with one check)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
   // Uploaded captures are reconstructed with textile-index's flags and defaults.
   tools::AddReconstructFlags(app, &service.reconstruct);
   app.add_option("--scratch-dir", service.scratch_dir,
