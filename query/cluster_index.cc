@@ -138,17 +138,26 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     d.map.matrix = maps[t]->matrix;
     feature_dims += d.dims;
   }
+  // Columns: every table's axes, then every table's residual. k-means sees the axes only (the
+  // first axis_dims columns): a residual norm is no direction, and clustering on it (a large
+  // value where the axes leave much energy out, as combined's) makes shells whose balls are
+  // wide; the blocks split on every column, as their boxes bound all of them.
+  int axis_dims = 0;
+  for (int t = 0; t < num_terms; ++t) axis_dims += maps[t]->axes;
   cv::Mat features(n, std::max(1, feature_dims), CV_32F, cv::Scalar(0));
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int i = range.start; i < range.end; ++i) {
       float* f = features.ptr<float>(i);
+      float* residual = f + axis_dims;
       for (int t = 0; t < num_terms; ++t) {
         const float* p = maps[t]->rows.data() + size_t(rows[t][i]) * maps[t]->dims;
         const float w = float(index->terms_[t].coefficient);
-        for (int j = 0; j < maps[t]->dims; ++j) *f++ = w * p[j];
+        for (int j = 0; j < maps[t]->axes; ++j) *f++ = w * p[j];
+        for (int j = maps[t]->axes; j < maps[t]->dims; ++j) *residual++ = w * p[j];
       }
     }
   });
+  cv::Mat axis_features = features.colRange(0, std::max(1, axis_dims));
 
   int k = options.clusters > 0 ? options.clusters : int(std::round(std::sqrt(double(n))));
   k = std::clamp(k, 1, std::max(1, n));
@@ -157,14 +166,15 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
     const int kmeans_rows = std::min(n, std::max(8 * k, train));
     const int stride = std::max(1, n / kmeans_rows);
     cv::Mat subset;
-    for (int i = 0; i < n && subset.rows < kmeans_rows; i += stride) subset.push_back(features.row(i));
+    for (int i = 0; i < n && subset.rows < kmeans_rows; i += stride)
+      subset.push_back(axis_features.row(i));
     cv::Mat subset_labels, centers;
     cv::theRNG().state = options.seed;
     cv::kmeans(subset, std::min(k, subset.rows), subset_labels,
                cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
                                 options.kmeans_iterations, 1e-4),
                1, cv::KMEANS_PP_CENTERS, centers);
-    labels = Assign(features, centers, options.seed);
+    labels = Assign(axis_features, centers, options.seed);
     k = centers.rows;
   }
 
@@ -201,6 +211,7 @@ std::unique_ptr<ClusterIndex> ClusterIndex::Build(
       index->cluster_block_.push_back(uint32_t(index->block_begin_.size() - 1));
     }
   }
+  axis_features.release();
   features.release();
   index->slots_.resize(n);
   std::vector<std::vector<int32_t>> rows_at(num_terms, std::vector<int32_t>(n));

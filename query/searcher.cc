@@ -342,6 +342,12 @@ class Searcher {
     };
     std::vector<Pending> pending;
     std::vector<double> pending_bounds;
+    struct Opening {
+      double bound;  // projection bound
+      uint32_t pos;
+    };
+    std::vector<Opening> opening;
+    std::vector<uint32_t> taken;  // positions of the cluster already ranked, increasing
     auto projection_bound = [&](const SegmentPlan& plan, uint32_t pos) {
       double bound = 0;
       for (size_t i = 0; i < plan.query_term.size(); ++i)
@@ -378,6 +384,40 @@ class Searcher {
       if (counters_) ++counters_->clusters_visited;
       const SegmentPlan& plan = plans_[ref.plan];
       const ClusterIndex& index = *plan.index;
+      // A cluster entered before `keep` candidates are known (the first one) would take every
+      // row's full bound against no limit; its `keep` rows nearest in the projection are ranked
+      // first instead, so that the rest of it is pruned against their k-th distance.
+      taken.clear();
+      if (!top.full()) {
+        opening.clear();
+        for (uint32_t pos = index.begin(int(ref.cluster)); pos < index.end(int(ref.cluster)); ++pos)
+          if (Admit(plan, index.slot(pos), rows.data())) opening.push_back({projection_bound(plan, pos), pos});
+        const size_t take = std::min(keep, opening.size());
+        std::nth_element(opening.begin(), opening.begin() + take, opening.end(),
+                         [](const Opening& a, const Opening& b) { return a.bound < b.bound; });
+        for (size_t i = 0; i < take; ++i) {
+          const uint32_t slot = index.slot(opening[i].pos);
+          Admit(plan, slot, rows.data());
+          double d;
+          if (by_bound) {
+            d = 0;
+            for (size_t t = 0; t < terms_.size(); ++t) {
+              const FeatureTable& table = *plan.tables[t];
+              d += terms_[t].coefficient *
+                   std::sqrt(terms_[t].layout->LowerBoundSq(terms_[t].lb, table.values(rows[t]),
+                                                            table.embedding(rows[t]), kInf));
+            }
+            if (counters_) ++counters_->candidates;
+          } else {
+            d = Exact(plan, slot, kInf, nullptr);
+            if (counters_) ++counters_->refined;
+          }
+          top.Offer({d, plan.seg->id(slot), uint32_t(plan.segment), slot});
+          taken.push_back(opening[i].pos);
+        }
+        std::sort(taken.begin(), taken.end());
+      }
+      size_t next_taken = 0;
       for (uint32_t block = index.first_block(int(ref.cluster));
            block < index.first_block(int(ref.cluster) + 1); ++block) {
         if (top.limit() < kInf) {  // the block's box bound
@@ -389,6 +429,8 @@ class Searcher {
           if (bound - plan.projection_slack > top.limit()) continue;
         }
         for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
+          while (next_taken < taken.size() && taken[next_taken] < pos) ++next_taken;
+          if (next_taken < taken.size() && taken[next_taken] == pos) continue;  // ranked above
           const uint32_t slot = index.slot(pos);
           const double limit = top.limit();
           if (limit < kInf && projection_bound(plan, pos) - plan.projection_slack > limit) continue;

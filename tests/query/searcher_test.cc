@@ -263,6 +263,11 @@ TEST(Search, FiltersAndExcludeSelf) {
   auto hits = Search(*snapshot, spec, QueryOf(s, terms));
   EXPECT_EQ(hits.size(), 4u);
   for (const auto& h : hits) EXPECT_EQ(h.class_name, "c002");
+  // Fewer matches than k: every cluster is entered with no k-th distance (its opening rows
+  // ranked first, the rest with no limit), and still the brute-force answer.
+  spec.mode = SearchMode::kBruteForce;
+  ExpectSame(Search(*snapshot, spec, QueryOf(s, terms)), hits);
+  spec.mode = SearchMode::kExact;
   spec.class_name = "";
   spec.id_prefix = "dup_";
   hits = Search(*snapshot, spec, QueryOf(s, terms));
