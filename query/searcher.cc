@@ -301,14 +301,16 @@ class Searcher {
       if (counters_) counters_->clusters_total += index.clusters();
       double nearest = kInf;
       for (int c = 0; c < index.clusters(); ++c) {
-        double bound = 0, centre = 0;
+        double bound = 0, box = 0, centre = 0;
         for (size_t i = 0; i < plan.query_term.size(); ++i) {
           const PreparedTerm& term = terms_[plan.query_term[i]];
           const double distance = index.CentroidDistance(int(i), c, term.lb);
           bound += term.coefficient * index.ClusterBound(int(i), c, distance);
+          box += term.coefficient * index.ClusterBoxBound(int(i), c, plan.projected[i]);
           centre += term.coefficient * distance;
         }
-        order.push_back({bound - plan.slack, p, uint32_t(c)});
+        // Both bound every member: the ball in the full space, the box in P's.
+        order.push_back({std::max(bound - plan.slack, box - plan.projection_slack), p, uint32_t(c)});
         if (centre < nearest) {
           nearest = centre;
           if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.back());
@@ -340,6 +342,23 @@ class Searcher {
     };
     std::vector<Pending> pending;
     std::vector<double> pending_bounds;
+    struct Opening {
+      double bound;  // projection bound
+      uint32_t pos;
+    };
+    std::vector<Opening> opening;
+    std::vector<uint32_t> taken;  // positions of the cluster already ranked, increasing
+    auto projection_bound = [&](const SegmentPlan& plan, uint32_t pos) {
+      double bound = 0;
+      for (size_t i = 0; i < plan.query_term.size(); ++i)
+        bound += terms_[plan.query_term[i]].coefficient *
+                 std::sqrt(double(SquaredL2(plan.projected[i].data(),
+                                            plan.index->projection(int(i), pos),
+                                            plan.index->projection_dims(int(i)))));
+      if (counters_) ++counters_->scanned;
+      return bound;
+    };
+
     auto refine_pending = [&](const SegmentPlan& plan) {
       std::sort(pending.begin(), pending.end(),
                 [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
@@ -365,41 +384,81 @@ class Searcher {
       if (counters_) ++counters_->clusters_visited;
       const SegmentPlan& plan = plans_[ref.plan];
       const ClusterIndex& index = *plan.index;
-      for (uint32_t pos = index.begin(ref.cluster); pos < index.end(ref.cluster); ++pos) {
-        const uint32_t slot = index.slot(pos);
-        const double limit = top.limit();
-        if (limit < kInf) {  // projection bound
+      // A cluster entered before `keep` candidates are known (the first one) would take every
+      // row's full bound against no limit; its `keep` rows nearest in the projection are ranked
+      // first instead, so that the rest of it is pruned against their k-th distance.
+      taken.clear();
+      if (!top.full()) {
+        opening.clear();
+        for (uint32_t pos = index.begin(int(ref.cluster)); pos < index.end(int(ref.cluster)); ++pos)
+          if (Admit(plan, index.slot(pos), rows.data())) opening.push_back({projection_bound(plan, pos), pos});
+        const size_t take = std::min(keep, opening.size());
+        std::nth_element(opening.begin(), opening.begin() + take, opening.end(),
+                         [](const Opening& a, const Opening& b) { return a.bound < b.bound; });
+        for (size_t i = 0; i < take; ++i) {
+          const uint32_t slot = index.slot(opening[i].pos);
+          Admit(plan, slot, rows.data());
+          double d;
+          if (by_bound) {
+            d = 0;
+            for (size_t t = 0; t < terms_.size(); ++t) {
+              const FeatureTable& table = *plan.tables[t];
+              d += terms_[t].coefficient *
+                   std::sqrt(terms_[t].layout->LowerBoundSq(terms_[t].lb, table.values(rows[t]),
+                                                            table.embedding(rows[t]), kInf));
+            }
+            if (counters_) ++counters_->candidates;
+          } else {
+            d = Exact(plan, slot, kInf, nullptr);
+            if (counters_) ++counters_->refined;
+          }
+          top.Offer({d, plan.seg->id(slot), uint32_t(plan.segment), slot});
+          taken.push_back(opening[i].pos);
+        }
+        std::sort(taken.begin(), taken.end());
+      }
+      size_t next_taken = 0;
+      for (uint32_t block = index.first_block(int(ref.cluster));
+           block < index.first_block(int(ref.cluster) + 1); ++block) {
+        if (top.limit() < kInf) {  // the block's box bound
           double bound = 0;
           for (size_t i = 0; i < plan.query_term.size(); ++i)
             bound += terms_[plan.query_term[i]].coefficient *
-                     std::sqrt(double(SquaredL2(plan.projected[i].data(), index.projection(int(i), pos),
-                                                index.projection_dims(int(i)))));
-          if (bound - plan.projection_slack > limit) continue;
+                     index.BlockBound(int(i), block, plan.projected[i]);
+          if (counters_) ++counters_->boxes;
+          if (bound - plan.projection_slack > top.limit()) continue;
         }
-        if (!Admit(plan, slot, rows.data())) continue;
-        if (counters_) ++counters_->candidates;
-        double total = 0;  // full lower bound
-        bool pruned = false;
-        for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
-          const PreparedTerm& term = terms_[t];
-          double limit_sq = kInf;
-          if (limit < kInf && term.coefficient > 0) {
-            const double room = (limit + plan.slack - total) / term.coefficient;
-            limit_sq = room > 0 ? room * room : 0;
+        for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
+          while (next_taken < taken.size() && taken[next_taken] < pos) ++next_taken;
+          if (next_taken < taken.size() && taken[next_taken] == pos) continue;  // ranked above
+          const uint32_t slot = index.slot(pos);
+          const double limit = top.limit();
+          if (limit < kInf && projection_bound(plan, pos) - plan.projection_slack > limit) continue;
+          if (!Admit(plan, slot, rows.data())) continue;
+          if (counters_) ++counters_->candidates;
+          double total = 0;  // full lower bound
+          bool pruned = false;
+          for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
+            const PreparedTerm& term = terms_[t];
+            double limit_sq = kInf;
+            if (limit < kInf && term.coefficient > 0) {
+              const double room = (limit + plan.slack - total) / term.coefficient;
+              limit_sq = room > 0 ? room * room : 0;
+            }
+            const FeatureTable& table = *plan.tables[t];
+            bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
+                                                             table.embedding(rows[t]), limit_sq));
+            total += term.coefficient * bounds[t];
+            pruned = total - plan.slack > limit;
           }
-          const FeatureTable& table = *plan.tables[t];
-          bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
-                                                           table.embedding(rows[t]), limit_sq));
-          total += term.coefficient * bounds[t];
-          pruned = total - plan.slack > limit;
+          if (pruned) continue;
+          if (by_bound) {
+            top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
+            continue;
+          }
+          pending.push_back({total, slot, uint32_t(pending_bounds.size())});
+          pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
         }
-        if (pruned) continue;
-        if (by_bound) {
-          top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
-          continue;
-        }
-        pending.push_back({total, slot, uint32_t(pending_bounds.size())});
-        pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
       }
       if (!pending.empty()) refine_pending(plan);
     }
