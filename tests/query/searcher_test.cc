@@ -220,8 +220,9 @@ TEST(Search, DefaultFusionsEqualTheStudysDefinition) {
         EXPECT_NEAR(exact[i].distance, all[i].first, 1e-9 * (1 + all[i].first));
       }
       // rotation_deg of the plain-image default: its gabor/albedo term's best offset.
-      if (defaults.data() == DefaultAlbedoFusion().data())
+      if (defaults.data() == DefaultAlbedoFusion().data()) {
         for (const Hit& h : exact) EXPECT_EQ(h.rotation_deg, h.terms[0].rotation_deg);
+      }
     }
   }
 }
