@@ -359,6 +359,26 @@ class Searcher {
       return bound;
     };
 
+    // The full lower bound of the admitted row (`rows`), each term's in `bounds`; it stops once
+    // the sum is past `limit` (+ slack), and then what it returns is too.
+    auto full_bound = [&](const SegmentPlan& plan, double limit) {
+      double total = 0;
+      for (size_t t = 0; t < terms_.size(); ++t) {
+        const PreparedTerm& term = terms_[t];
+        double limit_sq = kInf;
+        if (limit < kInf && term.coefficient > 0) {
+          const double room = (limit + plan.slack - total) / term.coefficient;
+          limit_sq = room > 0 ? room * room : 0;
+        }
+        const FeatureTable& table = *plan.tables[t];
+        bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
+                                                         table.embedding(rows[t]), limit_sq));
+        total += term.coefficient * bounds[t];
+        if (total - plan.slack > limit) break;
+      }
+      return total;
+    };
+
     auto refine_pending = [&](const SegmentPlan& plan) {
       std::sort(pending.begin(), pending.end(),
                 [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
@@ -400,13 +420,7 @@ class Searcher {
           Admit(plan, slot, rows.data());
           double d;
           if (by_bound) {
-            d = 0;
-            for (size_t t = 0; t < terms_.size(); ++t) {
-              const FeatureTable& table = *plan.tables[t];
-              d += terms_[t].coefficient *
-                   std::sqrt(terms_[t].layout->LowerBoundSq(terms_[t].lb, table.values(rows[t]),
-                                                            table.embedding(rows[t]), kInf));
-            }
+            d = full_bound(plan, kInf);
             if (counters_) ++counters_->candidates;
           } else {
             d = Exact(plan, slot, kInf, nullptr);
@@ -436,22 +450,8 @@ class Searcher {
           if (limit < kInf && projection_bound(plan, pos) - plan.projection_slack > limit) continue;
           if (!Admit(plan, slot, rows.data())) continue;
           if (counters_) ++counters_->candidates;
-          double total = 0;  // full lower bound
-          bool pruned = false;
-          for (size_t t = 0; t < terms_.size() && !pruned; ++t) {
-            const PreparedTerm& term = terms_[t];
-            double limit_sq = kInf;
-            if (limit < kInf && term.coefficient > 0) {
-              const double room = (limit + plan.slack - total) / term.coefficient;
-              limit_sq = room > 0 ? room * room : 0;
-            }
-            const FeatureTable& table = *plan.tables[t];
-            bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
-                                                             table.embedding(rows[t]), limit_sq));
-            total += term.coefficient * bounds[t];
-            pruned = total - plan.slack > limit;
-          }
-          if (pruned) continue;
+          const double total = full_bound(plan, limit);
+          if (total - plan.slack > limit) continue;
           if (by_bound) {
             top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
             continue;

@@ -48,7 +48,6 @@ bool ReadWholeFileInto(const fs::path& path, std::string* bytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return false;
   const auto size = static_cast<size_t>(in.tellg());
-  if (bytes->size() < size) bytes->resize(size);
   bytes->resize(size);
   in.seekg(0);
   return static_cast<bool>(in.read(bytes->data(), static_cast<std::streamsize>(size)));

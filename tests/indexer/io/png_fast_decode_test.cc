@@ -206,7 +206,7 @@ TEST(PngFastDecode, LeavesOtherFormatsToOpenCv) {
 }
 
 // The captures: the tests' catalogue (io::WritePhotometricSample, as textile-synth writes) and,
-// where /work/shared/data is mounted, every PNG of the DiLiGenT objects.
+// where ../shared/data is there, every PNG of the DiLiGenT objects.
 TEST(PngFastDecode, TestCatalogueAndDiligentPixelsUnchanged) {
   const testing::TempDir temp("png_fast_catalogue");
   const testing::TestCatalogue cat = testing::WriteCatalogue(temp / "cat", 5, 31, 64);
