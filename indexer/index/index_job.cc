@@ -20,6 +20,7 @@
 #include "indexer/photometric/distributed_reconstruct.h"
 #include "indexer/photometric/reconstruct_error.h"
 #include "indexer/index/idle_wait.h"
+#include "indexer/index/remote_compaction.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
@@ -110,9 +111,13 @@ class Writer {
     if (fault || pending_samples_ >= kIngestSamples) IngestPending();
   }
 
-  // Ingests the waiting batches, then accounts for their messages' results.
+  // Ingests the waiting batches, then accounts for their messages' results. While the workers
+  // run the compactions (DeferIngests) it waits instead when the features have
+  // kMaxLevel0Files level-0 files: RocksDB's own stall there would hold this thread, which hands
+  // out the compaction that ends it (FeatureStore::Open).
   void IngestPending() {
     if (pending_.empty()) return;
+    if (defer_ingests_ && store_->Level0Files(store::kFeaturesCf) >= kMaxLevel0Files) return;
     std::vector<WorkMessage> messages = std::move(pending_);
     pending_.clear();
     pending_samples_ = 0;
@@ -158,6 +163,8 @@ class Writer {
     store_->PutJob(job_id_, job_.dump());
   }
 
+  void DeferIngests(bool defer) { defer_ingests_ = defer; }
+  bool pending() const { return !pending_.empty(); }
   ProgressReporter& progress() { return progress_; }
   std::vector<WorkResult>& deferred() { return deferred_; }
   json& job() { return job_; }
@@ -202,6 +209,8 @@ class Writer {
   // Waiting SST batches: at most this many samples, or this long since the first arrived.
   static constexpr size_t kIngestSamples = 1024;
   static constexpr auto kIngestAge = std::chrono::milliseconds(500);
+  // RocksDB's level0_slowdown_writes_trigger for the features (rocksdb_options.cc).
+  static constexpr int kMaxLevel0Files = 64;
 
   // One IngestExternalFiles for `batches`. False, with each sample's cause in `refused` when
   // given, if the store refused them for a cause of theirs; a store fault throws.
@@ -290,6 +299,7 @@ class Writer {
   std::vector<WorkResult> deferred_;
   std::vector<WorkMessage> pending_;  // work messages whose batches wait for their ingest
   size_t pending_samples_ = 0;
+  bool defer_ingests_ = false;
   SteadyClock::time_point pending_since_;
   json failures_ = json::array();
   SteadyClock::time_point last_job_update_ = SteadyClock::now();
@@ -350,11 +360,21 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
       ChooseWritePath(options.write_path, static_cast<int64_t>(catalogue.entries.size()));
   const bool sst = write_path == WritePath::kSst;
 
+  if (options.compactions != "workers" && options.compactions != "writer") {
+    if (rank == 0) spdlog::error("unknown --compactions '{}' (workers or writer)", options.compactions);
+    return kExitFatal;
+  }
+  const bool remote_compactions = sst && size > 1 && options.compactions == "workers";
+  std::shared_ptr<store::CompactionQueue> compactions;  // rank 0's, with remote_compactions
   std::unique_ptr<store::FeatureStore> store;
   if (rank == 0) {
     try {
       store::StoreOptions store_options;
       store_options.sync = options.sync;
+      if (remote_compactions) {
+        compactions = std::make_shared<store::CompactionQueue>();
+        store_options.compaction_service = compactions;
+      }
       store = store::FeatureStore::Open(options.db, store_options);
       // What a killed job left to ingest: never ingested, so never counted as done.
       std::error_code ec;
@@ -517,6 +537,13 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     return message.Serialize();
   };
   std::unique_ptr<Writer> writer;
+  // The workers stay until the last batches are in and the store has no compaction left to run.
+  SideJobs side = RemoteCompactions(compactions.get(), options.db, job_id);
+  side.settle = [&] {
+    writer->IngestPending();
+    return !writer->pending() && !store->CompactionsPending();
+  };
+  const SideJobs* side_jobs = remote_compactions ? &side : nullptr;
   double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
   double coordinator_thread_cpu_ms = 0;  // of which its main thread's (the serial part)
   double dynamic_wall_s = 0;             // and its wall time
@@ -527,13 +554,17 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
                  catalogue.entries.size(), size,
                  queue.coordinator_works ? "coordinates and indexes" : "coordinates",
                  sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
+    writer->DeferIngests(remote_compactions);
     const double cpu_start = ProcessCpuMs(), thread_cpu_start = ThreadCpuMs();
     const auto dynamic_start = SteadyClock::now();
     try {
       RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
                      [&](std::string bytes) { writer->OnMessage(bytes); },
-                     [&] { writer->Tick(); });
+                     [&] { writer->Tick(); }, side_jobs);
+      writer->DeferIngests(false);  // the compactions are rank 0's again
       writer->IngestPending();
+      // So that the CPU below has every compaction the job's writes caused, on either path.
+      store->WaitForCompactions();
     } catch (const store::StoreError& e) {
       fatal = e.what();
     }
@@ -541,7 +572,7 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     coordinator_thread_cpu_ms = ThreadCpuMs() - thread_cpu_start;
     dynamic_wall_s = MsSince(dynamic_start) / 1000.0;
   } else {
-    RunWorker(comm, queue, process);
+    RunWorker(comm, queue, process, side_jobs);
   }
   if (stopped("while indexing")) return kExitFatal;
 
@@ -627,6 +658,10 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     // background flushes and compactions, which run beside it on other cores.
     summary["coordinator_thread_cpu_ms_per_sample"] =
         processed > 0 ? coordinator_thread_cpu_ms / static_cast<double>(processed) : 0.0;
+    // Compactions run by the workers, and those that were started after the dynamic phase or
+    // failed there and so ran on rank 0 (remote_compaction.h); 0 and 0 when RocksDB ran them all.
+    summary["compactions_on_workers"] = compactions ? compactions->remote() : 0;
+    summary["compactions_on_writer"] = compactions ? compactions->local() : 0;
     summary["schema_version"] = store->schema_version();
     summary["upgraded_from_schema"] = store->upgraded_from();
     summary["store_bytes"] = store->DiskBytes();
@@ -654,6 +689,13 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
     exit_code = kExitFatal;
   }
   BcastIdle(&exit_code, 1, MPI_INT, 0, comm);
+  if (rank == 0 && sst) {
+    // The store closed, nothing is left in staging/ but the workers' compaction directories
+    // (their outputs moved into the store).
+    store.reset();
+    std::error_code ignored;
+    fs::remove_all(store::StagingDir(options.db), ignored);
+  }
   return exit_code;
 }
 

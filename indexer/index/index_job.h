@@ -28,6 +28,10 @@ struct JobOptions {
   // sst: a rank writes its batch once it holds this much (a chunk of 64 samples of 256 x 256 with
   // float maps is ~150 MB: one ingest per chunk, what the ceiling measurement ran with)
   uint64_t batch_bytes = 256ull << 20;
+  // sst with worker ranks: "workers" — the store's compactions run on the workers
+  // (remote_compaction.h), so that rank 0 only coordinates and ingests; "writer" — RocksDB runs
+  // them on rank 0 as it would alone.
+  std::string compactions = "workers";
   double progress_interval_s = 1.0;
   IndexOptions index;
 };

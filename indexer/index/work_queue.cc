@@ -15,13 +15,28 @@
 namespace textile::index {
 namespace {
 
-constexpr int kTagAssign = 101;  // rank 0 -> worker: int64 [begin, end), or begin -1: no more work
-constexpr int kTagResult = 102;  // worker -> rank 0: result bytes (and a request for more)
+// rank 0 -> worker: int64 [begin, end); {-1, -1}: no more work; {-2, n}: a side job of n bytes
+// follows on kTagSideJob (on one tag, so that a worker told to stop has no side job in flight).
+constexpr int kTagAssign = 101;
+constexpr int kTagResult = 102;      // worker -> rank 0: result bytes (and a request for more)
+constexpr int kTagSideJob = 103;     // rank 0 -> worker: a side job's bytes
+constexpr int kTagSideAnswer = 104;  // worker -> rank 0: its answer
+constexpr int64_t kStop = -1, kSideJob = -2;
+
+// Receives a whole message of `tag` whose size MPI_Probe-style status gives.
+std::string ReceiveBytes(const MPI_Status& status, int tag, MPI_Comm comm) {
+  int count = 0;
+  MPI_Get_count(&status, MPI_BYTE, &count);
+  std::string buffer(count, '\0');
+  MPI_Recv(buffer.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, comm, MPI_STATUS_IGNORE);
+  return buffer;
+}
 
 }  // namespace
 
 void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
-                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick) {
+                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick,
+                    const SideJobs* side) {
   int size = 1;
   MPI_Comm_size(comm, &size);
   std::mutex mutex;
@@ -39,23 +54,14 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     return range;
   };
 
-  std::vector<int> outstanding(size, 0);
+  std::vector<int> outstanding(size, 0), side_outstanding(size, 0);
   std::vector<bool> stopped(size, false);
-  auto assign = [&](int rank) {
-    const std::array<int64_t, 2> range = take();
-    if (range[0] < 0) {
-      if (!stopped[rank]) {
-        MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
-        stopped[rank] = true;
-      }
-      return;
-    }
-    MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
-    ++outstanding[rank];
+  bool side_closed = side == nullptr;
+  auto close_side = [&] {
+    if (!side_closed) side->close();
+    side_closed = true;
   };
-  for (int rank = 1; rank < size; ++rank)
-    for (int k = 0; k < options.prefetch && !stopped[rank]; ++k) assign(rank);
-
+  if (size == 1) close_side();
   // The first exception of on_result, tick or the local share. It stops the hand-out (no index is
   // taken any more, so every worker is told to stop on its next result), the results still in
   // flight are received and dropped, the local thread is joined, and then it is rethrown: the
@@ -70,6 +76,29 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     std::lock_guard<std::mutex> lock(mutex);
     return error != nullptr;
   };
+  auto stop = [&](int rank) {
+    if (stopped[rank]) return;
+    const std::array<int64_t, 2> message = {kStop, kStop};
+    MPI_Send(message.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
+    stopped[rank] = true;
+    if (std::find(stopped.begin() + 1, stopped.end(), false) == stopped.end()) close_side();
+  };
+  // With side jobs a worker without tasks is kept until they settle (side->settle), so that
+  // what the last results start (the last ingest's compaction) still runs on a worker.
+  std::vector<bool> idle(size, false);
+  auto assign = [&](int rank) {
+    const std::array<int64_t, 2> range = take();
+    if (range[0] < 0) {
+      if (side_closed || failed()) stop(rank);
+      else idle[rank] = true;
+      return;
+    }
+    MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
+    ++outstanding[rank];
+  };
+  for (int rank = 1; rank < size; ++rank)
+    for (int k = 0; k < options.prefetch && !stopped[rank]; ++k) assign(rank);
+
   auto handle = [&](std::string result) {
     if (failed()) return;
     try {
@@ -101,6 +130,30 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       local_ready.notify_one();
     });
   }
+
+  // Side jobs to the live worker with the fewest in hand (the first after the last one chosen
+  // among equals), so that compactions spread over the workers.
+  int last_side_rank = 0;
+  auto dispatch_side = [&] {
+    bool sent = false;
+    while (!side_closed) {
+      int best = -1;
+      for (int k = 1; k < size; ++k) {
+        const int r = 1 + (last_side_rank + k - 1) % (size - 1);
+        if (!stopped[r] && (best < 0 || side_outstanding[r] < side_outstanding[best])) best = r;
+      }
+      if (best < 0) break;
+      std::optional<std::string> job = side->take();
+      if (!job) break;
+      const std::array<int64_t, 2> header = {kSideJob, static_cast<int64_t>(job->size())};
+      MPI_Send(header.data(), 2, MPI_INT64_T, best, kTagAssign, comm);
+      MPI_Send(job->data(), static_cast<int>(job->size()), MPI_BYTE, best, kTagSideJob, comm);
+      ++side_outstanding[best];
+      last_side_rank = best;
+      sent = true;
+    }
+    return sent;
+  };
 
   std::string buffer;
   // Up to 5 ms between looks for MPI messages when idle: each wake-up costs rank 0 a few us of
@@ -135,6 +188,17 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       handle(buffer);
       busy = true;
     }
+    for (;;) {
+      int flag = 0;
+      MPI_Status status;
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagSideAnswer, comm, &flag, &status);
+      if (!flag) break;
+      std::string answer = ReceiveBytes(status, kTagSideAnswer, comm);
+      --side_outstanding[status.MPI_SOURCE];
+      side->done(std::move(answer));
+      busy = true;
+    }
+    if (dispatch_side()) busy = true;
     if (!failed()) {
       try {
         tick();
@@ -148,7 +212,20 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       finished = local_done && local_results.empty();
     }
     for (int rank = 1; rank < size && finished; ++rank)
-      finished = stopped[rank] && outstanding[rank] == 0;
+      finished = outstanding[rank] == 0 && side_outstanding[rank] == 0;
+    // Every task's result is in: once the side jobs settle, the kept workers are stopped.
+    if (finished && std::find(idle.begin(), idle.end(), true) != idle.end()) {
+      bool settled = true;
+      if (!side_closed && !failed()) try {
+          settled = side->settle();
+        } catch (...) {
+          fail(std::current_exception());
+        }
+      if (settled || failed())
+        for (int rank = 1; rank < size; ++rank)
+          if (idle[rank]) stop(rank), idle[rank] = false;
+    }
+    for (int rank = 1; rank < size && finished; ++rank) finished = stopped[rank];
     if (finished) break;
     if (busy) {
       backoff.Reset();
@@ -161,42 +238,140 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       backoff.Grow();
     }
   }
+  close_side();
   if (local.joinable()) local.join();
   if (error) std::rethrow_exception(error);
 }
 
-void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process) {
-  std::deque<std::array<int64_t, 2>> pending;
-  bool stopped = false;
+void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process,
+               const SideJobs* side) {
+  (void)options;
+  std::mutex mutex;
+  std::condition_variable work_ready, side_ready, main_wake;
+  std::deque<std::array<int64_t, 2>> pending;   // chunks for the task thread
+  std::deque<std::string> results, answers;      // to send
+  std::deque<std::string> side_jobs;             // for the side thread
+  bool stopped = false, computing = false, answering = false;
+  std::exception_ptr error;
+
+  std::thread tasks([&] {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (true) {
+      work_ready.wait(lock, [&] { return !pending.empty() || stopped || error; });
+      if (pending.empty() || error) break;
+      const std::array<int64_t, 2> range = pending.front();
+      pending.pop_front();
+      computing = true;
+      lock.unlock();
+      std::string result;
+      std::exception_ptr failure;
+      try {
+        result = process(range[0], range[1]);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      lock.lock();
+      computing = false;
+      if (failure) error = failure;
+      else results.push_back(std::move(result));
+      main_wake.notify_one();
+    }
+  });
+  bool side_quit = false;
+  std::thread side_thread;
+  if (side)
+    side_thread = std::thread([&] {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (true) {
+        side_ready.wait(lock, [&] { return !side_jobs.empty() || side_quit; });
+        if (side_jobs.empty()) break;
+        std::string job = std::move(side_jobs.front());
+        side_jobs.pop_front();
+        answering = true;
+        lock.unlock();
+        std::string answer = side->run(job);
+        lock.lock();
+        answering = false;
+        answers.push_back(std::move(answer));
+        main_wake.notify_one();
+      }
+    });
+
+  // Sends in flight, each with its bytes.
+  std::deque<std::pair<MPI_Request, std::string>> sends;
+  auto send = [&](std::string bytes, int tag) {
+    sends.emplace_back(MPI_REQUEST_NULL, std::move(bytes));
+    auto& [request, data] = sends.back();
+    MPI_Isend(data.data(), static_cast<int>(data.size()), MPI_BYTE, 0, tag, comm, &request);
+  };
   std::array<int64_t, 2> incoming{};
   MPI_Request request;
   MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
-  IdleBackoff backoff;
+  bool listening = true;
+  // Up to 5 ms between MPI tests while the chunk computes: a result or an answer wakes the
+  // thread at once, and the next chunks are already queued (prefetch).
+  IdleBackoff backoff(5000);
   while (true) {
-    while (!stopped) {
+    bool busy = false;
+    while (listening) {
       int flag = 0;
       MPI_Test(&request, &flag, MPI_STATUS_IGNORE);
-      if (!flag) {
-        if (!pending.empty()) break;
-        backoff.Sleep();
-        continue;
-      }
-      backoff.Reset();
-      if (incoming[0] < 0) {
+      if (!flag) break;
+      busy = true;
+      std::lock_guard<std::mutex> lock(mutex);
+      if (incoming[0] == kStop) {
         stopped = true;
+        listening = false;
+        work_ready.notify_one();
+        break;
+      }
+      if (incoming[0] == kSideJob) {
+        std::string job(static_cast<size_t>(incoming[1]), '\0');
+        MPI_Recv(job.data(), static_cast<int>(job.size()), MPI_BYTE, 0, kTagSideJob, comm,
+                 MPI_STATUS_IGNORE);
+        side_jobs.push_back(std::move(job));
+        side_ready.notify_one();
       } else {
         pending.push_back(incoming);
-        MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
+        work_ready.notify_one();
       }
+      MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
     }
-    if (pending.empty()) break;
-    const std::array<int64_t, 2> range = pending.front();
-    pending.pop_front();
-    const std::string result = process(range[0], range[1]);
-    MPI_Request send;
-    MPI_Isend(result.data(), static_cast<int>(result.size()), MPI_BYTE, 0, kTagResult, comm, &send);
-    WaitIdle(&send);
+    bool finished;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      for (; !results.empty(); results.pop_front(), busy = true) send(std::move(results.front()), kTagResult);
+      for (; !answers.empty(); answers.pop_front(), busy = true) send(std::move(answers.front()), kTagSideAnswer);
+      finished = (stopped && pending.empty() && !computing && side_jobs.empty() && !answering) ||
+                 error;
+    }
+    while (!sends.empty()) {
+      int flag = 0;
+      MPI_Test(&sends.front().first, &flag, MPI_STATUS_IGNORE);
+      if (!flag) break;
+      sends.pop_front();
+    }
+    if (finished && sends.empty()) break;
+    if (busy) {
+      backoff.Reset();
+    } else {
+      // Woken at once by a result or an answer; MPI is tested again when the sleep ends.
+      std::unique_lock<std::mutex> lock(mutex);
+      main_wake.wait_for(lock, std::chrono::microseconds(backoff.us()),
+                         [&] { return !results.empty() || !answers.empty() || error; });
+      backoff.Grow();
+    }
   }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    side_quit = true;
+    side_ready.notify_one();
+    work_ready.notify_one();
+  }
+  if (side_thread.joinable()) side_thread.join();
+  tasks.join();
+  if (listening) MPI_Cancel(&request), MPI_Request_free(&request);
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace textile::index

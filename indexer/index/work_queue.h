@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <mpi.h>
@@ -34,13 +35,33 @@ using ProcessFn = std::function<std::string(int64_t begin, int64_t end)>;
 using ResultFn = std::function<void(std::string result)>;      // rank 0, main thread only
 using TickFn = std::function<void()>;                          // rank 0, between messages
 
+// Jobs besides the tasks, which rank 0 hands to its workers: the store's compactions
+// (store::CompactionQueue via remote_compaction.h), so that rank 0's core keeps to coordinating
+// (README, "Indexer throughput"). Rank 0's main thread polls `take` and sends each job to the
+// live worker with the fewest in hand; the worker runs it on a thread of its own beside its
+// indexing and sends back run(job), which rank 0 gives to `done`. `close` is called once no
+// worker can take more (the last was told to stop, or there is none): what waits is rank 0's.
+struct SideJobs {
+  std::function<std::optional<std::string>()> take;      // rank 0, main thread
+  std::function<void(std::string answer)> done;          // rank 0, main thread
+  std::function<void()> close;                           // rank 0, main thread
+  // Rank 0, once every task's result is in, until it returns true: whether no more side jobs
+  // will come (the workers are kept until then).
+  std::function<bool()> settle;
+  std::function<std::string(const std::string&)> run;    // worker; answers, never throws
+};
+
 // Rank 0. Returns when every task's result has been handed to on_result. If on_result, tick or
 // process throws, no further index is handed out, the results in flight are received and dropped,
 // every worker is stopped, and the exception is rethrown here (the workers return normally).
 void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
-                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick);
+                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick,
+                    const SideJobs* side = nullptr);
 
-// Every other rank. Returns when rank 0 has no more work for it.
-void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process);
+// Every other rank. Returns when rank 0 has no more work for it and its side jobs are answered.
+// The tasks run on a thread of their own, so that the main thread (the only one that calls MPI)
+// sends each result and takes side jobs while the next chunk computes.
+void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process,
+               const SideJobs* side = nullptr);
 
 }  // namespace textile::index

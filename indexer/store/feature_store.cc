@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <rocksdb/db.h>
@@ -102,6 +103,7 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     store->options_.read_only = true;
   }
   db_options.info_log = std::make_shared<StderrLogger>();
+  db_options.compaction_service = options.compaction_service;
   db_options.listeners.push_back(std::make_shared<NoAutoRecovery>());
   // A WAL whose tail was torn (a crash, a full disk) replays up to its last whole record, so every
   // sample committed before the tear is kept; RocksDB's default, pinned because the indexer's
@@ -126,6 +128,14 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
   for (const auto& name : names) {
     descriptors.emplace_back(name, StoreColumnFamilyOptions(name));
+    if (options.compaction_service) {
+      // RocksDB's write stalls would hold the writer's thread, which hands the compactions that
+      // end them to the workers: a deadlock. The writer defers its ingests itself instead while
+      // the features have many level-0 files (Level0Files; index_job.cc, Writer::IngestPending).
+      rocksdb::ColumnFamilyOptions& cf = descriptors.back().options;
+      cf.level0_slowdown_writes_trigger = cf.level0_stop_writes_trigger = 1 << 30;
+      cf.soft_pending_compaction_bytes_limit = cf.hard_pending_compaction_bytes_limit = 0;
+    }
   }
 
   rocksdb::DB* raw = nullptr;
@@ -588,6 +598,30 @@ void FeatureStore::Flush() {
   CheckWritable();
   rocksdb::FlushOptions flush;
   CheckWrite(db_->Flush(flush, handles_), "flush");
+}
+
+int FeatureStore::Level0Files(std::string_view cf) const {
+  uint64_t files = 0;
+  db_->GetIntProperty(Cf(cf), "rocksdb.num-files-at-level0", &files);
+  return static_cast<int>(files);
+}
+
+bool FeatureStore::CompactionsPending() const {
+  uint64_t errors = 0, running = 0;
+  db_->GetIntProperty(rocksdb::DB::Properties::kBackgroundErrors, &errors);
+  if (errors > 0) return false;
+  db_->GetIntProperty(rocksdb::DB::Properties::kNumRunningCompactions, &running);
+  if (running > 0) return true;
+  for (rocksdb::ColumnFamilyHandle* cf : handles_) {
+    uint64_t due = 0;
+    db_->GetIntProperty(cf, rocksdb::DB::Properties::kCompactionPending, &due);
+    if (due > 0) return true;
+  }
+  return false;
+}
+
+void FeatureStore::WaitForCompactions() const {
+  while (CompactionsPending()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
 }  // namespace textile::store

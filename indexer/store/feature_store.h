@@ -15,6 +15,7 @@
 namespace rocksdb {
 class DB;
 class ColumnFamilyHandle;
+class CompactionService;
 class Status;
 }  // namespace rocksdb
 
@@ -50,6 +51,9 @@ struct StoreOptions {
   // Non-empty: open as a RocksDB secondary instance keeping its own files in this directory (no
   // LOCK; several may follow one writer). It sees the store as of the last TryCatchUpWithPrimary.
   std::filesystem::path secondary_dir;
+  // Set: the store's compactions are handed to it (CompactionQueue: textile-index's workers run
+  // them); RocksDB runs them itself otherwise.
+  std::shared_ptr<rocksdb::CompactionService> compaction_service;
 };
 
 // A per-sample error as recorded in the errors column family (JSON value).
@@ -154,6 +158,11 @@ class FeatureStore {
   // the memtable/WAL are not counted).
   uint64_t SstBytes(std::string_view cf) const;
   void Flush();
+  // Whether RocksDB has a compaction running or due (none after a background error, which stops
+  // them); WaitForCompactions sleeps until it has none.
+  bool CompactionsPending() const;
+  int Level0Files(std::string_view cf) const;
+  void WaitForCompactions() const;
 
   // Secondary instances: replays what the writer committed since the last call (whole
   // WriteBatches, so whole samples); returns whether the sequence number moved.

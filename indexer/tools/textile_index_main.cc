@@ -66,6 +66,11 @@ int main(int argc, char** argv) {
                  "auto (sst from 2 samples on)")
       ->default_val("auto")
       ->check(CLI::IsMember({"auto", "batch", "sst"}));
+  app.add_option("--compactions", options.compactions,
+                 "sst with worker ranks: where the store's compactions run: workers (rank 0 only "
+                 "coordinates and ingests) | writer (RocksDB on rank 0)")
+      ->default_val("workers")
+      ->check(CLI::IsMember({"workers", "writer"}));
   app.add_option("--chunk", options.chunk,
                  "sst: most samples per work message and SST batch (guided: smaller near the end)")
       ->default_val(64)

@@ -321,6 +321,52 @@ TEST_F(IndexJob, BatchAndSstWritePathsStoreTheSameRecords) {
       << "every staged batch was ingested";
 }
 
+// The store's compactions on the worker rank (--compactions workers, the default on the SST
+// path with workers; remote_compaction.h) leave the same records as RocksDB's own on rank 0 and
+// as the single writer. 40 one-sample batches put 40 files in the features' level 0, past the
+// 32 that start a compaction (rocksdb_options.cc).
+TEST_F(IndexJob, CompactionsOnWorkersStoreTheSameRecords) {
+  const fs::path work = TempDir("remote_compaction");
+  const fs::path manifest = work / "forty.jsonl";
+  {
+    std::ifstream in(catalogue_->manifest);
+    std::vector<nlohmann::json> entries;
+    for (std::string line; std::getline(in, line);) entries.push_back(nlohmann::json::parse(line));
+    std::ofstream out(manifest);
+    for (int i = 0; i < 40; ++i) {
+      nlohmann::json entry = entries[i % entries.size()];
+      entry["id"] = "copy" + std::to_string(100 + i);
+      entry["path"] = (catalogue_->root / entry["path"].get<std::string>()).string();
+      out << entry.dump() << "\n";
+    }
+  }
+  const IndexRun batch =
+      RunIndex(2, manifest, work / "batch", {"--write-path", "batch", "--allow-outside-root"});
+  const std::vector<std::string> sst = {"--write-path", "sst", "--chunk", "1", "--prefetch", "1",
+                                        "--allow-outside-root"};
+  auto with = [&](std::string where) {
+    std::vector<std::string> args = sst;
+    args.insert(args.end(), {"--compactions", where});
+    return args;
+  };
+  const IndexRun workers = RunIndex(2, manifest, work / "workers", with("workers"));
+  const IndexRun writer = RunIndex(2, manifest, work / "writer", with("writer"));
+  ASSERT_EQ(batch.exit_code, 0) << batch.log;
+  ASSERT_EQ(workers.exit_code, 0) << workers.log;
+  ASSERT_EQ(writer.exit_code, 0) << writer.log;
+  EXPECT_GE(workers.summary["sst_batches"].get<int>(), 40);
+  EXPECT_GE(workers.summary["compactions_on_workers"].get<int>(), 1) << workers.log;
+  EXPECT_EQ(writer.summary["compactions_on_workers"], 0);
+  auto a = OpenStore(work / "batch"), b = OpenStore(work / "workers"), c = OpenStore(work / "writer");
+  const auto features = a->Scan(store::kFeaturesCf);
+  EXPECT_EQ(features.size(), 40u * a->ListSamples()[0].feature_keys_size());
+  EXPECT_TRUE(features == b->Scan(store::kFeaturesCf)) << "features differ after remote compaction";
+  EXPECT_TRUE(features == c->Scan(store::kFeaturesCf));
+  EXPECT_LT(b->Level0Files(store::kFeaturesCf), 40) << "the features were compacted";
+  b.reset();
+  EXPECT_FALSE(fs::exists(store::StagingDir(work / "workers"))) << "staging/ removed at the end";
+}
+
 // --write-path auto: the SST path from 2 samples on, whatever the ranks; the single writer for a
 // one-sample job (README, "Indexer throughput").
 TEST_F(IndexJob, AutoWritePathIsSstFromTwoSamplesBatchForOne) {
@@ -395,11 +441,12 @@ std::map<int, pid_t> RankPids(pid_t mpirun) {
 constexpr int kCrashSamples = 500;
 
 // Both write paths: one WriteBatch per sample on rank 0, or SST batches from every rank ingested
-// by rank 0 (--chunk 16: many batches, so kills land between and during ingests).
+// by rank 0 (--chunk 4: ~125 batches, so kills land between and during ingests and the
+// compactions that the worker runs for rank 0: one per 32 batches).
 class IndexCrash : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(IndexCrash, SigkilledRanksLeaveAStoreThatARerunCompletesExactly) {
-  const std::vector<std::string> path = {"--write-path", GetParam(), "--chunk", "16"};
+  const std::vector<std::string> path = {"--write-path", GetParam(), "--chunk", "4"};
   const fs::path work = TempDir("crash_" + GetParam());
   const auto cat = testing::WriteCatalogue(work / "cat", kCrashSamples);
   const fs::path clean = work / "clean", crashed = work / "crashed";

@@ -110,5 +110,31 @@ TEST(WorkQueueEdges, FewerTasksThanPrefetchSlots) {
   ExpectEveryTaskOnceIntact(j, 2);
 }
 
+// Side jobs (the store's compactions, remote_compaction.h): each one reaches a worker, runs
+// there while the tasks go on and its answer arrives intact, also those offered after the last
+// task's result (the workers wait until settle); close is said once, when the workers stop.
+TEST(WorkQueueSideJobs, EveryJobRunsOnceOnAWorkerBesideTheTasks) {
+  for (const bool coordinator_works : {false, true}) {
+    const json j = RunQueue(3, {"--tasks", "40", "--max-chunk", "4", "--coordinator-works",
+                                coordinator_works ? "1" : "0", "--side-jobs", "25"});
+    ExpectEveryTaskOnceIntact(j, 40);
+    EXPECT_EQ(j["side_missing"], 0) << j.dump();
+    EXPECT_EQ(j["side_duplicates"], 0) << j.dump();
+    EXPECT_EQ(j["side_corrupt"], 0) << j.dump();
+    EXPECT_EQ(j["side_closes"], 1) << j.dump();
+    const auto by = j["side_per_rank"].get<std::vector<int>>();
+    EXPECT_EQ(by[0], 0);
+    EXPECT_GT(by[1], 0) << "spread over the workers: " << j.dump();
+    EXPECT_GT(by[2], 0) << "spread over the workers: " << j.dump();
+  }
+}
+
+TEST(WorkQueueSideJobs, AloneTheCoordinatorClosesThemAtOnce) {
+  const json j = RunQueue(1, {"--tasks", "5", "--side-jobs", "3"});
+  ExpectEveryTaskOnceIntact(j, 5);
+  EXPECT_EQ(j["side_closes"], 1) << j.dump();
+  EXPECT_EQ(j["side_missing"], 3) << "no worker ran one: " << j.dump();
+}
+
 }  // namespace
 }  // namespace textile::index

@@ -5,3 +5,5 @@ textile_add_test(NAME byte_codec_test SRCS byte_codec_test.cc DEPS textile::stor
 textile_add_test(NAME surface_records_test SRCS surface_records_test.cc
   DEPS textile::store textile::io textile::photometric textile::testing opencv_imgproc
        opencv_imgcodecs nlohmann_json::nlohmann_json)
+textile_add_test(NAME compaction_queue_test SRCS compaction_queue_test.cc
+  DEPS textile::store textile::testing RocksDB::rocksdb-shared)
