@@ -40,14 +40,15 @@ TEST(IndexBench, JsonHasExactlyThePinnedKeysAndTheChartIsAPng) {
       EXPECT_GT(run["stages_ms"][stage].get<double>(), 0) << stage;
   }
   EXPECT_GT(j["efficiency"].get<double>(), 0);
-  ASSERT_EQ(j["ceiling"].size(), 4u);  // 2 rank counts x 2 paths
+  // 2 rank counts x 3 paths: batch, sst, sst with RocksDB compacting on rank 0
+  ASSERT_EQ(j["ceiling"].size(), 6u);
   std::set<std::string> paths;
   for (const json& c : j["ceiling"]) {
     EXPECT_EQ(Keys(c), (std::set<std::string>{"ranks", "path", "samples_per_s"}));
     EXPECT_GT(c["samples_per_s"].get<double>(), 0);
     paths.insert(c["path"].get<std::string>());
   }
-  EXPECT_EQ(paths, (std::set<std::string>{"batch", "sst"}));
+  EXPECT_EQ(paths, (std::set<std::string>{"batch", "sst", "sst_compactions_on_writer"}));
   EXPECT_NE(r.err.find("ceiling ratio sst / batch"), std::string::npos) << r.err;
   ASSERT_TRUE(fs::exists(chart));
   EXPECT_GT(fs::file_size(chart), 1000u);
