@@ -40,15 +40,18 @@ uint64_t Bytes(const std::pair<std::string, std::string>& row) {
 // link, fsync of the directory, then the MANIFEST's fdatasync). A staging file itself is never
 // read after a crash: whatever a killed job left in staging/ is deleted by the next job's writer.
 // So the writer's own sync only wrote the same pages a first time and waited for the disk
-// (~1.3 ms of a worker's wall per 256 x 256 sample, README, "Indexer throughput").
+// (~1.3 ms of a worker's wall per 256 x 256 sample, README, "Indexer throughput"). Its Sync only
+// starts the pages' writeback, without waiting (sync_file_range SYNC_FILE_RANGE_WRITE, RocksDB's
+// RangeSync): the ingest's fdatasync on the writer rank then finds them written instead of
+// writing them itself, which was ~60 % of rank 0's main-thread CPU at 16 ranks (perf).
 class UnsyncedFile : public rocksdb::FSWritableFileOwnerWrapper {
  public:
   using FSWritableFileOwnerWrapper::FSWritableFileOwnerWrapper;
-  rocksdb::IOStatus Sync(const rocksdb::IOOptions&, rocksdb::IODebugContext*) override {
-    return rocksdb::IOStatus::OK();
+  rocksdb::IOStatus Sync(const rocksdb::IOOptions& options, rocksdb::IODebugContext* dbg) override {
+    return target()->RangeSync(0, 0, options, dbg);  // 0 bytes: to the end of the file
   }
-  rocksdb::IOStatus Fsync(const rocksdb::IOOptions&, rocksdb::IODebugContext*) override {
-    return rocksdb::IOStatus::OK();
+  rocksdb::IOStatus Fsync(const rocksdb::IOOptions& options, rocksdb::IODebugContext* dbg) override {
+    return Sync(options, dbg);
   }
   rocksdb::IOStatus RangeSync(uint64_t, uint64_t, const rocksdb::IOOptions&,
                               rocksdb::IODebugContext*) override {
