@@ -539,9 +539,14 @@ int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
   std::unique_ptr<Writer> writer;
   // The workers stay until the last batches are in and the store has no compaction left to run.
   SideJobs side = RemoteCompactions(compactions.get(), options.db, job_id);
+  bool settling = false;
   side.settle = [&] {
     writer->IngestPending();
-    return !writer->pending() && !store->CompactionsPending();
+    const bool settled = !writer->pending() && !store->CompactionsPending();
+    if (!settled && !settling)
+      spdlog::info("every sample is in; waiting for the store's compactions on the workers");
+    settling = true;
+    return settled;
   };
   const SideJobs* side_jobs = remote_compactions ? &side : nullptr;
   double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
