@@ -23,6 +23,7 @@
 #include "indexer/index/remote_compaction.h"
 #include "indexer/index/work_queue.h"
 #include "indexer/store/feature_store.h"
+#include "indexer/store/rocksdb_options.h"
 #include "indexer/store/schema.h"
 #include "indexer/store/sst_batch.h"
 
@@ -112,11 +113,13 @@ class Writer {
   }
 
   // Ingests the waiting batches, then accounts for their messages' results. While the workers
-  // run the compactions (DeferIngests) it waits instead when the features have
-  // kMaxLevel0Files level-0 files: RocksDB's own stall there would hold this thread, which hands
-  // out the compaction that ends it (FeatureStore::Open).
+  // run the compactions (DeferIngests) it waits instead when the features have as many level-0
+  // files as RocksDB's slowdown trigger (rocksdb_options.cc): RocksDB's own stall would hold this
+  // thread, which hands out the compaction that ends it (FeatureStore::Open).
   void IngestPending() {
     if (pending_.empty()) return;
+    static const int kMaxLevel0Files =
+        store::StoreColumnFamilyOptions(store::kFeaturesCf).level0_slowdown_writes_trigger;
     if (defer_ingests_ && store_->Level0Files(store::kFeaturesCf) >= kMaxLevel0Files) return;
     std::vector<WorkMessage> messages = std::move(pending_);
     pending_.clear();
@@ -209,8 +212,6 @@ class Writer {
   // Waiting SST batches: at most this many samples, or this long since the first arrived.
   static constexpr size_t kIngestSamples = 1024;
   static constexpr auto kIngestAge = std::chrono::milliseconds(500);
-  // RocksDB's level0_slowdown_writes_trigger for the features (rocksdb_options.cc).
-  static constexpr int kMaxLevel0Files = 64;
 
   // One IngestExternalFiles for `batches`. False, with each sample's cause in `refused` when
   // given, if the store refused them for a cause of theirs; a store fault throws.

@@ -243,9 +243,8 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
   if (error) std::rethrow_exception(error);
 }
 
-void RunWorker(MPI_Comm comm, const WorkQueueOptions& options, const ProcessFn& process,
-               const SideJobs* side) {
-  (void)options;
+void RunWorker(MPI_Comm comm, [[maybe_unused]] const WorkQueueOptions& options,
+               const ProcessFn& process, const SideJobs* side) {
   std::mutex mutex;
   std::condition_variable work_ready, side_ready, main_wake;
   std::deque<std::array<int64_t, 2>> pending;   // chunks for the task thread
