@@ -10,13 +10,11 @@
 namespace textile::index {
 namespace {
 
-// A job: its id (8 bytes) and RocksDB's input. An answer: the id, 1 byte (1: done) and RocksDB's
-// result or, when not done, the cause.
-std::string Pack(uint64_t id, std::string_view rest, std::optional<bool> done = std::nullopt) {
+// A job: its id (8 bytes), then RocksDB's input. An answer: the id, 1 byte (1: done), then
+// RocksDB's result or, when not done, the cause.
+std::string IdBytes(uint64_t id) {
   std::string out(sizeof(id), '\0');
   std::memcpy(out.data(), &id, sizeof(id));
-  if (done) out.push_back(*done ? 1 : 0);
-  out.append(rest);
   return out;
 }
 
@@ -24,6 +22,10 @@ uint64_t IdOf(const std::string& bytes) {
   uint64_t id = 0;
   if (bytes.size() >= sizeof(id)) std::memcpy(&id, bytes.data(), sizeof(id));
   return id;
+}
+
+std::string Answer(uint64_t id, bool done, std::string_view rest) {
+  return IdBytes(id) + char(done ? 1 : 0) + std::string(rest);
 }
 
 }  // namespace
@@ -34,7 +36,7 @@ SideJobs RemoteCompactions(store::CompactionQueue* queue, const std::filesystem:
   jobs.take = [queue]() -> std::optional<std::string> {
     auto job = queue->Take();
     if (!job) return std::nullopt;
-    return Pack(job->id, job->input);
+    return IdBytes(job->id) + job->input;
   };
   jobs.done = [queue](std::string answer) {
     const uint64_t id = IdOf(answer);
@@ -53,9 +55,9 @@ SideJobs RemoteCompactions(store::CompactionQueue* queue, const std::filesystem:
     try {
       const std::filesystem::path out =
           store::StagingDir(db) / ("compaction-" + job_id + "-" + std::to_string(id));
-      return Pack(id, store::RunCompaction(db, out, job.substr(sizeof(id))), true);
+      return Answer(id, true, store::RunCompaction(db, out, job.substr(sizeof(id))));
     } catch (const std::exception& e) {
-      return Pack(id, e.what(), false);
+      return Answer(id, false, e.what());
     }
   };
   return jobs;

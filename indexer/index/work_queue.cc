@@ -23,7 +23,7 @@ constexpr int kTagSideJob = 103;     // rank 0 -> worker: a side job's bytes
 constexpr int kTagSideAnswer = 104;  // worker -> rank 0: its answer
 constexpr int64_t kStop = -1, kSideJob = -2;
 
-// Receives a whole message of `tag` whose size MPI_Probe-style status gives.
+// Receives the whole message of `tag` that an MPI_Iprobe found (`status`).
 std::string ReceiveBytes(const MPI_Status& status, int tag, MPI_Comm comm) {
   int count = 0;
   MPI_Get_count(&status, MPI_BYTE, &count);
@@ -155,7 +155,6 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
     return sent;
   };
 
-  std::string buffer;
   // Up to 5 ms between looks for MPI messages when idle: each wake-up costs rank 0 a few us of
   // CPU (measured: 1,000 a second were ~10 % of its CPU per sample in the ceiling simulation),
   // and each worker has `prefetch` chunks queued, so a late look does not starve it.
@@ -178,14 +177,10 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       MPI_Status status;
       MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, comm, &flag, &status);
       if (!flag) break;
-      int count = 0;
-      MPI_Get_count(&status, MPI_BYTE, &count);
-      buffer.resize(count);
-      MPI_Recv(buffer.data(), count, MPI_BYTE, status.MPI_SOURCE, kTagResult, comm,
-               MPI_STATUS_IGNORE);
+      std::string result = ReceiveBytes(status, kTagResult, comm);
       --outstanding[status.MPI_SOURCE];
       assign(status.MPI_SOURCE);  // next index first, so the worker's queue stays full
-      handle(buffer);
+      handle(std::move(result));
       busy = true;
     }
     for (;;) {
@@ -339,8 +334,10 @@ void RunWorker(MPI_Comm comm, [[maybe_unused]] const WorkQueueOptions& options,
     bool finished;
     {
       std::unique_lock<std::mutex> lock(mutex);
-      for (; !results.empty(); results.pop_front(), busy = true) send(std::move(results.front()), kTagResult);
-      for (; !answers.empty(); answers.pop_front(), busy = true) send(std::move(answers.front()), kTagSideAnswer);
+      for (; !results.empty(); results.pop_front(), busy = true)
+        send(std::move(results.front()), kTagResult);
+      for (; !answers.empty(); answers.pop_front(), busy = true)
+        send(std::move(answers.front()), kTagSideAnswer);
       finished = (stopped && pending.empty() && !computing && side_jobs.empty() && !answering) ||
                  error;
     }

@@ -18,8 +18,8 @@ namespace textile::index {
 // With few ranks rank 0 also works, on a second thread that takes chunks from the same counter;
 // only rank 0's main thread calls MPI (MPI_THREAD_FUNNELED).
 // Nobody spins while waiting (idle_wait.h): the coordinator sleeps on a condition variable that
-// the local share signals, testing for MPI messages between sleeps of 50 us to 5 ms; a worker
-// sleeps (50 us to 1 ms) between tests of its next assignment and of its result's send.
+// the local share signals, testing for MPI messages between sleeps of 50 us to 5 ms; a worker's
+// main thread sleeps the same way on a condition variable its task and side threads signal.
 // A chunk is a range of consecutive tasks, guided self-scheduling (Polychronopoulos & Kuck
 // 1987): a quarter of the remaining tasks' share per worker, at most `max_chunk`, so the first
 // chunks are large (few messages) and the last ones `min_chunk` tasks (balance at the end).

@@ -602,7 +602,8 @@ void FeatureStore::Flush() {
 
 int FeatureStore::Level0Files(std::string_view cf) const {
   uint64_t files = 0;
-  db_->GetIntProperty(Cf(cf), "rocksdb.num-files-at-level0", &files);
+  db_->GetIntProperty(Cf(cf), rocksdb::DB::Properties::kNumFilesAtLevelPrefix + std::string("0"),
+                      &files);
   return static_cast<int>(files);
 }
 
