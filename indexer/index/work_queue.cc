@@ -23,13 +23,19 @@ constexpr int kTagSideJob = 103;     // rank 0 -> worker: a side job's bytes
 constexpr int kTagSideAnswer = 104;  // worker -> rank 0: its answer
 constexpr int64_t kStop = -1, kSideJob = -2;
 
-// Receives the whole message of `tag` that an MPI_Iprobe found (`status`).
-std::string ReceiveBytes(const MPI_Status& status, int tag, MPI_Comm comm) {
-  int count = 0;
-  MPI_Get_count(&status, MPI_BYTE, &count);
-  std::string buffer(count, '\0');
-  MPI_Recv(buffer.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, comm, MPI_STATUS_IGNORE);
-  return buffer;
+// Hands every message of `tag` waiting now to on_message(source, bytes); whether there was one.
+template <typename OnMessage>
+bool ReceiveWaiting(int tag, MPI_Comm comm, const OnMessage& on_message) {
+  for (bool any = false;; any = true) {
+    int flag = 0, count = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, tag, comm, &flag, &status);
+    if (!flag) return any;
+    MPI_Get_count(&status, MPI_BYTE, &count);
+    std::string bytes(count, '\0');
+    MPI_Recv(bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, comm, MPI_STATUS_IGNORE);
+    on_message(status.MPI_SOURCE, std::move(bytes));
+  }
 }
 
 }  // namespace
@@ -172,27 +178,15 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
       handle(std::move(result));
       busy = true;
     }
-    for (;;) {
-      int flag = 0;
-      MPI_Status status;
-      MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, comm, &flag, &status);
-      if (!flag) break;
-      std::string result = ReceiveBytes(status, kTagResult, comm);
-      --outstanding[status.MPI_SOURCE];
-      assign(status.MPI_SOURCE);  // next index first, so the worker's queue stays full
+    busy |= ReceiveWaiting(kTagResult, comm, [&](int source, std::string result) {
+      --outstanding[source];
+      assign(source);  // next index first, so the worker's queue stays full
       handle(std::move(result));
-      busy = true;
-    }
-    for (;;) {
-      int flag = 0;
-      MPI_Status status;
-      MPI_Iprobe(MPI_ANY_SOURCE, kTagSideAnswer, comm, &flag, &status);
-      if (!flag) break;
-      std::string answer = ReceiveBytes(status, kTagSideAnswer, comm);
-      --side_outstanding[status.MPI_SOURCE];
+    });
+    busy |= ReceiveWaiting(kTagSideAnswer, comm, [&](int source, std::string answer) {
+      --side_outstanding[source];
       side->done(std::move(answer));
-      busy = true;
-    }
+    });
     if (dispatch_side()) busy = true;
     if (!failed()) {
       try {
