@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <rocksdb/env.h>
 #include <rocksdb/file_system.h>
 #include <rocksdb/sst_file_writer.h>
@@ -77,6 +80,24 @@ class StagingFileSystem : public rocksdb::FileSystemWrapper {
 // of this size, anything larger is written straight from the table builder's block.
 constexpr size_t kWriteBufferBytes = 64 << 10;
 
+// A batch's maps file (the float and GPU maps: ~9.5 MB a 512 x 512 sample, 95 % of its bytes) is
+// written once and not read again by the job: its pages would only fill the page cache. So the
+// writer keeps it open and drops its pages (POSIX_FADV_DONTNEED) just before it writes the next
+// batch, which then gets pages the kernel has just freed. By then the file is clean: its Sync
+// started the writeback and the ingest's fdatasync ended it (pages still dirty are left, as the
+// call does). On this VM a page the kernel has not used for a while costs ~7 us to fill (the
+// host takes freed memory back, Firecracker's free page reporting: `dd` of a new 512 MB file
+// 0.8-1.1 s of system CPU, 0.14 s over pages just freed), and at 512 x 512 the store stage went
+// from 9.1-9.3 to 6.7-8.0 ms of CPU a sample (README, "Indexer throughput").
+int KeepOpen(const std::string& path) { return ::open(path.c_str(), O_RDONLY | O_CLOEXEC); }
+
+void DropPages(int* fd) {
+  if (*fd < 0) return;
+  ::posix_fadvise(*fd, 0, 0, POSIX_FADV_DONTNEED);  // advice only: its failure changes nothing
+  ::close(*fd);
+  *fd = -1;
+}
+
 rocksdb::Env* StagingEnv() {
   static const std::unique_ptr<rocksdb::Env> env =
       rocksdb::NewCompositeEnv(std::make_shared<StagingFileSystem>());
@@ -122,6 +143,10 @@ fs::path StagingDir(const fs::path& db) { return db / "staging"; }
 SstBatchWriter::SstBatchWriter(fs::path dir, std::string prefix)
     : dir_(std::move(dir)), prefix_(std::move(prefix)) {}
 
+SstBatchWriter::~SstBatchWriter() {
+  if (previous_maps_fd_ >= 0) ::close(previous_maps_fd_);  // possibly still being ingested
+}
+
 void SstBatchWriter::Add(SampleRecords records, bool replaces) {
   SampleRows rows = ToRows(std::move(records));
   if (replaces)
@@ -141,6 +166,7 @@ SstBatch SstBatchWriter::Finish() {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw StoreError("cannot create " + dir_.string() + ": " + ec.message());
+  DropPages(&previous_maps_fd_);
   char number[16];
   std::snprintf(number, sizeof(number), "%06lld", static_cast<long long>(sequence_++));
   for (auto [cf, rows] : {std::pair{kSamplesCf, &samples_}, std::pair{kMapsCf, &maps_},
@@ -167,6 +193,7 @@ SstBatch SstBatchWriter::Finish() {
     for (const auto& [key, value] : *rows) check(writer.Put(key, value), "put");
     rocksdb::ExternalSstFileInfo info;
     check(writer.Finish(&info), "finish");
+    if (cf == kMapsCf) previous_maps_fd_ = KeepOpen(path);
     batch.files.push_back({std::string(cf), path});
     batch.bytes += info.file_size;
     rows->clear();

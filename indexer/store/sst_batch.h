@@ -46,13 +46,17 @@ class SstBatchWriter {
  public:
   // Files go to `dir` (created if missing), named `prefix`-NNNNNN-CF.sst.
   SstBatchWriter(std::filesystem::path dir, std::string prefix);
+  ~SstBatchWriter();
+  SstBatchWriter(const SstBatchWriter&) = delete;
+  SstBatchWriter& operator=(const SstBatchWriter&) = delete;
 
   // `replaces`: the store held a version of this sample when the job started.
   void Add(SampleRecords records, bool replaces);
   size_t samples() const { return ids_.size(); }
   uint64_t bytes() const { return bytes_; }  // keys and values pending
-  // Writes what was added since the last call (an empty batch when nothing was). Throws
-  // StoreError naming the file on an I/O error.
+  // Writes what was added since the last call (an empty batch when nothing was), after dropping
+  // the previous batch's maps file from the page cache (sst_batch.cc: why). Throws StoreError
+  // naming the file on an I/O error.
   SstBatch Finish();
 
  private:
@@ -64,6 +68,7 @@ class SstBatchWriter {
   std::vector<std::string> ids_;
   std::vector<SstBatch::Replaced> replaced_;
   uint64_t bytes_ = 0;
+  int previous_maps_fd_ = -1;  // the last batch's maps file, read only, -1 if none
 };
 
 }  // namespace textile::store

@@ -1,8 +1,13 @@
 #include "indexer/store/feature_store.h"
 
 #include <filesystem>
-
 #include <string>
+
+#include <fcntl.h>
+#include <linux/magic.h>
+#include <sys/mman.h>
+#include <sys/vfs.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -193,6 +198,49 @@ TEST_F(FeatureStoreTest, IngestedBatchesHoldWhatCommitWrites) {
   for (auto cf : {kSamplesCf, kMapsCf, kFeaturesCf})
     EXPECT_EQ(ingested->Scan(cf), committed->Scan(cf)) << cf;
   EXPECT_TRUE(writer.Finish().empty());  // nothing pending: no files
+}
+
+// The pages of `path` in the page cache (mincore of a mapping, which faults none in).
+size_t ResidentPages(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  const size_t size = fs::file_size(path), page = size_t(::sysconf(_SC_PAGESIZE));
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+  ::close(fd);
+  std::vector<unsigned char> resident((size + page - 1) / page);
+  ::mincore(map, size, resident.data());
+  ::munmap(map, size);
+  size_t n = 0;
+  for (unsigned char r : resident) n += r & 1;
+  return n;
+}
+
+// sst_batch.cc: a batch's maps file is dropped from the page cache when the next batch is written
+// (after its ingest synced it), so a long job does not fill the cache with maps it never reads.
+TEST_F(FeatureStoreTest, AMapsFileLeavesThePageCacheWhenTheNextBatchIsWritten) {
+  struct statfs fs_info {};
+  ASSERT_EQ(::statfs(tmp_.path().c_str(), &fs_info), 0);
+  if (fs_info.f_type == TMPFS_MAGIC) GTEST_SKIP() << "tmpfs keeps its pages";
+  auto store = FeatureStore::Open(db_);
+  SstBatchWriter writer(StagingDir(db_), "test-r1");
+  auto big = [](const std::string& id) {
+    SampleRecords r = MakeRecords(id, 1);
+    r.maps.push_back(EncodeFloatMap(cv::Mat(256, 256, CV_32FC3, cv::Scalar(0.5, 0.25, 1)), "normal"));
+    return r;
+  };
+  writer.Add(big("a"), false);
+  const SstBatch first = writer.Finish();
+  std::string maps_file;
+  for (const auto& file : first.files)
+    if (file.cf == kMapsCf) maps_file = file.path;
+  ASSERT_FALSE(maps_file.empty());
+  const fs::path kept = tmp_ / "maps-a.sst";  // the same file once the ingest has moved it
+  fs::create_hard_link(maps_file, kept);
+  EXPECT_GT(ResidentPages(kept), 100u);  // 768 KiB just written
+  store->Ingest(first);
+  writer.Add(big("b"), false);
+  store->Ingest(writer.Finish());
+  EXPECT_EQ(ResidentPages(kept), 0u);
+  EXPECT_EQ(store->Scan(kMapsCf).size(), 6u);  // both samples' maps, all there
 }
 
 // textile-index gathers the batches of several ranks into one ingest: their features files
