@@ -8,12 +8,21 @@
 namespace textile::store {
 namespace {
 
-float Percentile(const cv::Mat& values, const cv::Mat& mask, double fraction) {
-  std::vector<float> inside;
-  inside.reserve(values.total());
-  for (int y = 0; y < values.rows; ++y)
-    for (int x = 0; x < values.cols; ++x)
-      if (mask.empty() || mask.at<uchar>(y, x)) inside.push_back(values.at<float>(y, x));
+// The 99.5th percentile (`fraction`) of each pixel's brightest albedo channel inside the mask.
+// One pass over the albedo into the values nth_element needs, where three channel images and
+// their maximum were made first (README, "Indexer throughput": the maps stage). `a > b ? a : b`
+// is cv::max's own per-lane rule (_mm_max_ps), so a NaN channel is treated as it was.
+float BrightestChannelPercentile(const cv::Mat& albedo, const cv::Mat& mask, double fraction) {
+  const auto max = [](float a, float b) { return a > b ? a : b; };
+  thread_local std::vector<float> inside;  // kept: fresh pages cost more than the sort (sst_batch.cc)
+  inside.clear();
+  inside.reserve(albedo.total());
+  for (int y = 0; y < albedo.rows; ++y) {
+    const cv::Vec3f* a = albedo.ptr<cv::Vec3f>(y);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    for (int x = 0; x < albedo.cols; ++x)
+      if (!m || m[x]) inside.push_back(max(max(a[x][0], a[x][1]), a[x][2]));
+  }
   if (inside.empty()) return 0.f;
   const size_t k = std::min(inside.size() - 1, static_cast<size_t>(fraction * inside.size()));
   std::nth_element(inside.begin(), inside.begin() + k, inside.end());
@@ -24,21 +33,11 @@ float Percentile(const cv::Mat& values, const cv::Mat& mask, double fraction) {
 
 GpuMaps EncodeGpuMaps(const Surface& surface) {
   GpuMaps maps;
-  cv::Mat channel_max;
-  {
-    std::vector<cv::Mat> rgb;
-    cv::split(surface.albedo, rgb);
-    channel_max = cv::max(cv::max(rgb[0], rgb[1]), rgb[2]);
-  }
-  const float top = Percentile(channel_max, surface.mask, 0.995);
+  const float top = BrightestChannelPercentile(surface.albedo, surface.mask, 0.995);
   maps.albedo_scale = top > 1e-12f ? 1.f / top : 1.f;
   cv::Mat albedo8;
   surface.albedo.convertTo(albedo8, CV_8UC3, 255.0 * maps.albedo_scale);
-  cv::Mat gloss(surface.albedo.size(), CV_8UC1, cv::Scalar(255));
-  std::vector<cv::Mat> a3;
-  cv::split(albedo8, a3);
-  a3.push_back(gloss);
-  cv::merge(a3, maps.albedo_rgba);
+  cv::cvtColor(albedo8, maps.albedo_rgba, cv::COLOR_RGB2RGBA);  // alpha (gloss) 255
 
   const cv::Size size = surface.albedo.size();
   cv::Mat normal = surface.has_geometry ? surface.normal : cv::Mat(size, CV_32FC3, cv::Scalar(0, 0, 1));
@@ -47,14 +46,12 @@ GpuMaps EncodeGpuMaps(const Surface& surface) {
   cv::minMaxLoc(height, &lo, &hi, nullptr, nullptr, surface.mask);
   maps.height_offset = static_cast<float>(lo);
   maps.height_scale = hi - lo > 1e-12 ? static_cast<float>(hi - lo) : 1.f;
-  cv::Mat normal8;
-  normal.convertTo(normal8, CV_8UC3, 127.5, 127.5);
-  cv::Mat alpha;
-  height.convertTo(alpha, CV_8UC1, 255.0 / maps.height_scale, -255.0 * lo / maps.height_scale);
-  std::vector<cv::Mat> n4;
-  cv::split(normal8, n4);
-  n4.push_back(alpha);
-  cv::merge(n4, maps.normalmap_rgba);
+  cv::Mat rgba[2];  // the normal's rgb, the height's alpha: interleaved in one pass
+  normal.convertTo(rgba[0], CV_8UC3, 127.5, 127.5);
+  height.convertTo(rgba[1], CV_8UC1, 255.0 / maps.height_scale, -255.0 * lo / maps.height_scale);
+  maps.normalmap_rgba.create(size, CV_8UC4);
+  const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
+  cv::mixChannels(rgba, 2, &maps.normalmap_rgba, 1, from_to, 4);
   return maps;
 }
 

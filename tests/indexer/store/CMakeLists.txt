@@ -7,3 +7,4 @@ textile_add_test(NAME surface_records_test SRCS surface_records_test.cc
        opencv_imgcodecs nlohmann_json::nlohmann_json)
 textile_add_test(NAME compaction_queue_test SRCS compaction_queue_test.cc
   DEPS textile::store textile::testing RocksDB::rocksdb-shared)
+textile_add_test(NAME gpu_maps_test SRCS gpu_maps_test.cc DEPS textile::store opencv_core)
