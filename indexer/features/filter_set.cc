@@ -65,10 +65,35 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
   const fftw_plan r2c = FftPlans::R2c(rows, cols);
   bank_offset_.fill(-1);
   bank_count_.fill(0);
+  std::vector<std::vector<FilterSpec>> banks;
+  size_t total_filters = 0;
   for (const MethodSpec& method : kMethodRegistry) {
+    banks.push_back(method.owns_filters() ? method.filters() : std::vector<FilterSpec>{});
+    total_filters += banks.back().size();
+  }
+  // Room for every weight a filter could keep, so the weights are never moved while they grow
+  // (12 M of them at 512 x 512: the moves and the fresh pages they touched were ~25 % of the
+  // build, perf). Only the pages written are ever touched.
+  weights_.reserve(total_filters * g.num_half_bins());
+  // Each half bin's polar frequency, and its conjugate partner's, for the polar-form filters.
+  std::vector<double> radius(g.num_half_bins()), angle(g.num_half_bins());
+  std::vector<double> mirror_radius(g.num_half_bins()), mirror_angle(g.num_half_bins());
+  for (int row = 0; row < rows; ++row) {
+    for (int kx = 0; kx < hc; ++kx) {
+      const size_t i = size_t(row) * hc + kx;
+      radius[i] = std::hypot(g.U(kx), g.V(row));
+      angle[i] = FrequencyAngleDeg(g.U(kx), g.V(row));
+      if (!g.IsMirroredColumn(kx)) continue;
+      const double mu = g.U(g.MirrorCol(kx)), mv = g.V(g.MirrorRow(row));
+      mirror_radius[i] = std::hypot(mu, mv);
+      mirror_angle[i] = FrequencyAngleDeg(mu, mv);
+    }
+  }
+  for (size_t m = 0; m < kMethodRegistry.size(); ++m) {
+    const MethodSpec& method = kMethodRegistry[m];
     if (!method.owns_filters()) continue;
     bank_offset_[size_t(method.method)] = num_filters();
-    for (FilterSpec& spec : method.filters()) {
+    for (FilterSpec& spec : banks[m]) {
       if (spec.is_kernel()) {
         const cv::Mat wrapped = WrapKernel(spec.kernel, rows, cols);
         std::copy(wrapped.ptr<double>(), wrapped.ptr<double>() + g.num_pixels(), spatial.data());
@@ -78,6 +103,19 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
             const fftw_complex& h = spectrum[size_t(row) * hc + kx];
             const double p = h[0] * h[0] + h[1] * h[1];
             half[size_t(row) * hc + kx] = g.IsMirroredColumn(kx) ? 2 * p : p;
+          }
+        }
+      } else if (spec.polar_response) {
+        for (int row = 0; row < rows; ++row) {
+          for (int kx = 0; kx < hc; ++kx) {
+            const size_t i = size_t(row) * hc + kx;
+            const double h = spec.polar_response(radius[i], angle[i]);
+            double w = h * h;
+            if (g.IsMirroredColumn(kx)) {
+              const double hm = spec.polar_response(mirror_radius[i], mirror_angle[i]);
+              w += hm * hm;
+            }
+            half[i] = w;
           }
         }
       } else {

@@ -12,6 +12,14 @@ double FrequencyAngleDeg(double u, double v) {
   return deg;
 }
 
+FilterSpec PolarFilter(std::string name, std::function<double(double r, double angle_deg)> h) {
+  FilterSpec spec;
+  spec.name = std::move(name);
+  spec.response = [h](double u, double v) { return h(std::hypot(u, v), FrequencyAngleDeg(u, v)); };
+  spec.polar_response = std::move(h);
+  return spec;
+}
+
 double AngularDistanceDeg(double a, double b, double period) {
   double d = std::fmod(std::fabs(a - b), period);
   return std::min(d, period - d);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -16,9 +17,23 @@ struct FilterSpec {
   std::string name;
   std::function<double(double u, double v)> response;  // real H(u, v); empty for kernels
   cv::Mat kernel;                                      // empty for frequency-defined filters
+  // The same H of the polar frequency, r = hypot(u, v) and FrequencyAngleDeg(u, v), for the banks
+  // defined that way (ring, wedge, Gabor): a FilterSet then computes each bin's r and angle once
+  // for all of them (they were ~25 % of a filter bank's build). Empty for the others.
+  std::function<double(double r, double angle_deg)> polar_response;
 
   bool is_kernel() const { return !kernel.empty(); }
 };
+
+// A frequency-defined filter given in polar form; its `response` goes through hypot and
+// FrequencyAngleDeg, so both forms give the same values bit for bit.
+FilterSpec PolarFilter(std::string name, std::function<double(double r, double angle_deg)> h);
+
+// std::exp(x), returning its +0 at once where it underflows (x < -746: exp(-745.14) is already
+// below half the smallest subnormal). A filter's Gaussian far from its centre has exponents of
+// -1e3 to -1e6, and glibc's exp takes a slow path for each (its underflow handling was ~20 % of
+// a 512 x 512 filter bank's build, perf); the values are bit for bit std::exp's.
+inline double ExpFlushingUnderflow(double x) { return x < -746 ? 0.0 : std::exp(x); }
 
 // Frequency-plane angle of (u, v) in degrees in [0, 360), counter-clockwise from +u.
 double FrequencyAngleDeg(double u, double v);

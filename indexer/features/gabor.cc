@@ -13,16 +13,14 @@ std::vector<FilterSpec> GaborFilters() {
     const double st = 30.0 / kGaborC;
     for (int o = 0; o < kGaborOrientations; ++o) {
       const double centre = 30.0 * o;
-      filters.push_back({"gabor" + std::to_string(b) + "_" + std::to_string(o),
-                         [rc, sr, st, centre](double u, double v) {
-                           const double r = std::hypot(u, v);
-                           if (r == 0) return 0.0;  // no angle at DC; the radial term is ~0 there
-                           const double d =
-                               AngularDistanceDeg(FrequencyAngleDeg(u, v), centre, 180);
-                           return std::exp(-(r - rc) * (r - rc) / (2 * sr * sr)) *
-                                  std::exp(-d * d / (2 * st * st));
-                         },
-                         {}});
+      filters.push_back(PolarFilter(
+          "gabor" + std::to_string(b) + "_" + std::to_string(o),
+          [rc, sr, st, centre](double r, double angle) {
+            if (r == 0) return 0.0;  // no angle at DC; the radial term is ~0 there
+            const double d = AngularDistanceDeg(angle, centre, 180);
+            return ExpFlushingUnderflow(-(r - rc) * (r - rc) / (2 * sr * sr)) *
+                   ExpFlushingUnderflow(-d * d / (2 * st * st));
+          }));
     }
   }
   return filters;

@@ -9,12 +9,10 @@ std::vector<FilterSpec> RingFilters() {
   std::vector<FilterSpec> filters;
   for (int i = 0; i < kRingFilters; ++i) {
     const double rc = i * kRingStep;
-    filters.push_back({"ring" + std::to_string(i),
-                       [rc](double u, double v) {
-                         const double d = std::hypot(u, v) - rc;
-                         return std::exp(-d * d / (2 * kRingSigma * kRingSigma));
-                       },
-                       {}});
+    filters.push_back(PolarFilter("ring" + std::to_string(i), [rc](double r, double) {
+      const double d = r - rc;
+      return ExpFlushingUnderflow(-d * d / (2 * kRingSigma * kRingSigma));
+    }));
   }
   return filters;
 }

@@ -7,6 +7,7 @@
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_extractor.h"
+#include "indexer/features/filter_set.h"
 #include "indexer/features/method_registry.h"
 #include "tests/testing/procedural_texture.h"
 
@@ -51,6 +52,17 @@ void BM_Distance(benchmark::State& state) {
   state.SetLabel(ToString(m[0]));
 }
 BENCHMARK(BM_Distance)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Unit(benchmark::kMicrosecond);
+
+// The filter bank of one image size, built once by every process that indexes that size (its
+// share of a short job: README, "Indexer throughput"). FFTW's plans are made before the timing.
+void BM_BuildFilterSet(benchmark::State& state) {
+  const int size = int(state.range(0));
+  { const FilterSet warm(size, size); }
+  for (auto _ : state) benchmark::DoNotOptimize(FilterSet(size, size).num_weights());
+  state.SetLabel(std::to_string(FilterSet(size, size).num_filters()) + " filters, " +
+                 std::to_string(FilterSet(size, size).num_weights()) + " weights");
+}
+BENCHMARK(BM_BuildFilterSet)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 void BM_Reference(benchmark::State& state) {
   const FeatureExtractor extractor;

@@ -110,6 +110,27 @@ TEST(FilterSet, HalfSpectrumWeightsCountMirroredColumnsTwice) {
   }
 }
 
+// The polar form a FilterSet evaluates and the (u, v) form the reference path and the drawings
+// use are the same function, bit for bit, DC and the axes included.
+TEST(FilterBanks, PolarAndCartesianResponsesAgreeExactly) {
+  std::vector<FilterSpec> banks[] = {RingFilters(), WedgeFilters(), GaborFilters()};
+  for (const auto& bank : banks)
+    for (const FilterSpec& spec : bank) {
+      ASSERT_TRUE(spec.polar_response) << spec.name;
+      for (double u = -1; u <= 1; u += 0.125)
+        for (double v = -1; v <= 1; v += 0.0625)
+          ASSERT_EQ(spec.response(u, v), spec.polar_response(std::hypot(u, v), FrequencyAngleDeg(u, v)))
+              << spec.name << " at " << u << ", " << v;
+    }
+}
+
+TEST(FilterBanks, ExpFlushingUnderflowIsStdExp) {
+  for (double x = -800; x <= 5; x += 0.37) EXPECT_EQ(ExpFlushingUnderflow(x), std::exp(x)) << x;
+  for (double x : {-745.0, -745.1, -745.13, -745.14, -745.2, -745.9, -746.0, -746.1, -1e6})
+    EXPECT_EQ(ExpFlushingUnderflow(x), std::exp(x)) << x;
+  EXPECT_FALSE(std::signbit(ExpFlushingUnderflow(-1e6)));
+}
+
 TEST(FilterSet, CachedPerSize) {
   EXPECT_EQ(GetFilterSet(40, 30).get(), GetFilterSet(40, 30).get());
   EXPECT_NE(GetFilterSet(40, 30).get(), GetFilterSet(30, 40).get());
