@@ -50,6 +50,8 @@ TEST(IndexBench, JsonHasExactlyThePinnedKeysAndTheChartIsAPng) {
   }
   EXPECT_EQ(paths, (std::set<std::string>{"batch", "sst", "sst_compactions_on_writer"}));
   EXPECT_NE(r.err.find("ceiling ratio sst / batch"), std::string::npos) << r.err;
+  // 1 and 2 ranks on this machine's 2+ cores: the machine's own bound beside the efficiency
+  EXPECT_NE(r.err.find("two 1-rank jobs at once, one per core"), std::string::npos) << r.err;
   ASSERT_TRUE(fs::exists(chart));
   EXPECT_GT(fs::file_size(chart), 1000u);
 }
