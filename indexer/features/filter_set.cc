@@ -105,7 +105,7 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
             half[size_t(row) * hc + kx] = g.IsMirroredColumn(kx) ? 2 * p : p;
           }
         }
-      } else if (spec.polar_response) {
+      } else {  // frequency-defined: the banks give them in polar form (PolarFilter)
         for (int row = 0; row < rows; ++row) {
           for (int kx = 0; kx < hc; ++kx) {
             const size_t i = size_t(row) * hc + kx;
@@ -116,18 +116,6 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
               w += hm * hm;
             }
             half[i] = w;
-          }
-        }
-      } else {
-        for (int row = 0; row < rows; ++row) {
-          for (int kx = 0; kx < hc; ++kx) {
-            const double h = spec.response(g.U(kx), g.V(row));
-            double w = h * h;
-            if (g.IsMirroredColumn(kx)) {
-              const double hm = spec.response(g.U(g.MirrorCol(kx)), g.V(g.MirrorRow(row)));
-              w += hm * hm;
-            }
-            half[size_t(row) * hc + kx] = w;
           }
         }
       }

@@ -19,7 +19,8 @@ struct FilterSpec {
   cv::Mat kernel;                                      // empty for frequency-defined filters
   // The same H of the polar frequency, r = hypot(u, v) and FrequencyAngleDeg(u, v), for the banks
   // defined that way (ring, wedge, Gabor): a FilterSet then computes each bin's r and angle once
-  // for all of them (they were ~25 % of a filter bank's build). Empty for the others.
+  // for all of them (they were ~25 % of a filter bank's build). Every frequency-defined filter of
+  // a FilterSet has it (PolarFilter); empty for kernels.
   std::function<double(double r, double angle_deg)> polar_response;
 
   bool is_kernel() const { return !kernel.empty(); }

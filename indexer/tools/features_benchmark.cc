@@ -57,10 +57,10 @@ BENCHMARK(BM_Distance)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Unit(benchmark::
 // share of a short job: README, "Indexer throughput"). FFTW's plans are made before the timing.
 void BM_BuildFilterSet(benchmark::State& state) {
   const int size = int(state.range(0));
-  { const FilterSet warm(size, size); }
+  const FilterSet first(size, size);
   for (auto _ : state) benchmark::DoNotOptimize(FilterSet(size, size).num_weights());
-  state.SetLabel(std::to_string(FilterSet(size, size).num_filters()) + " filters, " +
-                 std::to_string(FilterSet(size, size).num_weights()) + " weights");
+  state.SetLabel(std::to_string(first.num_filters()) + " filters, " +
+                 std::to_string(first.num_weights()) + " weights");
 }
 BENCHMARK(BM_BuildFilterSet)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
