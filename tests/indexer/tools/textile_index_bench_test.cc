@@ -4,6 +4,8 @@
 #include <set>
 #include <string>
 
+#include <sched.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -50,8 +52,13 @@ TEST(IndexBench, JsonHasExactlyThePinnedKeysAndTheChartIsAPng) {
   }
   EXPECT_EQ(paths, (std::set<std::string>{"batch", "sst", "sst_compactions_on_writer"}));
   EXPECT_NE(r.err.find("ceiling ratio sst / batch"), std::string::npos) << r.err;
-  // 1 and 2 ranks on this machine's 2+ cores: the machine's own bound beside the efficiency
-  EXPECT_NE(r.err.find("two 1-rank jobs at once, one per core"), std::string::npos) << r.err;
+  // 1 and 2 ranks with 2+ cores to run on (the bench's `nproc`): the machine's own bound beside
+  // the efficiency; none with one core.
+  cpu_set_t cores;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(cores), &cores), 0);
+  EXPECT_EQ(r.err.find("two 1-rank jobs at once, one per core") != std::string::npos,
+            CPU_COUNT(&cores) >= 2)
+      << r.err;
   ASSERT_TRUE(fs::exists(chart));
   EXPECT_GT(fs::file_size(chart), 1000u);
 }
