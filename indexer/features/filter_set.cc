@@ -75,18 +75,23 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
   // (12 M of them at 512 x 512: the moves and the fresh pages they touched were ~25 % of the
   // build, perf). Only the pages written are ever touched.
   weights_.reserve(total_filters * g.num_half_bins());
-  // Each half bin's polar frequency, and its conjugate partner's, for the polar-form filters.
+  // Each half bin's polar frequency, and its conjugate partner's, for the polar-form filters and
+  // the polarogram's bins.
   std::vector<double> radius(g.num_half_bins()), angle(g.num_half_bins());
   std::vector<double> mirror_radius(g.num_half_bins()), mirror_angle(g.num_half_bins());
+  polar_bin_.resize(g.num_half_bins());
+  polar_mirror_bin_.assign(g.num_half_bins(), -1);
   for (int row = 0; row < rows; ++row) {
     for (int kx = 0; kx < hc; ++kx) {
       const size_t i = size_t(row) * hc + kx;
       radius[i] = std::hypot(g.U(kx), g.V(row));
       angle[i] = FrequencyAngleDeg(g.U(kx), g.V(row));
+      polar_bin_[i] = PolarogramBinAt(radius[i], angle[i]);
       if (!g.IsMirroredColumn(kx)) continue;
       const double mu = g.U(g.MirrorCol(kx)), mv = g.V(g.MirrorRow(row));
       mirror_radius[i] = std::hypot(mu, mv);
       mirror_angle[i] = FrequencyAngleDeg(mu, mv);
+      polar_mirror_bin_[i] = PolarogramBinAt(mirror_radius[i], mirror_angle[i]);
     }
   }
   for (size_t m = 0; m < kMethodRegistry.size(); ++m) {
@@ -123,16 +128,6 @@ FilterSet::FilterSet(int rows, int cols) : geometry_{rows, cols} {
       filters_.push_back(std::move(spec));
     }
     bank_count_[size_t(method.method)] = num_filters() - bank_offset_[size_t(method.method)];
-  }
-  polar_bin_.resize(g.num_half_bins());
-  polar_mirror_bin_.resize(g.num_half_bins());
-  for (int row = 0; row < rows; ++row) {
-    for (int kx = 0; kx < hc; ++kx) {
-      const size_t i = size_t(row) * hc + kx;
-      polar_bin_[i] = PolarogramBin(g.U(kx), g.V(row));
-      polar_mirror_bin_[i] =
-          g.IsMirroredColumn(kx) ? PolarogramBin(g.U(g.MirrorCol(kx)), g.V(g.MirrorRow(row))) : -1;
-    }
   }
   window_ = CircularWindow(rows, cols);
   BuildBlocks();

@@ -8,8 +8,12 @@
 namespace textile::features {
 
 int PolarogramBin(double u, double v) {
-  if (u == 0 && v == 0) return -1;
-  return std::clamp(int(std::floor(FrequencyAngleDeg(u, v))), 0, kPolarogramBins - 1);
+  return PolarogramBinAt(std::hypot(u, v), FrequencyAngleDeg(u, v));
+}
+
+int PolarogramBinAt(double radius, double angle_deg) {
+  if (radius == 0) return -1;  // DC: hypot is 0 only there
+  return std::clamp(int(std::floor(angle_deg)), 0, kPolarogramBins - 1);
 }
 
 }  // namespace textile::features

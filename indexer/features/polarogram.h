@@ -14,5 +14,7 @@ inline constexpr OrientationAxis kPolarogramAxis{kPolarogramBins, 1, 1.0};
 
 // Bin of the frequency (u, v) (fractions of Nyquist, y up), or -1 for DC.
 int PolarogramBin(double u, double v);
+// The same from its polar form: radius = hypot(u, v), angle_deg = FrequencyAngleDeg(u, v).
+int PolarogramBinAt(double radius, double angle_deg);
 
 }  // namespace textile::features
