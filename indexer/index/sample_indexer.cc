@@ -6,7 +6,7 @@
 #include "indexer/core/sample_error.h"
 #include "indexer/core/timing.h"
 #include "indexer/index/content_hash.h"
-#include "indexer/index/featurise.h"
+#include "indexer/features/featurise.h"
 #include "indexer/io/diligent_format.h"
 #include "indexer/store/schema.h"
 #include "indexer/store/surface_records.h"
@@ -21,7 +21,7 @@ std::string OptionsFingerprint(const IndexOptions& options) {
          ";integrator=" + photometric::ToString(r.integrator) +
          ";maps=" + (options.map_encoding == store::MapEncoding::kPng ? "png" : "raw") +
          (options.float_maps ? "+float32" : "") +  // store/surface_records.h: older stores re-index
-         ";features=" + FeaturiseFingerprint();
+         ";features=" + features::FeaturiseFingerprint();
 }
 
 store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const PhotometricSample& sample,
@@ -31,7 +31,7 @@ store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const Photome
                                   StageTimes* times) {
   store::SampleRecords records;
   StageClock clock;
-  records.features = Featurise(surface);
+  records.features = features::Featurise(surface);
   for (auto& f : records.features) f.set_sample_id(entry.id);
   times->Add(Stage::kFeatures, clock);
 

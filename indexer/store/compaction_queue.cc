@@ -2,7 +2,7 @@
 
 #include <rocksdb/db.h>
 
-#include "indexer/store/feature_store.h"
+#include "indexer/store/store_error.h"
 #include "indexer/store/rocksdb_options.h"
 #include "indexer/store/schema.h"
 

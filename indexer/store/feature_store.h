@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "indexer/store/sample_records.h"
+#include "indexer/store/store_error.h"
 #include "proto/textile.pb.h"
 
 namespace rocksdb {
@@ -22,23 +23,6 @@ class Status;
 namespace textile::store {
 
 struct SstBatch;
-
-// Anything the store refuses: an unknown schema version, a locked or corrupt database, an I/O
-// error. what() names the directory and the cause.
-class StoreError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// A write the store could not make: the disk is full, a file size limit, a read-only file system,
-// an I/O error, or corruption found while writing. The store then refuses every later write of
-// this process without calling RocksDB (after a failed WAL append RocksDB's writer is in an error
-// state, and Debian's build asserts on the next append), so a batch job must stop; what was
-// committed before stays readable, and a rerun after the fault is removed resumes.
-class StoreWriteError : public StoreError {
- public:
-  using StoreError::StoreError;
-};
 
 struct StoreOptions {
   bool create_if_missing = true;

@@ -11,7 +11,7 @@
 #include <rocksdb/sst_file_writer.h>
 
 #include "indexer/store/byte_codec.h"
-#include "indexer/store/feature_store.h"
+#include "indexer/store/store_error.h"
 #include "indexer/store/rocksdb_options.h"
 #include "indexer/store/schema.h"
 

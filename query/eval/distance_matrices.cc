@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "indexer/features/distance.h"
-#include "query/distance_transform.h"
+#include "query/ranking/distance_transform.h"
 
 namespace textile::eval {
 using features::FeatureVector;

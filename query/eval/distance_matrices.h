@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "query/eval/labelled_set.h"
-#include "query/fusion_defaults.h"
-#include "query/retrieval_metrics.h"
+#include "query/ranking/fusion_defaults.h"
+#include "query/eval/retrieval_metrics.h"
 
 namespace textile::eval {
 

@@ -8,7 +8,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "query/fusion_defaults.h"
+#include "query/ranking/fusion_defaults.h"
 
 namespace textile::eval {
 namespace fs = std::filesystem;

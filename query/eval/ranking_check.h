@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "query/retrieval_metrics.h"
+#include "query/eval/retrieval_metrics.h"
 
 namespace textile::eval {
 

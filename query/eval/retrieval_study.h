@@ -7,8 +7,8 @@
 #include "query/eval/curve_analysis.h"
 #include "query/eval/distance_matrices.h"
 #include "query/eval/labelled_set.h"
-#include "query/fusion_defaults.h"
-#include "query/retrieval_metrics.h"
+#include "query/ranking/fusion_defaults.h"
+#include "query/eval/retrieval_metrics.h"
 
 namespace textile::eval {
 

@@ -17,7 +17,7 @@
 
 #include "indexer/features/distance.h"
 #include "indexer/features/feature_json.h"
-#include "indexer/index/feature_proto.h"
+#include "indexer/features/feature_proto.h"
 #include "indexer/io/catalogue.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
@@ -195,7 +195,7 @@ void WriteStore(const BaseCatalogue& base, const fs::path& db, uint64_t n, uint6
           v.values = g.values.at(key);
           const std::string fkey = store::FeatureKey(key.method, key.data, id);
           meta.add_feature_keys(fkey);
-          Check(writers[t]->Put(fkey, index::ToProto(v, id).SerializeAsString()), "put");
+          Check(writers[t]->Put(fkey, features::ToProto(v, id).SerializeAsString()), "put");
         }
         Check(writers[num_tables]->Put(id, meta.SerializeAsString()), "put");
         const uint64_t d = ++done;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "indexer/features/feature_vector.h"
-#include "query/table_layout.h"
+#include "query/tables/table_layout.h"
 
 // The benchmark catalogue of textile-query-bench: any number of samples whose vectors come from
 // real features (textile-features output of real or synthetic captures), each a randomly chosen

@@ -37,7 +37,7 @@
 #include "query/eval/photometric_sweeps.h"
 #include "query/eval/report_charts.h"
 #include "query/eval/retrieval_study.h"
-#include "query/fusion_defaults.h"
+#include "query/ranking/fusion_defaults.h"
 
 namespace fs = std::filesystem;
 using namespace textile;

@@ -32,11 +32,11 @@
 
 #include "indexer/features/feature_extractor.h"
 #include "indexer/tools/reconstruct_flags.h"
-#include "query/distance_transform.h"
+#include "query/ranking/distance_transform.h"
 #include "query/eval/distance_matrices.h"
 #include "query/eval/labelled_set.h"
-#include "query/fusion_defaults.h"
-#include "query/retrieval_metrics.h"
+#include "query/ranking/fusion_defaults.h"
+#include "query/eval/retrieval_metrics.h"
 
 namespace fs = std::filesystem;
 using namespace textile;

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "indexer/store/feature_store.h"
-#include "query/fusion.h"
-#include "query/serving_catalogue.h"
+#include "query/search/fusion.h"
+#include "query/service/serving_catalogue.h"
 #include "query/tools/bench_catalogue.h"
 
 namespace {

@@ -16,7 +16,7 @@
 
 #include "indexer/io/catalogue.h"
 #include "proto/textile/v1/query.grpc.pb.h"
-#include "query/query_client.h"
+#include "query/service/query_client.h"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include "indexer/core/sample_error.h"
 #include "indexer/io/catalogue.h"
 #include "proto/textile/v1/query.grpc.pb.h"
-#include "query/query_client.h"
-#include "query/table_layout.h"
+#include "query/service/query_client.h"
+#include "query/tables/table_layout.h"
 
 namespace {
 

@@ -10,9 +10,9 @@
 
 #include "indexer/tools/reconstruct_flags.h"
 #include "indexer/serving/grpc_server.h"
-#include "query/local_engine.h"
-#include "query/mpi_engine.h"
-#include "query/query_service.h"
+#include "query/service/local_engine.h"
+#include "query/service/mpi_engine.h"
+#include "query/service/query_service.h"
 
 namespace {
 

@@ -12,4 +12,4 @@ textile_add_fuzzer(NAME job_record SRCS job_record_fuzzer.cc DEPS textile::store
 textile_add_fuzzer(NAME error_record SRCS error_record_fuzzer.cc DEPS textile::store)
 textile_add_fuzzer(NAME render_request SRCS render_request_fuzzer.cc DEPS textile::render)
 textile_add_fuzzer(NAME query_request SRCS query_request_fuzzer.cc
-  DEPS textile::query textile::testing_query)
+  DEPS textile::query_service textile::testing_query)

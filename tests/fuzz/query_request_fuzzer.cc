@@ -17,8 +17,8 @@
 
 #include <unistd.h>
 
-#include "query/local_engine.h"
-#include "query/query_service.h"
+#include "query/service/local_engine.h"
+#include "query/service/query_service.h"
 #include "tests/fuzz/fuzz_input.h"
 #include "tests/testing/feature_catalogue.h"
 

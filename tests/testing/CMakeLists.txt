@@ -24,4 +24,4 @@ protobuf_generate(TARGET textile_testing_grpc LANGUAGE grpc GENERATE_EXTENSIONS 
 # Query tests: real feature catalogues of procedural textures, committed like textile-index does.
 textile_add_library(NAME testing_query
   SRCS feature_catalogue.cc server_process.cc
-  DEPS textile::testing textile::features textile::index textile::store)
+  DEPS textile::testing textile::features textile::store)

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "indexer/features/feature_extractor.h"
-#include "indexer/index/feature_proto.h"
+#include "indexer/features/feature_proto.h"
 #include "tests/testing/procedural_texture.h"
 
 namespace textile::testing {
@@ -41,7 +41,7 @@ void CommitSamples(store::FeatureStore& store, const std::vector<FeatureSample>&
     records.meta.set_indexed_unix_ms(now);
     records.meta.set_job_id(job_id);
     records.meta.set_has_geometry(true);
-    for (const auto& v : sample.vectors) records.features.push_back(index::ToProto(v, sample.id));
+    for (const auto& v : sample.vectors) records.features.push_back(features::ToProto(v, sample.id));
     store.Commit(std::move(records));
   }
 }

@@ -23,7 +23,7 @@ std::vector<FeatureSample> ProceduralFeatureCatalogue(int textures,
                                                       int size = 48, uint32_t seed = 1);
 
 // Commits each sample as textile-index would (SampleMeta with class and a content hash, every
-// vector through index::ToProto), one WriteBatch per sample.
+// vector through features::ToProto), one WriteBatch per sample.
 void CommitSamples(store::FeatureStore& store, const std::vector<FeatureSample>& samples,
                    const std::string& job_id = "test-job");
 

@@ -1,0 +1,158 @@
+#include "query/search/query_featurizer.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
+
+#include "indexer/core/sample_error.h"
+#include "indexer/features/feature_proto.h"
+#include "indexer/features/featurise.h"
+#include "indexer/photometric/surface_from_path.h"
+
+namespace textile::query {
+namespace fs = std::filesystem;
+namespace {
+
+// A directory of its own per upload, removed when the query is featurised.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const fs::path& root) {
+    static std::atomic<uint64_t> counter{0};
+    path_ = root / ("upload-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+void WriteFile(const fs::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+std::string Number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
+}
+
+}  // namespace
+
+std::string ImageExtension(const std::string& bytes) {
+  if (bytes.size() >= 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) return ".png";
+  if (bytes.size() >= 4 &&
+      (bytes.compare(0, 4, std::string("II*\0", 4)) == 0 ||
+       bytes.compare(0, 4, std::string("MM\0*", 4)) == 0))
+    return ".tif";
+  return "";
+}
+
+std::optional<uint64_t> DeclaredPixels(const std::string& bytes) {
+  const auto byte = [&](size_t i) { return uint64_t(uint8_t(bytes[i])); };
+  if (ImageExtension(bytes) == ".png") {
+    // Signature, then the IHDR chunk (length, "IHDR", width, height: big-endian) (PNG spec 11.2.2).
+    if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0) return std::nullopt;
+    const auto be32 = [&](size_t i) { return byte(i) << 24 | byte(i + 1) << 16 | byte(i + 2) << 8 | byte(i + 3); };
+    return be32(16) * be32(20);
+  }
+  if (ImageExtension(bytes) != ".tif") return std::nullopt;
+  // TIFF 6.0, section 2: the first IFD's offset at 4; 12-byte entries of tag, type, count and a
+  // value that SHORT (3) or LONG (4) ImageWidth (256) and ImageLength (257) hold in place.
+  const bool little = bytes[0] == 'I';
+  const auto get = [&](size_t i, int n) {
+    uint64_t v = 0;
+    for (int k = 0; k < n; ++k) v |= byte(i + k) << (8 * (little ? k : n - 1 - k));
+    return v;
+  };
+  const uint64_t ifd = get(4, 4);
+  if (ifd + 2 > bytes.size()) return std::nullopt;
+  const uint64_t entries = get(ifd, 2);
+  uint64_t width = 0, height = 0;
+  for (uint64_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= bytes.size(); ++e) {
+    const uint64_t at = ifd + 2 + 12 * e;
+    const uint64_t tag = get(at, 2), type = get(at + 2, 2);
+    const uint64_t value = type == 3 ? get(at + 8, 2) : type == 4 ? get(at + 8, 4) : 0;
+    if (tag == 256) width = value;
+    if (tag == 257) height = value;
+  }
+  if (width == 0 || height == 0) return std::nullopt;
+  return width * height;
+}
+
+QueryFeaturizer::QueryFeaturizer(fs::path scratch_dir, photometric::ReconstructOptions defaults)
+    : scratch_dir_(std::move(scratch_dir)), defaults_(defaults) {}
+
+QueryVectors QueryFeaturizer::Featurise(const fs::path& path, const std::string& id,
+                                        const photometric::ReconstructOptions& options) const {
+  const Surface surface = photometric::SurfaceFromPath(path, id, options);
+  QueryVectors out;
+  for (const proto::FeatureVector& p : features::Featurise(surface))
+    out[{p.method(), p.data()}].assign(p.values().begin(), p.values().end());
+  return out;
+}
+
+QueryVectors QueryFeaturizer::FromImage(const std::string& bytes, const std::string& id) const {
+  const std::string ext = ImageExtension(bytes);
+  if (ext.empty()) throw SampleError(id, "the uploaded image is neither PNG nor TIFF");
+  ScratchDir dir(scratch_dir_);
+  const fs::path file = dir.path() / ("image" + ext);
+  WriteFile(file, bytes);
+  return Featurise(file, id, defaults_);
+}
+
+QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
+                                          const std::string& id) const {
+  if (capture.images_size() < 3)
+    throw SampleError(id, "a photometric capture needs at least 3 images, got " +
+                              std::to_string(capture.images_size()));
+  if (capture.lights_size() != capture.images_size())
+    throw SampleError(id, std::to_string(capture.images_size()) + " images but " +
+                              std::to_string(capture.lights_size()) + " light directions");
+  photometric::ReconstructOptions options = defaults_;
+  try {
+    if (!capture.ps_method().empty())
+      options.ps.method = photometric::ParsePsMethod(capture.ps_method());
+    if (!capture.integrator().empty())
+      options.integrator = photometric::ParseIntegrator(capture.integrator());
+  } catch (const std::exception& e) {
+    throw SampleError(id, e.what());
+  }
+  ScratchDir dir(scratch_dir_);
+  std::ofstream names(dir.path() / "filenames.txt"), lights(dir.path() / "light_directions.txt");
+  bool intensities = false;
+  for (const v1::Light& l : capture.lights()) intensities |= l.r() != 0 || l.g() != 0 || l.b() != 0;
+  std::ofstream rgb;
+  if (intensities) rgb.open(dir.path() / "light_intensities.txt");
+  for (int i = 0; i < capture.images_size(); ++i) {
+    const std::string ext = ImageExtension(capture.images(i));
+    if (ext.empty())
+      throw SampleError(id, "capture image " + std::to_string(i) + " is neither PNG nor TIFF");
+    char name[32];
+    std::snprintf(name, sizeof(name), "%03d%s", i + 1, ext.c_str());
+    WriteFile(dir.path() / name, capture.images(i));
+    names << name << "\n";
+    const v1::Light& l = capture.lights(i);
+    lights << Number(l.x()) << " " << Number(l.y()) << " " << Number(l.z()) << "\n";
+    if (intensities) rgb << Number(l.r()) << " " << Number(l.g()) << " " << Number(l.b()) << "\n";
+  }
+  names.close();
+  lights.close();
+  rgb.close();
+  if (!capture.mask().empty()) {
+    if (ImageExtension(capture.mask()) != ".png")
+      throw SampleError(id, "the capture's mask is not a PNG");
+    WriteFile(dir.path() / "mask.png", capture.mask());
+  }
+  return Featurise(dir.path(), id, options);
+}
+
+}  // namespace textile::query

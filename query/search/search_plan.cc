@@ -1,0 +1,353 @@
+#include "query/search/search_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "indexer/core/sample_error.h"
+
+namespace textile::query {
+namespace {
+
+grpc::Status Invalid(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+std::string LoadedTables(const CatalogueInfo& info) {
+  std::string out;
+  for (const auto& [key, table] : info.tables) out += (out.empty() ? "" : ", ") + key.ToString();
+  return out.empty() ? "none" : out;
+}
+
+// A valid and loaded table, or INVALID_ARGUMENT naming what is valid.
+grpc::Status CheckTable(const TableKey& key, const CatalogueInfo& info) {
+  if (!info.tables.count(key))
+    return Invalid("table " + key.ToString() + " is not loaded (loaded: " + LoadedTables(info) +
+                   ")");
+  return grpc::Status::OK;
+}
+
+grpc::Status CheckTable(const std::string& method, const std::string& data,
+                        const CatalogueInfo& info, TableKey* key) {
+  try {
+    *key = MakeTableKey(method, data);
+  } catch (const std::invalid_argument& e) {
+    return Invalid(e.what());
+  }
+  return CheckTable(*key, info);
+}
+
+// A loaded table read from this store table (itself or a transformed one).
+const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
+  for (const auto& [key, table] : info.tables)
+    if (key.Base() == base) return &table;
+  return nullptr;
+}
+
+// An upload's images (and mask) decode to at most limits.max_upload_pixels, as their headers
+// declare them: checked before anything is decoded. Bytes that are neither PNG nor TIFF are
+// left to the featuriser, which names them.
+grpc::Status CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
+                               const RequestLimits& limits) {
+  uint64_t pixels = 0;
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (ImageExtension(*images[i]).empty()) continue;
+    const std::optional<uint64_t> declared = DeclaredPixels(*images[i]);
+    if (!declared)
+      return Invalid(id + ": uploaded image " + std::to_string(i) +
+                     " is cut short before its size (not a whole PNG or TIFF)");
+    pixels += std::min(*declared, limits.max_upload_pixels + 1);
+  }
+  if (pixels > limits.max_upload_pixels)
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        id + ": the uploaded images hold more than " +
+                            std::to_string(limits.max_upload_pixels) +
+                            " pixels, the server's limit (--max-upload-pixels)");
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
+                        const QueryFeaturizer& featurizer, const RequestLimits& limits,
+                        SearchPlan* plan) {
+  *plan = SearchPlan();
+  SearchSpec& spec = plan->spec;
+
+  // The ranking.
+  if (!request.method().empty() || !request.data().empty()) {
+    if (request.method().empty() || request.data().empty())
+      return Invalid("method and data go together (methods: " + ValidMethodNames() +
+                     "; data: " + ValidDataNames() + ")");
+    if (request.weights_size() > 0)
+      return Invalid("weights are for a fused ranking; leave method and data empty");
+    TableKey key;
+    if (auto status = CheckTable(request.method(), request.data(), info, &key); !status.ok())
+      return status;
+    spec.terms.push_back({key, 1.0, 1.0});
+  } else {
+    plan->fused = true;
+    std::vector<FusionEntry> entries;
+    try {
+      entries = RequestedFusion(request);
+    } catch (const std::invalid_argument& e) {
+      return Invalid(e.what());
+    }
+    for (const FusionEntry& e : entries) {
+      const TableKey key = KeyOf(e);
+      if (auto status = CheckTable(key, info); !status.ok()) return status;
+      spec.terms.push_back({key, e.weight, 1.0});
+    }
+    if (spec.terms.empty()) {
+      plan->default_fusion = true;
+      for (const auto& [key, table] : info.tables) plan->catalogue.push_back(key);
+    }
+  }
+
+  // k, filter, mode.
+  if (request.k() < 0) return Invalid("k must be positive (0: 10)");
+  spec.k = request.k() == 0 ? 10 : request.k();
+  if (spec.k > limits.max_k)
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "k " + std::to_string(spec.k) + " is above the server's limit " +
+                            std::to_string(limits.max_k));
+  if (request.filter().class_name().size() > limits.max_name ||
+      request.filter().id_prefix().size() > limits.max_name ||
+      request.query_id().size() > limits.max_name || request.sample_id().size() > limits.max_name)
+    return Invalid("an id, class or prefix is longer than " + std::to_string(limits.max_name));
+  spec.class_name = request.filter().class_name();
+  spec.id_prefix = request.filter().id_prefix();
+  switch (request.mode()) {
+    case v1::EXACT: spec.mode = SearchMode::kExact; break;
+    case v1::APPROXIMATE: spec.mode = SearchMode::kApproximate; break;
+    case v1::BRUTE_FORCE: spec.mode = SearchMode::kBruteForce; break;
+    default: return Invalid("unknown mode " + std::to_string(request.mode()));
+  }
+
+  // The query.
+  plan->query_id = request.query_id();
+  const std::string id = plan->query_id.empty() ? "query" : plan->query_id;
+  try {
+    switch (request.query_case()) {
+      case v1::SearchRequest::kSampleId:
+        if (request.sample_id().empty()) return Invalid("sample_id is empty");
+        plan->sample_id = request.sample_id();
+        if (plan->query_id.empty()) plan->query_id = plan->sample_id;
+        break;
+      case v1::SearchRequest::kImage:
+        if (request.image().empty()) return Invalid("the image is empty");
+        if (auto status = CheckUploadPixels({&request.image()}, id, limits); !status.ok())
+          return status;
+        plan->vectors = featurizer.FromImage(request.image(), id);
+        break;
+      case v1::SearchRequest::kCapture: {
+        std::vector<const std::string*> images;
+        for (const std::string& image : request.capture().images()) images.push_back(&image);
+        images.push_back(&request.capture().mask());
+        if (auto status = CheckUploadPixels(images, id, limits); !status.ok()) return status;
+        plan->vectors = featurizer.FromCapture(request.capture(), id);
+        break;
+      }
+      case v1::SearchRequest::kVectors:
+        for (const v1::FeatureQuery& q : request.vectors().vectors()) {
+          TableKey key;
+          try {
+            key = MakeTableKey(q.method(), q.data());
+          } catch (const std::invalid_argument& e) {
+            return Invalid(e.what());
+          }
+          const TableInfo* table = LoadedFrom(key, info);
+          if (!table)
+            return Invalid("no table from " + key.ToString() + " is loaded (loaded: " +
+                           LoadedTables(info) + ")");
+          if (plan->vectors.count(key)) return Invalid("vectors name " + key.ToString() + " twice");
+          const int dims = table->dims;
+          if (q.values_size() != dims)
+            return Invalid(key.ToString() + " vector has " + std::to_string(q.values_size()) +
+                           " values; the table's have " + std::to_string(dims));
+          for (float v : q.values())
+            if (!std::isfinite(v)) return Invalid(key.ToString() + " vector is not finite");
+          plan->vectors[key].assign(q.values().begin(), q.values().end());
+        }
+        if (plan->vectors.empty()) return Invalid("vectors holds no vector");
+        break;
+      default:
+        return Invalid("the request names no query (sample_id, image, capture or vectors)");
+    }
+  } catch (const SampleError& e) {
+    return Invalid(e.what());
+  }
+  if (request.exclude_self()) {
+    if (plan->query_id.empty())
+      return Invalid("exclude_self needs the query's id (query_id) for an uploaded query");
+    spec.exclude_id = plan->query_id;
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan) {
+  if (plan->sample_id.empty()) return grpc::Status::OK;
+  const auto where = snapshot.Find(plan->sample_id);
+  if (!where)
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        "sample '" + plan->sample_id + "' is not in the catalogue");
+  const Segment& segment = *snapshot.segments[where->segment];
+  for (const auto& [key, table] : segment.tables()) {
+    const int32_t row = segment.row(key, where->slot);
+    if (row >= 0) plan->vectors[key].assign(table.row_values(row).begin(), table.row_values(row).end());
+  }
+  return grpc::Status::OK;
+}
+
+std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request) {
+  if (!request.fusion().empty() && request.weights_size() > 0)
+    throw std::invalid_argument("give a fused ranking as weights or as fusion text, not both");
+  if (!request.fusion().empty()) return ParseFusion(request.fusion());
+  if (request.weights_size() == 0) return {};
+  // The same rules as the text form: each weight as "method/data[~transform]:weight" (0, the
+  // unset value: weight 1, as a term without ":weight").
+  std::string text;
+  for (const v1::FusionWeight& w : request.weights()) {
+    if (!text.empty()) text += ',';
+    text += w.method() + "/" + w.data();
+    if (!w.transform().empty() && w.transform() != "none") text += "~" + w.transform();
+    if (w.weight() != 0) {
+      char weight[40];
+      std::snprintf(weight, sizeof weight, "%.17g", w.weight());
+      text += std::string(":") + weight;
+    }
+  }
+  return ParseFusion(text);
+}
+
+grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
+  auto& terms = plan->spec.terms;
+  const std::string query = plan->sample_id.empty() ? "the query" : "sample '" + plan->sample_id + "'";
+  if (plan->default_fusion) {
+    std::vector<TableKey> has;
+    for (const auto& [key, values] : plan->vectors) has.push_back(key);
+    terms.clear();
+    std::string missing;
+    for (const auto& [key, weight] :
+         DefaultFusionTerms(has, DataTypesOf(plan->catalogue))) {
+      terms.push_back({key, weight, 1.0});
+      if (std::find(plan->catalogue.begin(), plan->catalogue.end(), key) == plan->catalogue.end())
+        missing += (missing.empty() ? "" : ", ") + key.ToString();
+    }
+    if (!missing.empty())
+      return Invalid("the default fused ranking for " + query + " needs tables that are not " +
+                     "loaded: " + missing + " (serve them, or name a method or weights)");
+  }
+  // Transformed terms: the query's store-table vector through the table's transform.
+  const auto layouts = snapshot.Layouts();
+  for (const SearchTerm& t : terms) {
+    if (plan->vectors.count(t.key) || t.key.transform == Transform::kNone) continue;
+    const auto base = plan->vectors.find(t.key.Base());
+    const auto layout = layouts.find(t.key);
+    if (base == plan->vectors.end() || layout == layouts.end()) continue;
+    std::vector<float> values = base->second;
+    if (int(values.size()) != layout->second->dims())
+      return Invalid(query + " " + base->first.ToString() + " vector has " +
+                     std::to_string(values.size()) + " values; the table's have " +
+                     std::to_string(layout->second->dims()));
+    try {
+      layout->second->ApplyTransform(values, plan->query_id);
+    } catch (const std::invalid_argument& e) {
+      return Invalid(e.what());
+    }
+    plan->vectors[t.key] = std::move(values);
+  }
+  for (const SearchTerm& t : terms) {
+    if (plan->vectors.count(t.key)) continue;
+    // A shard without any row of the table has nothing to transform with and nothing to find.
+    if (t.key.transform != Transform::kNone && plan->vectors.count(t.key.Base()) &&
+        !layouts.count(t.key))
+      continue;
+    return Invalid(query + " has no " + t.key.Base().ToString() + " vector" +
+                   (plan->sample_id.empty() ? " (a plain image has albedo data only)" : ""));
+  }
+  // A fused ranking's rotation_deg comes from its highest-weighted directional term (Search);
+  // without one (the photometric default: MR8, MR4 and Schmid are rotation invariant) from the
+  // query's gabor vector of the first term's data type, computed for the matches only.
+  plan->spec.rotation.reset();
+  if (plan->fused &&
+      std::none_of(terms.begin(), terms.end(), [&](const SearchTerm& t) {
+        const auto l = layouts.find(t.key);
+        return l != layouts.end() && l->second->directional();
+      })) {
+    const TableKey gabor{features::ToString(features::Method::kGabor), terms.front().key.data};
+    if (plan->vectors.count(gabor) && layouts.count(gabor)) plan->spec.rotation = gabor;
+  }
+  std::erase_if(plan->vectors, [&](const auto& entry) {
+    return std::none_of(terms.begin(), terms.end(),
+                        [&](const SearchTerm& t) { return t.key == entry.first; }) &&
+           !(plan->spec.rotation && entry.first == *plan->spec.rotation);
+  });
+  return grpc::Status::OK;
+}
+
+void ApplyScales(const std::map<TableKey, double>& scales, bool fused, SearchSpec* spec) {
+  if (!fused) return;
+  for (SearchTerm& t : spec->terms) {
+    auto it = scales.find(t.key);
+    t.scale = it == scales.end() ? 1.0 : it->second;
+  }
+}
+
+void FillMatch(const Hit& hit, const SearchSpec& spec, bool fused, v1::Match* match) {
+  match->set_id(hit.id);
+  match->set_class_name(hit.class_name);
+  match->set_distance(hit.distance);
+  match->set_rotation_deg(hit.rotation_deg);
+  if (!fused) return;
+  for (size_t t = 0; t < hit.terms.size() && t < spec.terms.size(); ++t) {
+    v1::MethodDistance* m = match->add_method_distances();
+    m->set_method(spec.terms[t].key.method);
+    m->set_data(spec.terms[t].key.data);
+    if (spec.terms[t].key.transform != Transform::kNone)
+      m->set_transform(ToString(spec.terms[t].key.transform));
+    m->set_distance(hit.terms[t].distance);
+    m->set_rotation_deg(hit.terms[t].rotation_deg);
+  }
+}
+
+Hit HitFromMatch(const v1::Match& match) {
+  Hit hit;
+  hit.id = match.id();
+  hit.class_name = match.class_name();
+  hit.distance = match.distance();
+  hit.rotation_deg = match.rotation_deg();
+  for (const auto& m : match.method_distances()) hit.terms.push_back({m.distance(), m.rotation_deg()});
+  return hit;
+}
+
+void FillResponse(const SearchPlan& plan, const std::vector<Hit>& hits,
+                  const SearchCounters& counters, uint64_t snapshot, double search_ms,
+                  v1::SearchResponse* response) {
+  for (const Hit& hit : hits) FillMatch(hit, plan.spec, plan.fused, response->add_matches());
+  response->set_query_id(plan.query_id);
+  if (plan.fused) {
+    response->set_method("fused");
+    for (const SearchTerm& t : plan.spec.terms) {
+      v1::FusionWeight* w = response->add_fusion();
+      w->set_method(t.key.method);
+      w->set_data(t.key.data);
+      if (t.key.transform != Transform::kNone) w->set_transform(ToString(t.key.transform));
+      w->set_weight(t.weight);
+      w->set_scale(t.scale);
+    }
+  } else {
+    response->set_method(plan.spec.terms[0].key.method);
+    response->set_data(plan.spec.terms[0].key.data);
+  }
+  response->set_snapshot(snapshot);
+  v1::SearchStats* stats = response->mutable_stats();
+  stats->set_candidates(counters.candidates);
+  stats->set_refined(counters.refined);
+  stats->set_clusters_visited(counters.clusters_visited);
+  stats->set_clusters_total(counters.clusters_total);
+  stats->set_search_ms(search_ms);
+}
+
+}  // namespace textile::query

@@ -1,0 +1,85 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <grpcpp/support/status.h>
+
+#include "proto/textile/v1/query.pb.h"
+#include "query/search/fusion.h"
+#include "query/search/query_featurizer.h"
+#include "query/search/searcher.h"
+
+namespace textile::query {
+
+// A loaded table as the service reports it (ListMethods, Stats).
+struct TableInfo {
+  int64_t rows = 0;
+  int dims = 0;
+  bool directional = false;
+  int64_t bytes = 0;
+};
+
+// What the service knows about the catalogue it serves (over all MPI ranks), refreshed with
+// every snapshot.
+struct CatalogueInfo {
+  std::map<TableKey, TableInfo> tables;
+  std::map<TableKey, double> scales;
+  uint64_t sequence = 0;
+  int64_t samples = 0;
+  int segments = 0;
+  int ranks = 1;
+  double load_s = 0;
+  int64_t resident_bytes = 0;  // summed over ranks
+  int64_t memory_bytes = 0;    // the snapshots' tables and indexes
+  int64_t last_catch_up_unix_ms = 0;
+};
+
+struct RequestLimits {
+  int max_k = 100000;
+  size_t max_name = 1024;  // ids, class names, prefixes
+  // Pixels an upload may decode to, its images and mask together (96 DiLiGenT images of
+  // 612 x 512 fit): about 16 bytes each while it is featurised.
+  uint64_t max_upload_pixels = uint64_t(32) << 20;
+};
+
+// A validated SearchRequest. Its vectors are known for uploads; a stored sample's are looked up
+// where the sample lives (ResolveStoredQuery, or its MPI shard) before FinishPlan.
+struct SearchPlan {
+  SearchSpec spec;  // terms carry the weights; the engine sets the scales of its snapshot
+  bool fused = false;
+  bool default_fusion = false;  // terms chosen by FinishPlan (DefaultFusion of the data types)
+  std::vector<TableKey> catalogue;  // the tables loaded (CatalogueInfo), for the default
+  std::string sample_id;
+  QueryVectors vectors;
+  std::string query_id;
+};
+
+// INVALID_ARGUMENT (naming the valid method or data names, or the loaded tables) for anything
+// malformed, RESOURCE_EXHAUSTED for k or an upload's pixels beyond the limits; featurises uploaded images and captures
+// (their bad input is INVALID_ARGUMENT naming the query).
+grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
+                        const QueryFeaturizer& featurizer, const RequestLimits& limits,
+                        SearchPlan* plan);
+// A stored sample's vectors from a snapshot; NOT_FOUND when it is not there.
+grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan);
+// Once the vectors are known: a default fused ranking becomes DefaultFusion of the data types
+// both the query and the catalogue have; a transformed term's query vector is its store
+// table's vector passed through the transform (the snapshot's layout); every term must then
+// have its vector (INVALID_ARGUMENT otherwise).
+grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan);
+// The fused ranking a request names (weights or fusion text), parsed with query::ParseFusion's
+// rules; empty when it names none.
+std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request);
+// Terms' scales from a snapshot (a single-table search keeps 1: its distance as it is).
+void ApplyScales(const std::map<TableKey, double>& scales, bool fused, SearchSpec* spec);
+
+void FillMatch(const Hit& hit, const SearchSpec& spec, bool fused, v1::Match* match);
+Hit HitFromMatch(const v1::Match& match);
+void FillResponse(const SearchPlan& plan, const std::vector<Hit>& hits,
+                  const SearchCounters& counters, uint64_t snapshot, double search_ms,
+                  v1::SearchResponse* response);
+
+}  // namespace textile::query

@@ -1,0 +1,86 @@
+#include "query/service/local_engine.h"
+
+#include <malloc.h>
+
+#include <chrono>
+
+namespace textile::query {
+
+LocalEngine::LocalEngine(ServingOptions options, double catch_up_interval_s,
+                         std::function<void(const std::string&)> log)
+    : catalogue_(std::move(options)), interval_s_(catch_up_interval_s), log_(std::move(log)) {
+  Publish(catalogue_.Prepare());
+  if (interval_s_ > 0) follower_ = std::thread([this] { Follow(); });
+}
+
+LocalEngine::~LocalEngine() { Stop(); }
+
+void LocalEngine::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(wake_mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (follower_.joinable()) follower_.join();
+}
+
+void LocalEngine::Publish(std::shared_ptr<Snapshot> snapshot) {
+  snapshot->scales = ComputeScales(*snapshot);
+  catalogue_.Publish(snapshot);
+  auto info = std::make_shared<CatalogueInfo>(catalogue_.LocalInfo());
+  std::lock_guard<std::mutex> lock(mutex_);
+  info_ = std::move(info);
+}
+
+bool LocalEngine::CatchUpOnce() {
+  std::lock_guard<std::mutex> lock(catch_up_mutex_);
+  const uint64_t before = catalogue_.Current()->sequence;
+  if (catalogue_.CatchUp() == before) return false;
+  bool changed = false;
+  {
+    auto next = catalogue_.Prepare(&changed);
+    Publish(next);
+    if (changed && log_)
+      log_("caught up: sequence " + std::to_string(next->sequence) + ", " +
+           std::to_string(next->Samples()) + " samples in " +
+           std::to_string(next->segments.size()) + " segments");
+  }
+  // A catch-up builds the new segment, merges and scales while the old snapshot still serves,
+  // then frees the old one (here, or when its last search ends): glibc keeps those pages in
+  // its arenas, so without a trim the resident set keeps the high-water mark of every
+  // catch-up (README, "Soak").
+  if (changed) malloc_trim(0);
+  return true;
+}
+
+void LocalEngine::Follow() {
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(wake_mutex_);
+      wake_.wait_for(lock, std::chrono::duration<double>(interval_s_), [&] { return stopping_; });
+      if (stopping_) return;
+    }
+    try {
+      CatchUpOnce();
+    } catch (const std::exception& e) {
+      if (log_) log_(std::string("catch-up failed (serving the previous snapshot): ") + e.what());
+    }
+  }
+}
+
+void LocalEngine::Run(SearchPlan plan, std::shared_ptr<const StopToken> stop,
+                      std::function<void(SearchOutcome)> done) {
+  const auto snapshot = catalogue_.Current();
+  done(RunOnSnapshot(*snapshot, std::move(plan), stop.get()));
+}
+
+std::shared_ptr<const CatalogueInfo> LocalEngine::Info() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return info_;
+}
+
+std::optional<proto::SampleMeta> LocalEngine::GetSample(const std::string& id) const {
+  return catalogue_.store().GetSample(id);
+}
+
+}  // namespace textile::query

@@ -1,0 +1,197 @@
+#include "query/service/query_service.h"
+
+#include <exception>
+
+#include "indexer/features/method_registry.h"
+#include "indexer/serving/call_deadline.h"
+#include "indexer/store/feature_store.h"
+#include "query/service/serving_catalogue.h"
+
+namespace textile::query {
+namespace {
+
+// A Search call: OnCancel (client cancel or expired deadline) stops its search.
+class SearchReactor : public grpc::ServerUnaryReactor {
+ public:
+  explicit SearchReactor(std::shared_ptr<StopToken> stop) : stop_(std::move(stop)) {}
+  void OnCancel() override { stop_->Cancel(); }
+  void OnDone() override { delete this; }
+
+ private:
+  std::shared_ptr<StopToken> stop_;
+};
+
+}  // namespace
+
+double ScaleOf(const CatalogueInfo& info, const TableKey& key) {
+  auto scale = info.scales.find(key);
+  return scale == info.scales.end() ? 1.0 : scale->second;
+}
+
+void FillTable(const CatalogueInfo& info, const TableKey& key, const TableInfo& table,
+               v1::Table* out) {
+  out->set_method(key.method);
+  out->set_data(key.data);
+  if (key.transform != Transform::kNone) out->set_transform(ToString(key.transform));
+  out->set_scale(ScaleOf(info, key));
+  out->set_vectors(table.rows);
+  out->set_dimensions(table.dims);
+  out->set_directional(table.directional);
+  out->set_bytes(table.bytes);
+}
+
+QueryService::QueryService(SearchEngine& engine, ServiceOptions options)
+    : engine_(engine), options_(options),
+      featurizer_(options.scratch_dir, options.reconstruct),
+      pool_(options.threads, options.max_queue) {}
+
+QueryService::~QueryService() = default;
+
+void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
+                  const RequestLimits& limits, const v1::SearchRequest& request,
+                  std::shared_ptr<const StopToken> stop, v1::SearchResponse* response,
+                  std::function<void(const grpc::Status&)> finish) {
+  try {
+    if (stop->cancelled()) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "cancelled"));
+    if (stop->expired())
+      return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
+    const auto info = engine.Info();
+    SearchPlan plan;
+    if (auto status = PlanSearch(request, *info, featurizer, limits, &plan); !status.ok())
+      return finish(status);
+    engine.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
+      if (out.status.ok())
+        FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
+      finish(out.status);
+    });
+  } catch (const std::exception& e) {
+    finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
+  }
+}
+
+grpc::Status AnswerGetSample(const SearchEngine& engine, const RequestLimits& limits,
+                             const v1::GetSampleRequest& request, v1::Sample* response) {
+  if (request.id().empty() || request.id().size() > limits.max_name)
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "id is empty or too long");
+  std::optional<proto::SampleMeta> meta;
+  try {
+    meta = engine.GetSample(request.id());
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what());
+  }
+  if (!meta)
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        "sample '" + request.id() + "' is not in the catalogue");
+  response->set_id(meta->id());
+  response->set_class_name(meta->class_name());
+  response->set_source_path(meta->source_path());
+  response->set_content_hash(meta->content_hash());
+  response->set_width(meta->width());
+  response->set_height(meta->height());
+  response->set_has_geometry(meta->has_geometry());
+  response->set_lights(meta->lights_size());
+  const auto& q = meta->quality();
+  auto* quality = response->mutable_quality();
+  quality->set_condition_number(q.condition_number());
+  quality->set_rms_residual(q.rms_residual());
+  quality->set_shadow_fraction(q.shadow_fraction());
+  quality->set_pixels(q.pixels());
+  quality->set_method(q.method());
+  quality->set_integration(q.integration());
+  response->set_indexed_unix_ms(meta->indexed_unix_ms());
+  response->set_job_id(meta->job_id());
+  for (const std::string& key : meta->feature_keys()) {
+    TableKey table_key;
+    if (!TableOfFeatureKey(key, &table_key)) continue;
+    auto* table = response->add_tables();
+    table->set_method(table_key.method);
+    table->set_data(table_key.data);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* context,
+                                               const v1::SearchRequest* request,
+                                               v1::SearchResponse* response) {
+  auto stop = std::make_shared<StopToken>();
+  const auto deadline = serving::CallDeadline(*context, options_.max_call_s);
+  if (deadline != std::chrono::steady_clock::time_point::max()) stop->SetDeadline(deadline);
+  auto* reactor = new SearchReactor(stop);
+  ++searches_;
+  auto finish = [this, reactor](const grpc::Status& status) {
+    if (!status.ok()) ++errors_;
+    reactor->Finish(status);
+  };
+  const bool queued = pool_.TrySubmit([this, request, response, stop, finish] {
+    AnswerSearch(engine_, featurizer_, options_.limits, *request, stop, response, finish);
+  });
+  if (!queued)
+    finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "server busy: " + std::to_string(options_.max_queue) +
+                            " searches already queued"));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* context,
+                                                  const v1::GetSampleRequest* request,
+                                                  v1::Sample* response) {
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(AnswerGetSample(engine_, options_.limits, *request, response));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::ListMethods(grpc::CallbackServerContext* context,
+                                                    const v1::ListMethodsRequest*,
+                                                    v1::ListMethodsResponse* response) {
+  for (const std::string& name : features::kMethodNames.Names()) response->add_methods(name);
+  for (const std::string& name : features::kDataTypeNames.Names()) response->add_data_types(name);
+  const auto info = engine_.Info();
+  for (const auto& [key, table] : info->tables) FillTable(*info, key, table, response->add_tables());
+  std::vector<TableKey> loaded;
+  for (const auto& [key, table] : info->tables) loaded.push_back(key);
+  const auto fill = [&](std::span<const FusionEntry> entries,
+                        google::protobuf::RepeatedPtrField<v1::FusionWeight>* out) {
+    for (const FusionEntry& e : entries) {
+      const TableKey key = KeyOf(e);
+      auto* w = out->Add();
+      w->set_method(key.method);
+      w->set_data(key.data);
+      if (key.transform != Transform::kNone) w->set_transform(ToString(key.transform));
+      w->set_weight(e.weight);
+      w->set_scale(ScaleOf(*info, key));
+    }
+  };
+  if (!loaded.empty()) {
+    fill(DefaultFusion(DataTypesOf(loaded)), response->mutable_default_fusion());
+    fill(DefaultAlbedoFusion(), response->mutable_plain_image_fusion());
+  }
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* context,
+                                              const v1::StatsRequest*,
+                                              v1::StatsResponse* response) {
+  const auto info = engine_.Info();
+  response->set_samples(info->samples);
+  for (const auto& [key, table] : info->tables) FillTable(*info, key, table, response->add_tables());
+  response->set_snapshot(info->sequence);
+  response->set_segments(info->segments);
+  response->set_ranks(info->ranks);
+  response->set_load_s(info->load_s);
+  // One process: read now (the catalogue's figure is from its last snapshot); several ranks:
+  // the sum the ranks sent at the last catch-up round (every --catch-up-interval).
+  response->set_resident_bytes(info->ranks > 1 ? info->resident_bytes : ResidentBytes());
+  response->set_bytes_per_sample(info->samples > 0 ? info->memory_bytes / info->samples : 0);
+  response->set_searches(searches_.load());
+  response->set_search_errors(errors_.load());
+  response->set_last_catch_up_unix_ms(info->last_catch_up_unix_ms);
+  response->set_uptime_s(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+}  // namespace textile::query

@@ -1,0 +1,15 @@
+# The loader and its catch-up, the gRPC server started for real on port 0, MPI shards with real
+# mpirun, the client and the servers' security.
+foreach(name catalogue_loader server mpi client server_security)
+  textile_add_test(NAME service_${name}_test SRCS ${name}_test.cc
+    DEPS textile::query_service textile::testing_query textile::testing_grpc)
+endforeach()
+target_compile_definitions(service_mpi_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
+add_dependencies(service_server_test textile-query-server)
+add_dependencies(service_server_security_test textile-query-server textile-query)
+add_dependencies(service_mpi_test textile-query-server)
+add_dependencies(service_client_test textile-query-server textile-query textile-query-load
+  textile-index)
+if(TARGET textile_query_python)
+  add_dependencies(service_client_test textile_query_python)
+endif()
