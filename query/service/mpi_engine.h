@@ -21,7 +21,7 @@ struct MpiOptions {
 
 class ShardNode;
 
-// The shard coordinator of `mpirun -np N textile-query-server` (issue 8, item 4), on rank 0:
+// The shard coordinator of `mpirun -np N textile-query-server`, on rank 0:
 // every rank holds the samples whose id hashes to it (ShardOf); searches queue here and one
 // coordinator thread, the only thread that calls MPI, broadcasts them in batches; each rank
 // searches its shard and rank 0 merges the top k in HitBefore order, so answers equal a single
