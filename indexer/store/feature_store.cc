@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -31,6 +32,18 @@ namespace {
 // died of SIGABRT in RocksDB's own threads instead of stopping with the cause.
 class StderrLogger : public rocksdb::Logger {
  public:
+  // Warnings that say nothing an operator can act on. Files the indexer ingests (SstFileWriter)
+  // carry no unique id in the MANIFEST, so every reader of an ingested store would print the
+  // first on open; RocksDB still verifies the files that have one.
+  static bool Benign(std::string_view line) {
+    static constexpr std::string_view kBenign[] = {
+        "At least one SST file opened without unique ID to verify",
+    };
+    for (std::string_view benign : kBenign)
+      if (line.find(benign) != std::string_view::npos) return true;
+    return false;
+  }
+
   StderrLogger() : rocksdb::Logger(rocksdb::InfoLogLevel::WARN_LEVEL) {}
   void Logv(const char* format, va_list ap) override {
     Logv(rocksdb::InfoLogLevel::WARN_LEVEL, format, ap);
@@ -41,6 +54,7 @@ class StderrLogger : public rocksdb::Logger {
     const int n = std::vsnprintf(line, sizeof(line), format, ap);
     int end = std::clamp(n, 0, static_cast<int>(sizeof(line)) - 1);
     while (end > 0 && line[end - 1] == '\n') --end;
+    if (Benign(std::string_view(line, size_t(end)))) return;
     std::fprintf(stderr, "rocksdb: %.*s\n", end, line);
   }
 };

@@ -7,7 +7,7 @@
 
 namespace textile::eval {
 
-// Where a method fails (issue 10, "Stability"): the value of a swept parameter at which a
+// Where a method fails (docs/evaluation.md, "Stability"): the value of a swept parameter at which a
 // measure has worsened by a given factor from its value at a reference setting, moving away from
 // the reference in one direction. Photometric errors break where they double (factor 2, higher
 // is worse); retrieval breaks where mAP falls by a tenth of its reference value (factor 0.9,

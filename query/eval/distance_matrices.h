@@ -51,7 +51,7 @@ std::vector<query::JudgedRanking> Rank(const LabelledSet& set, const DistanceMat
 double MeanAp(const LabelledSet& set, const DistanceMatrices& m, const Combination& c,
               const std::vector<double>& scales);
 
-// The rule the fused defaults were chosen by (README, "Fusion"): from nothing (or `start`), add
+// The rule the fused defaults were chosen by (docs/evaluation.md, "Fused rankings"): from nothing (or `start`), add
 // one unit of weight to the table that raises mAP most, until a step gains less than min_gain
 // or max_units are spent; weights are small integers and few tables are non-zero. `pool`: the
 // tables it may use. Scored with the median scales. `steps` (optional) receives the fusion

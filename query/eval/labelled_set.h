@@ -93,7 +93,7 @@ std::vector<Item> RunJobs(const std::vector<Job>& jobs, int threads, const std::
 Item MakeItem(std::string id, int label, const Surface& surface, const Featuriser& featuriser,
               bool timed);
 
-// Rotated Brodatz (../shared/README.md): every D*/NAME.ANGLE.tiff cut into tiles of
+// Rotated Brodatz (the data set's protocol, docs/evaluation.md): every D*/NAME.ANGLE.tiff cut into tiles of
 // tile x tile; gallery = the 0 deg tiles, queries = every rotated tile, relevant = the texture's
 // gallery tiles.
 LabelledSet LoadBrodatz(const std::filesystem::path& root, const Featuriser& featuriser,

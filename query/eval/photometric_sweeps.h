@@ -9,7 +9,7 @@
 
 namespace textile::eval {
 
-// Photometric stereo where it fails (issue 10, "Stability"): the mean angular error of the
+// Photometric stereo where it fails (docs/evaluation.md, "Stability"): the mean angular error of the
 // reconstructed normals against ground truth, for `ls` and `robust`, as one condition of a
 // synthetic woven-textile capture is swept away from a nominal one (6 lights in a ring at slant
 // 45 deg, read noise 0.2 % of full scale, cast shadows on, Lambertian, calibrated): noise,

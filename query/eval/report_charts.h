@@ -11,7 +11,7 @@
 
 namespace textile::eval {
 
-// The figures of textile-eval's report (README, "Evaluation"): each chart is a PNG drawn by
+// The figures of textile-eval's report (docs/evaluation.md): each chart is a PNG drawn by
 // gnuplot (indexer/core/gnuplot_chart.h) with its numbers beside it as CSV; the functions return
 // the file names they wrote (relative to `dir`) for the report's Markdown.
 

@@ -7,7 +7,7 @@
 
 namespace textile::query {
 
-// Ranking metrics from ranked lists with class labels (SPEC §4; thesis §2.4.2, §7.8).
+// Ranking metrics from ranked lists with class labels (docs/evaluation.md, "Retrieval metrics"; thesis §2.4.2, §7.8).
 //
 // A query's relevant set is every OTHER gallery item of the query's class (the query itself is
 // left out of its own ranking when it is in the gallery). A ranking is judged into a list of

@@ -58,7 +58,7 @@ RankingRow ScoreFusion(const LabelledSet& set, const SetEvaluation& evaluation,
 // each stored table counted once).
 int VectorBytes(const LabelledSet& set, std::span<const query::FusionEntry> entries);
 
-// The thesis experiment (SPEC §4): `textiles` synthetic textiles x `orientations` random
+// The thesis experiment (docs/design.md, "Evaluation"): `textiles` synthetic textiles x `orientations` random
 // orientations x `lights` lights (a ring at slant 45 deg, read noise 0.2 %, cast shadows), each
 // capture reconstructed (robust photometric stereo, which with 3 lights is least squares, and
 // Frankot-Chellappa) and featurised on every data type.

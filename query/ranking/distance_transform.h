@@ -8,7 +8,7 @@
 
 namespace textile::query {
 
-// Distance-side transforms of stored feature values (issue 8, "Fusion"): applied alike to the
+// Distance-side transforms of stored feature values (docs/query.md, "Fused rankings"): applied alike to the
 // stored vectors when a table is loaded and to the query's vector, before
 // features::OffsetInvariantDistance. The stored bytes never change; a transformed vector keeps
 // the layout (parts, axes), so circular shifts, the lower bound and the FFT search apply as is.

@@ -17,14 +17,14 @@ namespace {
 using features::DataType;
 using features::Method;
 
-// Chosen with textile-fusion-study (README, "Fusion") by one rule: greedy forward selection
+// Chosen with textile-fusion-study (docs/evaluation.md, "Fused rankings") by one rule: greedy forward selection
 // (add one unit of weight to the table that raises mAP most; at most 4 units, stop below a
 // 0.002 gain) over the stored tables and their transforms, leaving out the two FFT-path methods
 // (polarogram, combined: ~15 us per comparison against ~1 us, and combined is itself a fixed
 // fusion of the others). Each on one set, checked on the others.
 //
 // Plain images: the rule's first three units on rotated Brodatz, checked on KTH-TIPS. Its fourth
-// unit (ring/albedo~centred) was the default until issue 10's "model no more than a scene needs"
+// unit (ring/albedo~centred) is left out by the rule "model no more than a scene needs"
 // (textile-eval, docs/eval/report.md): the smallest configuration within 1 % of the best mAP.
 // Without it: Brodatz P@1 0.993, mAP 0.909 (with it 0.996 / 0.917: -0.8 %, within 1 %), KTH-TIPS
 // 0.984 / 0.515 (with it 0.994 / 0.505: the four tables are not within 1 % there), 2984 bytes

@@ -12,7 +12,7 @@
 
 namespace textile::query {
 
-// Fused rankings (issue 8, item 5). A fused distance between a query and a stored sample is
+// Fused rankings (docs/query.md, "Fused rankings"). A fused distance between a query and a stored sample is
 //   D = sum over entries m of w_m * d_m / s_m
 // where d_m = features::OffsetInvariantDistance on table m = (method, data, transform) (the
 // stored vectors and the query's, both passed through the entry's Transform), s_m the table's
@@ -40,7 +40,7 @@ std::string ToString(std::span<const FusionEntry> entries);
 
 // The default fused ranking for the data types available on both sides of a comparison: with
 // normal and gradient data (photometric catalogues) the photometric default, otherwise the
-// albedo default (plain images). Chosen by measurement (README, "Fusion"; textile-fusion-study).
+// albedo default (plain images). Chosen by measurement (docs/evaluation.md; textile-fusion-study).
 std::span<const FusionEntry> DefaultFusion(std::span<const features::DataType> available);
 std::span<const FusionEntry> DefaultAlbedoFusion();
 std::span<const FusionEntry> DefaultPhotometricFusion();

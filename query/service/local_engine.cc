@@ -48,7 +48,7 @@ bool LocalEngine::CatchUpOnce() {
   // A catch-up builds the new segment, merges and scales while the old snapshot still serves,
   // then frees the old one (here, or when its last search ends): glibc keeps those pages in
   // its arenas, so without a trim the resident set keeps the high-water mark of every
-  // catch-up (README, "Soak").
+  // catch-up (docs/operations.md, "Load and soak").
   if (changed) malloc_trim(0);
   return true;
 }

@@ -14,7 +14,7 @@ namespace textile::query {
 
 // A channel to one server or, for "HOST:PORT,HOST:PORT,...", to all of them with gRPC's own
 // round_robin load balancing (names resolved here, so every address is a subchannel).
-// `security`: TLS, client certificate and token (README, "Who may call").
+// `security`: TLS, client certificate and token (docs/operations.md).
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers,
                                            const serving::ClientSecurityOptions& security = {},
                                            int max_message_bytes = 64 << 20);

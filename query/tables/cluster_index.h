@@ -41,7 +41,7 @@ struct ClusterIndexOptions {
 };
 
 // The exact pruning structure over a segment's samples that have every table of `terms`
-// (DESIGN.md, "Exact offset-invariant search"). In each table's lower-bound space L
+// (docs/design.md, "Exact offset-invariant search"). In each table's lower-bound space L
 // (TableLayout: ||L(a) - L(b)|| <= offset-invariant distance):
 //  - clusters (k-means) with centroid c and radius r = max ||L(x) - c|| over members, so every
 //    member x has ||L(q) - L(x)|| >= ||L(q) - c|| - r (triangle inequality): a whole cluster is

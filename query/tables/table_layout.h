@@ -42,7 +42,7 @@ std::string ValidMethodNames();  // "histogram, ring, ..."
 std::string ValidDataNames();    // "albedo, normal, gradient"
 
 // The layout every vector of one table shares, and the rotation-invariant lower-bound space
-// derived from it (DESIGN.md, "Exact offset-invariant search"). A circular shift along an
+// derived from it (docs/design.md, "Exact offset-invariant search"). A circular shift along an
 // orientation axis changes only the phases of the sequence's DFT, so with
 // E(x) = |DFT(x)| / sqrt(n) per axis sequence, ||E(a) - E(b)|| <= min_shift ||a - shift(b)||
 // (features::InvariantEmbedding). For real x, |X_k| = |X_{n-k}|, so the space keeps only

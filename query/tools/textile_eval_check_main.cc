@@ -1,5 +1,5 @@
 // textile-eval-check: scores the rankings textile-query --json printed and compares them with a
-// textile-eval report's results.json (issue 10, "Checked"; deploy/eval_query_check.sh runs it
+// textile-eval report's results.json (docs/evaluation.md; deploy/eval_query_check.sh runs it
 // for every set the report has, against a store built by textile-index and served by
 // textile-query-server).
 //

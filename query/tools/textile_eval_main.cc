@@ -1,4 +1,4 @@
-// textile-eval: speed against accuracy, and where methods fail (issue 10; README "Evaluation").
+// textile-eval: speed against accuracy, and where methods fail (docs/evaluation.md).
 // Runs the experiments with the project's own code (features::FeatureExtractor, photometric
 // stereo and integration, the fused rankings of query/fusion_defaults) and writes a report a
 // user reads to choose settings: DIR/report.md with its PNG charts (gnuplot), the numbers in
@@ -75,7 +75,7 @@ std::string Machine() {
          u.sysname + " " + u.release + " (load average at the start " + a + " " + b + " " + c + ")";
 }
 
-// The Table 11 ranking of the thesis (SPEC §4): ranks 1-5 and 10 per data type.
+// The Table 11 ranking of the thesis (docs/design.md, "Evaluation"): ranks 1-5 and 10 per data type.
 const std::map<std::string, std::map<int, std::string>> kThesisTable11 = {
     {"albedo", {{1, "histogram"}, {2, "ring"}, {3, "combined"}, {4, "gabor"}, {5, "schmid"},
                 {10, "polarogram"}}},
@@ -98,8 +98,8 @@ std::vector<const RankingRow*> RankByData(const SetEvaluation& e, const std::str
   return rows;
 }
 
-// The default fusion's first k tables, and the greedy fusion rule of the defaults (README
-// "Fusion") run on this set: one fused row per unit of weight added, so the Pareto charts show
+// The default fusion's first k tables, and the greedy fusion rule of the defaults
+// (docs/evaluation.md) run on this set: one fused row per unit of weight added, so the Pareto charts show
 // what each added table buys.
 void AddGreedyRows(const eval::LabelledSet& set, SetEvaluation* e, int max_units) {
   const eval::DistanceMatrices& m = e->matrices;
@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
       for (double v : normal_error) mean_error += v / normal_error.size();
       r.results["photometric"].push_back(
           {{"set", "thesis"}, {"object", "all captures"}, {"method", "robust"}, {"mean_deg", mean_error}});
-      r.md << "## 1. The thesis experiment (SPEC §4)\n\n"
+      r.md << "## 1. The thesis experiment (docs/design.md)\n\n"
            << thesis.textiles << " synthetic textiles x " << thesis.orientations
            << " random orientations x " << thesis.lights << " lights (ring at slant 45 deg, "
            << "read noise 0.2 %, cast shadows) at " << thesis.size << " x " << thesis.size
@@ -556,7 +556,7 @@ int main(int argc, char** argv) {
               "intensities (textile's photometric stereo). Published: Woodham least squares "
               "ball 4.10, cat 8.41 deg (DiLiGenT, Shi et al. 2016); public robust PS (Matsushita "
               "et al., Python, defaults) measured on the same input: L1 ball 2.48 / cat 7.12, "
-              "sparse Bayesian learning 2.30 / 7.04 (../shared/README.md).\n\n"
+              "sparse Bayesian learning 2.30 / 7.04.\n\n"
               "| object | method | lights | mean error (deg) | solve CPU ms |\n|---|---|---|---|---|\n";
       Chart chart{"DiLiGenT: mean angular error against lights (evenly spread subsets)",
                   "lights (count, log scale)", "mean angular error (deg)", true};

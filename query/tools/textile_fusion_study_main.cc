@@ -1,6 +1,6 @@
 // textile-fusion-study: P@1 and mAP of every (method, data) table, of its distance-side
-// transforms and of fused rankings on real sets and labelled catalogues (issue 8, "Fusion" and
-// "Accuracy"; README "Fusion").
+// transforms and of fused rankings on real sets and labelled catalogues (docs/evaluation.md,
+// "Fused rankings").
 //
 // Features come from the indexer's own code (features::FeatureExtractor on surfaces read by
 // photometric::SurfaceFromPath: plain images are albedo-only samples, photometric directories

@@ -1,4 +1,4 @@
-// textile-query-bench: the query service's speed at catalogue scale (README, "Query service").
+// textile-query-bench: the query service's speed at catalogue scale (docs/benchmarks.md).
 #include <algorithm>
 #include <atomic>
 #include <chrono>

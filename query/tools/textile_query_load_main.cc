@@ -1,5 +1,4 @@
-// textile-query-load: a bounded load test of a running textile-query-server (README, "Query
-// service"): N searches at concurrency C, every status counted, the server's resident memory
+// textile-query-load: a bounded load test of a running textile-query-server (docs/query.md): N searches at concurrency C, every status counted, the server's resident memory
 // after a warm-up and at the end.
 #include <algorithm>
 #include <atomic>

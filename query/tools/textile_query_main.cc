@@ -1,4 +1,4 @@
-// textile-query: the query service's command-line client (README, "Query service").
+// textile-query: the query service's command-line client (docs/query.md).
 #include <cstdio>
 #include <iostream>
 #include <sstream>

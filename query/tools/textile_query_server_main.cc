@@ -1,4 +1,4 @@
-// textile-query-server: the gRPC query service over a feature store (README, "Query service").
+// textile-query-server: the gRPC query service over a feature store (docs/query.md).
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   app.add_option("--db", db, "feature store directory (written by textile-index)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  // --listen, --max-request-bytes, --max-call-seconds, --drain-seconds, who may call (README).
+  // --listen, --max-request-bytes, --max-call-seconds, --drain-seconds, who may call (docs/operations.md).
   serving::AddServeFlags(app, &serve);
   app.add_option("--tables", tables,
                  "comma-separated METHOD/DATA[~TRANSFORM] tables to load (default: every table in "
