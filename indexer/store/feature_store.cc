@@ -570,6 +570,29 @@ void FeatureStore::ForEach(
   Check(it->status(), dir_, "scan " + std::string(cf));
 }
 
+void FeatureStore::PutSetting(const std::string& key, const std::string& value) {
+  CheckWritable();
+  if (key == kSchemaKey) throw StoreError("feature store " + dir_.string() + ": '" + key + "' is not a setting");
+  rocksdb::WriteOptions write;
+  write.sync = true;  // rare and small: a setting survives a power cut once this returns
+  CheckWrite(db_->Put(write, db_->DefaultColumnFamily(), key, value), "put setting " + key);
+}
+
+void FeatureStore::DeleteSetting(const std::string& key) {
+  CheckWritable();
+  rocksdb::WriteOptions write;
+  write.sync = true;
+  CheckWrite(db_->Delete(write, db_->DefaultColumnFamily(), key), "delete setting " + key);
+}
+
+std::optional<std::string> FeatureStore::GetSetting(const std::string& key) const {
+  std::string value;
+  const auto status = db_->Get(rocksdb::ReadOptions(), db_->DefaultColumnFamily(), key, &value);
+  if (status.IsNotFound()) return std::nullopt;
+  Check(status, dir_, "get setting " + key);
+  return value;
+}
+
 std::optional<std::string> FeatureStore::GetRaw(std::string_view cf, const std::string& key) const {
   std::string value;
   const auto status = db_->Get(rocksdb::ReadOptions(), Cf(cf), key, &value);

@@ -129,6 +129,12 @@ class FeatureStore {
   void PutJob(const std::string& id, const std::string& json);
   std::optional<std::string> GetJob(const std::string& id) const;
 
+  // The catalogue's settings (the default column family, beside the schema record; keys in
+  // schema.h, e.g. kRankingKey): small values a reader follows on catch-up.
+  void PutSetting(const std::string& key, const std::string& value);
+  void DeleteSetting(const std::string& key);
+  std::optional<std::string> GetSetting(const std::string& key) const;
+
   // Raw key/value pairs of one column family, in key order (tests, tools).
   std::vector<std::pair<std::string, std::string>> Scan(std::string_view cf) const;
   // The same one record at a time, without holding a whole column family (textile-store).

@@ -16,6 +16,9 @@ inline constexpr int kSchemaVersion = 2;
 inline constexpr int kOldestSchemaVersion = 1;
 inline constexpr std::string_view kSchemaFormat = "textile-store";
 inline constexpr std::string_view kSchemaKey = "schema";  // in the default column family
+// The catalogue's own default ranking (JSON, query/ranking/catalogue_ranking.h), written by
+// `textile-store learn-fusion`, in the default column family; absent: the generic default.
+inline constexpr std::string_view kRankingKey = "ranking/default";
 
 // Column families. Keys are plain UTF-8 so RocksDB's `ldb` prints them readably.
 inline constexpr std::string_view kSamplesCf = "samples";    // id -> proto SampleMeta

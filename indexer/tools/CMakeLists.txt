@@ -13,8 +13,11 @@ textile_add_executable(NAME textile-features SRCS textile_features_main.cc
   DEPS textile::features textile::photometric textile::io textile::tool_flags)
 textile_add_executable(NAME textile-index MPI SRCS textile_index_main.cc
   DEPS textile::index textile::tool_flags spdlog::spdlog)
-textile_add_executable(NAME textile-store SRCS textile_store_main.cc
-  DEPS textile::store textile::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+# learn-fusion fits rankings with the evaluation's code (query/eval) on the tables the query
+# service loads (query/search).
+textile_add_executable(NAME textile-store SRCS textile_store_main.cc learn_fusion_command.cc
+  DEPS textile::store textile::io textile::eval textile::search CLI11::CLI11
+       nlohmann_json::nlohmann_json)
 
 textile_add_benchmark(NAME photometric_benchmark SRCS photometric_benchmark.cc
   DEPS textile::photometric textile::io)

@@ -2,6 +2,7 @@
 //   textile-store export --db DIR --out DIR [--id ID]...   surface files as textile-reconstruct
 //   textile-store stats --db DIR                           samples, errors, bytes per family/table
 //   textile-store verify --db DIR                          every record complete and decodable
+//   textile-store learn-fusion --db DIR                    the catalogue's own default ranking
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "indexer/store/feature_store.h"
 #include "indexer/store/schema.h"
 #include "indexer/store/surface_records.h"
+#include "indexer/tools/learn_fusion_command.h"
 
 namespace fs = std::filesystem;
 using namespace textile;
@@ -292,6 +294,27 @@ int main(int argc, char** argv) {
                 "naming each sample or record that is not");
   verify_cmd->add_option("--db", db, "feature store directory")->required();
 
+  LearnFusionFlags learn;
+  auto* learn_cmd = app.add_subcommand(
+      "learn-fusion",
+      "fit the default fused ranking on the catalogue's labelled samples (the manifest's \"class\"), "
+      "cross-validated; store it unless it scores below the generic default (exit 1)");
+  learn_cmd->add_option("--db", learn.db, "feature store directory")->required();
+  learn_cmd->add_option("--folds", learn.options.folds, "cross-validation folds")
+      ->capture_default_str();
+  learn_cmd->add_option("--max-units", learn.options.max_units, "weight units the fit may spend")
+      ->capture_default_str();
+  learn_cmd->add_option("--min-gain", learn.options.min_gain, "mAP a unit of weight must add")
+      ->capture_default_str();
+  learn_cmd->add_option("--max-samples", learn.options.max_samples,
+                        "labelled samples used at most (every k-th beyond)")
+      ->capture_default_str();
+  learn_cmd->add_option("--threads", learn.options.threads, "threads for the distance matrices")
+      ->capture_default_str();
+  learn_cmd->add_flag("--dry-run", learn.dry_run, "fit and score, store nothing");
+  learn_cmd->add_flag("--reset", learn.reset, "remove the stored ranking (the generic default again)");
+  learn_cmd->add_flag("--json", learn.json, "print JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -300,6 +323,7 @@ int main(int argc, char** argv) {
   try {
     if (export_cmd->parsed()) return Export(db, out, ids);
     if (stats_cmd->parsed()) return Stats(db, json);
+    if (learn_cmd->parsed()) return LearnFusionCommand(learn);
     return Verify(db);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "textile-store: error: %s\n", e.what());

@@ -37,7 +37,19 @@ std::vector<features::DataType> DataTypesOf(const std::vector<TableKey>& tables)
 
 std::vector<std::pair<TableKey, double>> DefaultFusionTerms(
     const std::vector<TableKey>& query_tables,
-    const std::vector<features::DataType>& c) {
+    const std::vector<features::DataType>& c, const CatalogueRanking* ranking) {
+  if (ranking) {
+    // A query has the store tables; a transformed table is computed from its base.
+    std::vector<std::pair<TableKey, double>> out;
+    for (const FusionEntry& e : ranking->entries) {
+      const TableKey key = KeyOf(e);
+      if (std::find(query_tables.begin(), query_tables.end(), key.Base()) == query_tables.end() &&
+          std::find(query_tables.begin(), query_tables.end(), key) == query_tables.end())
+        break;
+      out.emplace_back(key, e.weight);
+    }
+    if (out.size() == ranking->entries.size()) return out;
+  }
   const auto q = DataTypesOf(query_tables);
   std::vector<features::DataType> both;
   for (features::DataType d : q)
@@ -45,6 +57,12 @@ std::vector<std::pair<TableKey, double>> DefaultFusionTerms(
   std::vector<std::pair<TableKey, double>> out;
   for (const FusionEntry& e : DefaultFusion(both)) out.emplace_back(KeyOf(e), e.weight);
   return out;
+}
+
+std::span<const FusionEntry> CatalogueDefault(const std::vector<TableKey>& loaded,
+                                              const CatalogueRanking* ranking) {
+  if (ranking) return ranking->entries;
+  return DefaultFusion(DataTypesOf(loaded));
 }
 
 LocalScaleRows CollectScaleRows(const Snapshot& snapshot) {

@@ -20,11 +20,16 @@ namespace textile::query {
 std::vector<TableKey> DefaultTables(const std::vector<TableKey>& store_tables);
 // The data types of a set of tables.
 std::vector<features::DataType> DataTypesOf(const std::vector<TableKey>& tables);
-// DefaultFusion for the data types both the query (its tables) and the catalogue have, as
-// (table, weight).
+// The default ranking of a query, as (table, weight): the catalogue's own (`ranking`, when
+// given and the query has a vector of every table it names) or else DefaultFusion for the data
+// types both the query (its tables) and the catalogue have.
 std::vector<std::pair<TableKey, double>> DefaultFusionTerms(
     const std::vector<TableKey>& query_tables,
-    const std::vector<features::DataType>& catalogue_data);
+    const std::vector<features::DataType>& catalogue_data,
+    const CatalogueRanking* ranking = nullptr);
+// The catalogue's default for queries with every data type it has (ListMethods, Stats).
+std::span<const FusionEntry> CatalogueDefault(const std::vector<TableKey>& loaded,
+                                              const CatalogueRanking* ranking);
 
 // Fusion scales s_m = query::DistanceScale over the visible rows of each table: the rows in id
 // order over every shard, the pairs of query::ScalePairs, the median of their

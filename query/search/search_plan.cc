@@ -230,7 +230,7 @@ grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
     terms.clear();
     std::string missing;
     for (const auto& [key, weight] :
-         DefaultFusionTerms(has, DataTypesOf(plan->catalogue))) {
+         DefaultFusionTerms(has, DataTypesOf(plan->catalogue), snapshot.ranking.get())) {
       terms.push_back({key, weight, 1.0});
       if (std::find(plan->catalogue.begin(), plan->catalogue.end(), key) == plan->catalogue.end())
         missing += (missing.empty() ? "" : ", ") + key.ToString();

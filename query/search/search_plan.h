@@ -27,6 +27,7 @@ struct TableInfo {
 struct CatalogueInfo {
   std::map<TableKey, TableInfo> tables;
   std::map<TableKey, double> scales;
+  std::shared_ptr<const CatalogueRanking> ranking;  // Snapshot::ranking
   uint64_t sequence = 0;
   int64_t samples = 0;
   int segments = 0;

@@ -48,6 +48,7 @@ bool MpiEngine::CatchUp() {
   const auto snapshot = node_->catalogue().Current();
   info->sequence = snapshot->sequence;
   info->scales = snapshot->scales;
+  info->ranking = snapshot->ranking;
   info->ranks = node_->size();
   info->last_catch_up_unix_ms = node_->catalogue().last_catch_up_unix_ms();
   for (const proto::ShardStats& s : stats) AddShardStats(s, info.get());

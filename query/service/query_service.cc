@@ -28,6 +28,19 @@ double ScaleOf(const CatalogueInfo& info, const TableKey& key) {
   return scale == info.scales.end() ? 1.0 : scale->second;
 }
 
+static void FillFusion(const CatalogueInfo& info, std::span<const FusionEntry> entries,
+                       google::protobuf::RepeatedPtrField<v1::FusionWeight>* out) {
+  for (const FusionEntry& e : entries) {
+    const TableKey key = KeyOf(e);
+    auto* w = out->Add();
+    w->set_method(key.method);
+    w->set_data(key.data);
+    if (key.transform != Transform::kNone) w->set_transform(ToString(key.transform));
+    w->set_weight(e.weight);
+    w->set_scale(ScaleOf(info, key));
+  }
+}
+
 void FillTable(const CatalogueInfo& info, const TableKey& key, const TableInfo& table,
                v1::Table* out) {
   out->set_method(key.method);
@@ -149,21 +162,14 @@ grpc::ServerUnaryReactor* QueryService::ListMethods(grpc::CallbackServerContext*
   for (const auto& [key, table] : info->tables) FillTable(*info, key, table, response->add_tables());
   std::vector<TableKey> loaded;
   for (const auto& [key, table] : info->tables) loaded.push_back(key);
-  const auto fill = [&](std::span<const FusionEntry> entries,
-                        google::protobuf::RepeatedPtrField<v1::FusionWeight>* out) {
-    for (const FusionEntry& e : entries) {
-      const TableKey key = KeyOf(e);
-      auto* w = out->Add();
-      w->set_method(key.method);
-      w->set_data(key.data);
-      if (key.transform != Transform::kNone) w->set_transform(ToString(key.transform));
-      w->set_weight(e.weight);
-      w->set_scale(ScaleOf(*info, key));
-    }
-  };
   if (!loaded.empty()) {
-    fill(DefaultFusion(DataTypesOf(loaded)), response->mutable_default_fusion());
-    fill(DefaultAlbedoFusion(), response->mutable_plain_image_fusion());
+    FillFusion(*info, CatalogueDefault(loaded, info->ranking.get()), response->mutable_default_fusion());
+    FillFusion(*info, DefaultAlbedoFusion(), response->mutable_plain_image_fusion());
+  }
+  response->set_default_fusion_source(info->ranking ? "catalogue" : "generic");
+  if (info->ranking) {
+    response->set_default_fusion_cv_map(info->ranking->cv_map);
+    response->set_generic_fusion_cv_map(info->ranking->generic_cv_map);
   }
   auto* reactor = context->DefaultReactor();
   reactor->Finish(grpc::Status::OK);
@@ -189,6 +195,11 @@ grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* conte
   response->set_last_catch_up_unix_ms(info->last_catch_up_unix_ms);
   response->set_uptime_s(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  std::vector<TableKey> loaded;
+  for (const auto& [key, table] : info->tables) loaded.push_back(key);
+  if (!loaded.empty())
+    FillFusion(*info, CatalogueDefault(loaded, info->ranking.get()), response->mutable_default_fusion());
+  response->set_default_fusion_source(info->ranking ? "catalogue" : "generic");
   auto* reactor = context->DefaultReactor();
   reactor->Finish(grpc::Status::OK);
   return reactor;

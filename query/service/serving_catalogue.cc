@@ -46,6 +46,7 @@ std::shared_ptr<Snapshot> ServingCatalogue::Prepare(bool* changed) {
   const auto start = std::chrono::steady_clock::now();
   const auto current = Current();
   auto next = loader_->Update(current, changed);
+  if (next) next->ranking = ReadRanking(*next);
   if (!current)
     load_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return next;
@@ -59,6 +60,26 @@ void ServingCatalogue::Publish(std::shared_ptr<const Snapshot> snapshot) {
 std::shared_ptr<const Snapshot> ServingCatalogue::Current() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return current_;
+}
+
+std::shared_ptr<const CatalogueRanking> ServingCatalogue::ReadRanking(
+    const Snapshot& snapshot) const {
+  const auto text = store_->GetSetting(std::string(store::kRankingKey));
+  if (!text) return nullptr;
+  try {
+    auto ranking = std::make_shared<CatalogueRanking>(ParseCatalogueRanking(*text));
+    // Only loaded tables can rank (learn-fusion fits on the tables a default service loads;
+    // one started with --tables may lack some).
+    const auto layouts = snapshot.Layouts();
+    for (const FusionEntry& e : ranking->entries)
+      if (!layouts.count(KeyOf(e)))
+        throw std::invalid_argument("table " + KeyOf(e).ToString() + " is not loaded");
+    return ranking;
+  } catch (const std::exception& e) {
+    if (options_.catalogue.log)
+      options_.catalogue.log(std::string("the catalogue's default ranking is ignored: ") + e.what());
+    return nullptr;
+  }
 }
 
 uint64_t ServingCatalogue::CatchUp() {
@@ -81,6 +102,7 @@ CatalogueInfo ServingCatalogue::LocalInfo() const {
     t.bytes = int64_t(bytes.count(key) ? bytes.at(key) : 0);
   }
   info.scales = snapshot->scales;
+  info.ranking = snapshot->ranking;
   info.sequence = snapshot->sequence;
   info.samples = int64_t(snapshot->Samples());
   info.segments = int(snapshot->segments.size());

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "indexer/store/feature_store.h"
+#include "indexer/store/schema.h"
 #include "query/service/catalogue_loader.h"
 #include "query/search/search_plan.h"
 #include "query/tables/snapshot.h"
@@ -47,6 +48,8 @@ class ServingCatalogue {
   int64_t last_catch_up_unix_ms() const { return last_catch_up_unix_ms_; }
 
  private:
+  // The store's learned default ranking for `snapshot`; null (logged) when absent or unusable.
+  std::shared_ptr<const CatalogueRanking> ReadRanking(const Snapshot& snapshot) const;
   ServingOptions options_;
   std::filesystem::path secondary_dir_;
   bool remove_secondary_ = false;

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "query/ranking/catalogue_ranking.h"
 #include "query/tables/segment.h"
 
 namespace textile::query {
@@ -26,6 +27,8 @@ struct Snapshot {
   std::vector<std::shared_ptr<const Segment>> segments;      // oldest first
   std::vector<std::shared_ptr<const std::vector<bool>>> hidden;  // per segment; null: none
   std::map<TableKey, double> scales;  // fusion scale s_m per table (FusionScale)
+  // The catalogue's own default ranking (store::kRankingKey), null when it has none.
+  std::shared_ptr<const CatalogueRanking> ranking;
 
   bool IsHidden(size_t segment, uint32_t slot) const {
     const auto& h = hidden[segment];
