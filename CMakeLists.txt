@@ -21,7 +21,7 @@ include(TextileHelpers)
 # thread (ThreadSanitizer); deploy/test.sh --sanitize address|thread builds and runs the suite so.
 include(TextileSanitizers)
 
-# The stack (DESIGN.md): every package is a Debian 12 package; nothing is downloaded.
+# The stack (docs/design.md): every package is a Debian 12 package; nothing is downloaded.
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)

@@ -1,6 +1,7 @@
-# Sanitizer builds (README, Hardening). The whole project, tests and programs included, is compiled
-# and linked with the sanitizer; the Debian libraries it links (Open MPI, gRPC, RocksDB, Mesa) are
-# not instrumented, which is why cmake/sanitizers/ holds suppressions, each with its reason.
+# Sanitizer builds (docs/operations.md, "Sanitizers"). The whole project, tests and programs
+# included, is compiled and linked with the sanitizer; the Debian libraries it links (Open MPI,
+# gRPC, RocksDB, Mesa) are not instrumented, which is why cmake/sanitizers/ holds suppressions, each
+# with its reason.
 #
 #   -DTEXTILE_SANITIZE=address  ASan + UBSan + LSan; every UB report is fatal (-fno-sanitize-recover)
 #   -DTEXTILE_SANITIZE=thread   TSan

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Issue 10, "Checked": the report's retrieval figures equal what a user gets from the query
-# service for the same settings. For every set (rotated Brodatz: gallery = the 0 deg tiles
-# indexed as plain images, queries = every rotated tile uploaded as an image; KTH-TIPS and
-# catalogues: all against all with --exclude-self):
+# The report's figures through the service (docs/evaluation.md): the report's retrieval figures
+# equal what a user gets from the query service for the same settings. For every set (rotated
+# Brodatz: gallery = the 0 deg tiles indexed as plain images, queries = every rotated tile uploaded
+# as an image; KTH-TIPS and catalogues: all against all with --exclude-self):
 #   textile-eval --write-sets   the samples as the report reads them (Brodatz tiles as PNG)
 #   textile-index               the gallery into a RocksDB store
 #   textile-query-server        on 127.0.0.1:0 (the port it prints)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The evaluation report of README "Evaluation" (issue 10): textile-eval on the real sets of
+# The evaluation report (docs/evaluation.md): textile-eval on the real sets of
 # ../shared/data (rotated Brodatz, KTH-TIPS, DiLiGenT) and the synthetic experiments, seed 1.
-# ~25 min on the 2-core VM (thesis experiment at 512 x 512 ~10 min, retrieval sweeps ~7 min).
+# ~25 min on 2 cores (thesis experiment at 512 x 512 ~10 min, retrieval sweeps ~7 min).
 # Output in ${OUT_DIR:-out/eval}: report.md, its PNG charts, results.json, speed_accuracy.*.
 # Extra arguments go to textile-eval (e.g. --quick, --every 2, --catalogue MANIFEST).
 set -euo pipefail

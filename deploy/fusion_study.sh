@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Reproduces README "Fusion": writes the synthetic catalogues the defaults were chosen and checked
-# on, then runs textile-fusion-study on them and on ../shared/data (when present).
+# Reproduces the fusion study (docs/evaluation.md, "Fused rankings"): writes the synthetic
+# catalogues the defaults were chosen and checked on, then runs textile-fusion-study on them and on
+# ../shared/data (when present).
 #   deploy/fusion_study.sh [OUT]      (default out/fusion; build first: deploy/build.sh)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,8 +19,8 @@ pair() {  # NAME A B: one manifest of two catalogues (same textiles), ids prefix
   done > "$OUT/$1.jsonl"
 }
 
-# The thesis's protocol (SPEC §4: 20 textiles x 4 random orientations x 3 lights) at 256 x 256,
-# and a larger catalogue whose 60 textiles share colours.
+# The thesis's protocol (docs/design.md, "Evaluation": 20 textiles x 4 random orientations x 3
+# lights) at 256 x 256, and a larger catalogue whose 60 textiles share colours.
 synth thesis --size 256 --classes 20 --random-rotations 4 --lights 3 --noise 0.002 --seed 1
 synth many --size 128 --classes 60 --random-rotations 3 --lights 4 --slant 50 --noise 0.002 --seed 3
 # The same textiles (same seed) captured twice: "lab" 4 lights at slant 50, noise 0.002, and

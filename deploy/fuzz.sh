@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes every decoder (README, Hardening): builds the libFuzzer targets with clang
+# Fuzzes every decoder (docs/operations.md, "Fuzzing"): builds the libFuzzer targets with clang
 # (-fsanitize=fuzzer,address,undefined) into ${BUILD_DIR:-build-fuzz}, runs each for SECONDS
 # (default 60) on a copy of its seed corpus (tests/fuzz/corpus/TARGET/), and prints one line per
 # target: `TARGET execs/s crashes`. New inputs go to out/fuzz/corpus/TARGET/, crashing ones to

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages textile builds, tests and runs with (DESIGN.md, Stack).
+# Installs the Debian 12 packages textile builds, tests and runs with (docs/install.md).
 # Idempotent: installs only what is missing. Needs root (or sudo).
 set -euo pipefail
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job end to end on the embedded default catalogue (README, "Two commands"):
+# The main job end to end on the embedded default catalogue (docs/install.md):
 # installs missing packages, builds, generates the synthetic catalogue and indexes it with
 # `mpirun -np 2 textile-index` into a RocksDB feature store (photometric stereo, integration,
 # every feature method on every data type). Output in ${OUT_DIR:-out/quickstart}.
@@ -49,7 +49,7 @@ echo "quickstart: query server $ADDRESS; the samples most like $QUERY_ID:"
 kill -TERM "$SERVER"
 wait "$SERVER"
 echo "quickstart: query server stopped"
-# The evaluation report of the embedded catalogue (README, "Evaluation"): a short run of every
+# The evaluation report of the embedded catalogue (docs/evaluation.md): a short run of every
 # experiment (--quick) with this catalogue as a labelled set.
 "$BIN/textile-eval" --out "$OUT_DIR/eval" --quick --catalogue "$OUT_DIR/catalogue/manifest.jsonl" \
   > "$OUT_DIR/eval.log" 2>&1 || { echo "quickstart: textile-eval failed, see $OUT_DIR/eval.log"; exit 1; }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The soak (issue 12, item 6; README, "Soak"): textile-query-server and textile-render-server
+# The soak (docs/operations.md, "Load and soak"): textile-query-server and textile-render-server
 # together on loopback for a bounded time under mixed load while textile-index adds samples to
 # their store. Not part of CI.
 #

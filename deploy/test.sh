@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command (README): installs what is missing, builds, and runs every test with ctest.
+# The test command (docs/install.md): installs what is missing, builds, and runs every test with
+# ctest.
 #   deploy/test.sh                       the normal build (build/), what .ci/run calls
 #   deploy/test.sh --sanitize address    ASan + UBSan + LSan build in build-address/
 #   deploy/test.sh --sanitize thread     TSan build in build-thread/

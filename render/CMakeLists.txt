@@ -1,4 +1,4 @@
-# textile::render: the render worker (README "Render worker"): headless EGL, Bezier geometry,
+# textile::render: the render worker (docs/render.md): headless EGL, Bezier geometry,
 # relief and shadow mapping, a CPU reference, the render cache and queue, the gRPC service.
 textile_add_library(NAME render
   SRCS egl_context.cc bezier_patch.cc teapot_data.cc geometry.cc tessellation.cc camera.cc

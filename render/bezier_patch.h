@@ -7,8 +7,8 @@
 
 namespace textile::render {
 
-// A point of a patch with its analytic frame (SPEC §5): tangent dp/du, bitangent dp/dv and the
-// unit normal du x dv.
+// A point of a patch with its analytic frame (docs/design.md, "Rendering"): tangent dp/du,
+// bitangent dp/dv and the unit normal du x dv.
 struct SurfacePoint {
   glm::dvec3 position;
   glm::dvec3 du;

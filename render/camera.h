@@ -6,7 +6,7 @@
 
 namespace textile::render {
 
-// The camera of a request (issue 9, `--camera`): an orbit around the origin, or the exact top view
+// The camera of a request (`--camera`): an orbit around the origin, or the exact top view
 // of the plane.
 struct CameraSpec {
   bool top = false;

@@ -13,9 +13,9 @@ struct ReferenceOptions {
   int bisections = 40;
 };
 
-// The CPU reference of the GPU path (issue 9, Accuracy): the same scene on the plane, ray-marched
-// through the same heightfield finely enough to be exact to 8 bits (double precision, steps of
-// 1/20 texel, 40 bisections, no mipmaps: test views should magnify the map), with the same
+// The CPU reference of the GPU path (docs/render.md, "Accuracy"): the same scene on the plane,
+// ray-marched through the same heightfield finely enough to be exact to 8 bits (double precision,
+// steps of 1/20 texel, 40 bisections, no mipmaps: test views should magnify the map), with the same
 // lighting equations, texture filtering (bilinear, repeat) and output encoding. The plane casts
 // no scene shadow, so relief-shadow equals relief. The camera must see the plane's front
 // (elevation > 0). Returns CV_8UC4, row 0 at the top.

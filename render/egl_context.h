@@ -23,7 +23,7 @@ inline constexpr auto kEglPlatformNames = MakeEnumNames<EglPlatform>(
     "EGL platform",
     {{EglPlatform::kAuto, "auto"}, {EglPlatform::kDevice, "device"}, {EglPlatform::kSurfaceless, "surfaceless"}});
 
-// A headless OpenGL 3.3+ core context (DESIGN.md, Stack): no window, no EGL config
+// A headless OpenGL 3.3+ core context (docs/design.md, "Stack"): no window, no EGL config
 // (EGL_KHR_no_config_context), no surface (EGL_KHR_surfaceless_context); rendering goes into
 // FBOs. One per thread: the constructor makes it current on the calling thread, and it must be
 // used and destroyed there. The EGL display is shared by the process and never terminated.

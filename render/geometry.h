@@ -10,8 +10,8 @@
 
 namespace textile::render {
 
-// The geometry library (SPEC §5; issue 9): every model is made of bicubic Bezier patches and is
-// scaled to fit the unit sphere at the origin, z up.
+// The geometry library (docs/render.md, "What is drawn"): every model is made of bicubic Bezier
+// patches and is scaled to fit the unit sphere at the origin, z up.
 enum class Geometry { kPlane, kSheet, kCylinder, kSphere, kTorus, kTeapot };
 inline constexpr auto kGeometryNames = MakeEnumNames<Geometry>(
     "geometry", {{Geometry::kPlane, "plane"}, {Geometry::kSheet, "sheet"}, {Geometry::kCylinder, "cylinder"},

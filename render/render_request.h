@@ -24,7 +24,7 @@ struct RequestLimits {
   double max_relief_scale = 100;
 };
 
-// Defaults (README, "Render worker"): teapot (the plane with the top camera), relief-shadow, one
+// Defaults (docs/render.md): teapot (the plane with the top camera), relief-shadow, one
 // white directional light from (-1, -1, 2), the orbit camera (30, 35, 3.2, fov 40), 512 x 512,
 // tiling 1, mid-grey background, display (sRGB) output.
 Scene SceneFromRequest(const v1::RenderRequest& request, const RequestLimits& limits);

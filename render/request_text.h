@@ -6,7 +6,7 @@
 
 namespace textile::render {
 
-// The text forms textile-render takes (issue 9, "The command line"); each throws
+// The text forms textile-render takes (docs/render.md); each throws
 // std::invalid_argument quoting the text and saying what was expected. Numbers are parsed
 // strictly (no trailing characters, no NaN).
 //   camera:  "orbit:AZ,EL,DIST" (degrees, degrees, units) or "top"

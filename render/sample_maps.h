@@ -25,9 +25,9 @@ class MapsUnreadable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The GPU maps of one sample (SPEC §1, indexer/store/gpu_maps.h), RGBA8, row 0 at the top:
-// albedo rgb (255 = 1.0) + gloss in a; normalmap rgb = (n + 1) * 127.5 + height in a, the height
-// in pixels being height_offset + height_scale * a / 255.
+// The GPU maps of one sample (docs/design.md, "The surface"; indexer/store/gpu_maps.h), RGBA8, row
+// 0 at the top: albedo rgb (255 = 1.0) + gloss in a; normalmap rgb = (n + 1) * 127.5 + height in a,
+// the height in pixels being height_offset + height_scale * a / 255.
 struct SampleMaps {
   std::string id;
   std::string version;  // changes whenever the maps may have: content hash and index time, or file times
@@ -45,7 +45,7 @@ struct SampleMaps {
 std::shared_ptr<const SampleMaps> LoadMapsFromStore(const store::FeatureStore& store,
                                                     const std::string& id);
 
-// From a textile-reconstruct output directory (io::ReadSurface, README "textile-reconstruct"),
+// From a textile-reconstruct output directory (io::ReadSurface, docs/formats.md),
 // encoded as its albedo.png and normalmap.png are (store::EncodeGpuMaps). Throws MapsUnreadable
 // naming the directory and the file.
 std::shared_ptr<const SampleMaps> LoadMapsFromDirectory(const std::filesystem::path& dir);

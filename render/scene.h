@@ -12,7 +12,7 @@
 
 namespace textile::render {
 
-// The thesis's five modes in rising realism (SPEC §5).
+// The thesis's five modes in rising realism (docs/design.md, "Rendering").
 enum class ShadingMode { kTexture, kDiffuse, kBump, kRelief, kReliefShadow };
 inline constexpr auto kShadingModeNames = MakeEnumNames<ShadingMode>(
     "mode", {{ShadingMode::kTexture, "texture"}, {ShadingMode::kDiffuse, "diffuse"}, {ShadingMode::kBump, "bump"},
@@ -30,7 +30,7 @@ struct SceneLight {
 // grazing angles), at least min_steps and at most max_steps, then binary_steps bisections. The
 // self-shadow ray towards each light is sampled the same way. With relief_scale s > 1 the density
 // is s times higher (slopes and ridges are s times sharper). Defaults chosen from the step-count
-// sweep (README, "Render worker").
+// sweep (docs/render.md, "Accuracy").
 struct ReliefSteps {
   double steps_per_texel = 4.0;
   int min_steps = 4;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Slurm batch script for textile-index (README, "Indexer and feature store").
+# Slurm batch script for textile-index (docs/indexing.md).
 #   sbatch deploy/slurm/textile-index.sbatch /shared/catalogue/manifest.jsonl /shared/store
 # The catalogue and the store must be on a file system every node sees; only rank 0 opens the
 # store (RocksDB allows one writer process), the others read samples and send results to it.

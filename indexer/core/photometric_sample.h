@@ -8,7 +8,7 @@
 
 namespace textile {
 
-// One captured sample as read from disk (DESIGN.md, Formats): a DiLiGenT-format directory
+// One captured sample as read from disk (docs/formats.md, "Captures"): a DiLiGenT-format directory
 // (filenames.txt, light_directions.txt, optional light_intensities.txt and mask.png, 8/16-bit
 // PNG or TIFF images, grey or RGB), or a plain image file, which is an albedo-only sample.
 struct PhotometricSample {

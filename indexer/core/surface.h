@@ -6,9 +6,9 @@
 
 namespace textile {
 
-// The 3D surface representation of a sample (SPEC §1), on its pixel grid, image row order.
-// Frame: x right, y up, z towards the camera (DiLiGenT). Outside the mask normal, p, q, g and
-// height are zero.
+// The 3D surface representation of a sample (docs/design.md, "The surface"), on its pixel grid,
+// image row order. Frame: x right, y up, z towards the camera (DiLiGenT). Outside the mask normal,
+// p, q, g and height are zero.
 struct Surface {
   std::string id;
   cv::Mat albedo;    // CV_32FC3, linear R, G, B
@@ -24,10 +24,10 @@ struct Surface {
   int height_px() const { return albedo.rows; }
 };
 
-// Gradient fields from unit normals (SPEC §1): p = -n_x/n_z, q = -n_y/n_z, g = |(p, q)|; zero
-// outside the mask and where n_z <= 0, each slope clamped to ±kMaxSlope. The one derivation every
-// tool uses (reconstruction, the surface reader, the store export), so p, q and g computed from
-// the same normals and mask are the same bytes everywhere.
+// Gradient fields from unit normals (docs/design.md, "The surface"): p = -n_x/n_z, q = -n_y/n_z,
+// g = |(p, q)|; zero outside the mask and where n_z <= 0, each slope clamped to ±kMaxSlope. The one
+// derivation every tool uses (reconstruction, the surface reader, the store export), so p, q and g
+// computed from the same normals and mask are the same bytes everywhere.
 void NormalsToGradients(const cv::Mat& normal, const cv::Mat& mask, cv::Mat* p, cv::Mat* q,
                         cv::Mat* g);
 inline constexpr float kMaxSlope = 20.f;

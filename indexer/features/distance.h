@@ -94,7 +94,7 @@ class PreparedQuery {
 // Shift m in bins as a signed rotation in (-P/2, P/2] degrees.
 double ShiftToDegrees(int shift_bins, const OrientationAxis& axis);
 
-// Rotation-invariant embedding (DESIGN.md, "Exact offset-invariant search"): every axis
+// Rotation-invariant embedding (docs/design.md, "Exact offset-invariant search"): every axis
 // sequence x (one per block and lane) becomes its DFT magnitudes |X_k| / sqrt(n), k = 0..n-1
 // (unchanged by circular shifts); parts without an axis are copied. Then
 //   || E(a) - E(b) || <= OffsetInvariantDistance(a, b).distance,

@@ -28,9 +28,10 @@ struct ExtractorOptions {
 // Smallest image side the extractor accepts (smaller sizes throw SampleError).
 inline constexpr int kMinImageSide = 4;
 
-// Computes the ten methods on the data types of a surface (SPEC §3) by Parseval: one forward
-// real-to-complex FFT per channel (7 for a full surface), |F|^2 once, then one pass of the
-// precomputed sparse |H|^2 weights of every filter (FilterSet, cached per image size) over it.
+// Computes the ten methods on the data types of a surface (docs/design.md, "Texture features") by
+// Parseval: one forward real-to-complex FFT per channel (7 for a full surface), |F|^2 once, then
+// one pass of the precomputed sparse |H|^2 weights of every filter (FilterSet, cached per image
+// size) over it.
 //
 // Precision: the forward FFTs run in double. A float FFT's error floor (~1e-7 of a channel's
 // total energy, spread over all frequencies) is larger than 1e-6 of the weak high-frequency

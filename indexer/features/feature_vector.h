@@ -10,11 +10,12 @@
 
 namespace textile::features {
 
-// The three data types of SPEC §3 (thesis §7.4): albedo (R, G, B), normal (3 channels) and
-// gradient (g = |(p, q)|, 1 channel).
+// The three data types (thesis §7.4; docs/design.md, "Texture features"): albedo (R, G, B), normal
+// (3 channels) and gradient (g = |(p, q)|, 1 channel).
 enum class DataType { kAlbedo, kNormal, kGradient };
 
-// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11), in registry order (method_registry.h).
+// The ten methods (docs/design.md, "Texture features"; thesis §7.6.2-7.6.11), in registry order
+// (method_registry.h).
 enum class Method {
   kHistogram,
   kRing,

@@ -13,9 +13,10 @@
 
 namespace textile::features {
 
-// Every Fourier-domain filter of the ten methods, precomputed for one image size (DESIGN.md,
-// "Parseval"): for each filter a sparse list of (half-spectrum bin, |H|^2 weight) runs, where the
-// weight of a mirrored bin already counts its conjugate partner (|H(u)|^2 + |H(-u)|^2), so that
+// Every Fourier-domain filter of the ten methods, precomputed for one image size (docs/design.md,
+// "Texture features": Parseval): for each filter a sparse list of (half-spectrum bin, |H|^2 weight)
+// runs, where the weight of a mirrored bin already counts its conjugate partner (|H(u)|^2 +
+// |H(-u)|^2), so that
 //   O = sum_xy e^2 = (1/N) sum_u |F(u)|^2 |H(u)|^2 = (1/N) sum_half P(u) w(u).
 // Weights below kWeightCutoff of a filter's maximum are dropped (the energy they would carry is
 // below 1e-14 of the filter's peak response: far under the 1e-6 agreement with the reference).

@@ -14,7 +14,8 @@ const features::FeatureExtractor& Extractor() {
 
 }  // namespace
 
-// Every SPEC §3 method on every data type the surface has (textile::features, Parseval path).
+// Every method (docs/design.md, "Texture features") on every data type the surface has
+// (textile::features, Parseval path).
 std::vector<proto::FeatureVector> Featurise(const Surface& surface) {
   std::vector<proto::FeatureVector> out;
   for (const features::FeatureVector& f : Extractor().Extract(surface))

@@ -8,8 +8,8 @@
 
 namespace textile::index {
 
-// The one place the indexer turns a surface into feature vectors (SPEC §3). Every vector carries
-// sample_id, data, method and values (and the orientation axis when directional).
+// The one place the indexer turns a surface into feature vectors (docs/design.md). Every vector
+// carries sample_id, data, method and values (and the orientation axis when directional).
 std::vector<proto::FeatureVector> Featurise(const Surface& surface);
 
 // Names the feature configuration; part of every content hash, so changing the methods or their

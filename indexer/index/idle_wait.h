@@ -7,9 +7,9 @@ namespace textile::index {
 // Waiting without taking a core. Open MPI's blocking calls (MPI_Recv, MPI_Wait, the
 // collectives) poll its progress engine flat out until the message arrives, and
 // mpi_yield_when_idle only adds a sched_yield to each round: on a machine with as many cores as
-// ranks, a rank that waits for rank 0 takes a core from the ranks that compute (README, "Indexer
-// throughput"). So the job's waits test with growing sleeps instead: 50 us after the last event,
-// doubling to 1 ms while nothing happens (at most ~1,000 wake-ups a second when idle).
+// ranks, a rank that waits for rank 0 takes a core from the ranks that compute (docs/indexing.md,
+// "Work distribution"). So the job's waits test with growing sleeps instead: 50 us after the last
+// event, doubling to 1 ms while nothing happens (at most ~1,000 wake-ups a second when idle).
 class IdleBackoff {
  public:
   static constexpr int kMinUs = 50;

@@ -97,7 +97,7 @@ class Writer {
   // One work message. On the SST path its batches wait with the other ranks' until kIngestSamples
   // samples or kIngestAge have gathered (or the dynamic phase ends: IngestPending), and are then
   // ingested together: one IngestExternalFiles, its MANIFEST write and memtable check, for many
-  // work messages (README, "Indexer throughput": one ingest per message was a large share of
+  // work messages (one ingest per message was measured as a large share of
   // rank 0's CPU per sample). A sample counts as done (progress, job record) once its batch is in.
   void OnMessage(const std::string& bytes) {
     WorkMessage m = WorkMessage::Parse(bytes);
@@ -333,7 +333,7 @@ WritePath ChooseWritePath(const std::string& asked, int64_t entries) {
   if (asked == "batch") return WritePath::kBatch;
   if (asked == "sst") return WritePath::kSst;
   if (asked != "auto") throw std::invalid_argument("unknown write path '" + asked + "'");
-  // README, "Indexer throughput": the SST path measured faster from 1 rank and 8 samples of
+  // docs/indexing.md, "Write paths": the SST path measured faster from 1 rank and 8 samples of
   // 256 x 256 on (store CPU 6 vs 20 ms per sample, the job 10-20 % shorter); the single writer
   // is kept for the one-sample job, where a batch of SST files and an ingest buy nothing.
   return entries >= 2 ? WritePath::kSst : WritePath::kBatch;

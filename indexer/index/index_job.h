@@ -19,7 +19,7 @@ struct JobOptions {
   bool sync = false;
   std::string coordinator_works = "auto";  // auto: rank 0 also indexes when there are <= 4 ranks
   int prefetch = 2;
-  // How records reach the store (README, "Work distribution and writes"): "batch" — each
+  // How records reach the store (docs/indexing.md, "Write paths"): "batch" — each
   // sample's records travel to rank 0, which commits one WriteBatch per sample; "sst" — every
   // indexing rank writes its samples into SST files under the store's staging directory and
   // rank 0 ingests them, a batch at a time; "auto" — ChooseWritePath.

@@ -16,7 +16,7 @@ namespace textile::index {
 
 struct IndexOptions {
   photometric::ReconstructOptions reconstruct;
-  store::MapEncoding map_encoding = store::MapEncoding::kRaw;  // README, "Indexer throughput"
+  store::MapEncoding map_encoding = store::MapEncoding::kRaw;  // docs/benchmarks.md
   // Also store the float maps and the mask, from which textile-store export rebuilds the files
   // textile-reconstruct writes (about 28 bytes per pixel; store/surface_records.h).
   bool float_maps = true;

@@ -37,7 +37,7 @@ using TickFn = std::function<void()>;                          // rank 0, betwee
 
 // Jobs besides the tasks, which rank 0 hands to its workers: the store's compactions
 // (store::CompactionQueue via remote_compaction.h), so that rank 0's core keeps to coordinating
-// (README, "Indexer throughput"). Rank 0's main thread polls `take` and sends each job to the
+// (docs/indexing.md, "Write paths"). Rank 0's main thread polls `take` and sends each job to the
 // live worker with the fewest in hand; the worker runs it on a thread of its own beside its
 // indexing and sends back run(job), which rank 0 gives to `done`. `close` is called once no
 // worker can take more (the last was told to stop, or there is none): what waits is rank 0's.

@@ -11,7 +11,7 @@
 
 namespace textile::index {
 
-// The stages of indexing one sample (README, Speed).
+// The stages of indexing one sample (the job summary's stages, docs/indexing.md).
 enum class Stage : int {
   kHash = 0,   // content hash over the bytes read (resume check)
   kRead,       // reading the input files (once: hashed, then decoded from the same bytes)

@@ -1,4 +1,4 @@
-# textile::io: the file formats every tool reads and writes (DESIGN.md, Formats).
+# textile::io: the file formats every tool reads and writes (docs/formats.md).
 textile_add_library(NAME io
   SRCS npy.cc diligent_format.cc png_fast_decode.cc catalogue.cc surface_io.cc
   DEPS textile::core textile::store opencv_core opencv_imgproc opencv_imgcodecs

@@ -6,7 +6,8 @@
 
 namespace textile::io {
 
-// One sample of a catalogue (DESIGN.md, Formats): a line {"id", "path", "class"} of manifest.jsonl.
+// One sample of a catalogue (docs/formats.md, "Catalogue manifests"): a line {"id", "path",
+// "class"} of manifest.jsonl.
 struct CatalogueEntry {
   std::string id;
   std::string class_name;

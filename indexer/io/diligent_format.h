@@ -9,7 +9,8 @@
 
 #include "indexer/core/photometric_sample.h"
 
-// The DiLiGenT directory format (DESIGN.md, Formats; Shi et al., CVPR 2016): reader and writer.
+// The DiLiGenT directory format (docs/formats.md, "Captures"; Shi et al., CVPR 2016): reader and
+// writer.
 namespace textile::io {
 
 // Reads a sample; throws textile::SampleError naming the sample and the cause on any bad input
@@ -40,7 +41,7 @@ struct SampleFiles {
 SampleFiles ReadSampleFiles(const std::filesystem::path& path, const std::string& id);
 // The same into `out`, whose earlier files' buffers are reused place by place: a reader of
 // sample after sample keeps one SampleFiles, so that its buffers are not allocated, page-faulted
-// and zeroed again for every sample (README, "Indexer throughput").
+// and zeroed again for every sample (measured: the read stage halved at 512 x 512).
 void ReadSampleFiles(const std::filesystem::path& path, const std::string& id, SampleFiles* out);
 // The sample those bytes hold, with ReadPhotometricSample's checks and messages.
 PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::string& id);

@@ -6,7 +6,7 @@
 
 namespace textile::io {
 
-// NumPy .npy (format 1.0) for float maps: float32, row-major H x W x C (DESIGN.md, Formats).
+// NumPy .npy (format 1.0) for float maps: float32, row-major H x W x C (docs/formats.md).
 // A single-channel Mat is written as H x W, a multi-channel one as H x W x C.
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& mat);
 

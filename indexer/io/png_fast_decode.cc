@@ -160,7 +160,8 @@ struct DecompressorDeleter {
 };
 
 // Per-thread state: the decompressor and buffers reused from image to image (a fresh buffer
-// per image costs its page faults again, which dominated the old path on this VM).
+// per image costs its page faults again, which dominated the old path on a VM that faults fresh
+// pages slowly).
 struct Scratch {
   std::unique_ptr<libdeflate_decompressor, DecompressorDeleter> inflater{
       libdeflate_alloc_decompressor()};

@@ -5,9 +5,10 @@
 
 #include <opencv2/core.hpp>
 
-// A fast path for the captures' PNGs (issue 11): whole-buffer inflate with libdeflate and the
-// rows unfiltered and scaled straight into the float image, instead of OpenCV's libpng decode
-// (zlib, row copies, BGR order) followed by a colour swap and a scale, each to a new image.
+// A fast path for the captures' PNGs (the captures' decode was the largest stage outside the
+// compute): whole-buffer inflate with libdeflate and the rows unfiltered and scaled straight into
+// the float image, instead of OpenCV's libpng decode (zlib, row copies, BGR order) followed by a
+// colour swap and a scale, each to a new image.
 namespace textile::io {
 
 // The PNG in `bytes` as linear RGB float (CV_32FC3; 8-bit samples / 255, 16-bit / 65535, grey

@@ -9,10 +9,10 @@
 
 namespace textile::io {
 
-// A surface directory (README, "textile-reconstruct"): the float maps as .npy (normal, albedo,
-// p, q, gradient, height), the 8-bit maps albedo.png and normalmap.png (store::GpuMaps, RGBA8),
-// mask.png (8-bit grey, 255 inside) and maps.json (the scales that turn the 8-bit maps back into
-// albedo and pixels of height). The one reader and writer of this layout: textile-reconstruct,
+// A surface directory (docs/formats.md, "Surface directories"): the float maps as .npy (normal,
+// albedo, p, q, gradient, height), the 8-bit maps albedo.png and normalmap.png (store::GpuMaps,
+// RGBA8), mask.png (8-bit grey, 255 inside) and maps.json (the scales that turn the 8-bit maps back
+// into albedo and pixels of height). The one reader and writer of this layout: textile-reconstruct,
 // textile-features and textile-store export use it.
 inline constexpr std::array<std::string_view, 10> kSurfaceFiles = {
     "albedo.npy", "normal.npy", "p.npy",         "q.npy",    "gradient.npy",

@@ -18,10 +18,10 @@ namespace {
 // the light intensities: ball 4.17 deg, cat 8.41 deg, the published Woodham baseline.
 constexpr float kLuma[3] = {0.299f, 0.587f, 0.114f};
 
-// Robust mode (chosen by measuring on DiLiGenT ball and cat, README "Photometric stereo"):
-// start from an order-statistic selection (drop the darkest observations, likely shadowed, and
-// the brightest, likely specular), then iterate: fit Lambertian, reject observations whose
-// residual exceeds kRejectSigmas robust standard deviations of the kept set (cast shadows,
+// Robust mode (chosen by measuring on DiLiGenT ball and cat, docs/design.md, "Photometric stereo
+// and integration"): start from an order-statistic selection (drop the darkest observations, likely
+// shadowed, and the brightest, likely specular), then iterate: fit Lambertian, reject observations
+// whose residual exceeds kRejectSigmas robust standard deviations of the kept set (cast shadows,
 // highlights, interreflections) or whose predicted shading l.n is below kMinShading (attached
 // shadow and grazing light, where real BRDFs depart most from Lambert).
 constexpr int kMinLightsForOrderStatistics = 6;

@@ -29,8 +29,9 @@ struct ReconstructReport {
   double integrate_cpu_ms = 0;
 };
 
-// Photometric stereo, gradients and integration: the full SPEC §1 surface. An albedo-only sample
-// gives a surface with its image as albedo and has_geometry = false. Throws ReconstructError.
+// Photometric stereo, gradients and integration: the full surface (docs/design.md, "The surface").
+// An albedo-only sample gives a surface with its image as albedo and has_geometry = false. Throws
+// ReconstructError.
 Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& options,
                     ReconstructReport* report = nullptr);
 

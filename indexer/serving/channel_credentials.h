@@ -8,7 +8,7 @@
 
 namespace textile::serving {
 
-// A client's side of "Who may call" (README), the match of ServerSecurityOptions:
+// A client's side of "Who may call" (docs/operations.md), the match of ServerSecurityOptions:
 //   --tls                            TLS, the server's certificate checked against the system's CAs
 //   --tls-ca FILE                    TLS, the server's certificate checked against these PEM CAs
 //   --tls-cert FILE --tls-key FILE   mutual TLS: this client certificate and key (implies TLS)

@@ -16,7 +16,7 @@ namespace textile::serving {
 // ServeUntilSignal's waiter receives them. Call first in main, before any thread exists.
 void BlockTerminationSignals();
 
-// What every textile server does the same way (README, "Who may call" and "Limits").
+// What every textile server does the same way (docs/operations.md, "Who may call" and "Limits").
 struct ServeOptions {
   std::string name;                         // the program, for its log lines
   std::string listen = "127.0.0.1:0";       // HOST:PORT; port 0 picks a free one

@@ -10,7 +10,7 @@
 
 namespace textile::serving {
 
-// Who may call a server (README, "Who may call"):
+// Who may call a server (docs/operations.md, "Who may call"):
 //   --tls-cert FILE --tls-key FILE   TLS with this PEM certificate chain and key (gRPC's
 //                                    SslServerCredentials)
 //   --tls-client-ca FILE             mutual TLS: a client must present a certificate issued by
@@ -19,7 +19,8 @@ namespace textile::serving {
 //                                    call credentials only over a secure channel
 //   --insecure                       allows plaintext on an address other than loopback
 // Plain loopback without any of them stays the default for local use.
-inline constexpr char kFlagGroup[] = "Who may call (README)";  // the flags' group in --help
+// The flags' group in --help.
+inline constexpr char kFlagGroup[] = "Who may call (docs/operations.md)";
 
 struct ServerSecurityOptions {
   std::string tls_cert, tls_key, tls_client_ca, token_file;

@@ -16,8 +16,8 @@ namespace textile::store {
 // The store's compactions run by another process: RocksDB's remote compaction (a
 // rocksdb::CompactionService; DB::OpenAndCompact on the other side). textile-index gives them to
 // its worker ranks so that the writer rank only coordinates and ingests: the features column
-// family's compaction was most of the writer's CPU per sample on the SST path (README, "Indexer
-// throughput"). A RocksDB background thread that starts a compaction waits in WaitForCompleteV2
+// family's compaction was most of the writer's CPU per sample on the SST path (docs/indexing.md,
+// "Write paths"). A RocksDB background thread that starts a compaction waits in WaitForCompleteV2
 // until Complete() brings the other side's result; a job that fails there, or that nobody took
 // before Close(), runs here as a local compaction would have (kUseLocal), so the store never
 // depends on a worker staying alive.

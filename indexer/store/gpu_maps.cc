@@ -10,8 +10,9 @@ namespace {
 
 // The 99.5th percentile (`fraction`) of each pixel's brightest albedo channel inside the mask.
 // One pass over the albedo into the values nth_element needs, where three channel images and
-// their maximum were made first (README, "Indexer throughput": the maps stage). `a > b ? a : b`
-// is cv::max's own per-lane rule (_mm_max_ps), so a NaN channel is treated as it was.
+// their maximum were made first (the maps stage: 5.3-6.1 -> 4.3-4.6 ms CPU per 512 x 512 sample).
+// `a > b ? a : b` is cv::max's own per-lane rule (_mm_max_ps), so a NaN channel is treated as it
+// was.
 float BrightestChannelPercentile(const cv::Mat& albedo, const cv::Mat& mask, double fraction) {
   const auto max = [](float a, float b) { return a > b ? a : b; };
   thread_local std::vector<float> inside;  // kept: fresh pages cost more than the sort (sst_batch.cc)

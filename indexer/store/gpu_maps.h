@@ -6,7 +6,8 @@
 
 namespace textile::store {
 
-// The GPU form of a surface (SPEC §1), RGBA8 in R, G, B, A order, row 0 at the top.
+// The GPU form of a surface (docs/design.md, "The surface"), RGBA8 in R, G, B, A order, row 0 at
+// the top.
 struct GpuMaps {
   cv::Mat albedo_rgba;     // CV_8UC4: rgb = albedo * albedo_scale (clipped), a = gloss (255)
   cv::Mat normalmap_rgba;  // CV_8UC4: rgb = (n + 1) * 127.5, a = (h - height_offset) / height_scale

@@ -72,7 +72,7 @@ proto::Map EncodeMap(const cv::Mat& image, const std::string& kind, MapEncoding 
       png_order = image;
     std::vector<uchar> png;
     // Huffman-only after PNG's row filters: on 256 x 256 synthetic maps both smaller (-5..-12%)
-    // and faster (4.1 vs 6.4 ms) than zlib level 1's default strategy (README, Speed).
+    // and faster (4.1 vs 6.4 ms) than zlib level 1's default strategy (store_benchmark).
     cv::imencode(".png", png_order, png,
                  {cv::IMWRITE_PNG_COMPRESSION, kPngLevel, cv::IMWRITE_PNG_STRATEGY,
                   cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});

@@ -10,7 +10,8 @@ namespace textile::store {
 // ranks' SstFileWriter (sst_batch.h) must agree on them, or an ingested file would be compressed
 // or ordered differently from what the column family expects.
 rocksdb::DBOptions StoreDbOptions();
-// Per column family (schema.h): block compression chosen by measurement (README, "Speed").
+// Per column family (schema.h): block compression chosen by measurement (docs/benchmarks.md,
+// store_benchmark).
 rocksdb::ColumnFamilyOptions StoreColumnFamilyOptions(std::string_view cf);
 
 }  // namespace textile::store

@@ -6,7 +6,7 @@
 
 namespace textile::store {
 
-// The feature store's on-disk schema (README, "Indexer and feature store"). Bump kSchemaVersion on
+// The feature store's on-disk schema (docs/formats.md, "The feature store"). Bump kSchemaVersion on
 // any change a reader of the previous version would misread; FeatureStore::Open refuses others.
 // Version 2: content hashes are XXH3 over the bytes the reader decodes ("xxh3:" + 16 hex digits;
 // version 1: "fnv1a64:", byte-wise FNV-1a); maps may be RAW_RGBA8 as well as PNG. A version-1

@@ -43,7 +43,7 @@ uint64_t Bytes(const std::pair<std::string, std::string>& row) {
 // link, fsync of the directory, then the MANIFEST's fdatasync). A staging file itself is never
 // read after a crash: whatever a killed job left in staging/ is deleted by the next job's writer.
 // So the writer's own sync only wrote the same pages a first time and waited for the disk
-// (~1.3 ms of a worker's wall per 256 x 256 sample, README, "Indexer throughput"). Its Sync only
+// (~1.3 ms of a worker's wall per 256 x 256 sample). Its Sync only
 // starts the pages' writeback, without waiting (sync_file_range SYNC_FILE_RANGE_WRITE, RocksDB's
 // RangeSync): the ingest's fdatasync on the writer rank then finds them written instead of
 // writing them itself, which was ~60 % of rank 0's main-thread CPU at 16 ranks (perf).
@@ -85,10 +85,10 @@ constexpr size_t kWriteBufferBytes = 64 << 10;
 // writer keeps it open and drops its pages (POSIX_FADV_DONTNEED) just before it writes the next
 // batch, which then gets pages the kernel has just freed. By then the file is clean: its Sync
 // started the writeback and the ingest's fdatasync ended it (pages still dirty are left, as the
-// call does). On this VM a page the kernel has not used for a while costs ~7 us to fill (the
-// host takes freed memory back, Firecracker's free page reporting: `dd` of a new 512 MB file
-// 0.8-1.1 s of system CPU, 0.14 s over pages just freed), and at 512 x 512 the store stage went
-// from 9.1-9.3 to 6.7-8.0 ms of CPU a sample (README, "Indexer throughput").
+// call does). On a VM with free page reporting a page the kernel has not used for a while costs
+// ~7 us to fill (the host takes freed memory back, Firecracker's free page reporting: `dd` of a new
+// 512 MB file 0.8-1.1 s of system CPU, 0.14 s over pages just freed), and at 512 x 512 the store
+// stage went from 9.1-9.3 to 6.7-8.0 ms of CPU a sample.
 int KeepOpen(const std::string& path) { return ::open(path.c_str(), O_RDONLY | O_CLOEXEC); }
 
 void DropPages(int* fd) {

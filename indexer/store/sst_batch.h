@@ -14,7 +14,7 @@ namespace textile::store {
 // Several samples' records as one SST file per column family, written by any rank with
 // rocksdb::SstFileWriter and moved into the store by the rank that holds it in one atomic
 // IngestExternalFiles (FeatureStore::Ingest): how textile-index's worker ranks write without
-// sending their records through rank 0 (README, "Work distribution and writes").
+// sending their records through rank 0 (docs/indexing.md, "Write paths").
 struct SstBatch {
   struct File {
     std::string cf;

@@ -63,9 +63,9 @@ cv::Mat CastShadowVisibility(const cv::Mat& height, const cv::Vec3d& light_direc
 // Renders one image per light (CV_32FC3, linear R, G, B, clipped to [0, 1]):
 //   I_c = s k_d,c E_c max(0, n . l) V + k_s E_c S(n, l, v) V + noise,
 // with s = albedo_scale, V the cast-shadow visibility (1 when off), v = (0, 0, 1) the
-// orthographic camera, Gaussian noise of sigma noise_sigma plus shot noise (SPEC §2's
-// Lambertian model, Woodham 1980, with the failure cases of §2 switchable). Deterministic for
-// a given noise_seed; `stats` (optional) receives clipping and shadow fractions.
+// orthographic camera, Gaussian noise of sigma noise_sigma plus shot noise (the
+// Lambertian model of photometric stereo, Woodham 1980, with its failure cases switchable).
+// Deterministic for a given noise_seed; `stats` (optional) receives clipping and shadow fractions.
 std::vector<cv::Mat> RenderCaptures(const GroundTruth& truth, const std::vector<Light>& lights,
                                     const RenderOptions& options, RenderStats* stats = nullptr);
 

@@ -15,8 +15,8 @@ struct Light {
   cv::Vec3d intensity{1, 1, 1};
 };
 
-// l = (cos t sin s, sin t sin s, cos s), tilt t and slant s in degrees (SPEC §2).
-// Throws std::invalid_argument unless 0 < slant < 90.
+// l = (cos t sin s, sin t sin s, cos s), tilt t and slant s in degrees (docs/design.md,
+// "Photometric stereo and integration"). Throws std::invalid_argument unless 0 < slant < 90.
 Light LightFromTiltSlant(double tilt_deg, double slant_deg);
 
 // A unit light from any vector; throws std::invalid_argument for a zero or non-finite vector or

@@ -12,7 +12,7 @@
 
 namespace textile::synth {
 
-// Writes one sample directory in DiLiGenT format (DESIGN.md, Formats) that
+// Writes one sample directory in DiLiGenT format (docs/formats.md, "Captures") that
 // io::ReadPhotometricSample reads back, the captures through io::WritePhotometricSample:
 //   filenames.txt, light_directions.txt (unit), light_intensities.txt, mask.png (8-bit, all 255),
 //   001.png ... (16-bit RGB PNG, one per light, from `images`: CV_32FC3 linear RGB in [0, 1]),

@@ -13,8 +13,8 @@ namespace textile::synth {
 
 // Everything that defines one textile (one retrieval class): weave, yarn geometry, colours and
 // the seed of its per-yarn irregularities. Lengths are in pixels of the rendered image (the
-// capture's sampling), heights too (SPEC §1: h in pixel units). Warp ends run along y and are
-// spaced along x; weft picks run along x and are spaced along y.
+// capture's sampling), heights too (docs/design.md: h in pixel units). Warp ends run along y and
+// are spaced along x; weft picks run along x and are spaced along y.
 struct TextileSpec {
   Weave weave = Weave::kPlain;
   double warp_spacing = 8.0;  // distance between neighbouring ends (px)

@@ -24,12 +24,14 @@ textile_add_benchmark(NAME features_benchmark SRCS features_benchmark.cc
 textile_add_benchmark(NAME store_benchmark SRCS store_benchmark.cc
   DEPS textile::store textile::photometric textile::synth)
 
-# build/bin/textile-index-bench: samples/s and stages per size and rank count, the writer ceiling (README).
+# build/bin/textile-index-bench: samples/s and stages per size and rank count, the writer ceiling
+# (docs/benchmarks.md).
 set(TEXTILE_BIN_DIR ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 configure_file(textile_index_bench.sh.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/textile-index-bench
   @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
   WORLD_READ WORLD_EXECUTE)
-# build/bin/textile-index-long-run: a long catalogue killed halfway and resumed (README).
+# build/bin/textile-index-long-run: a long catalogue killed halfway and resumed
+# (docs/benchmarks.md).
 configure_file(textile_index_long_run.py.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/textile-index-long-run
   @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
   WORLD_READ WORLD_EXECUTE)

@@ -1,7 +1,7 @@
-// Decode of one capture image (issue 11: the decode of the 16-bit PNG captures was half of the
-// per-sample overhead): OpenCV's imdecode + colour swap + scale (the path before, kept as
-// io::DecodeLinearImageOpenCv) against io::DecodePngLinearRgb's fast path, in the same run, on
-// a textile-synth satin capture (4 lights, read noise 0.002, 16-bit RGB PNG as the catalogue
+// Decode of one capture image (the decode of the 16-bit PNG captures was half of the
+// per-sample work outside the compute): OpenCV's imdecode + colour swap + scale (the path before,
+// kept as io::DecodeLinearImageOpenCv) against io::DecodePngLinearRgb's fast path, in the same run,
+// on a textile-synth satin capture (4 lights, read noise 0.002, 16-bit RGB PNG as the catalogue
 // stores it) at 256 and 512 px; and the read and decode stages of a whole sample. One core.
 // Run: build/bin/decode_benchmark
 #include <filesystem>

@@ -53,8 +53,8 @@ void BM_Distance(benchmark::State& state) {
 }
 BENCHMARK(BM_Distance)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Unit(benchmark::kMicrosecond);
 
-// The filter bank of one image size, built once by every process that indexes that size (its
-// share of a short job: README, "Indexer throughput"). FFTW's plans are made before the timing.
+// The filter bank of one image size, built once by every process that indexes that size (a
+// few % of a short job). FFTW's plans are made before the timing.
 void BM_BuildFilterSet(benchmark::State& state) {
   const int size = int(state.range(0));
   const FilterSet first(size, size);

@@ -1,4 +1,4 @@
-// What storing a sample costs on the indexer's write paths (README, "Indexer throughput"), on a
+// What storing a sample costs on the indexer's write paths (docs/benchmarks.md), on a
 // realistic 256 x 256 reconstruction (a synthetic satin capture, 4 lights, noise 0.002, least squares):
 // encoding its map records (PNG or raw 8-bit maps, with or without the float surface maps), the
 // bytes and time RocksDB's block compression takes on them (none / LZ4 / ZSTD), and a sample's

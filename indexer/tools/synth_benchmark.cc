@@ -1,4 +1,5 @@
-// Costs of the synthetic-capture pipeline, for choosing catalogue sizes (DESIGN.md: measure).
+// Costs of the synthetic-capture pipeline, for choosing catalogue sizes (docs/design.md, "Model no
+// more than a scene needs").
 #include <benchmark/benchmark.h>
 
 #include "indexer/synth/capture_renderer.h"

@@ -1,4 +1,5 @@
-// textile-features: feature vectors of samples as JSON Lines (SPEC §3; README "Texture features").
+// textile-features: feature vectors of samples as JSON Lines (docs/formats.md, "Feature vectors as
+// JSON").
 #include <filesystem>
 #include <fstream>
 #include <iostream>

@@ -1,4 +1,4 @@
-// textile-reconstruct: photometric samples -> the SPEC §1 surface maps.
+// textile-reconstruct: photometric samples -> surface directories (docs/formats.md).
 //   textile-reconstruct SAMPLE --out DIR            one sample into DIR
 //   textile-reconstruct --list manifest.jsonl --out DIR   every entry into DIR/<id>/, and
 //                                                   DIR/summary.json; failures recorded, go on

@@ -1,4 +1,4 @@
-// textile-store: the feature store's own tool (README, "textile-store").
+// textile-store: the feature store's own tool (docs/indexing.md).
 //   textile-store export --db DIR --out DIR [--id ID]...   surface files as textile-reconstruct
 //   textile-store stats --db DIR                           samples, errors, bytes per family/table
 //   textile-store verify --db DIR                          every record complete and decodable

@@ -1,4 +1,4 @@
-// textile-render-bench: render latency through the real gRPC service (README, "Render worker").
+// textile-render-bench: render latency through the real gRPC service (docs/benchmarks.md).
 // Starts textile.v1.RenderService in process on 127.0.0.1:0 over a temporary feature store that
 // holds one sample (a procedural 256 x 256 surface, or --maps DIR), then for every geometry and
 // mode: one warm-up call (shader compile, texture upload, tessellation), --repeat uncached calls
@@ -43,7 +43,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Issue 9's goal on llvmpipe with 2 cores, 512 x 512 teapot in relief-shadow mode.
+// The latency goal on llvmpipe with 2 cores, 512 x 512 teapot in relief-shadow mode.
 constexpr double kGoalUncachedMs = 150, kGoalCachedMs = 5;
 
 std::string LoadAverage() {
@@ -66,9 +66,9 @@ double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-// Step count against accuracy and time (issue 9, Accuracy): the plane from an oblique camera at
-// the map's true relief and at 4 times it, every linear-search count fixed (min = max), and the
-// adaptive default.
+// Step count against accuracy and time (docs/render.md, "Accuracy"): the plane from an oblique
+// camera at the map's true relief and at 4 times it, every linear-search count fixed (min = max),
+// and the adaptive default.
 int StepsChart(const render::SampleMaps& maps, const fs::path& dir, int size) {
   fs::create_directories(dir);
   render::EglContext context;

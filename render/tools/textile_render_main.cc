@@ -1,4 +1,4 @@
-// textile-render: one preview from the command line (issue 9, "The command line").
+// textile-render: one preview from the command line (docs/render.md).
 //   textile-render (--maps DIR | --db DIR --id ID | --server HOST:PORT --id ID) --out FILE.png
 //       [--geometry plane|sheet|cylinder|sphere|torus|teapot] [--camera orbit:AZ,EL,DIST | --camera top]
 //       [--light dir:X,Y,Z[,R,G,B] | --light point:X,Y,Z[,R,G,B]]... [--mode MODE] [--specular]
@@ -40,7 +40,7 @@ int Fail(const std::string& message, int status) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"textile-render: a relit preview of a sample as PNG (README, \"Render worker\")"};
+  CLI::App app{"textile-render: a relit preview of a sample as PNG (docs/render.md)"};
   std::string maps_dir, db, server, id, out, geometry, camera, mode, size, background, match_id,
       match_maps, egl = "auto";
   std::vector<std::string> lights;

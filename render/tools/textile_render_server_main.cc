@@ -3,7 +3,7 @@
 //       [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE] [--token-file FILE]] [--insecure]
 // Prints `listening on HOST:PORT` (port 0 picks a free one), serves grpc.health.v1 and server
 // reflection, and on SIGTERM (or SIGINT) finishes the calls in flight and exits 0. Who may call
-// and the limits: textile::serving (README, "Who may call" and "Limits").
+// and the limits: textile::serving (docs/operations.md, "Who may call" and "Limits").
 #include <atomic>
 #include <iostream>
 #include <memory>

@@ -1,7 +1,7 @@
 #pragma once
 
-// What every fuzz target shares (tests/fuzz/README.md): the input as a file, for the readers that
-// take a path, and the rule for exceptions.
+// What every fuzz target shares (docs/operations.md, "Fuzzing"): the input as a file, for the
+// readers that take a path, and the rule for exceptions.
 
 #include <unistd.h>
 

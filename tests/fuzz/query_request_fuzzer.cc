@@ -9,7 +9,7 @@
 // Findings: a crash, an allocation beyond the fuzzer's limit, a status outside the documented
 // refusals (INTERNAL is an exception nobody expected), an answer that breaks the contract (more
 // than k matches, out of order, outside the filter), or an EXACT answer that differs from
-// BRUTE_FORCE's (README, "Query service": exact means what a brute-force scan returns).
+// BRUTE_FORCE's (docs/query.md: exact means what a brute-force scan returns).
 #include <cmath>
 #include <filesystem>
 #include <memory>

@@ -7,7 +7,7 @@ textile_add_test(NAME query_fusion_study_tool_test SRCS fusion_study_tool_test.c
   DEPS textile::query_eval textile::features textile::photometric textile::io textile::testing
        nlohmann_json::nlohmann_json)
 add_dependencies(query_fusion_study_tool_test textile-fusion-study textile-synth)
-# Real data (../shared/data): the default fusion's figures against issue 8's goals.
+# Real data (../shared/data): the default fusion's figures against their accuracy goals.
 textile_add_test(NAME query_accuracy_test SRCS accuracy_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(query_accuracy_test textile-fusion-study)

@@ -1,6 +1,7 @@
-// Issue 8's accuracy goals for the default fused ranking on the real sets of ../shared/data
-// (README "Fusion"), measured by textile-fusion-study with the query library's fusion. Each
-// case skips when its data set is absent and fails when it is present but yields no figures.
+// The accuracy goals of the default fused ranking on the real sets of ../shared/data
+// (docs/evaluation.md, "Fused rankings"), measured by textile-fusion-study with the query library's
+// fusion. Each case skips when its data set is absent and fails when it is present but yields no
+// figures.
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -43,7 +44,7 @@ class Accuracy : public ::testing::Test {
   textile::testing::TempDir dir_{"accuracy"};
 };
 
-// Gallery = the 0 deg tiles, queries = the 1248 rotated tiles (../shared/README.md).
+// Gallery = the 0 deg tiles, queries = the 1248 rotated tiles (the data set's protocol).
 TEST_F(Accuracy, RotatedBrodatzMeetsTheGoal) {
   if (!fs::is_directory(kData / "brodatz-rotated")) GTEST_SKIP() << "no brodatz-rotated";
   const nlohmann::json f = DefaultFigures("--brodatz", kData / "brodatz-rotated");

@@ -195,7 +195,7 @@ TEST(Follow, SamplesARunningIndexerAddsBecomeSearchable) {
                                      cat.manifest.string(), "--db", (dir / "store").string()}),
                          0));
   // Caught up within a catch-up or two on an idle machine; up to 60 s for a loaded one (a
-  // helper's run at load ~10 once waited past the 10 s this allowed before).
+  // run at load ~10 once waited past the 10 s this allowed before).
   for (int i = 0; i < 600 && samples() < 10; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(samples(), 10);

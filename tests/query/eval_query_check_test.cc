@@ -1,9 +1,10 @@
-// Issue 10's "Checked" item end to end on tiny sets: deploy/eval_query_check.sh writes the sets
-// with textile-eval, indexes the gallery with textile-index, starts textile-query-server on port
-// 0, sends every query with textile-query --list --json and scores the lines with
-// textile-eval-check against textile-eval's results.json. A Brodatz-like folder (gallery 0 deg,
-// rotated queries) and a KTH-like one (all against all) must give equal figures for every
-// ranking of the report; a results.json whose figure was changed must make the check fail.
+// The report's figures through the service (docs/evaluation.md) end to end on tiny sets:
+// deploy/eval_query_check.sh writes the sets with textile-eval, indexes the gallery with
+// textile-index, starts textile-query-server on port 0, sends every query with textile-query --list
+// --json and scores the lines with textile-eval-check against textile-eval's results.json. A
+// Brodatz-like folder (gallery 0 deg, rotated queries) and a KTH-like one (all against all) must
+// give equal figures for every ranking of the report; a results.json whose figure was changed must
+// make the check fail.
 #include <filesystem>
 #include <fstream>
 #include <set>

@@ -1,4 +1,4 @@
-// Who may call textile-query-server (README, "Who may call") and its server-side call cap: the
+// Who may call textile-query-server (docs/operations.md) and its server-side call cap: the
 // server's binary on loopback port 0 with certificates the test makes (openssl); refused calls
 // never reach the service (its own search counter, read with Stats, stays where it was).
 #include <fstream>

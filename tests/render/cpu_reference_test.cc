@@ -1,6 +1,6 @@
-// The GPU path against the CPU reference ray-marcher on the plane (issue 9, Accuracy): PSNR per
-// mode at the default step counts, from an oblique camera that magnifies the map (no mip levels
-// involved), with a relief deep enough to shift and shadow the texture visibly.
+// The GPU path against the CPU reference ray-marcher on the plane (docs/render.md, "Accuracy"):
+// PSNR per mode at the default step counts, from an oblique camera that magnifies the map (no mip
+// levels involved), with a relief deep enough to shift and shadow the texture visibly.
 #include <cmath>
 
 #include <gtest/gtest.h>

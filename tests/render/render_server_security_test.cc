@@ -1,4 +1,4 @@
-// Who may call textile-render-server (README, "Who may call"): the server's binary started for
+// Who may call textile-render-server (docs/operations.md): the server's binary started for
 // real on loopback port 0 with certificates the test makes (openssl), called over TLS, mutual TLS
 // and with bearer tokens through textile::serving's client channel; refused calls must do no work
 // (the server's own counters, printed when it stops, show none of them).

@@ -1,5 +1,5 @@
-// textile-render-bench's --json output: exactly the keys issue 9 names, one uncached and one
-// cached row per geometry and mode, with the triangle counts the service reports.
+// textile-render-bench's --json output: exactly the pinned keys (docs/render.md), one uncached and
+// one cached row per geometry and mode, with the triangle counts the service reports.
 #include <set>
 #include <string>
 #include <tuple>
@@ -12,7 +12,7 @@
 namespace textile::render {
 namespace {
 
-TEST(TextileRenderBench, JsonHasTheIssuesKeysAndARowPerConfiguration) {
+TEST(TextileRenderBench, JsonHasThePinnedKeysAndARowPerConfiguration) {
   testing::CommandOptions options;
   options.timeout_s = 300;
   const auto run = testing::RunCommand({TEXTILE_BINARY_DIR "/bin/textile-render-bench", "--json", "--size", "64x48",

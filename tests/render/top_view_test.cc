@@ -1,5 +1,5 @@
-// The exact check of issue 9: in the top view of the plane with --linear and one directional
-// light of colour 1, `bump` is albedo * max(0, n . l) per pixel from the maps, and
+// The exact top view (docs/render.md, "Accuracy"): in the top view of the plane with --linear and
+// one directional light of colour 1, `bump` is albedo * max(0, n . l) per pixel from the maps, and
 // `relief-shadow` that times the heightfield's visibility of the light, computed here
 // independently of the renderer (8-bit output: 1 level of tolerance).
 #include <cmath>

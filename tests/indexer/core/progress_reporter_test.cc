@@ -50,7 +50,7 @@ TEST(ProgressReporter, PrintsAtMostOncePerInterval) {
   std::fclose(out);
 }
 
-// The exact line other tests and users grep (README, textile-index): every field, in order.
+// The exact line other tests and users grep (docs/indexing.md): every field, in order.
 TEST(ProgressReporter, KeepsTextileIndexFormat) {
   std::FILE* out = std::tmpfile();
   ProgressReporter progress("textile-index", 18, out, std::chrono::milliseconds(0));

@@ -190,9 +190,10 @@ TEST(FeatureJson, RejectsPartsOutsideTheVector) {
 namespace textile::features {
 namespace {
 
-// The README's recipe, written against the JSON alone (no library types): parts, the element
-// index offset + b*n*s + k*s + j, and a shift m taking bin k to (k + m) mod n in every block.
-double ReadmeDistance(const nlohmann::json& a, const nlohmann::json& b, double* rotation) {
+// The recipe of docs/formats.md, written against the JSON alone (no library types): parts, the
+// element index offset + b*n*s + k*s + j, and a shift m taking bin k to (k + m) mod n in every
+// block.
+double JsonRecipeDistance(const nlohmann::json& a, const nlohmann::json& b, double* rotation) {
   nlohmann::json parts =
       a.contains("parts") ? a["parts"]
                           : nlohmann::json::array({{{"offset", 0},
@@ -238,7 +239,7 @@ double ReadmeDistance(const nlohmann::json& a, const nlohmann::json& b, double* 
   return std::sqrt(total);
 }
 
-TEST(FeatureJson, ReadmeRecipeReproducesTheLibraryDistance) {
+TEST(FeatureJson, JsonRecipeReproducesTheLibraryDistance) {
   const FeatureExtractor extractor;
   const testing::ProceduralTexture tex = testing::RandomTexture(8);
   const auto a = extractor.Extract(testing::RenderTexture(tex, 96, 96, 41, "a"));
@@ -246,7 +247,7 @@ TEST(FeatureJson, ReadmeRecipeReproducesTheLibraryDistance) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     double rotation = 0;
-    const double d = ReadmeDistance(ToJson(a[i]), ToJson(b[i]), &rotation);
+    const double d = JsonRecipeDistance(ToJson(a[i]), ToJson(b[i]), &rotation);
     const DistanceResult r = OffsetInvariantDistance(a[i], b[i]);
     EXPECT_NEAR(d, r.distance, 1e-5 * (1 + d))
         << ToString(a[i].data) << "/" << ToString(a[i].method);

@@ -48,8 +48,9 @@ struct Case {
 
 class RotatedCopyIsNearest : public ::testing::TestWithParam<Case> {};
 
-// SPEC §4's top three methods per data type: the offset-invariant distance from a rotated
-// textile to its unrotated self beats every other textile, and the rotation comes back.
+// The thesis's top three methods (docs/design.md, "Evaluation") per data type: the offset-invariant
+// distance from a rotated textile to its unrotated self beats every other textile, and the rotation
+// comes back.
 TEST_P(RotatedCopyIsNearest, AmongEightTextures) {
   const Case c = GetParam();
   const auto& f = Features();

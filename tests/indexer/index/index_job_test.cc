@@ -368,7 +368,7 @@ TEST_F(IndexJob, CompactionsOnWorkersStoreTheSameRecords) {
 }
 
 // --write-path auto: the SST path from 2 samples on, whatever the ranks; the single writer for a
-// one-sample job (README, "Indexer throughput").
+// one-sample job (docs/indexing.md, "Write paths").
 TEST_F(IndexJob, AutoWritePathIsSstFromTwoSamplesBatchForOne) {
   const fs::path work = TempDir("auto_path");
   const IndexRun many = RunIndex(1, catalogue_->manifest, work / "many");

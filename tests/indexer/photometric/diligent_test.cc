@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 const fs::path kDiligent = "../shared/data/diligent";
 
-// Woodham least squares, all 96 images (../shared/README.md), and the best public robust peer
+// Woodham least squares, all 96 images, and the best public robust peer
 // measured here (sparse Bayesian learning, Matsushita et al.).
 const std::map<std::string, double> kLeastSquaresBaseline = {{"ball", 4.17}, {"cat", 8.41}};
 const std::map<std::string, double> kRobustPeer = {{"ball", 2.30}, {"cat", 7.04}};

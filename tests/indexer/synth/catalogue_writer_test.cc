@@ -181,7 +181,7 @@ TEST_F(SynthCatalogue, LambertianRerenderMatchesImagesWhereUnshadowed) {
 }
 
 TEST_F(SynthCatalogue, WoodhamPhotometricStereoRecoversTheGroundTruth) {
-  // SPEC §2: at pixels lit by every light, I_c / E_c = k_d,c (L n) is solved exactly by least
+  // At pixels lit by every light, I_c / E_c = k_d,c (L n) is solved exactly by least
   // squares (Woodham 1980), so the captures and normal_gt / albedo_gt tell one story.
   for (const CatalogueEntry& e : summary_.entries) {
     const WrittenSample written = ReadWritten(dir_ / e.path, e.id);

@@ -23,8 +23,8 @@ void ExpectInvalid(const std::function<void()>& fn, const std::string& text) {
   }
 }
 
-TEST(SynthLights, TiltSlantFollowsSpec) {
-  // l = (cos t sin s, sin t sin s, cos s) (SPEC §2).
+TEST(SynthLights, TiltSlantGivesTheLightDirection) {
+  // l = (cos t sin s, sin t sin s, cos s) (docs/design.md).
   const Light l = LightFromTiltSlant(90, 30);
   EXPECT_NEAR(l.direction[0], 0, 1e-12);
   EXPECT_NEAR(l.direction[1], 0.5, 1e-12);

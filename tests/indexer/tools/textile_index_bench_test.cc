@@ -1,5 +1,6 @@
 // textile-index-bench end to end on a tiny catalogue (real textile-synth, real mpirun): --json
-// prints exactly the keys issue 11 pins, with numbers a run can have, and the chart is a PNG.
+// prints exactly the pinned keys (docs/benchmarks.md), with numbers a run can have, and the chart
+// is a PNG.
 #include <filesystem>
 #include <set>
 #include <string>
