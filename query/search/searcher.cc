@@ -111,6 +111,60 @@ const ClusterIndex* ChooseIndex(const Segment& seg, const SearchSpec& spec,
   return best;
 }
 
+// One cluster of one segment plan with a lower bound on the distance of each of its members.
+struct ClusterRef {
+  double bound;
+  uint32_t plan;
+  uint32_t cluster;
+};
+
+// The clusters of a pruned search in visiting order: `seeds` (each segment's cluster whose
+// centroid is nearest) first, then every cluster in increasing bound order.
+struct ClusterOrder {
+  std::vector<ClusterRef> refs;
+  size_t seeds = 0;
+
+  bool IsSeed(const ClusterRef& ref) const {
+    for (size_t s = 0; s < seeds; ++s)
+      if (refs[s].plan == ref.plan && refs[s].cluster == ref.cluster) return true;
+    return false;
+  }
+};
+
+// A row that passed the bounds, waiting to be refined; its per-term bounds start at `bounds`
+// in PrunedScan::pending_bounds.
+struct Pending {
+  double bound;
+  uint32_t slot;
+  uint32_t bounds;
+};
+
+// A row of a cluster entered before `keep` candidates are known, by its projection bound.
+struct Opening {
+  double bound;
+  uint32_t pos;
+};
+
+// The working state of one pruned search.
+struct PrunedScan {
+  PrunedScan(bool by_bound, size_t keep, size_t terms)
+      : by_bound(by_bound), keep(keep), top(keep), rows(terms), bounds(terms) {}
+
+  bool by_bound;  // rank by the full lower bound (true) or by the exact distance
+  size_t keep;
+  TopK top;
+  std::vector<int32_t> rows;   // the admitted row's table rows, per term
+  std::vector<double> bounds;  // its lower bound, per term
+  // A cluster's rows that pass the bounds wait here and are refined in increasing bound order,
+  // so the first exact distances are those of the likeliest neighbours: the k-th distance
+  // falls fast and the rest of the cluster is pruned by it (best-first, as in Hjaltason and
+  // Samet's incremental nearest-neighbour search), not refined in storage order.
+  std::vector<Pending> pending;
+  std::vector<double> pending_bounds;
+  std::vector<Opening> opening;
+  std::vector<uint32_t> taken;  // positions of the cluster already ranked, increasing
+};
+
 class Searcher {
  public:
   Searcher(const Snapshot& snapshot, const SearchSpec& spec, const QueryVectors& query,
@@ -285,15 +339,29 @@ class Searcher {
   // Clusters in increasing bound order; rows by projection bound, full bound, then (by_bound
   // false) the exact distance or (true) the full bound itself as the ranking key.
   std::vector<Candidate> Pruned(bool by_bound, size_t keep) {
-    struct ClusterRef {
-      double bound;
-      uint32_t plan;
-      uint32_t cluster;
-    };
-    std::vector<ClusterRef> order;
-    // Each segment's cluster whose centroid is nearest is searched first: it holds the
-    // likeliest neighbours, so the k-th distance is tight before the clusters are taken in
-    // bound order (wide clusters have bounds near 0 and would otherwise come first in any order).
+    const ClusterOrder order = OrderClusters();
+    PrunedScan scan(by_bound, keep, terms_.size());
+    for (size_t o = 0; o < order.refs.size(); ++o) {
+      const ClusterRef& ref = order.refs[o];
+      if (o < order.seeds) {
+        if (ref.bound > scan.top.limit()) continue;
+      } else {
+        if (ref.bound > scan.top.limit()) break;  // and so are all after it
+        if (order.IsSeed(ref)) continue;          // searched first
+      }
+      CheckStop(stop_);
+      if (counters_) ++counters_->clusters_visited;
+      SearchCluster(plans_[ref.plan], ref.cluster, &scan);
+    }
+    return scan.top.Sorted();
+  }
+
+  // Every cluster's bound. Each segment's cluster whose centroid is nearest is searched first:
+  // it holds the likeliest neighbours, so the k-th distance is tight before the clusters are
+  // taken in bound order (wide clusters have bounds near 0 and would otherwise come first in
+  // any order).
+  ClusterOrder OrderClusters() const {
+    ClusterOrder order;
     std::vector<ClusterRef> seeds;
     for (uint32_t p = 0; p < plans_.size(); ++p) {
       const SegmentPlan& plan = plans_[p];
@@ -310,159 +378,148 @@ class Searcher {
           centre += term.coefficient * distance;
         }
         // Both bound every member: the ball in the full space, the box in P's.
-        order.push_back({std::max(bound - plan.slack, box - plan.projection_slack), p, uint32_t(c)});
+        order.refs.push_back(
+            {std::max(bound - plan.slack, box - plan.projection_slack), p, uint32_t(c)});
         if (centre < nearest) {
           nearest = centre;
-          if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.back());
-          else seeds.back() = order.back();
+          if (seeds.empty() || seeds.back().plan != p) seeds.push_back(order.refs.back());
+          else seeds.back() = order.refs.back();
         }
       }
     }
-    std::sort(order.begin(), order.end(), [](const ClusterRef& a, const ClusterRef& b) {
-      return a.bound < b.bound;
-    });
-    auto seeded = [&](const ClusterRef& ref) {
-      for (const ClusterRef& s : seeds)
-        if (s.plan == ref.plan && s.cluster == ref.cluster) return true;
-      return false;
-    };
-    order.insert(order.begin(), seeds.begin(), seeds.end());
+    std::sort(order.refs.begin(), order.refs.end(),
+              [](const ClusterRef& a, const ClusterRef& b) { return a.bound < b.bound; });
+    order.refs.insert(order.refs.begin(), seeds.begin(), seeds.end());
+    order.seeds = seeds.size();
+    return order;
+  }
 
-    TopK top(keep);
-    std::vector<int32_t> rows(terms_.size());
-    std::vector<double> bounds(terms_.size());
-    // A cluster's rows that pass the bounds wait here and are refined in increasing bound order,
-    // so the first exact distances are those of the likeliest neighbours: the k-th distance
-    // falls fast and the rest of the cluster is pruned by it (best-first, as in Hjaltason and
-    // Samet's incremental nearest-neighbour search), not refined in storage order.
-    struct Pending {
-      double bound;
-      uint32_t slot;
-      uint32_t bounds;  // offset of its per-term bounds in pending_bounds
-    };
-    std::vector<Pending> pending;
-    std::vector<double> pending_bounds;
-    struct Opening {
-      double bound;  // projection bound
-      uint32_t pos;
-    };
-    std::vector<Opening> opening;
-    std::vector<uint32_t> taken;  // positions of the cluster already ranked, increasing
-    auto projection_bound = [&](const SegmentPlan& plan, uint32_t pos) {
-      double bound = 0;
-      for (size_t i = 0; i < plan.query_term.size(); ++i)
-        bound += terms_[plan.query_term[i]].coefficient *
-                 std::sqrt(double(SquaredL2(plan.projected[i].data(),
-                                            plan.index->projection(int(i), pos),
-                                            plan.index->projection_dims(int(i)))));
-      if (counters_) ++counters_->scanned;
-      return bound;
-    };
+  // One cluster: its opening rows when `keep` candidates are not known yet, then its blocks,
+  // then the rows those left pending.
+  void SearchCluster(const SegmentPlan& plan, uint32_t cluster, PrunedScan* scan) {
+    scan->taken.clear();
+    if (!scan->top.full()) OpenCluster(plan, cluster, scan);
+    ScanBlocks(plan, cluster, scan);
+    if (!scan->pending.empty()) RefinePending(plan, scan);
+  }
 
-    // The full lower bound of the admitted row (`rows`), each term's in `bounds`; it stops once
-    // the sum is past `limit` (+ slack), and then what it returns is too.
-    auto full_bound = [&](const SegmentPlan& plan, double limit) {
-      double total = 0;
-      for (size_t t = 0; t < terms_.size(); ++t) {
-        const PreparedTerm& term = terms_[t];
-        double limit_sq = kInf;
-        if (limit < kInf && term.coefficient > 0) {
-          const double room = (limit + plan.slack - total) / term.coefficient;
-          limit_sq = room > 0 ? room * room : 0;
-        }
-        const FeatureTable& table = *plan.tables[t];
-        bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(rows[t]),
-                                                         table.embedding(rows[t]), limit_sq));
-        total += term.coefficient * bounds[t];
-        if (total - plan.slack > limit) break;
-      }
-      return total;
-    };
-
-    auto refine_pending = [&](const SegmentPlan& plan) {
-      std::sort(pending.begin(), pending.end(),
-                [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
-      for (const Pending& p : pending) {
-        const double limit = top.limit();
-        if (p.bound - plan.slack > limit) break;  // and so are all after it
-        const double d = Exact(plan, p.slot, limit, pending_bounds.data() + p.bounds);
-        if (counters_) ++counters_->refined;
-        if (d < kInf) top.Offer({d, plan.seg->id(p.slot), uint32_t(plan.segment), p.slot});
-      }
-      pending.clear();
-      pending_bounds.clear();
-    };
-    for (size_t o = 0; o < order.size(); ++o) {
-      const ClusterRef& ref = order[o];
-      if (o < seeds.size()) {
-        if (ref.bound > top.limit()) continue;
+  // A cluster entered before `keep` candidates are known (the first one) would take every
+  // row's full bound against no limit; its `keep` rows nearest in the projection are ranked
+  // first instead, so that the rest of it is pruned against their k-th distance.
+  void OpenCluster(const SegmentPlan& plan, uint32_t cluster, PrunedScan* scan) {
+    const ClusterIndex& index = *plan.index;
+    std::vector<Opening>& opening = scan->opening;
+    opening.clear();
+    for (uint32_t pos = index.begin(int(cluster)); pos < index.end(int(cluster)); ++pos)
+      if (Admit(plan, index.slot(pos), scan->rows.data()))
+        opening.push_back({ProjectionBound(plan, pos), pos});
+    const size_t take = std::min(scan->keep, opening.size());
+    std::nth_element(opening.begin(), opening.begin() + take, opening.end(),
+                     [](const Opening& a, const Opening& b) { return a.bound < b.bound; });
+    for (size_t i = 0; i < take; ++i) {
+      const uint32_t slot = index.slot(opening[i].pos);
+      Admit(plan, slot, scan->rows.data());
+      double d;
+      if (scan->by_bound) {
+        d = FullBound(plan, kInf, scan);
+        if (counters_) ++counters_->candidates;
       } else {
-        if (ref.bound > top.limit()) break;  // and so are all after it
-        if (seeded(ref)) continue;  // searched first
+        d = Exact(plan, slot, kInf, nullptr);
+        if (counters_) ++counters_->refined;
       }
-      CheckStop(stop_);
-      if (counters_) ++counters_->clusters_visited;
-      const SegmentPlan& plan = plans_[ref.plan];
-      const ClusterIndex& index = *plan.index;
-      // A cluster entered before `keep` candidates are known (the first one) would take every
-      // row's full bound against no limit; its `keep` rows nearest in the projection are ranked
-      // first instead, so that the rest of it is pruned against their k-th distance.
-      taken.clear();
-      if (!top.full()) {
-        opening.clear();
-        for (uint32_t pos = index.begin(int(ref.cluster)); pos < index.end(int(ref.cluster)); ++pos)
-          if (Admit(plan, index.slot(pos), rows.data())) opening.push_back({projection_bound(plan, pos), pos});
-        const size_t take = std::min(keep, opening.size());
-        std::nth_element(opening.begin(), opening.begin() + take, opening.end(),
-                         [](const Opening& a, const Opening& b) { return a.bound < b.bound; });
-        for (size_t i = 0; i < take; ++i) {
-          const uint32_t slot = index.slot(opening[i].pos);
-          Admit(plan, slot, rows.data());
-          double d;
-          if (by_bound) {
-            d = full_bound(plan, kInf);
-            if (counters_) ++counters_->candidates;
-          } else {
-            d = Exact(plan, slot, kInf, nullptr);
-            if (counters_) ++counters_->refined;
-          }
-          top.Offer({d, plan.seg->id(slot), uint32_t(plan.segment), slot});
-          taken.push_back(opening[i].pos);
-        }
-        std::sort(taken.begin(), taken.end());
-      }
-      size_t next_taken = 0;
-      for (uint32_t block = index.first_block(int(ref.cluster));
-           block < index.first_block(int(ref.cluster) + 1); ++block) {
-        if (top.limit() < kInf) {  // the block's box bound
-          double bound = 0;
-          for (size_t i = 0; i < plan.query_term.size(); ++i)
-            bound += terms_[plan.query_term[i]].coefficient *
-                     index.BlockBound(int(i), block, plan.projected[i]);
-          if (counters_) ++counters_->boxes;
-          if (bound - plan.projection_slack > top.limit()) continue;
-        }
-        for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
-          while (next_taken < taken.size() && taken[next_taken] < pos) ++next_taken;
-          if (next_taken < taken.size() && taken[next_taken] == pos) continue;  // ranked above
-          const uint32_t slot = index.slot(pos);
-          const double limit = top.limit();
-          if (limit < kInf && projection_bound(plan, pos) - plan.projection_slack > limit) continue;
-          if (!Admit(plan, slot, rows.data())) continue;
-          if (counters_) ++counters_->candidates;
-          const double total = full_bound(plan, limit);
-          if (total - plan.slack > limit) continue;
-          if (by_bound) {
-            top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
-            continue;
-          }
-          pending.push_back({total, slot, uint32_t(pending_bounds.size())});
-          pending_bounds.insert(pending_bounds.end(), bounds.begin(), bounds.end());
-        }
-      }
-      if (!pending.empty()) refine_pending(plan);
+      scan->top.Offer({d, plan.seg->id(slot), uint32_t(plan.segment), slot});
+      scan->taken.push_back(opening[i].pos);
     }
-    return top.Sorted();
+    std::sort(scan->taken.begin(), scan->taken.end());
+  }
+
+  // The cluster's blocks past their box bound, and in them the rows past the projection and
+  // full bounds: offered (by_bound) or left pending for the exact distance.
+  void ScanBlocks(const SegmentPlan& plan, uint32_t cluster, PrunedScan* scan) {
+    const ClusterIndex& index = *plan.index;
+    TopK& top = scan->top;
+    size_t next_taken = 0;
+    for (uint32_t block = index.first_block(int(cluster));
+         block < index.first_block(int(cluster) + 1); ++block) {
+      if (top.limit() < kInf && BlockBound(plan, block) - plan.projection_slack > top.limit())
+        continue;
+      for (uint32_t pos = index.block_begin(block); pos < index.block_begin(block + 1); ++pos) {
+        while (next_taken < scan->taken.size() && scan->taken[next_taken] < pos) ++next_taken;
+        if (next_taken < scan->taken.size() && scan->taken[next_taken] == pos) continue;  // ranked above
+        const uint32_t slot = index.slot(pos);
+        const double limit = top.limit();
+        if (limit < kInf && ProjectionBound(plan, pos) - plan.projection_slack > limit) continue;
+        if (!Admit(plan, slot, scan->rows.data())) continue;
+        if (counters_) ++counters_->candidates;
+        const double total = FullBound(plan, limit, scan);
+        if (total - plan.slack > limit) continue;
+        if (scan->by_bound) {
+          top.Offer({total, plan.seg->id(slot), uint32_t(plan.segment), slot});
+          continue;
+        }
+        scan->pending.push_back({total, slot, uint32_t(scan->pending_bounds.size())});
+        scan->pending_bounds.insert(scan->pending_bounds.end(), scan->bounds.begin(),
+                                    scan->bounds.end());
+      }
+    }
+  }
+
+  // The pending rows in increasing bound order, refined until the bound passes the k-th distance.
+  void RefinePending(const SegmentPlan& plan, PrunedScan* scan) {
+    std::sort(scan->pending.begin(), scan->pending.end(),
+              [](const Pending& a, const Pending& b) { return a.bound < b.bound; });
+    for (const Pending& p : scan->pending) {
+      const double limit = scan->top.limit();
+      if (p.bound - plan.slack > limit) break;  // and so are all after it
+      const double d = Exact(plan, p.slot, limit, scan->pending_bounds.data() + p.bounds);
+      if (counters_) ++counters_->refined;
+      if (d < kInf) scan->top.Offer({d, plan.seg->id(p.slot), uint32_t(plan.segment), p.slot});
+    }
+    scan->pending.clear();
+    scan->pending_bounds.clear();
+  }
+
+  // A block's box bound in the projection (counted in counters_->boxes).
+  double BlockBound(const SegmentPlan& plan, uint32_t block) const {
+    double bound = 0;
+    for (size_t i = 0; i < plan.query_term.size(); ++i)
+      bound += terms_[plan.query_term[i]].coefficient *
+               plan.index->BlockBound(int(i), block, plan.projected[i]);
+    if (counters_) ++counters_->boxes;
+    return bound;
+  }
+
+  // The projection bound of the cluster row at `pos` (counted in counters_->scanned).
+  double ProjectionBound(const SegmentPlan& plan, uint32_t pos) const {
+    double bound = 0;
+    for (size_t i = 0; i < plan.query_term.size(); ++i)
+      bound += terms_[plan.query_term[i]].coefficient *
+               std::sqrt(double(SquaredL2(plan.projected[i].data(),
+                                          plan.index->projection(int(i), pos),
+                                          plan.index->projection_dims(int(i)))));
+    if (counters_) ++counters_->scanned;
+    return bound;
+  }
+
+  // The full lower bound of the admitted row (scan->rows), each term's in scan->bounds; it stops
+  // once the sum is past `limit` (+ slack), and then what it returns is too.
+  double FullBound(const SegmentPlan& plan, double limit, PrunedScan* scan) const {
+    double total = 0;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      const PreparedTerm& term = terms_[t];
+      double limit_sq = kInf;
+      if (limit < kInf && term.coefficient > 0) {
+        const double room = (limit + plan.slack - total) / term.coefficient;
+        limit_sq = room > 0 ? room * room : 0;
+      }
+      const FeatureTable& table = *plan.tables[t];
+      const int32_t row = scan->rows[t];
+      scan->bounds[t] = std::sqrt(term.layout->LowerBoundSq(term.lb, table.values(row),
+                                                            table.embedding(row), limit_sq));
+      total += term.coefficient * scan->bounds[t];
+      if (total - plan.slack > limit) break;
+    }
+    return total;
   }
 
   Hit MakeHit(const Candidate& c) const {
