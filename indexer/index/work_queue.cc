@@ -9,6 +9,7 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -38,198 +39,254 @@ bool ReceiveWaiting(int tag, MPI_Comm comm, const OnMessage& on_message) {
   }
 }
 
-}  // namespace
+// Rank 0's side of one RunCoordinator call: the hand-out of index ranges, what each worker has
+// in hand, the side jobs and rank 0's own share on a thread that never calls MPI.
+class Coordinator {
+ public:
+  Coordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
+              const ProcessFn& process, const ResultFn& on_result, const TickFn& tick,
+              const SideJobs* side)
+      : num_tasks_(num_tasks), comm_(comm), options_(options), process_(process),
+        on_result_(on_result), tick_(tick), side_(side), size_(CommSize(comm)),
+        local_works_(options.coordinator_works || size_ == 1),
+        workers_(std::max(1, size_ - 1 + (local_works_ ? 1 : 0))), outstanding_(size_, 0),
+        side_outstanding_(size_, 0), stopped_(size_, false), idle_(size_, false),
+        side_closed_(side == nullptr), local_done_(!local_works_) {}
 
-void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
-                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick,
-                    const SideJobs* side) {
-  int size = 1;
-  MPI_Comm_size(comm, &size);
-  std::mutex mutex;
-  int64_t next = 0;
-  const bool local_works = options.coordinator_works || size == 1;
-  const int64_t workers = std::max(1, size - 1 + (local_works ? 1 : 0));
-  auto take = [&]() -> std::array<int64_t, 2> {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (next >= num_tasks) return {-1, -1};
-    const int64_t guided = (num_tasks - next + 4 * workers - 1) / (4 * workers);
-    const int64_t most = std::max<int64_t>(1, options.max_chunk);
-    const int64_t chunk = std::clamp<int64_t>(guided, std::clamp<int64_t>(options.min_chunk, 1, most), most);
-    const std::array<int64_t, 2> range = {next, std::min(num_tasks, next + chunk)};
-    next = range[1];
+  void Run() {
+    if (size_ == 1) CloseSide();
+    for (int rank = 1; rank < size_; ++rank)
+      for (int k = 0; k < options_.prefetch && !stopped_[rank]; ++k) Assign(rank);
+    StartLocalShare();
+    // Up to 5 ms between looks for MPI messages when idle: each wake-up costs rank 0 a few us
+    // of CPU (measured: 1,000 a second were ~10 % of its CPU per sample in the ceiling
+    // simulation), and each worker has `prefetch` chunks queued, so a late look does not
+    // starve it.
+    IdleBackoff backoff(5000);
+    while (true) {
+      const bool busy = Exchange();
+      if (Finished()) break;
+      if (busy) backoff.Reset();
+      else WaitForLocal(&backoff);
+    }
+    CloseSide();
+    if (local_.joinable()) local_.join();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  static int CommSize(MPI_Comm comm) {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    return size;
+  }
+
+  // The next chunk of indices (guided: a quarter of the rest per worker, within the options'
+  // bounds), or {-1, -1} when none is left.
+  std::array<int64_t, 2> Take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (next_ >= num_tasks_) return {-1, -1};
+    const int64_t guided = (num_tasks_ - next_ + 4 * workers_ - 1) / (4 * workers_);
+    const int64_t most = std::max<int64_t>(1, options_.max_chunk);
+    const int64_t chunk =
+        std::clamp<int64_t>(guided, std::clamp<int64_t>(options_.min_chunk, 1, most), most);
+    const std::array<int64_t, 2> range = {next_, std::min(num_tasks_, next_ + chunk)};
+    next_ = range[1];
     return range;
-  };
+  }
 
-  std::vector<int> outstanding(size, 0), side_outstanding(size, 0);
-  std::vector<bool> stopped(size, false);
-  bool side_closed = side == nullptr;
-  auto close_side = [&] {
-    if (!side_closed) side->close();
-    side_closed = true;
-  };
-  if (size == 1) close_side();
-  // The first exception of on_result, tick or the local share. It stops the hand-out (no index is
-  // taken any more, so every worker is told to stop on its next result), the results still in
-  // flight are received and dropped, the local thread is joined, and then it is rethrown: the
-  // MPI traffic ends consistent and no joinable thread is destroyed.
-  std::exception_ptr error;
-  auto fail = [&](std::exception_ptr e) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!error) error = e;
-    next = num_tasks;
-  };
-  auto failed = [&] {
-    std::lock_guard<std::mutex> lock(mutex);
-    return error != nullptr;
-  };
-  auto stop = [&](int rank) {
-    if (stopped[rank]) return;
+  void CloseSide() {
+    if (!side_closed_) side_->close();
+    side_closed_ = true;
+  }
+
+  // The first exception of on_result, tick or the local share. It stops the hand-out (no index
+  // is taken any more, so every worker is told to stop on its next result), the results still
+  // in flight are received and dropped, the local thread is joined, and then it is rethrown:
+  // the MPI traffic ends consistent and no joinable thread is destroyed.
+  void Fail(std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = e;
+    next_ = num_tasks_;
+  }
+
+  bool Failed() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_ != nullptr;
+  }
+
+  void Stop(int rank) {
+    if (stopped_[rank]) return;
     const std::array<int64_t, 2> message = {kStop, kStop};
-    MPI_Send(message.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
-    stopped[rank] = true;
-    if (std::find(stopped.begin() + 1, stopped.end(), false) == stopped.end()) close_side();
-  };
+    MPI_Send(message.data(), 2, MPI_INT64_T, rank, kTagAssign, comm_);
+    stopped_[rank] = true;
+    if (std::find(stopped_.begin() + 1, stopped_.end(), false) == stopped_.end()) CloseSide();
+  }
+
   // With side jobs a worker without tasks is kept until they settle (side->settle), so that
   // what the last results start (the last ingest's compaction) still runs on a worker.
-  std::vector<bool> idle(size, false);
-  auto assign = [&](int rank) {
-    const std::array<int64_t, 2> range = take();
+  void Assign(int rank) {
+    const std::array<int64_t, 2> range = Take();
     if (range[0] < 0) {
-      if (side_closed || failed()) stop(rank);
-      else idle[rank] = true;
+      if (side_closed_ || Failed()) Stop(rank);
+      else idle_[rank] = true;
       return;
     }
-    MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm);
-    ++outstanding[rank];
-  };
-  for (int rank = 1; rank < size; ++rank)
-    for (int k = 0; k < options.prefetch && !stopped[rank]; ++k) assign(rank);
+    MPI_Send(range.data(), 2, MPI_INT64_T, rank, kTagAssign, comm_);
+    ++outstanding_[rank];
+  }
 
-  auto handle = [&](std::string result) {
-    if (failed()) return;
+  void Handle(std::string result) {
+    if (Failed()) return;
     try {
-      on_result(std::move(result));
+      on_result_(std::move(result));
     } catch (...) {
-      fail(std::current_exception());
+      Fail(std::current_exception());
     }
-  };
+  }
 
   // Rank 0's own share, on a thread that never calls MPI.
-  std::deque<std::string> local_results;
-  std::condition_variable local_ready;  // a local result (or the local share's end)
-  bool local_done = !local_works;
-  std::thread local;
-  if (!local_done) {
-    local = std::thread([&] {
+  void StartLocalShare() {
+    if (local_done_) return;
+    local_ = std::thread([this] {
       try {
-        for (auto range = take(); range[0] >= 0; range = take()) {
-          std::string result = process(range[0], range[1]);
-          std::lock_guard<std::mutex> lock(mutex);
-          local_results.push_back(std::move(result));
-          local_ready.notify_one();
+        for (auto range = Take(); range[0] >= 0; range = Take()) {
+          std::string result = process_(range[0], range[1]);
+          std::lock_guard<std::mutex> lock(mutex_);
+          local_results_.push_back(std::move(result));
+          local_ready_.notify_one();
         }
       } catch (...) {
-        fail(std::current_exception());
+        Fail(std::current_exception());
       }
-      std::lock_guard<std::mutex> lock(mutex);
-      local_done = true;
-      local_ready.notify_one();
+      std::lock_guard<std::mutex> lock(mutex_);
+      local_done_ = true;
+      local_ready_.notify_one();
     });
   }
 
   // Side jobs to the live worker with the fewest in hand (the first after the last one chosen
   // among equals), so that compactions spread over the workers.
-  int last_side_rank = 0;
-  auto dispatch_side = [&] {
+  bool DispatchSide() {
     bool sent = false;
-    while (!side_closed) {
+    while (!side_closed_) {
       int best = -1;
-      for (int k = 1; k < size; ++k) {
-        const int r = 1 + (last_side_rank + k - 1) % (size - 1);
-        if (!stopped[r] && (best < 0 || side_outstanding[r] < side_outstanding[best])) best = r;
+      for (int k = 1; k < size_; ++k) {
+        const int r = 1 + (last_side_rank_ + k - 1) % (size_ - 1);
+        if (!stopped_[r] && (best < 0 || side_outstanding_[r] < side_outstanding_[best])) best = r;
       }
       if (best < 0) break;
-      std::optional<std::string> job = side->take();
+      std::optional<std::string> job = side_->take();
       if (!job) break;
       const std::array<int64_t, 2> header = {kSideJob, static_cast<int64_t>(job->size())};
-      MPI_Send(header.data(), 2, MPI_INT64_T, best, kTagAssign, comm);
-      MPI_Send(job->data(), static_cast<int>(job->size()), MPI_BYTE, best, kTagSideJob, comm);
-      ++side_outstanding[best];
-      last_side_rank = best;
+      MPI_Send(header.data(), 2, MPI_INT64_T, best, kTagAssign, comm_);
+      MPI_Send(job->data(), static_cast<int>(job->size()), MPI_BYTE, best, kTagSideJob, comm_);
+      ++side_outstanding_[best];
+      last_side_rank_ = best;
       sent = true;
     }
     return sent;
-  };
+  }
 
-  // Up to 5 ms between looks for MPI messages when idle: each wake-up costs rank 0 a few us of
-  // CPU (measured: 1,000 a second were ~10 % of its CPU per sample in the ceiling simulation),
-  // and each worker has `prefetch` chunks queued, so a late look does not starve it.
-  IdleBackoff backoff(5000);
-  while (true) {
+  // The local results, the workers' results and side answers waiting now, the side jobs ready
+  // and a tick; whether any message moved.
+  bool Exchange() {
     bool busy = false;
     for (;;) {
       std::string result;
       {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (local_results.empty()) break;
-        result = std::move(local_results.front());
-        local_results.pop_front();
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (local_results_.empty()) break;
+        result = std::move(local_results_.front());
+        local_results_.pop_front();
       }
-      handle(std::move(result));
+      Handle(std::move(result));
       busy = true;
     }
-    busy |= ReceiveWaiting(kTagResult, comm, [&](int source, std::string result) {
-      --outstanding[source];
-      assign(source);  // next index first, so the worker's queue stays full
-      handle(std::move(result));
+    busy |= ReceiveWaiting(kTagResult, comm_, [&](int source, std::string result) {
+      --outstanding_[source];
+      Assign(source);  // next index first, so the worker's queue stays full
+      Handle(std::move(result));
     });
-    busy |= ReceiveWaiting(kTagSideAnswer, comm, [&](int source, std::string answer) {
-      --side_outstanding[source];
-      side->done(std::move(answer));
+    busy |= ReceiveWaiting(kTagSideAnswer, comm_, [&](int source, std::string answer) {
+      --side_outstanding_[source];
+      side_->done(std::move(answer));
     });
-    if (dispatch_side()) busy = true;
-    if (!failed()) {
+    if (DispatchSide()) busy = true;
+    if (!Failed()) {
       try {
-        tick();
+        tick_();
       } catch (...) {
-        fail(std::current_exception());
+        Fail(std::current_exception());
       }
     }
+    return busy;
+  }
+
+  // Every task's result is in and every worker stopped. Once the results are in, the kept
+  // workers are stopped when the side jobs settle.
+  bool Finished() {
     bool finished;
     {
-      std::lock_guard<std::mutex> lock(mutex);
-      finished = local_done && local_results.empty();
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished = local_done_ && local_results_.empty();
     }
-    for (int rank = 1; rank < size && finished; ++rank)
-      finished = outstanding[rank] == 0 && side_outstanding[rank] == 0;
-    // Every task's result is in: once the side jobs settle, the kept workers are stopped.
-    if (finished && std::find(idle.begin(), idle.end(), true) != idle.end()) {
+    for (int rank = 1; rank < size_ && finished; ++rank)
+      finished = outstanding_[rank] == 0 && side_outstanding_[rank] == 0;
+    if (finished && std::find(idle_.begin(), idle_.end(), true) != idle_.end()) {
       bool settled = true;
-      if (!side_closed && !failed()) try {
-          settled = side->settle();
+      if (!side_closed_ && !Failed()) try {
+          settled = side_->settle();
         } catch (...) {
-          fail(std::current_exception());
+          Fail(std::current_exception());
         }
-      if (settled || failed())
-        for (int rank = 1; rank < size; ++rank)
-          if (idle[rank]) stop(rank), idle[rank] = false;
+      if (settled || Failed())
+        for (int rank = 1; rank < size_; ++rank)
+          if (idle_[rank]) Stop(rank), idle_[rank] = false;
     }
-    for (int rank = 1; rank < size && finished; ++rank) finished = stopped[rank];
-    if (finished) break;
-    if (busy) {
-      backoff.Reset();
-    } else {
-      // Woken at once by a local result; MPI messages are looked for when the sleep ends.
-      std::unique_lock<std::mutex> lock(mutex);
-      const bool was_done = local_done;
-      local_ready.wait_for(lock, std::chrono::microseconds(backoff.us()),
-                           [&] { return !local_results.empty() || local_done != was_done; });
-      backoff.Grow();
-    }
+    for (int rank = 1; rank < size_ && finished; ++rank) finished = stopped_[rank];
+    return finished;
   }
-  close_side();
-  if (local.joinable()) local.join();
-  if (error) std::rethrow_exception(error);
+
+  // Woken at once by a local result; MPI messages are looked for when the sleep ends.
+  void WaitForLocal(IdleBackoff* backoff) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const bool was_done = local_done_;
+    local_ready_.wait_for(lock, std::chrono::microseconds(backoff->us()),
+                          [&] { return !local_results_.empty() || local_done_ != was_done; });
+    backoff->Grow();
+  }
+
+  const int64_t num_tasks_;
+  const MPI_Comm comm_;
+  const WorkQueueOptions& options_;
+  const ProcessFn& process_;
+  const ResultFn& on_result_;
+  const TickFn& tick_;
+  const SideJobs* const side_;
+  const int size_;
+  const bool local_works_;
+  const int64_t workers_;
+
+  std::mutex mutex_;  // guards next_, error_ and the local share's results
+  int64_t next_ = 0;
+  std::exception_ptr error_;
+  std::vector<int> outstanding_, side_outstanding_;
+  std::vector<bool> stopped_, idle_;
+  bool side_closed_;
+  int last_side_rank_ = 0;
+  std::deque<std::string> local_results_;
+  std::condition_variable local_ready_;  // a local result (or the local share's end)
+  bool local_done_;
+  std::thread local_;
+};
+
+}  // namespace
+
+void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
+                    const ProcessFn& process, const ResultFn& on_result, const TickFn& tick,
+                    const SideJobs* side) {
+  Coordinator(num_tasks, comm, options, process, on_result, tick, side).Run();
 }
 
 void RunWorker(MPI_Comm comm, [[maybe_unused]] const WorkQueueOptions& options,
