@@ -10,7 +10,9 @@
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace textile::index {
@@ -281,6 +283,171 @@ class Coordinator {
   std::thread local_;
 };
 
+// A worker rank's side of one RunWorker call: its main thread talks MPI with rank 0, a task
+// thread computes the chunks and a side thread runs the side jobs.
+class Worker {
+ public:
+  Worker(MPI_Comm comm, const ProcessFn& process, const SideJobs* side)
+      : comm_(comm), process_(process), side_(side) {}
+
+  void Run() {
+    tasks_ = std::thread([this] { ComputeChunks(); });
+    if (side_) side_thread_ = std::thread([this] { RunSideJobs(); });
+    MPI_Irecv(incoming_.data(), 2, MPI_INT64_T, 0, kTagAssign, comm_, &request_);
+    // Up to 5 ms between MPI tests while the chunk computes: a result or an answer wakes the
+    // thread at once, and the next chunks are already queued (prefetch).
+    IdleBackoff backoff(5000);
+    while (true) {
+      bool busy = ReceiveAssignments();
+      const bool finished = SendOutput(&busy);
+      CompleteSends();
+      if (finished && sends_.empty()) break;
+      if (busy) backoff.Reset();
+      else WaitForOutput(&backoff);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      side_quit_ = true;
+      side_ready_.notify_one();
+      work_ready_.notify_one();
+    }
+    if (side_thread_.joinable()) side_thread_.join();
+    tasks_.join();
+    if (listening_) MPI_Cancel(&request_), MPI_Request_free(&request_);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  // The task thread: the queued chunks one at a time, until stopped with none left or failed.
+  void ComputeChunks() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      work_ready_.wait(lock, [&] { return !pending_.empty() || stopped_ || error_; });
+      if (pending_.empty() || error_) break;
+      const std::array<int64_t, 2> range = pending_.front();
+      pending_.pop_front();
+      computing_ = true;
+      lock.unlock();
+      std::string result;
+      std::exception_ptr failure;
+      try {
+        result = process_(range[0], range[1]);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      lock.lock();
+      computing_ = false;
+      if (failure) error_ = failure;
+      else results_.push_back(std::move(result));
+      main_wake_.notify_one();
+    }
+  }
+
+  // The side thread: the side jobs in arrival order, until told to quit with none left.
+  void RunSideJobs() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      side_ready_.wait(lock, [&] { return !side_jobs_.empty() || side_quit_; });
+      if (side_jobs_.empty()) break;
+      std::string job = std::move(side_jobs_.front());
+      side_jobs_.pop_front();
+      answering_ = true;
+      lock.unlock();
+      std::string answer = side_->run(job);
+      lock.lock();
+      answering_ = false;
+      answers_.push_back(std::move(answer));
+      main_wake_.notify_one();
+    }
+  }
+
+  // Every assignment arrived: a chunk to the task thread, a side job to the side thread, or the
+  // stop; whether there was one.
+  bool ReceiveAssignments() {
+    bool busy = false;
+    while (listening_) {
+      int flag = 0;
+      MPI_Test(&request_, &flag, MPI_STATUS_IGNORE);
+      if (!flag) break;
+      busy = true;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (incoming_[0] == kStop) {
+        stopped_ = true;
+        listening_ = false;
+        work_ready_.notify_one();
+        break;
+      }
+      if (incoming_[0] == kSideJob) {
+        std::string job(static_cast<size_t>(incoming_[1]), '\0');
+        MPI_Recv(job.data(), static_cast<int>(job.size()), MPI_BYTE, 0, kTagSideJob, comm_,
+                 MPI_STATUS_IGNORE);
+        side_jobs_.push_back(std::move(job));
+        side_ready_.notify_one();
+      } else {
+        pending_.push_back(incoming_);
+        work_ready_.notify_one();
+      }
+      MPI_Irecv(incoming_.data(), 2, MPI_INT64_T, 0, kTagAssign, comm_, &request_);
+    }
+    return busy;
+  }
+
+  // The results and answers ready, sent (`busy` set when any); whether the worker is done:
+  // stopped with nothing queued or running, or failed.
+  bool SendOutput(bool* busy) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (; !results_.empty(); results_.pop_front(), *busy = true)
+      Send(std::move(results_.front()), kTagResult);
+    for (; !answers_.empty(); answers_.pop_front(), *busy = true)
+      Send(std::move(answers_.front()), kTagSideAnswer);
+    return (stopped_ && pending_.empty() && !computing_ && side_jobs_.empty() && !answering_) ||
+           error_;
+  }
+
+  void Send(std::string bytes, int tag) {
+    sends_.emplace_back(MPI_REQUEST_NULL, std::move(bytes));
+    auto& [request, data] = sends_.back();
+    MPI_Isend(data.data(), static_cast<int>(data.size()), MPI_BYTE, 0, tag, comm_, &request);
+  }
+
+  // Drops the sends that completed, oldest first.
+  void CompleteSends() {
+    while (!sends_.empty()) {
+      int flag = 0;
+      MPI_Test(&sends_.front().first, &flag, MPI_STATUS_IGNORE);
+      if (!flag) break;
+      sends_.pop_front();
+    }
+  }
+
+  // Woken at once by a result or an answer; MPI is tested again when the sleep ends.
+  void WaitForOutput(IdleBackoff* backoff) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    main_wake_.wait_for(lock, std::chrono::microseconds(backoff->us()),
+                        [&] { return !results_.empty() || !answers_.empty() || error_; });
+    backoff->Grow();
+  }
+
+  const MPI_Comm comm_;
+  const ProcessFn& process_;
+  const SideJobs* const side_;
+
+  std::mutex mutex_;
+  std::condition_variable work_ready_, side_ready_, main_wake_;
+  std::deque<std::array<int64_t, 2>> pending_;  // chunks for the task thread
+  std::deque<std::string> results_, answers_;    // to send
+  std::deque<std::string> side_jobs_;            // for the side thread
+  bool stopped_ = false, computing_ = false, answering_ = false, side_quit_ = false;
+  std::exception_ptr error_;
+  std::thread tasks_, side_thread_;
+
+  // Main thread only: the sends in flight, each with its bytes, and the assignment awaited.
+  std::deque<std::pair<MPI_Request, std::string>> sends_;
+  std::array<int64_t, 2> incoming_{};
+  MPI_Request request_;
+  bool listening_ = true;
+};
+
 }  // namespace
 
 void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& options,
@@ -291,134 +458,7 @@ void RunCoordinator(int64_t num_tasks, MPI_Comm comm, const WorkQueueOptions& op
 
 void RunWorker(MPI_Comm comm, [[maybe_unused]] const WorkQueueOptions& options,
                const ProcessFn& process, const SideJobs* side) {
-  std::mutex mutex;
-  std::condition_variable work_ready, side_ready, main_wake;
-  std::deque<std::array<int64_t, 2>> pending;   // chunks for the task thread
-  std::deque<std::string> results, answers;      // to send
-  std::deque<std::string> side_jobs;             // for the side thread
-  bool stopped = false, computing = false, answering = false;
-  std::exception_ptr error;
-
-  std::thread tasks([&] {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (true) {
-      work_ready.wait(lock, [&] { return !pending.empty() || stopped || error; });
-      if (pending.empty() || error) break;
-      const std::array<int64_t, 2> range = pending.front();
-      pending.pop_front();
-      computing = true;
-      lock.unlock();
-      std::string result;
-      std::exception_ptr failure;
-      try {
-        result = process(range[0], range[1]);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      lock.lock();
-      computing = false;
-      if (failure) error = failure;
-      else results.push_back(std::move(result));
-      main_wake.notify_one();
-    }
-  });
-  bool side_quit = false;
-  std::thread side_thread;
-  if (side)
-    side_thread = std::thread([&] {
-      std::unique_lock<std::mutex> lock(mutex);
-      while (true) {
-        side_ready.wait(lock, [&] { return !side_jobs.empty() || side_quit; });
-        if (side_jobs.empty()) break;
-        std::string job = std::move(side_jobs.front());
-        side_jobs.pop_front();
-        answering = true;
-        lock.unlock();
-        std::string answer = side->run(job);
-        lock.lock();
-        answering = false;
-        answers.push_back(std::move(answer));
-        main_wake.notify_one();
-      }
-    });
-
-  // Sends in flight, each with its bytes.
-  std::deque<std::pair<MPI_Request, std::string>> sends;
-  auto send = [&](std::string bytes, int tag) {
-    sends.emplace_back(MPI_REQUEST_NULL, std::move(bytes));
-    auto& [request, data] = sends.back();
-    MPI_Isend(data.data(), static_cast<int>(data.size()), MPI_BYTE, 0, tag, comm, &request);
-  };
-  std::array<int64_t, 2> incoming{};
-  MPI_Request request;
-  MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
-  bool listening = true;
-  // Up to 5 ms between MPI tests while the chunk computes: a result or an answer wakes the
-  // thread at once, and the next chunks are already queued (prefetch).
-  IdleBackoff backoff(5000);
-  while (true) {
-    bool busy = false;
-    while (listening) {
-      int flag = 0;
-      MPI_Test(&request, &flag, MPI_STATUS_IGNORE);
-      if (!flag) break;
-      busy = true;
-      std::lock_guard<std::mutex> lock(mutex);
-      if (incoming[0] == kStop) {
-        stopped = true;
-        listening = false;
-        work_ready.notify_one();
-        break;
-      }
-      if (incoming[0] == kSideJob) {
-        std::string job(static_cast<size_t>(incoming[1]), '\0');
-        MPI_Recv(job.data(), static_cast<int>(job.size()), MPI_BYTE, 0, kTagSideJob, comm,
-                 MPI_STATUS_IGNORE);
-        side_jobs.push_back(std::move(job));
-        side_ready.notify_one();
-      } else {
-        pending.push_back(incoming);
-        work_ready.notify_one();
-      }
-      MPI_Irecv(incoming.data(), 2, MPI_INT64_T, 0, kTagAssign, comm, &request);
-    }
-    bool finished;
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      for (; !results.empty(); results.pop_front(), busy = true)
-        send(std::move(results.front()), kTagResult);
-      for (; !answers.empty(); answers.pop_front(), busy = true)
-        send(std::move(answers.front()), kTagSideAnswer);
-      finished = (stopped && pending.empty() && !computing && side_jobs.empty() && !answering) ||
-                 error;
-    }
-    while (!sends.empty()) {
-      int flag = 0;
-      MPI_Test(&sends.front().first, &flag, MPI_STATUS_IGNORE);
-      if (!flag) break;
-      sends.pop_front();
-    }
-    if (finished && sends.empty()) break;
-    if (busy) {
-      backoff.Reset();
-    } else {
-      // Woken at once by a result or an answer; MPI is tested again when the sleep ends.
-      std::unique_lock<std::mutex> lock(mutex);
-      main_wake.wait_for(lock, std::chrono::microseconds(backoff.us()),
-                         [&] { return !results.empty() || !answers.empty() || error; });
-      backoff.Grow();
-    }
-  }
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    side_quit = true;
-    side_ready.notify_one();
-    work_ready.notify_one();
-  }
-  if (side_thread.joinable()) side_thread.join();
-  tasks.join();
-  if (listening) MPI_Cancel(&request), MPI_Request_free(&request);
-  if (error) std::rethrow_exception(error);
+  Worker(comm, process, side).Run();
 }
 
 }  // namespace textile::index
