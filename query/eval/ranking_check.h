@@ -11,7 +11,7 @@
 
 namespace textile::eval {
 
-// Issue 10's check that a report's figures are what a user gets from the query service: the
+// The check that a report's figures are what a user gets from the query service: the
 // rankings textile-query --json printed (one line per query: {"query": ID, "matches": [{"id",
 // "class", "distance", "rotation_deg"}, ...]}) are scored with the report's own scorer
 // (query::Judge, query::Score) and compared with the report's results.json rows.
