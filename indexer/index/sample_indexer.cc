@@ -19,6 +19,7 @@ std::string OptionsFingerprint(const IndexOptions& options) {
          ";ps=" + photometric::ToString(r.ps.method) +
          ";max_condition=" + std::to_string(r.ps.max_condition_number) +
          ";integrator=" + photometric::ToString(r.integrator) +
+         (r.estimate_intensities ? ";estimate_intensities" : "") +  // absent: earlier hashes hold
          ";maps=" + (options.map_encoding == store::MapEncoding::kPng ? "png" : "raw") +
          (options.float_maps ? "+float32" : "") +  // store/surface_records.h: older stores re-index
          ";features=" + FeaturiseFingerprint();
@@ -54,9 +55,11 @@ store::SampleRecords BuildRecords(const io::CatalogueEntry& entry, const Photome
     light->set_x(static_cast<float>(d[0]));
     light->set_y(static_cast<float>(d[1]));
     light->set_z(static_cast<float>(d[2]));
-    const cv::Vec3d e = i < static_cast<int>(sample.light_intensities.size())
-                            ? sample.light_intensities[i]
-                            : cv::Vec3d(1, 1, 1);
+    // The intensities the solve used: estimated ones under --estimate-intensities.
+    const std::vector<cv::Vec3d>& used = report.estimated_intensities.empty()
+                                             ? sample.light_intensities
+                                             : report.estimated_intensities;
+    const cv::Vec3d e = i < static_cast<int>(used.size()) ? used[i] : cv::Vec3d(1, 1, 1);
     light->set_r(static_cast<float>(e[0]));
     light->set_g(static_cast<float>(e[1]));
     light->set_b(static_cast<float>(e[2]));

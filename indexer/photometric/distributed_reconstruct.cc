@@ -13,6 +13,7 @@
 #include "indexer/io/diligent_format.h"
 #include "indexer/photometric/integration.h"
 #include "indexer/photometric/reconstruct_error.h"
+#include "indexer/photometric/semi_calibrated.h"
 
 namespace textile::photometric {
 namespace {
@@ -187,7 +188,8 @@ Surface DistributedReconstruct(const std::filesystem::path& path, const std::str
   // Collective, also on a rank whose slab is empty or masked out; its refusals (lights, no pixel
   // solved in the whole sample) are the same on every rank, so every rank throws or none does.
   const MpiSampleReduction whole(comm);
-  PsResult ps = SolvePhotometricStereo(rows, options.ps, whole);
+  PsResult ps = options.estimate_intensities ? SolveSemiCalibrated(rows, options.ps, whole)
+                                             : SolvePhotometricStereo(rows, options.ps, whole);
   const double solve_ms = clock.wall_ms(), solve_cpu_ms = clock.cpu_ms();
 
   clock.Restart();

@@ -29,9 +29,7 @@ constexpr double kDropDarkest = 0.25;
 constexpr double kDropBrightest = 0.20;
 constexpr int kIterations = 5;
 constexpr double kRejectSigmas = 1.5;
-constexpr double kMinShading = 0.2;
 constexpr float kShadowFloor = 0.05f;  // of the brightest kept observation
-constexpr float kSaturation = 0.995f;  // of full scale: clipped, so not a measurement
 // Whole-image check (robust mode, N >= 8): an image is dropped when its median relative residual
 // is more than 5 robust sigmas and 10 % away from the other images'. Simulated on DiLiGenT cat with
 // 20 images given a wrong intensity (x 0.6): 7.96 -> 6.17 deg; the clean ball and cat captures

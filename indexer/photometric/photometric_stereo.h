@@ -21,6 +21,13 @@ inline constexpr auto kPsMethodNames = MakeEnumNames<PsMethod>(
 PsMethod ParsePsMethod(const std::string& name);  // kPsMethodNames; throws std::invalid_argument
 std::string ToString(PsMethod method);
 
+// Shared by every solver here (the robust mode's selection, semi_calibrated.h): an observation
+// with a channel at or above kSaturation of full scale is clipped, so not a measurement; one whose
+// predicted shading l.n is at or below kMinShading is an attached shadow or grazing light, where
+// real BRDFs depart most from Lambert.
+inline constexpr float kSaturation = 0.995f;
+inline constexpr double kMinShading = 0.2;
+
 struct PsOptions {
   PsMethod method = PsMethod::kLeastSquares;
   // Refuse light sets whose N x 3 matrix has a larger 2-norm condition number (near coplanar).
@@ -41,6 +48,10 @@ struct PsResult {
   // Robust mode: images dropped whole as inconsistent with the rest (wrong light direction or
   // intensity, corrupt exposure), by index into the sample's lights; the fit excludes them.
   std::vector<int> dropped_images;
+  // SolveSemiCalibrated (semi_calibrated.h) only: the intensities it estimated (RGB per light,
+  // those the fit used) and the rounds it took; empty and 0 for a calibrated solve.
+  std::vector<cv::Vec3d> estimated_intensities;
+  int intensity_rounds = 0;
 };
 
 // Condition number (sigma_max / sigma_min) of the lights' N x 3 matrix.

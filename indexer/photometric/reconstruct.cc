@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "indexer/core/timing.h"
+#include "indexer/photometric/semi_calibrated.h"
 
 namespace textile::photometric {
 
@@ -25,6 +26,8 @@ Surface BuildSurface(const std::string& id, int lights, PsResult ps,
     report->rms_residual = ps.rms_residual;
     report->rejected_fraction = ps.rejected_fraction;
     report->dropped_images = std::move(ps.dropped_images);
+    report->estimated_intensities = std::move(ps.estimated_intensities);
+    report->intensity_rounds = ps.intensity_rounds;
   }
   return surface;
 }
@@ -44,7 +47,8 @@ Surface Reconstruct(const PhotometricSample& sample, const ReconstructOptions& o
     return surface;
   }
   StageClock clock;
-  PsResult ps = SolvePhotometricStereo(sample, options.ps);
+  PsResult ps = options.estimate_intensities ? SolveSemiCalibrated(sample, options.ps)
+                                             : SolvePhotometricStereo(sample, options.ps);
   const double solve_ms = clock.wall_ms(), solve_cpu_ms = clock.cpu_ms();
 
   clock.Restart();

@@ -14,6 +14,9 @@ namespace textile::photometric {
 struct ReconstructOptions {
   PsOptions ps;
   Integrator integrator = Integrator::kFrankotChellappa;
+  // Estimate the per-light intensities from the sample (SolveSemiCalibrated, semi_calibrated.h)
+  // instead of trusting light_intensities.txt, which then only fixes their per-channel mean.
+  bool estimate_intensities = false;
 };
 
 struct ReconstructReport {
@@ -23,6 +26,9 @@ struct ReconstructReport {
   double rms_residual = 0;
   double rejected_fraction = 0;
   std::vector<int> dropped_images;  // robust mode: whole images found inconsistent (0-based)
+  // estimate_intensities: the intensities the solve estimated and used, and its rounds.
+  std::vector<cv::Vec3d> estimated_intensities;
+  int intensity_rounds = 0;
   double solve_ms = 0;
   double integrate_ms = 0;
   double solve_cpu_ms = 0;      // the calling thread's CPU time (core/timing.h, ThreadCpuMs)

@@ -29,6 +29,9 @@ void AddReconstructFlags(CLI::App& app, photometric::ReconstructOptions* options
   app.add_option("--max-condition", options->ps.max_condition_number,
                  "refuse light sets whose condition number exceeds this")
       ->capture_default_str();
+  app.add_flag("--estimate-intensities", options->estimate_intensities,
+               "estimate the per-light intensities from the sample (semi-calibrated photometric "
+               "stereo) instead of trusting light_intensities.txt");
 }
 
 }  // namespace textile::tools

@@ -12,6 +12,7 @@ namespace textile::tools {
 //   --ps-method ls|robust   (default robust: 2.00 vs 4.17 deg on DiLiGenT ball, 6.32 vs 8.41 cat)
 //   --integrator fc|dct     (default fc)
 //   --max-condition X       (default 50, PsOptions)
+//   --estimate-intensities  (off: ReconstructOptions::estimate_intensities)
 // `--method` stays as a hidden alias of --ps-method: textile-reconstruct's flag before issue 7,
 // which users' scripts and the behaviour check of that issue (textile-reconstruct --method ls|robust)
 // still spell; nothing in this repository uses it.

@@ -2,7 +2,9 @@
 //   textile-reconstruct SAMPLE --out DIR            one sample into DIR
 //   textile-reconstruct --list manifest.jsonl --out DIR   every entry into DIR/<id>/, and
 //                                                   DIR/summary.json; failures recorded, go on
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +64,24 @@ nlohmann::json ReconstructOne(const Entry& entry, const fs::path& out_dir,
     for (int i : report.dropped_images) names += (names.empty() ? "" : ",") + sample.filenames[i];
     accuracy += "; dropped inconsistent images " + names;
     summary["dropped_images"] = names;
+  }
+  if (!report.estimated_intensities.empty()) {
+    nlohmann::json given = nlohmann::json::array(), estimated = nlohmann::json::array();
+    double largest = 0;  // the largest relative difference, estimated vs given
+    for (int i = 0; i < sample.num_lights(); ++i) {
+      const cv::Vec3d g = sample.light_intensities[i], e = report.estimated_intensities[i];
+      given.push_back({g[0], g[1], g[2]});
+      estimated.push_back({e[0], e[1], e[2]});
+      for (int c = 0; c < 3; ++c) largest = std::max(largest, std::abs(e[c] / g[c] - 1));
+    }
+    summary["light_intensities"] = {{"given", given}, {"estimated", estimated},
+                                    {"rounds", report.intensity_rounds},
+                                    {"largest_relative_difference", largest}};
+    char buffer[128];
+    std::snprintf(buffer, sizeof buffer,
+                  "; intensities estimated in %d rounds (up to %.1f%% from the given ones)",
+                  report.intensity_rounds, 100 * largest);
+    accuracy += buffer;
   }
   const fs::path gt = fs::is_directory(entry.path) ? entry.path / "normal_gt.npy" : fs::path();
   if (!gt.empty() && fs::exists(gt) && surface.has_geometry) {
@@ -156,6 +176,7 @@ int main(int argc, char** argv) {
   const nlohmann::json summary = {{"manifest", list},
                                   {"method", photometric::ToString(options.ps.method)},
                                   {"integration", photometric::ToString(options.integrator)},
+                                  {"estimate_intensities", options.estimate_intensities},
                                   {"samples", samples.size()},
                                   {"failed", failures.size()},
                                   {"seconds", MsSince(start) / 1000},
