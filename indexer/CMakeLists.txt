@@ -4,7 +4,8 @@
 #   store  the RocksDB feature store, its record codecs and the GPU maps it stores
 #   io     file formats: npy, DiLiGenT directories, manifests, surface directories
 #   photometric, synth, features, index   the methods and the MPI job
+#   calibration  the lights of a capture rig from mirror and matte spheres (textile-calibrate)
 #   serving  what the gRPC servers and clients share: credentials, limits, the server lifetime
-foreach(module core store io photometric synth features index serving tools)
+foreach(module core store io photometric calibration synth features index serving tools)
   add_subdirectory(${module})
 endforeach()

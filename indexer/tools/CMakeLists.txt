@@ -34,3 +34,5 @@ configure_file(textile_index_long_run.py.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/te
   @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
   WORLD_READ WORLD_EXECUTE)
 textile_add_benchmark(NAME decode_benchmark SRCS decode_benchmark.cc DEPS textile::io textile::synth)
+textile_add_executable(NAME textile-calibrate SRCS textile_calibrate_main.cc
+  DEPS textile::calibration CLI11::CLI11)

@@ -2,6 +2,7 @@
 // (DiLiGenT-format sample directories with ground truth, plus manifest.jsonl). See --help.
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -11,8 +12,10 @@
 
 #include "indexer/core/parse_number.h"
 #include "indexer/core/progress_reporter.h"
+#include "indexer/synth/calibration_renderer.h"
 #include "indexer/synth/catalogue_writer.h"
 #include "indexer/synth/lights.h"
+#include "indexer/synth/textile_spec.h"
 #include "indexer/synth/weave_pattern.h"
 
 namespace {
@@ -48,6 +51,26 @@ std::vector<double> ParseRotations(const std::string& text) {
   return out;
 }
 
+// The calibration captures of the catalogue's lights (with --random-intensities, one draw of
+// their own: a rig's LEDs, whose brightness calibration finds).
+void WriteCalibration(const std::string& out, const CatalogueOptions& options, int size) {
+  cv::RNG rng(HashCombine(options.seed, 0xca11b));
+  std::vector<Light> lights = options.lights;
+  if (options.random_intensities) RandomiseIntensities(&lights, &rng);
+  SphereScene scene;
+  scene.width = scene.height = size;
+  scene.radius = 0.4 * size;
+  scene.cx = 0.5 * size + rng.uniform(-0.06, 0.06) * size;
+  scene.cy = 0.5 * size + rng.uniform(-0.06, 0.06) * size;
+  scene.noise_sigma = options.render.noise_sigma;
+  scene.noise_seed = HashCombine(options.seed, 0xca11c);
+  const std::filesystem::path dir = std::filesystem::path(out) / "calibration";
+  WriteCalibrationCaptures(dir, lights, scene);
+  std::printf("textile-synth: wrote calibration captures of %zu lights (%dx%d, sphere at "
+              "(%.1f, %.1f) radius %.1f px) to %s\n",
+              lights.size(), size, size, scene.cx, scene.cy, scene.radius, dir.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,7 +89,8 @@ int main(int argc, char** argv) {
   double slant = 45, noise = 0, full_well = 0, specular = 0, shininess = 40, roughness = 0.3;
   double albedo_scale = 1, psf = 0.7;
   bool shadows = true, random_intensities = false, default_catalogue = false, quiet = false;
-  bool periodic = false;
+  bool periodic = false, calibration = false, calibration_only = false;
+  int calibration_size = 512;
 
   app.add_option("--out", out, "Output catalogue directory (created)")
       ->required()
@@ -151,6 +175,17 @@ int main(int argc, char** argv) {
       "The embedded default catalogue: 6 textiles x rotations 0, 30 and one random = 18 samples, "
       "128x128, 4 lights at slant 50, noise 0.002, shadows on; options given explicitly override "
       "it");
+  app.add_flag("--calibration", calibration,
+               "Also render the rig's calibration captures under the same lights: "
+               "OUT/calibration/chrome and OUT/calibration/matte (mirror and matte spheres, "
+               "off-centre by the seed, with --noise), the true light_directions.txt, "
+               "light_intensities.txt and scene.json beside them (textile-calibrate reads them)");
+  app.add_flag("--calibration-only", calibration_only,
+               "Render the calibration captures only, no catalogue");
+  app.add_option("--calibration-size", calibration_size,
+                 "Calibration image size N (square, default 512)")
+      ->type_name("N")
+      ->check(CLI::Range(64, 4096));
   app.add_flag("-q,--quiet", quiet, "No progress lines");
 
   try {
@@ -214,6 +249,10 @@ int main(int argc, char** argv) {
     options.surface.psf_sigma = psf;
     if (given("--periodic")) options.periodic = periodic;
 
+    if (calibration || calibration_only) {
+      WriteCalibration(out, options, calibration_size);
+      if (calibration_only) return 0;
+    }
     textile::ProgressReporter progress("textile-synth", 0);  // total known at the first sample
     const CatalogueSummary summary =
         GenerateCatalogue(out, options, [&](int i, int total, const CatalogueEntry& e) {
