@@ -1,3 +1,3 @@
-foreach(module core io photometric synth features store index serving tools)
+foreach(module core io photometric calibration synth features store index serving tools)
   add_subdirectory(${module})
 endforeach()

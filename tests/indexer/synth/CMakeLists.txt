@@ -4,3 +4,5 @@ textile_add_test(NAME synth_test
   SRCS weave_pattern_test.cc heightfield_test.cc lights_test.cc capture_renderer_test.cc
        catalogue_writer_test.cc
   DEPS textile::synth textile::testing)
+textile_add_test(NAME synth_calibration_renderer_test SRCS calibration_renderer_test.cc
+  DEPS textile::synth textile::testing)

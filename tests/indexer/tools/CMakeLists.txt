@@ -21,3 +21,8 @@ add_dependencies(textile_store_test textile-index textile-store textile-reconstr
 textile_add_test(NAME tools_textile_index_bench_test SRCS textile_index_bench_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(tools_textile_index_bench_test textile-index textile-synth)
+
+# textile-calibrate on a rig rendered by textile-synth --calibration-only.
+textile_add_test(NAME tools_textile_calibrate_test SRCS textile_calibrate_test.cc
+  DEPS textile::testing nlohmann_json::nlohmann_json)
+add_dependencies(tools_textile_calibrate_test textile-calibrate textile-synth)
