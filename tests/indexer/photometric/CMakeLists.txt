@@ -16,3 +16,4 @@ textile_add_test(NAME distributed_reconstruct_test SRCS distributed_reconstruct_
 target_compile_definitions(distributed_reconstruct_test PRIVATE ${TEXTILE_MPIEXEC_DEF}
   TEXTILE_DIST_CHECK="$<TARGET_FILE:distributed_reconstruct_check>")
 add_dependencies(distributed_reconstruct_test distributed_reconstruct_check)
+textile_add_test(NAME semi_calibrated_test SRCS semi_calibrated_test.cc DEPS textile::photometric textile::io textile::testing)

@@ -1,6 +1,6 @@
 # The indexer's programs end to end (each test runs the program it is named after).
 textile_add_test(NAME tools_textile_reconstruct_test SRCS textile_reconstruct_test.cc
-  DEPS textile::photometric textile::io textile::testing)
+  DEPS textile::photometric textile::io textile::testing nlohmann_json::nlohmann_json)
 add_dependencies(tools_textile_reconstruct_test textile-reconstruct)
 textile_add_test(NAME tools_textile_features_test SRCS textile_features_test.cc
   DEPS textile::features textile::photometric textile::testing nlohmann_json::nlohmann_json)

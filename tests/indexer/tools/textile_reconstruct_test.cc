@@ -4,6 +4,7 @@
 #include <memory>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -53,6 +54,32 @@ TEST_F(ReconstructTool, WritesEveryMapAndASummary) {
   const cv::Mat normalmap = cv::imread((out_ / "normalmap.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(normalmap.channels(), 4);
   EXPECT_FALSE(fs::exists(out_ / ".partial"));
+}
+
+// --estimate-intensities: a capture whose lights were unequal but whose light_intensities.txt
+// says ones; the summary reports both, and the estimate finds the hidden ones.
+TEST_F(ReconstructTool, EstimatesHiddenIntensitiesAndReportsThemBesideTheGivenOnes) {
+  auto capture = textile::testing::Capture(textile::testing::Heightfield{},
+                                           textile::testing::RingOfLights(10, 40), {});
+  const std::vector<double> hidden = {0.7, 1.3, 0.9, 1.1, 1.0, 0.8, 1.2, 0.95, 1.05, 1.0};
+  for (size_t i = 0; i < hidden.size(); ++i) capture.images[i] *= hidden[i] * 0.8;
+  io::WritePhotometricSample(sample_, capture);  // light_intensities.txt: ones
+  std::ofstream(root_->path() / "manifest.jsonl") << "{\"id\": \"weave1\", \"path\": \"weave1\"}\n";
+  const auto run = RunTool({"--list", (root_->path() / "manifest.jsonl").string(), "--out",
+                            out_.string(), "--estimate-intensities"});
+  ASSERT_TRUE(testing::ExitedWith(run, 0)) << run.out;
+  EXPECT_NE(run.out.find("intensities estimated in"), std::string::npos) << run.out;
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out_ / "summary.json"));
+  EXPECT_TRUE(summary["estimate_intensities"].get<bool>());
+  const nlohmann::json& li = summary["results"][0]["light_intensities"];
+  ASSERT_EQ(li["given"].size(), hidden.size());
+  ASSERT_EQ(li["estimated"].size(), hidden.size());
+  double mean = 0;
+  for (double h : hidden) mean += h / hidden.size();
+  for (size_t i = 0; i < hidden.size(); ++i) {
+    EXPECT_DOUBLE_EQ(li["given"][i][1].get<double>(), 1.0);
+    EXPECT_NEAR(li["estimated"][i][1].get<double>(), hidden[i] / mean, 0.005) << "light " << i;
+  }
 }
 
 TEST_F(ReconstructTool, CorruptImageFailsWithCauseAndLeavesNoOutput) {
