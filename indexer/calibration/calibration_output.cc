@@ -103,7 +103,8 @@ void WriteCalibration(const std::filesystem::path& out, const CalibrationCapture
   std::ofstream report(out / "calibration.json");
   report << CalibrationJson(calibration).dump(2) << "\n";
   if (!report) throw CalibrationError((out / "calibration.json").string() + ": cannot be written");
-  if (!cv::imwrite((out / "highlights.png").string(), DrawHighlights(chrome, calibration)))
+  if (!cv::imwrite((out / "highlights.png").string(), DrawHighlights(chrome, calibration),
+                   {cv::IMWRITE_PNG_COMPRESSION, 9}))
     throw CalibrationError((out / "highlights.png").string() + ": cannot be written");
   if (calibration.refused() > 0) return;
   WriteTriples(out / "light_directions.txt", calibration, false);

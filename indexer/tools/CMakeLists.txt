@@ -7,6 +7,8 @@ textile_add_executable(NAME textile-reconstruct SRCS textile_reconstruct_main.cc
   DEPS textile::photometric textile::io textile::tool_flags nlohmann_json::nlohmann_json)
 textile_add_executable(NAME textile-light-study SRCS textile_light_study_main.cc
   DEPS textile::photometric textile::io CLI11::CLI11)
+textile_add_executable(NAME textile-calibrate SRCS textile_calibrate_main.cc
+  DEPS textile::calibration CLI11::CLI11)
 textile_add_executable(NAME textile-synth SRCS textile_synth_main.cc
   DEPS textile::synth CLI11::CLI11)
 textile_add_executable(NAME textile-features SRCS textile_features_main.cc
@@ -34,5 +36,3 @@ configure_file(textile_index_long_run.py.in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/te
   @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
   WORLD_READ WORLD_EXECUTE)
 textile_add_benchmark(NAME decode_benchmark SRCS decode_benchmark.cc DEPS textile::io textile::synth)
-textile_add_executable(NAME textile-calibrate SRCS textile_calibrate_main.cc
-  DEPS textile::calibration CLI11::CLI11)

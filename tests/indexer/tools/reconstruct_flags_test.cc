@@ -32,6 +32,7 @@ TEST(ReconstructFlags, DefaultsAreRobustFcAndFifty) {
   EXPECT_EQ(o.ps.method, PsMethod::kRobust);
   EXPECT_EQ(o.integrator, Integrator::kFrankotChellappa);
   EXPECT_EQ(o.ps.max_condition_number, 50);
+  EXPECT_FALSE(o.estimate_intensities);
 }
 
 TEST(ReconstructFlags, ParsesEveryFlagAndTheOldSpelling) {
@@ -41,6 +42,7 @@ TEST(ReconstructFlags, ParsesEveryFlagAndTheOldSpelling) {
   EXPECT_EQ(o.integrator, Integrator::kDctPoisson);
   EXPECT_EQ(o.ps.max_condition_number, 20);
   EXPECT_EQ(Parse({"--method", "ls"}).ps.method, PsMethod::kLeastSquares);
+  EXPECT_TRUE(Parse({"--estimate-intensities"}).estimate_intensities);
 }
 
 TEST(ReconstructFlags, RefusesUnknownNamesAndNumbersWithGarbage) {
@@ -55,7 +57,8 @@ TEST(ReconstructFlags, RefusesUnknownNamesAndNumbersWithGarbage) {
 // hidden alias is not shown.
 TEST(ReconstructFlags, SameInEveryProgram) {
   const std::filesystem::path bin = std::filesystem::path(TEXTILE_BINARY_DIR) / "bin";
-  const std::regex flag_line(R"( *(--ps-method|--integrator|--max-condition|--method)\b.*)");
+  const std::regex flag_line(
+      R"( *(--ps-method|--integrator|--max-condition|--estimate-intensities|--method)\b.*)");
   std::string first;
   for (const char* tool : {"textile-reconstruct", "textile-features", "textile-index"}) {
     const testing::CommandResult help =
@@ -68,6 +71,7 @@ TEST(ReconstructFlags, SameInEveryProgram) {
     EXPECT_NE(lines.find("--ps-method TEXT:{ls,robust}=robust"), std::string::npos) << tool << lines;
     EXPECT_NE(lines.find("--integrator TEXT:{fc,dct}=fc"), std::string::npos) << tool << lines;
     EXPECT_NE(lines.find("--max-condition FLOAT=50"), std::string::npos) << tool << lines;
+    EXPECT_NE(lines.find("--estimate-intensities"), std::string::npos) << tool << lines;
     EXPECT_EQ(lines.find("--method "), std::string::npos) << tool << lines;
     if (first.empty()) first = lines;
     EXPECT_EQ(lines, first) << tool;
