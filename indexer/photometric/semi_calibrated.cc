@@ -24,8 +24,9 @@ constexpr double kDropBrightest = 0.20;
 constexpr int kMinKept = 6;
 constexpr float kLuma[3] = {0.299f, 0.587f, 0.114f};  // as photometric_stereo.cc
 
-// Accumulates, for every channel c, S_c = sum_p D_p (1 - P_p) D_p (n x n, row-major) and the
-// selected observations per light, over this part's solved pixels.
+// Accumulates, for every channel c, S_c = sum_p D_p (1 - P_p) D_p (n x n, row-major; each
+// symmetric pair once, at (i, j) or (j, i)) and the selected observations per light, over this
+// part's solved pixels.
 struct Normal {
   std::vector<double> s;       // 3 n^2: channel-major S_c
   std::vector<double> counts;  // n
@@ -72,7 +73,7 @@ Normal Accumulate(const PhotometricSample& sample, const PsResult& fit) {
         const cv::Vec3d gi = inv * sample.light_directions[i];
         const cv::Vec3f vi = images[i][idx];
         local.counts[i] += 1;
-        for (size_t b = 0; b < kept.size(); ++b) {
+        for (size_t b = a; b < kept.size(); ++b) {  // one triangle; EstimateIntensities mirrors it
           const int j = kept[b];
           const double residual_op = (i == j ? 1.0 : 0.0) - gi.dot(sample.light_directions[j]);
           const cv::Vec3f vj = images[j][idx];
@@ -96,6 +97,12 @@ std::vector<cv::Vec3d> EstimateIntensities(const PhotometricSample& sample, cons
   Normal normal = Accumulate(sample, fit);
   whole.Sum(&normal.s);
   whole.Sum(&normal.counts);
+  // Accumulate adds each pair (i, j) once, at (i, j) or (j, i): the symmetric sum of the two.
+  for (int c = 0; c < 3; ++c) {
+    double* s = &normal.s[static_cast<size_t>(c) * n * n];
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) s[i * n + j] = s[j * n + i] = s[i * n + j] + s[j * n + i];
+  }
   std::vector<int> active;
   for (int i = 0; i < n; ++i)
     if (normal.counts[i] >= kMinEvidence) active.push_back(i);
