@@ -1,11 +1,13 @@
 // Run under mpirun by distributed_reconstruct_test.
-//   distributed_reconstruct_check SAMPLE_DIR fc|dct ls|robust
+//   distributed_reconstruct_check SAMPLE_DIR fc|dct ls|robust [estimate]
 //     reconstructs one sample with DistributedReconstruct on all ranks and, on rank 0, with the
-//     serial Reconstruct, and prints the largest differences as one JSON line.
+//     serial Reconstruct, and prints the largest differences as one JSON line; `estimate` sets
+//     estimate_intensities and adds the largest difference of the estimated intensities.
 //   distributed_reconstruct_check --select
 //     MpiSampleReduction::Select on values spread unevenly over the ranks against std::nth_element
 //     of the pooled values on rank 0; prints {"ranks": N, "selects": S, "mismatches": M}.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -27,9 +29,18 @@ std::string Json(const std::vector<int>& v) {
   return out + "]";
 }
 
-int CheckReconstruct(const char* dir, const char* integrator, const char* method, int rank,
-                     int size) {
+// The largest element-wise difference of two intensity lists (infinite when the sizes differ).
+double MaxDiff(const std::vector<cv::Vec3d>& a, const std::vector<cv::Vec3d>& b) {
+  if (a.size() != b.size()) return INFINITY;
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, cv::norm(a[i] - b[i], cv::NORM_INF));
+  return d;
+}
+
+int CheckReconstruct(const char* dir, const char* integrator, const char* method, bool estimate,
+                     int rank, int size) {
   photometric::ReconstructOptions options;
+  options.estimate_intensities = estimate;
   options.integrator = photometric::ParseIntegrator(integrator);
   options.ps.method = photometric::ParsePsMethod(method);
   photometric::ReconstructReport dist_report, serial_report;
@@ -46,7 +57,8 @@ int CheckReconstruct(const char* dir, const char* integrator, const char* method
           "\"max_normal_diff\": %.3e, \"max_albedo_diff\": %.3e, \"max_p_diff\": %.3e, "
           "\"max_q_diff\": %.3e, \"max_gradient_diff\": %.3e, \"mask_diff\": %d, "
           "\"pixels\": [%d, %d], \"rms\": [%.9f, %.9f], \"rejected\": [%.9f, %.9f], "
-          "\"condition\": [%.9f, %.9f], \"dropped\": [%s, %s]}\n",
+          "\"condition\": [%.9f, %.9f], \"dropped\": [%s, %s], \"estimated\": [%zu, %zu], "
+          "\"max_intensity_diff\": %.3e}\n",
           size, cv::norm(dist.height, serial.height, cv::NORM_INF), hi - lo,
           cv::norm(dist.normal, serial.normal, cv::NORM_INF),
           cv::norm(dist.albedo, serial.albedo, cv::NORM_INF),
@@ -56,7 +68,9 @@ int CheckReconstruct(const char* dir, const char* integrator, const char* method
           dist_report.rms_residual, serial_report.rms_residual, dist_report.rejected_fraction,
           serial_report.rejected_fraction, dist_report.condition_number,
           serial_report.condition_number, Json(dist_report.dropped_images).c_str(),
-          Json(serial_report.dropped_images).c_str());
+          Json(serial_report.dropped_images).c_str(), dist_report.estimated_intensities.size(),
+          serial_report.estimated_intensities.size(),
+          MaxDiff(dist_report.estimated_intensities, serial_report.estimated_intensities));
     }
   } catch (const photometric::ReconstructError& e) {
     if (rank == 0)
@@ -130,10 +144,10 @@ int main(int argc, char** argv) {
   int code = 2;
   if (argc == 2 && std::string(argv[1]) == "--select")
     code = CheckSelect(rank, size);
-  else if (argc == 4)
-    code = CheckReconstruct(argv[1], argv[2], argv[3], rank, size);
+  else if (argc == 4 || (argc == 5 && std::string(argv[4]) == "estimate"))
+    code = CheckReconstruct(argv[1], argv[2], argv[3], argc == 5, rank, size);
   else if (rank == 0)
-    std::fprintf(stderr, "usage: %s SAMPLE_DIR fc|dct ls|robust | --select\n", argv[0]);
+    std::fprintf(stderr, "usage: %s SAMPLE_DIR fc|dct ls|robust [estimate] | --select\n", argv[0]);
   fftw_mpi_cleanup();
   MPI_Finalize();
   return code;

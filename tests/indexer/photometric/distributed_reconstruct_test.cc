@@ -116,6 +116,25 @@ INSTANTIATE_TEST_SUITE_P(Ranks, DistributedTwelveLights,
                                            Case{3, 48, 40, "dct"}),
                          CaseName);
 
+// --estimate-intensities over slabs: the intensities come from sums over every slab, so they and
+// the surface equal the serial solve's up to the order of those sums.
+class DistributedSemiCalibrated : public ::testing::TestWithParam<int> {};
+
+TEST_P(DistributedSemiCalibrated, EstimatesTheSerialIntensitiesAndSurface) {
+  const testing::TempDir temp("dist_semi");
+  const fs::path dir = temp / "s";
+  WriteTwelveLightSample(dir, 48, 44);
+  const json j = RunCheck(GetParam(), {dir.string(), "fc", "robust", "estimate"});
+  ASSERT_TRUE(j.contains("ranks")) << j.dump();
+  EXPECT_EQ(j["estimated"], json::array({12, 12})) << j.dump();
+  EXPECT_LT(j["max_intensity_diff"].get<double>(), 1e-6) << j.dump();
+  EXPECT_LT(j["max_normal_diff"].get<double>(), 1e-4) << j.dump();
+  EXPECT_LT(j["max_height_diff"].get<double>(), 1e-3) << j.dump();
+  EXPECT_EQ(j["mask_diff"], 0) << j.dump();
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranks, DistributedSemiCalibrated, ::testing::Values(1, 3));
+
 // The radix select behind the whole-sample medians equals std::nth_element on the pooled values.
 class DistributedSelect : public ::testing::TestWithParam<int> {};
 
