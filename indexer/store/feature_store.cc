@@ -112,6 +112,11 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& dir, const Stor
     // A secondary follows the writer's MANIFEST and WAL; RocksDB requires it to keep every table
     // file open (max_open_files = -1) so files the writer deletes stay readable.
     db_options.max_open_files = -1;
+    // Every TryCatchUpWithPrimary rebuilds each column family's version and opens its table
+    // files with this many threads, started and joined per call (RocksDB's VersionBuilder::
+    // LoadTableHandlers): with the default 16, a server catching up every few seconds creates
+    // hundreds of threads a minute for files it already has open. One opens them on the caller.
+    db_options.max_file_opening_threads = 1;
     db_options.create_if_missing = false;
     db_options.create_missing_column_families = false;
     store->options_.read_only = true;

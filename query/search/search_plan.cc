@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <set>
 
 #include "indexer/core/sample_error.h"
@@ -67,6 +68,49 @@ grpc::Status CheckUploadPixels(const std::vector<const std::string*>& images, co
   return grpc::Status::OK;
 }
 
+// Every name a request carries within limits.max_name (a fusion text's terms each), checked
+// before any is parsed: the errors that name a bad one quote it, and a status message past
+// gRPC's metadata limit (8 KiB) reaches the caller as RESOURCE_EXHAUSTED instead of the cause.
+grpc::Status CheckNameLengths(const v1::SearchRequest& request, const RequestLimits& limits) {
+  std::string field;
+  size_t longest = limits.max_name;
+  const auto check = [&](size_t size, const std::function<std::string()>& name) {
+    if (size <= longest) return;
+    longest = size;
+    field = name();
+  };
+  const auto named = [](const std::string& name) { return [name] { return name; }; };
+  check(request.sample_id().size(), named("sample_id"));
+  check(request.query_id().size(), named("query_id"));
+  check(request.filter().class_name().size(), named("filter.class_name"));
+  check(request.filter().id_prefix().size(), named("filter.id_prefix"));
+  check(request.method().size(), named("method"));
+  check(request.data().size(), named("data"));
+  const std::string& fusion = request.fusion();
+  for (size_t start = 0, term = 0; start <= fusion.size(); ++term) {
+    const size_t comma = std::min(fusion.find(',', start), fusion.size());
+    check(comma - start, [term] { return "fusion term " + std::to_string(term); });
+    start = comma + 1;
+  }
+  for (int i = 0; i < request.weights_size(); ++i) {
+    const v1::FusionWeight& w = request.weights(i);
+    const auto at = [i](const char* part) {
+      return [i, part] { return "weights[" + std::to_string(i) + "]." + part; };
+    };
+    check(w.method().size(), at("method"));
+    check(w.data().size(), at("data"));
+    check(w.transform().size(), at("transform"));
+  }
+  for (int i = 0; request.has_vectors() && i < request.vectors().vectors_size(); ++i) {
+    const v1::FeatureQuery& q = request.vectors().vectors(i);
+    check(q.method().size(), [i] { return "vectors[" + std::to_string(i) + "].method"; });
+    check(q.data().size(), [i] { return "vectors[" + std::to_string(i) + "].data"; });
+  }
+  if (field.empty()) return grpc::Status::OK;
+  return Invalid(field + " is " + std::to_string(longest) + " characters, longer than the " +
+                 std::to_string(limits.max_name) + " the server takes for an id or name");
+}
+
 }  // namespace
 
 grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
@@ -74,6 +118,7 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
                         SearchPlan* plan) {
   *plan = SearchPlan();
   SearchSpec& spec = plan->spec;
+  if (auto status = CheckNameLengths(request, limits); !status.ok()) return status;
 
   // The ranking.
   if (!request.method().empty() || !request.data().empty()) {
@@ -111,11 +156,7 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
   if (spec.k > limits.max_k)
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                         "k " + std::to_string(spec.k) + " is above the server's limit " +
-                            std::to_string(limits.max_k));
-  if (request.filter().class_name().size() > limits.max_name ||
-      request.filter().id_prefix().size() > limits.max_name ||
-      request.query_id().size() > limits.max_name || request.sample_id().size() > limits.max_name)
-    return Invalid("an id, class or prefix is longer than " + std::to_string(limits.max_name));
+                            std::to_string(limits.max_k) + " (--max-k)");
   spec.class_name = request.filter().class_name();
   spec.id_prefix = request.filter().id_prefix();
   switch (request.mode()) {

@@ -35,6 +35,7 @@ struct CatalogueInfo {
   int64_t resident_bytes = 0;  // summed over ranks
   int64_t memory_bytes = 0;    // the snapshots' tables and indexes
   int64_t last_catch_up_unix_ms = 0;
+  int64_t catch_ups = 0;  // since the process started
 };
 
 struct RequestLimits {

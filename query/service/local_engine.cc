@@ -24,8 +24,10 @@ void LocalEngine::Stop() {
   if (follower_.joinable()) follower_.join();
 }
 
-void LocalEngine::Publish(std::shared_ptr<Snapshot> snapshot) {
-  snapshot->scales = ComputeScales(*snapshot);
+void LocalEngine::Publish(std::shared_ptr<Snapshot> snapshot, bool rows_changed) {
+  // The same rows give the same scales, which Prepare copied from the current snapshot; drawing
+  // them again costs thousands of distances, on every commit of a running writer.
+  if (rows_changed) snapshot->scales = ComputeScales(*snapshot);
   catalogue_.Publish(snapshot);
   auto info = std::make_shared<CatalogueInfo>(catalogue_.LocalInfo());
   std::lock_guard<std::mutex> lock(mutex_);
@@ -35,11 +37,19 @@ void LocalEngine::Publish(std::shared_ptr<Snapshot> snapshot) {
 bool LocalEngine::CatchUpOnce() {
   std::lock_guard<std::mutex> lock(catch_up_mutex_);
   const uint64_t before = catalogue_.Current()->sequence;
-  if (catalogue_.CatchUp() == before) return false;
+  if (catalogue_.CatchUp() == before) {
+    // Nothing new: the same snapshot, only the catch-up's time and count move.
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto info = std::make_shared<CatalogueInfo>(*info_);
+    info->last_catch_up_unix_ms = catalogue_.last_catch_up_unix_ms();
+    info->catch_ups = catalogue_.catch_ups();
+    info_ = std::move(info);
+    return false;
+  }
   bool changed = false;
   {
     auto next = catalogue_.Prepare(&changed);
-    Publish(next);
+    Publish(next, changed);
     if (changed && log_)
       log_("caught up: sequence " + std::to_string(next->sequence) + ", " +
            std::to_string(next->Samples()) + " samples in " +

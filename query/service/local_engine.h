@@ -30,7 +30,8 @@ class LocalEngine : public SearchEngine {
   bool CatchUpOnce();
 
  private:
-  void Publish(std::shared_ptr<Snapshot> snapshot);
+  // rows_changed false: the current snapshot's rows at a later store sequence (scales kept).
+  void Publish(std::shared_ptr<Snapshot> snapshot, bool rows_changed = true);
   void Follow();
 
   ServingCatalogue catalogue_;

@@ -50,6 +50,7 @@ bool MpiEngine::CatchUp() {
   info->scales = snapshot->scales;
   info->ranks = node_->size();
   info->last_catch_up_unix_ms = node_->catalogue().last_catch_up_unix_ms();
+  info->catch_ups = node_->catalogue().catch_ups();
   for (const proto::ShardStats& s : stats) AddShardStats(s, info.get());
   std::lock_guard<std::mutex> lock(mutex_);
   info_ = std::move(info);

@@ -21,6 +21,16 @@ class SearchReactor : public grpc::ServerUnaryReactor {
   std::shared_ptr<StopToken> stop_;
 };
 
+// The status with its message cut to kMaxStatusMessage: a message past gRPC's metadata limit
+// (8 KiB on the client by default) reaches the caller as RESOURCE_EXHAUSTED instead of the cause.
+constexpr size_t kMaxStatusMessage = 1024;
+grpc::Status Bounded(const grpc::Status& status) {
+  const std::string& message = status.error_message();
+  if (message.size() <= kMaxStatusMessage) return status;
+  return grpc::Status(status.error_code(), message.substr(0, kMaxStatusMessage) + "... (" +
+                                               std::to_string(message.size()) + " characters)");
+}
+
 }  // namespace
 
 double ScaleOf(const CatalogueInfo& info, const TableKey& key) {
@@ -120,7 +130,7 @@ grpc::ServerUnaryReactor* QueryService::Search(grpc::CallbackServerContext* cont
   ++searches_;
   auto finish = [this, reactor](const grpc::Status& status) {
     if (!status.ok()) ++errors_;
-    reactor->Finish(status);
+    reactor->Finish(Bounded(status));
   };
   const bool queued = pool_.TrySubmit([this, request, response, stop, finish] {
     AnswerSearch(engine_, featurizer_, options_.limits, *request, stop, response, finish);
@@ -136,7 +146,7 @@ grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* c
                                                   const v1::GetSampleRequest* request,
                                                   v1::Sample* response) {
   auto* reactor = context->DefaultReactor();
-  reactor->Finish(AnswerGetSample(engine_, options_.limits, *request, response));
+  reactor->Finish(Bounded(AnswerGetSample(engine_, options_.limits, *request, response)));
   return reactor;
 }
 
@@ -187,6 +197,7 @@ grpc::ServerUnaryReactor* QueryService::Stats(grpc::CallbackServerContext* conte
   response->set_searches(searches_.load());
   response->set_search_errors(errors_.load());
   response->set_last_catch_up_unix_ms(info->last_catch_up_unix_ms);
+  response->set_catch_ups(info->catch_ups);
   response->set_uptime_s(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
   auto* reactor = context->DefaultReactor();

@@ -64,6 +64,7 @@ std::shared_ptr<const Snapshot> ServingCatalogue::Current() const {
 uint64_t ServingCatalogue::CatchUp() {
   store_->TryCatchUpWithPrimary();
   last_catch_up_unix_ms_ = UnixMs();
+  ++catch_ups_;
   return store_->LatestSequence();
 }
 
@@ -88,6 +89,7 @@ CatalogueInfo ServingCatalogue::LocalInfo() const {
   info.resident_bytes = ResidentBytes();
   info.memory_bytes = int64_t(snapshot->MemoryBytes());
   info.last_catch_up_unix_ms = last_catch_up_unix_ms_;
+  info.catch_ups = catch_ups_;
   return info;
 }
 

@@ -45,6 +45,7 @@ class ServingCatalogue {
   CatalogueInfo LocalInfo() const;
   double load_s() const { return load_s_; }
   int64_t last_catch_up_unix_ms() const { return last_catch_up_unix_ms_; }
+  int64_t catch_ups() const { return catch_ups_; }
 
  private:
   ServingOptions options_;
@@ -56,6 +57,7 @@ class ServingCatalogue {
   std::shared_ptr<const Snapshot> current_;
   double load_s_ = 0;
   std::atomic<int64_t> last_catch_up_unix_ms_{0};
+  std::atomic<int64_t> catch_ups_{0};
 };
 
 // Resident set size of this process (/proc/self/statm).

@@ -1,6 +1,6 @@
 # The loader and its catch-up, the gRPC server started for real on port 0, MPI shards with real
-# mpirun, the client and the servers' security.
-foreach(name catalogue_loader server mpi client server_security)
+# mpirun, the client, the servers' security, hostile callers and memory over many catch-ups.
+foreach(name catalogue_loader server mpi client server_security hostile_callers memory)
   textile_add_test(NAME service_${name}_test SRCS ${name}_test.cc
     DEPS textile::query_service textile::testing_query textile::testing_grpc)
 endforeach()
@@ -8,6 +8,8 @@ target_compile_definitions(service_mpi_test PRIVATE ${TEXTILE_MPIEXEC_DEF})
 add_dependencies(service_server_test textile-query-server)
 add_dependencies(service_server_security_test textile-query-server textile-query)
 add_dependencies(service_mpi_test textile-query-server)
+add_dependencies(service_hostile_callers_test textile-query-server)
+add_dependencies(service_memory_test textile-query-server)
 add_dependencies(service_client_test textile-query-server textile-query textile-query-load
   textile-index)
 if(TARGET textile_query_python)
