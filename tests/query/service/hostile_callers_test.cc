@@ -217,6 +217,22 @@ TEST_F(HostileCallers, TenThousandFusionWeights) {
   request.clear_weights();
   for (int i = 0; i < 10000; ++i) request.add_weights()->set_method("no-such-method-" + std::to_string(i));
   EXPECT_EQ(Search(request).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // A weight that is not a positive number.
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity(), -1.0, 1e-320}) {
+    request.clear_weights();
+    auto* w = request.add_weights();
+    w->set_method("gabor");
+    w->set_data("albedo");
+    w->set_weight(bad);
+    status = Search(request);
+    if (bad > 0 && bad < 1e-300) {  // a subnormal weight is still a positive number
+      EXPECT_TRUE(status.ok()) << status.error_message();
+      continue;
+    }
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad;
+    EXPECT_NE(status.error_message().find("not a positive number"), std::string::npos)
+        << status.error_message();
+  }
   // The same as text.
   request.clear_weights();
   std::string text;
