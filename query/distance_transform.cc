@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "indexer/features/method_registry.h"
+
 namespace textile::query {
 
 using features::Method;
@@ -32,7 +34,7 @@ bool Applicable(Transform transform, Method method) {
     case Transform::kNone:
       return true;
     case Transform::kCentred:
-      return method != Method::kHistogram;
+      return features::Spec(method).log_energy();
     case Transform::kSqrt:
       return method == Method::kHistogram;
   }

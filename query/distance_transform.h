@@ -29,8 +29,9 @@ enum class Transform {
 std::string ToString(Transform transform);
 Transform ParseTransform(std::string_view text);
 
-// Whether the transform is defined for a method (kNone: always; kCentred: not histogram;
-// kSqrt: histogram only).
+// Whether the transform is defined for a method (kNone: always; kCentred: the log-energy
+// methods, all but histogram, lbp and clbp; kSqrt: histogram only, as lbp and clbp are stored
+// square-rooted already).
 bool Applicable(Transform transform, features::Method method);
 
 // The transformed vector; throws std::invalid_argument when not Applicable.

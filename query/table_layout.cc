@@ -28,7 +28,7 @@ TableKey MakeTableKey(std::string_view method, std::string_view data, std::strin
   if (!Applicable(key.transform, m))
     throw std::invalid_argument("transform " + query::ToString(key.transform) +
                                 " does not apply to " + key.method +
-                                " (centred: every method but histogram; sqrt: histogram)");
+                                " (centred: every method but histogram, lbp, clbp; sqrt: histogram)");
   return key;
 }
 

@@ -14,7 +14,8 @@ namespace textile::features {
 // gradient (g = |(p, q)|, 1 channel).
 enum class DataType { kAlbedo, kNormal, kGradient };
 
-// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11), in registry order (method_registry.h).
+// The ten methods of SPEC §3 (thesis §7.6.2-7.6.11), then the local binary patterns (LBP riu2,
+// Ojala et al. 2002; completed LBP, Guo et al. 2010), in registry order (method_registry.h).
 enum class Method {
   kHistogram,
   kRing,
@@ -26,6 +27,8 @@ enum class Method {
   kMr4,
   kPolarogram,
   kCombined,
+  kLbp,
+  kClbp,
 };
 
 // The data types' names, "albedo", "normal", "gradient" (JSON "data", the store's keys, the
@@ -78,14 +81,17 @@ struct Part {
 //   (axis 20 x 9 deg) | gabor [c][band 5][orient 6] (axis 6 x 30 deg) | schmid [c][13] |
 //   leung_malik part 1 [c][edge|bar][scale 3][orient 6] (axis 6 x 30 deg), part 2 [c][12] |
 //   mr8 [c][G, LoG, edge x3, bar x3] | mr4 [c][G, LoG, edge, bar] | polarogram [c][360]
-//   (axis 360 x 1 deg) | combined: the nine above in that order, each scaled to unit norm.
+//   (axis 360 x 1 deg) | combined: the nine above in that order, each scaled to unit norm |
+//   lbp [radius (8,1) 10 | (16,2) 18 | (24,3) 26] (one grey channel: albedo luminance, n_z, g)
+//   | clbp [radius][S (P+2) | M x C (P+2) x 2] (completed_lbp.h).
 struct FeatureVector {
   std::string id;
   DataType data = DataType::kAlbedo;
   Method method = Method::kHistogram;
   // The compared values (float32, <= 8 KB, thesis §7.3): filter banks give the log mean energy
   // log(kLogEnergyFloor + O / N), O = sum_xy e(x, y)^2 (thesis eq. 7.6.3.5), N pixels;
-  // histograms give bin fractions; "combined" holds every part scaled to unit L2 norm.
+  // histograms give bin fractions; "combined" holds every part scaled to unit L2 norm; lbp and
+  // clbp hold sqrt(bin fraction) per radius (Hellinger: their L2 is chi-square-like).
   // Why log: filter energies span decades, and a rotation between orientation samples scales the
   // strongest outputs by up to ~2; in log units that is a bounded offset whatever the energy, so
   // the Euclidean distance weighs every filter alike. Measured (rotated copies vs 7 other

@@ -7,11 +7,14 @@
 #include <vector>
 
 #include "indexer/core/enum_names.h"
+#include "indexer/core/surface.h"
+#include "indexer/features/completed_lbp.h"
 #include "indexer/features/feature_vector.h"
 #include "indexer/features/filter_spec.h"
 #include "indexer/features/gabor.h"
 #include "indexer/features/histogram.h"
 #include "indexer/features/leung_malik.h"
+#include "indexer/features/local_binary_pattern.h"
 #include "indexer/features/mr4.h"
 #include "indexer/features/mr8.h"
 #include "indexer/features/polarogram.h"
@@ -33,6 +36,12 @@ enum class MethodSource {
   kFilterBank,  // log mean energies log(kLogEnergyFloor + O / N) of filters in the FilterSet
   kPolarogram,  // the same of the power in the polarogram's angular bins (FilterSet::Polarogram)
   kCombined,    // every other method's vector, each scaled to unit norm (combined.h)
+  // Histograms of local patterns of one grey channel per data type (local_binary_pattern.h),
+  // one block per radius: values sqrt(count / block total), so the Euclidean distance between
+  // two vectors is sqrt(2) x the Hellinger distance per block (chi-square-like, and exact for
+  // the offset-invariant search, which is Euclidean). No orientation axis: the codes are
+  // rotation invariant themselves. Not part of "combined" (the thesis's nine methods).
+  kLocalPattern,
 };
 
 // A run of a method's per-channel outputs that becomes one Part of its vectors.
@@ -59,6 +68,12 @@ struct MethodSpec {
   int num_parts = 0;
   // Which filters of the bank its figure (FilterBankImage) shows; nullptr: all.
   bool (*drawn)(int filter) = nullptr;
+  // kLocalPattern: the counts of a data type (throws SampleError), and the block (radius) sizes
+  // they are normalised by, in order.
+  std::vector<double> (*pattern)(const Surface& surface, DataType data) = nullptr;
+  std::array<int, kLbpRadii.size()> blocks{};
+  // Whether "combined" concatenates this method's vector.
+  bool in_combined = true;
 
   constexpr int outputs_per_channel() const {
     int n = 0;
@@ -69,13 +84,18 @@ struct MethodSpec {
   constexpr std::optional<OrientationAxis> axis() const {
     return num_parts == 1 ? parts[0].axis : std::nullopt;
   }
-  constexpr bool from_spectrum() const { return source != MethodSource::kHistogram; }
+  constexpr bool from_spectrum() const {
+    return source != MethodSource::kHistogram && source != MethodSource::kLocalPattern;
+  }
+  // Values are log energies (filter banks, polarogram, combined), not bin fractions.
+  constexpr bool log_energy() const { return from_spectrum(); }
+  constexpr bool joins_combined() const { return in_combined && source != MethodSource::kCombined; }
   constexpr bool owns_filters() const { return filters != nullptr; }
 };
 
 // In Method order (checked below); this order is kAllMethods, the order of vectors in every
 // output, and the order of the parts of "combined".
-inline constexpr std::array<MethodSpec, 10> kMethodRegistry = {{
+inline constexpr std::array<MethodSpec, 12> kMethodRegistry = {{
     {.method = Method::kHistogram, .name = "histogram", .source = MethodSource::kHistogram},
     {.method = Method::kRing,
      .name = "ring",
@@ -134,6 +154,18 @@ inline constexpr std::array<MethodSpec, 10> kMethodRegistry = {{
      .parts = {{{kPolarogramBins, kPolarogramAxis}}},
      .num_parts = 1},
     {.method = Method::kCombined, .name = "combined", .source = MethodSource::kCombined},
+    {.method = Method::kLbp,
+     .name = "lbp",
+     .source = MethodSource::kLocalPattern,
+     .pattern = LbpCounts,
+     .blocks = {Riu2Bins(8), Riu2Bins(16), Riu2Bins(24)},
+     .in_combined = false},
+    {.method = Method::kClbp,
+     .name = "clbp",
+     .source = MethodSource::kLocalPattern,
+     .pattern = ClbpCounts,
+     .blocks = {ClbpBins(8), ClbpBins(16), ClbpBins(24)},
+     .in_combined = false},
 }};
 
 constexpr bool RegistryFollowsMethodOrder() {
@@ -168,11 +200,18 @@ inline constexpr std::array<Method, kMethodRegistry.size()> kAllMethods = kMetho
 constexpr int VectorSize(Method method, int channels) {
   const MethodSpec& spec = Spec(method);
   if (spec.source == MethodSource::kHistogram) return kHistogramBins;
+  if (spec.source == MethodSource::kLocalPattern) {
+    int n = 0;
+    for (int b : spec.blocks) n += b;
+    return n;
+  }
   if (spec.source != MethodSource::kCombined) return spec.outputs_per_channel() * channels;
   int n = 0;
   for (const MethodSpec& part : kMethodRegistry)
-    if (part.source != MethodSource::kCombined) n += VectorSize(part.method, channels);
+    if (part.joins_combined()) n += VectorSize(part.method, channels);
   return n;
 }
+static_assert(VectorSize(Method::kLbp, 3) == kLbpBins && VectorSize(Method::kClbp, 3) == kClbpBins,
+              "local-pattern blocks and their counts disagree");
 
 }  // namespace textile::features

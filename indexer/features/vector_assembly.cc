@@ -65,6 +65,44 @@ FeatureVector HistogramVector(const Surface& surface, DataType d, const Histogra
   return fv;
 }
 
+// A local-pattern vector: per block (radius) sqrt(count / block total); an empty block (no
+// centre at that radius: a tiny or mostly masked image) stays zero.
+FeatureVector PatternVector(const Surface& surface, const MethodSpec& spec, DataType d) {
+  FeatureVector fv;
+  fv.id = surface.id;
+  fv.data = d;
+  fv.method = spec.method;
+  fv.raw = spec.pattern(surface, d);
+  if (int(fv.raw.size()) != VectorSize(spec.method, NumChannels(d)))  // a registry entry out of step
+    throw std::logic_error("method " + std::string(spec.name) + ": " +
+                           std::to_string(fv.raw.size()) + " counts, blocks say " +
+                           std::to_string(VectorSize(spec.method, NumChannels(d))));
+  fv.values.resize(fv.raw.size(), 0.f);
+  size_t first = 0;
+  for (int block : spec.blocks) {
+    double total = 0;
+    for (size_t i = first; i < first + block; ++i) total += fv.raw[i];
+    if (total > 0)
+      for (size_t i = first; i < first + block; ++i) fv.values[i] = float(std::sqrt(fv.raw[i] / total));
+    first += block;
+  }
+  fv.parts = {{spec.method, 0, int(fv.values.size()), std::nullopt}};
+  return fv;
+}
+
+FeatureVector SingleVector(const Surface& surface, const MethodSpec& spec, DataType d,
+                           const FilterSet& set, const double* e, const double* pol,
+                           const HistogramOptions& histogram) {
+  switch (spec.source) {
+    case MethodSource::kHistogram:
+      return HistogramVector(surface, d, histogram);
+    case MethodSource::kLocalPattern:
+      return PatternVector(surface, spec, d);
+    default:
+      return SpectralVector(surface, spec, d, set, e, pol);
+  }
+}
+
 }  // namespace
 
 int Lane(DataType data, int channel) {
@@ -91,18 +129,19 @@ std::vector<FeatureVector> AssembleVectors(const Surface& surface,
   std::vector<FeatureVector> out;
   const bool want_combined = AnyFrom(methods, MethodSource::kCombined);
   for (DataType d : data_types) {
-    std::vector<FeatureVector> singles;  // every method "combined" joins, when it is wanted
+    std::vector<FeatureVector> singles;  // every wanted method, and those "combined" joins
+    std::vector<FeatureVector> parts;    // what "combined" concatenates, in registry order
     for (const MethodSpec& spec : kMethodRegistry) {
       if (spec.source == MethodSource::kCombined) continue;
       const bool wanted = std::find(methods.begin(), methods.end(), spec.method) != methods.end();
-      if (!wanted && !want_combined) continue;
-      singles.push_back(spec.source == MethodSource::kHistogram
-                            ? HistogramVector(surface, d, histogram)
-                            : SpectralVector(surface, spec, d, set, energies, polarogram));
+      const bool part = want_combined && spec.joins_combined();
+      if (!wanted && !part) continue;
+      singles.push_back(SingleVector(surface, spec, d, set, energies, polarogram, histogram));
+      if (part) parts.push_back(singles.back());
     }
     for (Method m : methods) {
       if (Spec(m).source == MethodSource::kCombined) {
-        out.push_back(Combine(singles));
+        out.push_back(Combine(parts));
       } else {
         for (const FeatureVector& fv : singles) {
           if (fv.method == m) out.push_back(fv);

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   app.add_option("--data", data_names, "data types (default all): " + kDataTypeNames.Joined(" "))
       ->check(CLI::IsMember(kDataTypeNames.Names()));
   app.add_option("--methods", method_names,
-                 "feature methods (default all ten): " + kMethodNames.Joined(" "))
+                 "feature methods (default all): " + kMethodNames.Joined(" "))
       ->check(CLI::IsMember(kMethodNames.Names()));
   app.add_flag("--raw", with_raw, "also write the raw energies / counts");
   app.add_flag("--no-window", no_window, "no circular window before the FFT (thesis)");

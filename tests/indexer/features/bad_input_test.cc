@@ -31,7 +31,7 @@ class OddSizes : public ::testing::TestWithParam<cv::Size> {};
 TEST_P(OddSizes, AllVectorsFinite) {
   const cv::Size size = GetParam();
   const Surface s = testing::RenderTexture(testing::RandomTexture(9), size.height, size.width, 0, "odd");
-  ExpectAllFinite(FeatureExtractor().Extract(s), 30);
+  ExpectAllFinite(FeatureExtractor().Extract(s), 3 * kAllMethods.size());
 }
 
 INSTANTIATE_TEST_SUITE_P(NonPowerOfTwoAndTiny, OddSizes,
@@ -48,7 +48,7 @@ TEST(BadInput, ConstantImageHasEnergyOnlyAtDc) {
   s.normal.setTo(cv::Scalar(0, 0, 1));
   s.gradient.setTo(0);
   const auto v = FeatureExtractor().Extract(s);
-  ExpectAllFinite(v, 30);
+  ExpectAllFinite(v, 3 * kAllMethods.size());
   // The rings see only the mean, through their Gaussian response at r = 0:
   // O / N = 0.25 |H_i(0)|^2 = 0.25 exp(-r_i^2 / sigma^2).
   const FeatureVector& ring = Find(v, DataType::kAlbedo, Method::kRing);
@@ -69,7 +69,7 @@ TEST(BadInput, BlackImageIsDefined) {
   Surface s = testing::RenderTexture(testing::RandomTexture(1), 32, 32, 0, "black");
   s.albedo.setTo(0);
   const auto v = FeatureExtractor().Extract(s);
-  ExpectAllFinite(v, 30);
+  ExpectAllFinite(v, 3 * kAllMethods.size());
   EXPECT_FLOAT_EQ(Find(v, DataType::kAlbedo, Method::kHistogram).values[0], 1.f);
 }
 
@@ -84,7 +84,7 @@ TEST(BadInput, NanAndInfPixelsAreTreatedAsMasked) {
   s.normal.at<cv::Vec3f>(5, 5)[2] = -INFINITY;
   s.gradient.at<float>(7, 7) = NAN;
   const auto v = FeatureExtractor().Extract(s);
-  ExpectAllFinite(v, 30);
+  ExpectAllFinite(v, 3 * kAllMethods.size());
   // Two bad albedo pixels of 4096 leave the histogram counting 4094.
   double count = 0;
   for (double c : Find(v, DataType::kAlbedo, Method::kHistogram).raw) count += c;
@@ -96,7 +96,7 @@ TEST(BadInput, MaskLimitsTheHistogram) {
   s.mask = cv::Mat::zeros(32, 32, CV_8UC1);
   s.mask(cv::Rect(0, 0, 10, 10)).setTo(255);
   const auto v = FeatureExtractor().Extract(s);
-  ExpectAllFinite(v, 30);
+  ExpectAllFinite(v, 3 * kAllMethods.size());
   double count = 0;
   for (double c : Find(v, DataType::kGradient, Method::kHistogram).raw) count += c;
   EXPECT_EQ(count, 100);
@@ -123,7 +123,7 @@ TEST(BadInput, AlbedoOnlySurfaceGivesAlbedoOnly) {
   Surface s = testing::RenderTexture(testing::RandomTexture(2), 32, 32, 0, "photo");
   s.has_geometry = false;
   const auto v = FeatureExtractor().Extract(s);
-  ExpectAllFinite(v, 10);
+  ExpectAllFinite(v, kAllMethods.size());
   for (const FeatureVector& fv : v) EXPECT_EQ(fv.data, DataType::kAlbedo);
 }
 

@@ -24,7 +24,7 @@ TEST(FeatureVector, NamesRoundTrip) {
     ParseMethod("gabbor");
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("gabbor' (known: histogram, ring, wedge, gabor, schmid, "
-                                         "leung_malik, mr8, mr4, polarogram, combined)"),
+                                         "leung_malik, mr8, mr4, polarogram, combined, lbp, clbp)"),
               std::string::npos)
         << e.what();
   }
@@ -42,7 +42,7 @@ TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
       {Method::kGabor, 30},    {Method::kSchmid, 13}, {Method::kLeungMalik, 48},
       {Method::kMr8, 8},       {Method::kMr4, 4},     {Method::kPolarogram, 360}};
   const auto& all = Full();
-  ASSERT_EQ(all.size(), 30u);
+  ASSERT_EQ(all.size(), 36u);
   for (const FeatureVector& fv : all) {
     EXPECT_LE(fv.values.size() * sizeof(float), kMaxVectorBytes) << ToString(fv.method);
     if (fv.method == Method::kCombined) {
@@ -51,6 +51,10 @@ TEST(FeatureVector, ThesisLengthsAndEightKilobyteLimit) {
       EXPECT_EQ(int(fv.values.size()), expected);
     } else if (fv.method == Method::kHistogram) {
       EXPECT_EQ(fv.values.size(), 512u);
+    } else if (fv.method == Method::kLbp) {
+      EXPECT_EQ(fv.values.size(), 10u + 18u + 26u);  // P + 2 per (P, R), one grey channel
+    } else if (fv.method == Method::kClbp) {
+      EXPECT_EQ(fv.values.size(), 3u * (10u + 18u + 26u));
     } else {
       EXPECT_EQ(int(fv.values.size()), per_channel.at(fv.method) * NumChannels(fv.data));
     }

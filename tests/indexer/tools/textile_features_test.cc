@@ -66,7 +66,7 @@ TEST_F(Tool, ManifestWithBrokenSampleWritesTheRestAndFails) {
       Run("--list " + (dir_ / "list.jsonl").string() + " --out " + (dir_ / "out.jsonl").string());
   EXPECT_NE(rc, 0);
   const auto lines = Lines(dir_ / "out.jsonl");
-  EXPECT_EQ(lines.size(), 30u + 10u);  // a: 3 data types x 10; b: albedo only
+  EXPECT_EQ(lines.size(), 36u + 12u);  // a: 3 data types x 12 methods; b: albedo only
   int b_lines = 0;
   for (const auto& j : lines) {
     if (j["id"] == "b") {
@@ -75,7 +75,7 @@ TEST_F(Tool, ManifestWithBrokenSampleWritesTheRestAndFails) {
     }
     EXPECT_TRUE(j.contains("vector") && j.contains("orientation_axis"));
   }
-  EXPECT_EQ(b_lines, 10);
+  EXPECT_EQ(b_lines, 12);
   const std::string err = Errors();
   EXPECT_NE(err.find("'c'"), std::string::npos) << err;
   EXPECT_NE(err.find("'d'"), std::string::npos) << err;

@@ -142,8 +142,8 @@ TEST_F(TextileStore, ExportEqualsTextileReconstructFileForFileAndStatsCountIt) {
   const auto stats = Tool("textile-store", {"stats", "--db", db});
   ASSERT_TRUE(testing::ExitedWith(stats, 0));
   EXPECT_NE(stats.out.find("samples 4 (3 with geometry), errors 0"), std::string::npos) << stats.out;
-  // 30 vectors per photometric sample (10 methods x 3 data types), 10 for the plain image.
-  EXPECT_NE(stats.out.find("features              100"), std::string::npos) << stats.out;
+  // 36 vectors per photometric sample (12 methods x 3 data types), 12 for the plain image.
+  EXPECT_NE(stats.out.find("features              120"), std::string::npos) << stats.out;
   EXPECT_NE(stats.out.find("gabor/albedo                    4"), std::string::npos) << stats.out;
   EXPECT_NE(stats.out.find("normal                          3"), std::string::npos) << stats.out;
   EXPECT_NE(stats.out.find("albedo_linear                   4"), std::string::npos) << stats.out;
