@@ -95,22 +95,17 @@ CircularNeighbours::CircularNeighbours(LbpRadius radius)
   }
 }
 
-void CircularNeighbours::Differences(const cv::Mat& grey, int p, cv::Mat* out) const {
-  if (out->size() != grey.size() || out->type() != CV_64F) out->create(grey.size(), CV_64F);
+void CircularNeighbours::RowDifferences(const cv::Mat& grey, int y, int p, double* d) const {
   const std::array<Tap, 4>& t = taps_[p];
   const double w0 = t[0].w, w1 = t[1].w, w2 = t[2].w, w3 = t[3].w;
-  const int b = border_;
-  for (int y = b; y < grey.rows - b; ++y) {
-    const double* c = grey.ptr<double>(y);
-    const double* a0 = grey.ptr<double>(y + t[0].dy) + t[0].dx;
-    const double* a1 = grey.ptr<double>(y + t[1].dy) + t[1].dx;
-    const double* a2 = grey.ptr<double>(y + t[2].dy) + t[2].dx;
-    const double* a3 = grey.ptr<double>(y + t[3].dy) + t[3].dx;
-    double* d = out->ptr<double>(y);
-    for (int x = b; x < grey.cols - b; ++x) {
-      const double g = c[x];
-      d[x] = w0 * (a0[x] - g) + w1 * (a1[x] - g) + w2 * (a2[x] - g) + w3 * (a3[x] - g);
-    }
+  const double* c = grey.ptr<double>(y);
+  const double* a0 = grey.ptr<double>(y + t[0].dy) + t[0].dx;
+  const double* a1 = grey.ptr<double>(y + t[1].dy) + t[1].dx;
+  const double* a2 = grey.ptr<double>(y + t[2].dy) + t[2].dx;
+  const double* a3 = grey.ptr<double>(y + t[3].dy) + t[3].dx;
+  for (int x = border_; x < grey.cols - border_; ++x) {
+    const double g = c[x];
+    d[x] = w0 * (a0[x] - g) + w1 * (a1[x] - g) + w2 * (a2[x] - g) + w3 * (a3[x] - g);
   }
 }
 
@@ -118,25 +113,26 @@ std::vector<double> LbpCounts(const Surface& surface, DataType data) {
   const PatternImage image = MakePatternImage(surface, data);
   std::vector<double> counts;
   counts.reserve(kLbpBins);
-  cv::Mat d;
+  const int rows = image.grey.rows, cols = image.grey.cols;
+  const double minus_tau = -image.tau;
+  std::vector<double> d(cols);
+  std::vector<uint64_t> bits(cols);  // 64-bit lanes, as the doubles compared
   for (size_t i = 0; i < kLbpRadii.size(); ++i) {
     const CircularNeighbours neighbours(kLbpRadii[i]);
     const int n = neighbours.points(), b = neighbours.border();
-    cv::Mat bits(image.grey.size(), CV_32S, cv::Scalar(0));
-    for (int p = 0; p < n; ++p) {
-      neighbours.Differences(image.grey, p, &d);
-      for (int y = b; y < d.rows - b; ++y) {
-        const double* dp = d.ptr<double>(y);
-        uint32_t* bp = bits.ptr<uint32_t>(y);
-        for (int x = b; x < d.cols - b; ++x) bp[x] |= uint32_t(dp[x] >= -image.tau) << p;
-      }
-    }
     std::vector<double> hist(Riu2Bins(n), 0.0);
-    for (int y = b; y < d.rows - b; ++y) {
-      const uint32_t* bp = bits.ptr<uint32_t>(y);
+    for (int y = b; y < rows - b; ++y) {
+      std::fill(bits.begin(), bits.end(), 0);
+      for (int p = 0; p < n; ++p) {
+        neighbours.RowDifferences(image.grey, y, p, d.data());
+        const double* dp = d.data();
+        const uint64_t bit = uint64_t(1) << p;
+        uint64_t* bp = bits.data();
+        for (int x = b; x < cols - b; ++x) bp[x] |= dp[x] >= minus_tau ? bit : 0;
+      }
       const uchar* centre = image.centres[i].ptr<uchar>(y);
-      for (int x = b; x < d.cols - b; ++x)
-        if (centre[x]) hist[Riu2Code(bp[x], n)] += 1;
+      for (int x = b; x < cols - b; ++x)
+        if (centre[x]) hist[Riu2Code(uint32_t(bits[x]), n)] += 1;
     }
     counts.insert(counts.end(), hist.begin(), hist.end());
   }

@@ -44,14 +44,25 @@ inline constexpr std::array<LbpRadius, 3> kLbpRadii = {{{8, 1.0}, {16, 2.0}, {24
 constexpr int Riu2Bins(int points) { return points + 2; }
 inline constexpr int kLbpBins = Riu2Bins(8) + Riu2Bins(16) + Riu2Bins(24);  // 54
 
+// Ones of a 32-bit word, inline (the builds target no particular CPU, and without a popcount
+// instruction __builtin_popcount is a library call).
+constexpr int Ones(uint32_t v) {
+  v = v - ((v >> 1) & 0x55555555u);
+  v = (v & 0x33333333u) + ((v >> 2) & 0x33333333u);
+  return int((((v + (v >> 4)) & 0x0f0f0f0fu) * 0x01010101u) >> 24);
+}
+
 // riu2 code of a P-bit pattern (bit p = s(g_p - g_c)): the number of ones when the circular
 // number of 0/1 transitions U is at most 2, else P + 1.
-inline int Riu2Code(uint32_t bits, int points) {
+constexpr int Riu2Code(uint32_t bits, int points) {
   const uint32_t mask = points == 32 ? ~0u : (1u << points) - 1u;
+  bits &= mask;
   const uint32_t rotated = ((bits >> 1) | (bits << (points - 1))) & mask;
-  const int u = __builtin_popcount((bits ^ rotated) & mask);
-  return u <= 2 ? __builtin_popcount(bits & mask) : points + 1;
+  return Ones(bits ^ rotated) <= 2 ? Ones(bits) : points + 1;
 }
+static_assert(Riu2Code(0b00000000u, 8) == 0 && Riu2Code(0b11111111u, 8) == 8 &&
+              Riu2Code(0b00111000u, 8) == 3 && Riu2Code(0b10000001u, 8) == 2 &&
+              Riu2Code(0b01010000u, 8) == 9 && Riu2Code(0xffffffu, 24) == 24);
 
 // One data type as the grey image the LBP family reads (CV_64F) and which of its pixels are
 // centres at each radius (CV_8U, 255 = counted), in kLbpRadii order. Throws SampleError naming
@@ -63,14 +74,16 @@ struct PatternImage {
 };
 PatternImage MakePatternImage(const Surface& surface, DataType data);
 
-// Computes the neighbour differences d_p = g_p - g_c of one radius, neighbour by neighbour,
-// into a rows x cols CV_64F map (pixels outside the radius's interior box are left as they are).
+// The neighbour differences d_p = g_p - g_c of one radius, one image row and one neighbour at a
+// time (the rows read stay in cache while every neighbour of a row is computed). Throws
+// std::invalid_argument unless P is a multiple of 4 in [4, 32] and R > 0.
 class CircularNeighbours {
  public:
   explicit CircularNeighbours(LbpRadius radius);
   int points() const { return points_; }
   int border() const { return border_; }  // ceil(R): the interior box's margin
-  void Differences(const cv::Mat& grey, int p, cv::Mat* out) const;
+  // d[x] = d_p at (y, x) for x in [border, cols - border); y in [border, rows - border).
+  void RowDifferences(const cv::Mat& grey, int y, int p, double* d) const;
 
  private:
   struct Tap {

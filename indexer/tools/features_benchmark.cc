@@ -1,5 +1,6 @@
-// All ten methods on all three data types of one 512 x 512 sample: the Parseval path against the
-// thesis's per-filter inverse-FFT reference, on one core. Prints the ratio after the runs.
+// All methods on all three data types of one 512 x 512 sample: the Parseval path against the
+// thesis's per-filter inverse-FFT reference, on one core, and each method alone at 256 and 512 px.
+// Prints the ratio after the runs.
 #include <map>
 #include <string>
 
@@ -16,29 +17,34 @@ namespace {
 
 constexpr int kSize = 512;
 
-const Surface& Sample() {
-  static const Surface s = testing::RenderTexture(testing::RandomTexture(7), kSize, kSize, 0, "bench");
-  return s;
+const Surface& Sample(int size = kSize) {
+  static const Surface s256 = testing::RenderTexture(testing::RandomTexture(7), 256, 256, 0, "bench");
+  static const Surface s512 = testing::RenderTexture(testing::RandomTexture(7), kSize, kSize, 0, "bench");
+  return size == 256 ? s256 : s512;
 }
 
 void BM_Parseval(benchmark::State& state) {
   const FeatureExtractor extractor;
   extractor.Extract(Sample());  // plans and filters for this size, outside the timing
   for (auto _ : state) benchmark::DoNotOptimize(extractor.Extract(Sample()));
-  state.SetLabel("10 methods x 3 data types, 512x512");
+  state.SetLabel(std::to_string(kAllMethods.size()) + " methods x 3 data types, 512x512");
 }
 BENCHMARK(BM_Parseval)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// One method at a time on all data types (the shared FFTs are paid by each).
+// One method at a time on all data types (the shared FFTs are paid by each), at 256 and 512 px.
 void BM_Method(benchmark::State& state) {
   const FeatureExtractor extractor;
-  extractor.Extract(Sample());
+  const Surface& sample = Sample(int(state.range(1)));
+  extractor.Extract(sample);
   const Method methods[] = {kAllMethods[state.range(0)]};
   for (auto _ : state)
-    benchmark::DoNotOptimize(extractor.Extract(Sample(), kAllDataTypes, methods));
-  state.SetLabel(ToString(methods[0]));
+    benchmark::DoNotOptimize(extractor.Extract(sample, kAllDataTypes, methods));
+  state.SetLabel(ToString(methods[0]) + ", " + std::to_string(state.range(1)) + "px");
 }
-BENCHMARK(BM_Method)->DenseRange(0, int(kAllMethods.size()) - 1)->Unit(benchmark::kMillisecond)->MinTime(0.3);
+BENCHMARK(BM_Method)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, int(kAllMethods.size()) - 1, 1), {256, 512}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3);
 
 // One offset-invariant comparison of two vectors of a method (albedo), default search.
 void BM_Distance(benchmark::State& state) {
@@ -51,7 +57,9 @@ void BM_Distance(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(OffsetInvariantDistance(a, b));
   state.SetLabel(ToString(m[0]));
 }
-BENCHMARK(BM_Distance)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Distance)
+    ->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(9)->Arg(10)->Arg(11)
+    ->Unit(benchmark::kMicrosecond);
 
 // The filter bank of one image size, built once by every process that indexes that size (its
 // share of a short job: README, "Indexer throughput"). FFTW's plans are made before the timing.
