@@ -93,6 +93,13 @@ TEST(DistanceTransform, NamesAndApplicability) {
     EXPECT_NE(std::string(e.what()).find("centred"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(Applicable(Transform::kCentred, Method::kHistogram));
+  // lbp and clbp hold square-rooted bin fractions already: neither transform applies.
+  for (Method m : {Method::kLbp, Method::kClbp}) {
+    EXPECT_FALSE(Applicable(Transform::kCentred, m));
+    EXPECT_FALSE(Applicable(Transform::kSqrt, m));
+    EXPECT_TRUE(Applicable(Transform::kNone, m));
+  }
+  EXPECT_TRUE(Applicable(Transform::kCentred, Method::kCombined));
   EXPECT_FALSE(Applicable(Transform::kSqrt, Method::kGabor));
   EXPECT_TRUE(Applicable(Transform::kNone, Method::kHistogram));
   EXPECT_THROW(Apply(Transform::kSqrt, Directional({1, 2})), std::invalid_argument);

@@ -94,7 +94,7 @@ TEST(EvalTool, CatalogueFiguresEqualTheFusionStudys) {
     EXPECT_NEAR(row["p_at_1"].get<double>(), tables[table]["p_at_1"].get<double>(), 1e-12);
     ++compared;
   }
-  EXPECT_EQ(compared, 30);  // 10 methods x 3 data types
+  EXPECT_EQ(compared, 36);  // 12 methods x 3 data types
   EXPECT_TRUE(fused);
   // The first sample was timed: its tables carry extraction times.
   EXPECT_GT(results["retrieval"][0]["extract_ms"].get<double>(), 0);

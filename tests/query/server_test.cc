@@ -298,9 +298,9 @@ TEST_F(Server, HealthReflectionAndInformation) {
     grpc::ClientContext c;
     v1::ListMethodsResponse methods;
     ASSERT_TRUE(stub->ListMethods(&c, v1::ListMethodsRequest(), &methods).ok());
-    EXPECT_EQ(methods.methods_size(), 10);
+    EXPECT_EQ(methods.methods_size(), 12);
     EXPECT_EQ(methods.data_types_size(), 3);
-    EXPECT_EQ(methods.tables_size(), 34);  // 30 stored, 4 transformed for the defaults
+    EXPECT_EQ(methods.tables_size(), 40);  // 36 stored, 4 transformed for the defaults
     EXPECT_EQ(methods.tables(0).vectors(), int64_t(Catalogue().size()));
     ASSERT_EQ(methods.default_fusion_size(), 4);  // photometric catalogue
     EXPECT_EQ(methods.default_fusion(0).method(), "mr8");
