@@ -31,6 +31,7 @@
 #include <opencv2/core.hpp>
 
 #include "indexer/core/gnuplot_chart.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/tools/reconstruct_flags.h"
 #include "query/eval/curve_analysis.h"
 #include "query/eval/labelled_set.h"
@@ -406,7 +407,13 @@ int main(int argc, char** argv) {
               "| rank | albedo (ours) | thesis | normal (ours) | thesis | gradient (ours) | thesis |\n"
               "|---|---|---|---|---|---|---|\n";
       std::map<std::string, std::vector<const RankingRow*>> ranked;
-      for (const char* data : {"albedo", "normal", "gradient"}) ranked[data] = RankByData(e, data);
+      // The thesis's ten methods only (lbp and clbp are not in Table 11).
+      for (const char* data : {"albedo", "normal", "gradient"}) {
+        ranked[data] = RankByData(e, data);
+        std::erase_if(ranked[data], [](const RankingRow* row) {
+          return !features::Spec(features::ParseMethod(row->method)).in_combined;
+        });
+      }
       for (int k = 0; k < 10; ++k) {
         r.md << "| " << k + 1;
         for (const char* data : {"albedo", "normal", "gradient"}) {

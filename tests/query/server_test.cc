@@ -317,7 +317,7 @@ TEST_F(Server, HealthReflectionAndInformation) {
     v1::Sample sample;
     ASSERT_TRUE(stub->GetSample(&c, request, &sample).ok());
     EXPECT_EQ(sample.class_name(), "c002");
-    EXPECT_EQ(sample.tables_size(), 30);
+    EXPECT_EQ(sample.tables_size(), 36);  // 12 methods x 3 data types
     grpc::ClientContext missing;
     request.set_id("nope");
     EXPECT_EQ(stub->GetSample(&missing, request, &sample).error_code(), grpc::StatusCode::NOT_FOUND);
