@@ -32,7 +32,7 @@ struct Input {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Texture feature vectors (ten methods x albedo/normal/gradient) as JSON Lines"};
+  CLI::App app{"Texture feature vectors (every method x albedo/normal/gradient) as JSON Lines"};
   std::vector<std::string> samples;
   std::string manifest, out_path, draw_dir;
   std::vector<std::string> data_names, method_names;
