@@ -33,7 +33,7 @@ struct Input {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Texture feature vectors (ten methods x albedo/normal/gradient) as JSON Lines"};
+  CLI::App app{"Texture feature vectors (every method x albedo/normal/gradient) as JSON Lines"};
   std::vector<std::string> samples;
   std::string manifest, out_path, draw_dir;
   std::vector<std::string> data_names, method_names;
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--data", data_names, "data types (default all): " + kDataTypeNames.Joined(" "))
       ->check(CLI::IsMember(kDataTypeNames.Names()));
   app.add_option("--methods", method_names,
-                 "feature methods (default all ten): " + kMethodNames.Joined(" "))
+                 "feature methods (default all): " + kMethodNames.Joined(" "))
       ->check(CLI::IsMember(kMethodNames.Names()));
   app.add_flag("--raw", with_raw, "also write the raw energies / counts");
   app.add_flag("--no-window", no_window, "no circular window before the FFT (thesis)");

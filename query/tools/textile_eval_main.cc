@@ -32,6 +32,7 @@
 #include <opencv2/core.hpp>
 
 #include "indexer/core/gnuplot_chart.h"
+#include "indexer/features/method_registry.h"
 #include "indexer/tools/reconstruct_flags.h"
 #include "query/eval/curve_analysis.h"
 #include "query/eval/labelled_set.h"
@@ -474,7 +475,13 @@ SetEvaluation ThesisSection(Report& r, const EvalOptions& o, const eval::Featuri
        << " ms per capture), every method on every data type, all against all ("
        << e.queries << " queries).\n\n";
   RankedByData ranked;
-  for (const char* data : kThesisData) ranked[data] = RankByData(e, data);
+  // The thesis's ten methods only (lbp and clbp are not in Table 11).
+  for (const char* data : kThesisData) {
+    ranked[data] = RankByData(e, data);
+    std::erase_if(ranked[data], [](const RankingRow* row) {
+      return !features::Spec(features::ParseMethod(row->method)).in_combined;
+    });
+  }
   ThesisRankingTable(r, ranked);
   ThesisCurves(r, e, ranked);
   RetrievalTable(r, e);

@@ -298,9 +298,9 @@ TEST_F(Server, HealthReflectionAndInformation) {
     grpc::ClientContext c;
     v1::ListMethodsResponse methods;
     ASSERT_TRUE(stub->ListMethods(&c, v1::ListMethodsRequest(), &methods).ok());
-    EXPECT_EQ(methods.methods_size(), 10);
+    EXPECT_EQ(methods.methods_size(), 12);
     EXPECT_EQ(methods.data_types_size(), 3);
-    EXPECT_EQ(methods.tables_size(), 34);  // 30 stored, 4 transformed for the defaults
+    EXPECT_EQ(methods.tables_size(), 40);  // 36 stored, 4 transformed for the defaults
     EXPECT_EQ(methods.tables(0).vectors(), int64_t(Catalogue().size()));
     ASSERT_EQ(methods.default_fusion_size(), 4);  // photometric catalogue
     EXPECT_EQ(methods.default_fusion(0).method(), "mr8");
@@ -317,7 +317,7 @@ TEST_F(Server, HealthReflectionAndInformation) {
     v1::Sample sample;
     ASSERT_TRUE(stub->GetSample(&c, request, &sample).ok());
     EXPECT_EQ(sample.class_name(), "c002");
-    EXPECT_EQ(sample.tables_size(), 30);
+    EXPECT_EQ(sample.tables_size(), 36);  // 12 methods x 3 data types
     grpc::ClientContext missing;
     request.set_id("nope");
     EXPECT_EQ(stub->GetSample(&missing, request, &sample).error_code(), grpc::StatusCode::NOT_FOUND);
