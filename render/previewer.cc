@@ -1,8 +1,20 @@
 #include "render/previewer.h"
 
+#include "indexer/core/check_option.h"
 #include "render/png_encoding.h"
 
 namespace textile::render {
+
+void PreviewerOptions::Check() const {
+  const char* o = "PreviewerOptions";
+  CheckOption(limits.max_width >= 1, o, "limits.max_width", limits.max_width, "at least 1");
+  CheckOption(limits.max_height >= 1, o, "limits.max_height", limits.max_height, "at least 1");
+  CheckOption(png_compression >= 0 && png_compression <= 9, o, "png_compression", png_compression,
+              "a zlib level, 0 to 9");
+  CheckOption(samples == 0 || samples == 1 || samples == 2 || samples == 4 || samples == 8, o,
+              "samples", samples, "0, 1, 2, 4 or 8");
+}
+
 namespace {
 
 double MsSince(Clock::time_point start) {

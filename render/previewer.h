@@ -15,6 +15,9 @@ struct PreviewerOptions {
   size_t cache_bytes = 256u << 20;
   int png_compression = 1;  // zlib level: PNG encoding is on every uncached request's path
   int samples = 0;          // multisampling; 0: 1 on a software rasteriser, 4 on a GPU
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
 };
 
 // What one Render or RenderSideBySide call does, without gRPC (the service and textile-render

@@ -4,7 +4,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/check_option.h"
+
 namespace textile::render {
+
+void RenderQueueOptions::Check() const {
+  CheckOption(workers >= 1, "RenderQueueOptions", "workers", workers, "at least 1");
+  CheckOption(capacity >= 1, "RenderQueueOptions", "capacity", capacity, "at least 1");
+}
+
 namespace {
 
 double MsBetween(Clock::time_point a, Clock::time_point b) {

@@ -50,6 +50,9 @@ struct RenderQueueOptions {
   int workers = 1;    // render threads, each with its own EGL context (llvmpipe itself uses every core)
   int capacity = 16;  // tasks waiting or running; more are refused
   EglPlatform platform = EglPlatform::kAuto;
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
 };
 
 // Bounded concurrency for the renderers: a fixed set of worker threads, each owning an EGL

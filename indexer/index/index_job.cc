@@ -13,21 +13,42 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "indexer/core/check_option.h"
 #include "indexer/core/progress_reporter.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/core/timing.h"
-#include "indexer/io/catalogue.h"
-#include "indexer/photometric/distributed_reconstruct.h"
-#include "indexer/photometric/reconstruct_error.h"
 #include "indexer/index/idle_wait.h"
 #include "indexer/index/remote_compaction.h"
 #include "indexer/index/work_queue.h"
+#include "indexer/io/catalogue.h"
+#include "indexer/photometric/distributed_reconstruct.h"
+#include "indexer/photometric/reconstruct_error.h"
 #include "indexer/store/feature_store.h"
 #include "indexer/store/rocksdb_options.h"
 #include "indexer/store/schema.h"
 #include "indexer/store/sst_batch.h"
 
 namespace textile::index {
+
+void JobOptions::Check() const {
+  const char* o = "JobOptions";
+  CheckOption(!manifest.empty(), o, "manifest", manifest, "a manifest file");
+  CheckOption(!db.empty(), o, "db", db, "a store directory");
+  CheckOption(
+      coordinator_works == "auto" || coordinator_works == "yes" || coordinator_works == "no", o,
+      "coordinator_works", coordinator_works, "auto, yes or no");
+  CheckOption(prefetch >= 1 && prefetch <= 64, o, "prefetch", prefetch, "1 to 64");
+  CheckOption(write_path == "auto" || write_path == "batch" || write_path == "sst", o, "write_path",
+              write_path, "auto, batch or sst");
+  CheckOption(chunk >= 1, o, "chunk", chunk, "at least 1");
+  CheckOption(batch_bytes >= 1, o, "batch_bytes", batch_bytes, "at least 1");
+  CheckOption(compactions == "workers" || compactions == "writer", o, "compactions", compactions,
+              "workers or writer");
+  CheckOption(progress_interval_s > 0, o, "progress_interval_s", progress_interval_s,
+              "more than 0");
+  CheckOption(index.mpi_fft_threshold >= 0, o, "index.mpi_fft_threshold", index.mpi_fft_threshold,
+              "0 (never) or more");
+}
 namespace fs = std::filesystem;
 using nlohmann::json;
 namespace {

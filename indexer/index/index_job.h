@@ -34,6 +34,10 @@ struct JobOptions {
   std::string compactions = "workers";
   double progress_interval_s = 1.0;
   IndexOptions index;
+
+  // Throws std::invalid_argument naming the first bad field (textile-index calls it before
+  // MPI_Init; RunIndexJob's callers should too).
+  void Check() const;
 };
 
 // Exit codes of textile-index.

@@ -97,6 +97,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : index::kExitFatal;
   }
+  try {
+    options.Check();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "textile-index: " << e.what() << "\n";
+    return index::kExitFatal;
+  }
 
   // A file size limit (ulimit -f) then fails the write with EFBIG, which the store reports and
   // the job stops on, instead of SIGXFSZ killing the rank mid-write.

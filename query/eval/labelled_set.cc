@@ -3,15 +3,14 @@
 #include <time.h>
 
 #include <algorithm>
-#include <atomic>
 #include <fstream>
 #include <mutex>
 #include <regex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "indexer/core/parallel_for.h"
 #include "indexer/core/progress_reporter.h"
 #include "indexer/core/sample_error.h"
 #include "indexer/io/catalogue.h"
@@ -61,22 +60,15 @@ std::map<std::string, double> Featuriser::TimeTables(const Surface& surface) con
 
 void ParallelFor(size_t n, int threads, const std::string& what,
                  const std::function<bool(size_t)>& fn) {
-  std::atomic<size_t> next{0};
   std::mutex progress_mutex;
   ProgressReporter progress(what, int64_t(n));
-  const auto worker = [&] {
-    for (size_t i; (i = next++) < n;) {
-      const bool ok = fn(i);
-      if (what.empty()) continue;
-      std::lock_guard lock(progress_mutex);
-      progress.Add(!ok);
-      progress.MaybePrint();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  textile::ParallelFor(n, threads, [&](size_t i) {
+    const bool ok = fn(i);
+    if (what.empty()) return;
+    std::lock_guard lock(progress_mutex);
+    progress.Add(!ok);
+    progress.MaybePrint();
+  });
   if (n > 1 && !what.empty()) progress.PrintNow();
 }
 

@@ -77,9 +77,9 @@ struct LoadOptions {
   std::string progress_name = "textile-eval";  // the progress line's program name
 };
 
-// Runs fn(i) for i in [0, n) on `threads` threads (fn returns false for a failed item), with
-// the progress line of every tool (done/total, rate, ETA, failures) at most once a second
-// (none when `what` is empty).
+// textile::ParallelFor (indexer/core/parallel_for.h) with the progress line of every tool
+// (done/total, rate, ETA, failures) at most once a second (none when `what` is empty); fn
+// returns false for a failed item.
 void ParallelFor(size_t n, int threads, const std::string& what,
                  const std::function<bool(size_t)>& fn);
 

@@ -10,8 +10,8 @@
 namespace textile::query {
 namespace {
 
-grpc::Status Invalid(const std::string& message) {
-  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+[[noreturn]] void Invalid(const std::string& message) {
+  throw SearchError(SearchErrorCode::kInvalidArgument, message);
 }
 
 std::string LoadedTables(const CatalogueInfo& info) {
@@ -20,22 +20,21 @@ std::string LoadedTables(const CatalogueInfo& info) {
   return out.empty() ? "none" : out;
 }
 
-// A valid and loaded table, or INVALID_ARGUMENT naming what is valid.
-grpc::Status CheckTable(const TableKey& key, const CatalogueInfo& info) {
+// A valid and loaded table, or kInvalidArgument naming what is valid.
+void CheckTable(const TableKey& key, const CatalogueInfo& info) {
   if (!info.tables.count(key))
-    return Invalid("table " + key.ToString() + " is not loaded (loaded: " + LoadedTables(info) +
-                   ")");
-  return grpc::Status::OK;
+    Invalid("table " + key.ToString() + " is not loaded (loaded: " + LoadedTables(info) + ")");
 }
 
-grpc::Status CheckTable(const std::string& method, const std::string& data,
-                        const CatalogueInfo& info, TableKey* key) {
+TableKey CheckTable(const std::string& method, const std::string& data, const CatalogueInfo& info) {
+  TableKey key;
   try {
-    *key = MakeTableKey(method, data);
+    key = MakeTableKey(method, data);
   } catch (const std::invalid_argument& e) {
-    return Invalid(e.what());
+    Invalid(e.what());
   }
-  return CheckTable(*key, info);
+  CheckTable(key, info);
+  return key;
 }
 
 // A loaded table read from this store table (itself or a transformed one).
@@ -48,55 +47,50 @@ const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
 // An upload's images (and mask) decode to at most limits.max_upload_pixels, as their headers
 // declare them: checked before anything is decoded. Bytes that are neither PNG nor TIFF are
 // left to the featuriser, which names them.
-grpc::Status CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
-                               const RequestLimits& limits) {
+void CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
+                       const RequestLimits& limits) {
   uint64_t pixels = 0;
   for (size_t i = 0; i < images.size(); ++i) {
     if (ImageExtension(*images[i]).empty()) continue;
     const std::optional<uint64_t> declared = DeclaredPixels(*images[i]);
     if (!declared)
-      return Invalid(id + ": uploaded image " + std::to_string(i) +
-                     " is cut short before its size (not a whole PNG or TIFF)");
+      Invalid(id + ": uploaded image " + std::to_string(i) +
+              " is cut short before its size (not a whole PNG or TIFF)");
     pixels += std::min(*declared, limits.max_upload_pixels + 1);
   }
   if (pixels > limits.max_upload_pixels)
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        id + ": the uploaded images hold more than " +
-                            std::to_string(limits.max_upload_pixels) +
-                            " pixels, the server's limit (--max-upload-pixels)");
-  return grpc::Status::OK;
+    throw SearchError(SearchErrorCode::kResourceExhausted,
+                      id + ": the uploaded images hold more than " +
+                          std::to_string(limits.max_upload_pixels) +
+                          " pixels, the server's limit (--max-upload-pixels)");
 }
 
 }  // namespace
 
-grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
-                        const QueryFeaturizer& featurizer, const RequestLimits& limits,
-                        SearchPlan* plan) {
+void PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
+                const QueryFeaturizer& featurizer, const RequestLimits& limits, SearchPlan* plan) {
   *plan = SearchPlan();
   SearchSpec& spec = plan->spec;
 
   // The ranking.
   if (!request.method().empty() || !request.data().empty()) {
     if (request.method().empty() || request.data().empty())
-      return Invalid("method and data go together (methods: " + ValidMethodNames() +
-                     "; data: " + ValidDataNames() + ")");
+      Invalid("method and data go together (methods: " + ValidMethodNames() +
+              "; data: " + ValidDataNames() + ")");
     if (request.weights_size() > 0)
-      return Invalid("weights are for a fused ranking; leave method and data empty");
-    TableKey key;
-    if (auto status = CheckTable(request.method(), request.data(), info, &key); !status.ok())
-      return status;
-    spec.terms.push_back({key, 1.0, 1.0});
+      Invalid("weights are for a fused ranking; leave method and data empty");
+    spec.terms.push_back({CheckTable(request.method(), request.data(), info), 1.0, 1.0});
   } else {
     plan->fused = true;
     std::vector<FusionEntry> entries;
     try {
       entries = RequestedFusion(request);
     } catch (const std::invalid_argument& e) {
-      return Invalid(e.what());
+      Invalid(e.what());
     }
     for (const FusionEntry& e : entries) {
       const TableKey key = KeyOf(e);
-      if (auto status = CheckTable(key, info); !status.ok()) return status;
+      CheckTable(key, info);
       spec.terms.push_back({key, e.weight, 1.0});
     }
     if (spec.terms.empty()) {
@@ -106,23 +100,24 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
   }
 
   // k, filter, mode.
-  if (request.k() < 0) return Invalid("k must be positive (0: 10)");
+  if (request.k() < 0) Invalid("k must be positive (0: 10)");
   spec.k = request.k() == 0 ? 10 : request.k();
   if (spec.k > limits.max_k)
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        "k " + std::to_string(spec.k) + " is above the server's limit " +
-                            std::to_string(limits.max_k));
+    throw SearchError(SearchErrorCode::kResourceExhausted,
+                      "k " + std::to_string(spec.k) + " is above the server's limit " +
+                          std::to_string(limits.max_k));
   if (request.filter().class_name().size() > limits.max_name ||
       request.filter().id_prefix().size() > limits.max_name ||
       request.query_id().size() > limits.max_name || request.sample_id().size() > limits.max_name)
-    return Invalid("an id, class or prefix is longer than " + std::to_string(limits.max_name));
+    Invalid("an id, class or prefix is longer than " + std::to_string(limits.max_name));
   spec.class_name = request.filter().class_name();
   spec.id_prefix = request.filter().id_prefix();
   switch (request.mode()) {
     case v1::EXACT: spec.mode = SearchMode::kExact; break;
     case v1::APPROXIMATE: spec.mode = SearchMode::kApproximate; break;
     case v1::BRUTE_FORCE: spec.mode = SearchMode::kBruteForce; break;
-    default: return Invalid("unknown mode " + std::to_string(request.mode()));
+    default:
+      Invalid("unknown mode " + std::to_string(request.mode()));
   }
 
   // The query.
@@ -131,21 +126,20 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
   try {
     switch (request.query_case()) {
       case v1::SearchRequest::kSampleId:
-        if (request.sample_id().empty()) return Invalid("sample_id is empty");
+        if (request.sample_id().empty()) Invalid("sample_id is empty");
         plan->sample_id = request.sample_id();
         if (plan->query_id.empty()) plan->query_id = plan->sample_id;
         break;
       case v1::SearchRequest::kImage:
-        if (request.image().empty()) return Invalid("the image is empty");
-        if (auto status = CheckUploadPixels({&request.image()}, id, limits); !status.ok())
-          return status;
+        if (request.image().empty()) Invalid("the image is empty");
+        CheckUploadPixels({&request.image()}, id, limits);
         plan->vectors = featurizer.FromImage(request.image(), id);
         break;
       case v1::SearchRequest::kCapture: {
         std::vector<const std::string*> images;
         for (const std::string& image : request.capture().images()) images.push_back(&image);
         images.push_back(&request.capture().mask());
-        if (auto status = CheckUploadPixels(images, id, limits); !status.ok()) return status;
+        CheckUploadPixels(images, id, limits);
         plan->vectors = featurizer.FromCapture(request.capture(), id);
         break;
       }
@@ -155,49 +149,45 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
           try {
             key = MakeTableKey(q.method(), q.data());
           } catch (const std::invalid_argument& e) {
-            return Invalid(e.what());
+            Invalid(e.what());
           }
           const TableInfo* table = LoadedFrom(key, info);
           if (!table)
-            return Invalid("no table from " + key.ToString() + " is loaded (loaded: " +
-                           LoadedTables(info) + ")");
-          if (plan->vectors.count(key)) return Invalid("vectors name " + key.ToString() + " twice");
+            Invalid("no table from " + key.ToString() +
+                    " is loaded (loaded: " + LoadedTables(info) + ")");
+          if (plan->vectors.count(key)) Invalid("vectors name " + key.ToString() + " twice");
           const int dims = table->dims;
           if (q.values_size() != dims)
-            return Invalid(key.ToString() + " vector has " + std::to_string(q.values_size()) +
-                           " values; the table's have " + std::to_string(dims));
+            Invalid(key.ToString() + " vector has " + std::to_string(q.values_size()) +
+                    " values; the table's have " + std::to_string(dims));
           for (float v : q.values())
-            if (!std::isfinite(v)) return Invalid(key.ToString() + " vector is not finite");
+            if (!std::isfinite(v)) Invalid(key.ToString() + " vector is not finite");
           plan->vectors[key].assign(q.values().begin(), q.values().end());
         }
-        if (plan->vectors.empty()) return Invalid("vectors holds no vector");
+        if (plan->vectors.empty()) Invalid("vectors holds no vector");
         break;
       default:
-        return Invalid("the request names no query (sample_id, image, capture or vectors)");
+        Invalid("the request names no query (sample_id, image, capture or vectors)");
     }
   } catch (const SampleError& e) {
-    return Invalid(e.what());
+    Invalid(e.what());
   }
   if (request.exclude_self()) {
     if (plan->query_id.empty())
-      return Invalid("exclude_self needs the query's id (query_id) for an uploaded query");
+      Invalid("exclude_self needs the query's id (query_id) for an uploaded query");
     spec.exclude_id = plan->query_id;
   }
-  return grpc::Status::OK;
 }
 
-grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan) {
-  if (plan->sample_id.empty()) return grpc::Status::OK;
+void ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan) {
+  if (plan->sample_id.empty()) return;
   const auto where = snapshot.Find(plan->sample_id);
-  if (!where)
-    return grpc::Status(grpc::StatusCode::NOT_FOUND,
-                        "sample '" + plan->sample_id + "' is not in the catalogue");
+  if (!where) throw SampleNotFound(plan->sample_id);
   const Segment& segment = *snapshot.segments[where->segment];
   for (const auto& [key, table] : segment.tables()) {
     const int32_t row = segment.row(key, where->slot);
     if (row >= 0) plan->vectors[key].assign(table.row_values(row).begin(), table.row_values(row).end());
   }
-  return grpc::Status::OK;
 }
 
 std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request) {
@@ -221,7 +211,7 @@ std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request) {
   return ParseFusion(text);
 }
 
-grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
+void FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
   auto& terms = plan->spec.terms;
   const std::string query = plan->sample_id.empty() ? "the query" : "sample '" + plan->sample_id + "'";
   if (plan->default_fusion) {
@@ -236,8 +226,8 @@ grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
         missing += (missing.empty() ? "" : ", ") + key.ToString();
     }
     if (!missing.empty())
-      return Invalid("the default fused ranking for " + query + " needs tables that are not " +
-                     "loaded: " + missing + " (serve them, or name a method or weights)");
+      Invalid("the default fused ranking for " + query + " needs tables that are not " +
+              "loaded: " + missing + " (serve them, or name a method or weights)");
   }
   // Transformed terms: the query's store-table vector through the table's transform.
   const auto layouts = snapshot.Layouts();
@@ -248,13 +238,13 @@ grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
     if (base == plan->vectors.end() || layout == layouts.end()) continue;
     std::vector<float> values = base->second;
     if (int(values.size()) != layout->second->dims())
-      return Invalid(query + " " + base->first.ToString() + " vector has " +
-                     std::to_string(values.size()) + " values; the table's have " +
-                     std::to_string(layout->second->dims()));
+      Invalid(query + " " + base->first.ToString() + " vector has " +
+              std::to_string(values.size()) + " values; the table's have " +
+              std::to_string(layout->second->dims()));
     try {
       layout->second->ApplyTransform(values, plan->query_id);
     } catch (const std::invalid_argument& e) {
-      return Invalid(e.what());
+      Invalid(e.what());
     }
     plan->vectors[t.key] = std::move(values);
   }
@@ -264,8 +254,8 @@ grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
     if (t.key.transform != Transform::kNone && plan->vectors.count(t.key.Base()) &&
         !layouts.count(t.key))
       continue;
-    return Invalid(query + " has no " + t.key.Base().ToString() + " vector" +
-                   (plan->sample_id.empty() ? " (a plain image has albedo data only)" : ""));
+    Invalid(query + " has no " + t.key.Base().ToString() + " vector" +
+            (plan->sample_id.empty() ? " (a plain image has albedo data only)" : ""));
   }
   // A fused ranking's rotation_deg comes from its highest-weighted directional term (Search);
   // without one (the photometric default: MR8, MR4 and Schmid are rotation invariant) from the
@@ -284,7 +274,10 @@ grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan) {
                         [&](const SearchTerm& t) { return t.key == entry.first; }) &&
            !(plan->spec.rotation && entry.first == *plan->spec.rotation);
   });
-  return grpc::Status::OK;
+}
+
+SearchError SampleNotFound(const std::string& id) {
+  return SearchError(SearchErrorCode::kNotFound, "sample '" + id + "' is not in the catalogue");
 }
 
 void ApplyScales(const std::map<TableKey, double>& scales, bool fused, SearchSpec* spec) {

@@ -5,11 +5,10 @@
 #include <string>
 #include <vector>
 
-#include <grpcpp/support/status.h>
-
 #include "proto/textile/v1/query.pb.h"
 #include "query/search/fusion.h"
 #include "query/search/query_featurizer.h"
+#include "query/search/search_error.h"
 #include "query/search/searcher.h"
 
 namespace textile::query {
@@ -57,19 +56,21 @@ struct SearchPlan {
   std::string query_id;
 };
 
-// INVALID_ARGUMENT (naming the valid method or data names, or the loaded tables) for anything
-// malformed, RESOURCE_EXHAUSTED for k or an upload's pixels beyond the limits; featurises uploaded images and captures
-// (their bad input is INVALID_ARGUMENT naming the query).
-grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
-                        const QueryFeaturizer& featurizer, const RequestLimits& limits,
-                        SearchPlan* plan);
-// A stored sample's vectors from a snapshot; NOT_FOUND when it is not there.
-grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan);
+// Throws SearchError: kInvalidArgument (naming the valid method or data names, or the loaded
+// tables) for anything malformed, kResourceExhausted for k or an upload's pixels beyond the
+// limits; featurises uploaded images and captures (their bad input is kInvalidArgument naming the
+// query).
+void PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
+                const QueryFeaturizer& featurizer, const RequestLimits& limits, SearchPlan* plan);
+// A stored sample's vectors from a snapshot; throws SampleNotFound when it is not there.
+void ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan);
+// kNotFound: "sample 'ID' is not in the catalogue".
+SearchError SampleNotFound(const std::string& id);
 // Once the vectors are known: a default fused ranking becomes DefaultFusion of the data types
 // both the query and the catalogue have; a transformed term's query vector is its store
 // table's vector passed through the transform (the snapshot's layout); every term must then
-// have its vector (INVALID_ARGUMENT otherwise).
-grpc::Status FinishPlan(const Snapshot& snapshot, SearchPlan* plan);
+// have its vector (throws kInvalidArgument otherwise).
+void FinishPlan(const Snapshot& snapshot, SearchPlan* plan);
 // The fused ranking a request names (weights or fusion text), parsed with query::ParseFusion's
 // rules; empty when it names none.
 std::vector<FusionEntry> RequestedFusion(const v1::SearchRequest& request);

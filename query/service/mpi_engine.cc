@@ -4,11 +4,19 @@
 #include <stdexcept>
 #include <thread>
 
+#include "indexer/core/check_option.h"
 #include "query/service/mpi_collectives.h"
 #include "query/service/shard_codec.h"
 #include "query/service/shard_node.h"
 
 namespace textile::query {
+
+void MpiOptions::Check() const {
+  CheckOption(catch_up_interval_s >= 0, "MpiOptions", "catch_up_interval_s", catch_up_interval_s,
+              "0 (never) or more");
+  CheckOption(max_batch >= 1, "MpiOptions", "max_batch", max_batch, "at least 1");
+  CheckOption(threads >= 1, "MpiOptions", "threads", threads, "at least 1");
+}
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -104,7 +112,7 @@ void MpiEngine::Run(SearchPlan plan, std::shared_ptr<const StopToken> stop,
       jobs_.push_back({std::move(plan), std::move(stop), std::move(done)});
     } else {
       SearchOutcome out;
-      out.status = grpc::Status(grpc::StatusCode::UNAVAILABLE, "the service is stopping");
+      out.error = SearchError(SearchErrorCode::kUnavailable, "the service is stopping");
       out.plan = std::move(plan);
       done(std::move(out));
       return;
@@ -119,9 +127,9 @@ void MpiEngine::SearchBatch(std::vector<Job> jobs) {
   for (Job& job : jobs) {
     if (job.stop->cancelled() || job.stop->expired()) {
       SearchOutcome out;
-      out.status = job.stop->cancelled()
-                       ? grpc::Status(grpc::StatusCode::CANCELLED, "cancelled")
-                       : grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded");
+      out.error = job.stop->cancelled()
+                      ? SearchError(SearchErrorCode::kCancelled, "cancelled")
+                      : SearchError(SearchErrorCode::kDeadlineExceeded, "deadline exceeded");
       out.plan = std::move(job.plan);
       job.done(std::move(out));
     } else {

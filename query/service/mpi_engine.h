@@ -17,6 +17,9 @@ struct MpiOptions {
   double catch_up_interval_s = 2;  // 0: load once, never follow the store
   int max_batch = 64;              // searches broadcast together
   int threads = 2;                 // searches of a batch run in parallel on each rank
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
 };
 
 class ShardNode;

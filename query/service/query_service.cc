@@ -2,9 +2,11 @@
 
 #include <exception>
 
+#include "indexer/core/check_option.h"
 #include "indexer/features/method_registry.h"
 #include "indexer/serving/call_deadline.h"
 #include "indexer/store/feature_store.h"
+#include "query/service/api_convert.h"
 #include "query/service/serving_catalogue.h"
 
 namespace textile::query {
@@ -20,6 +22,11 @@ class SearchReactor : public grpc::ServerUnaryReactor {
  private:
   std::shared_ptr<StopToken> stop_;
 };
+
+// The status a client reads for a search layer's error: the code of the same name.
+grpc::Status ToStatus(const SearchError& e) {
+  return grpc::Status(grpc::StatusCode(int(e.code())), e.what());
+}
 
 }  // namespace
 
@@ -40,6 +47,17 @@ void FillTable(const CatalogueInfo& info, const TableKey& key, const TableInfo& 
   out->set_bytes(table.bytes);
 }
 
+void ServiceOptions::Check() const {
+  CheckOption(threads >= 1, "ServiceOptions", "threads", threads, "at least 1");
+  CheckOption(max_queue >= 1, "ServiceOptions", "max_queue", max_queue, "at least 1");
+  CheckOption(limits.max_k >= 1, "ServiceOptions", "limits.max_k", limits.max_k, "at least 1");
+  CheckOption(limits.max_name >= 1, "ServiceOptions", "limits.max_name", limits.max_name,
+              "at least 1");
+  CheckOption(limits.max_upload_pixels >= 1, "ServiceOptions", "limits.max_upload_pixels",
+              limits.max_upload_pixels, "at least 1");
+  CheckOption(max_call_s >= 0, "ServiceOptions", "max_call_s", max_call_s, "0 (none) or more");
+}
+
 QueryService::QueryService(SearchEngine& engine, ServiceOptions options)
     : engine_(engine), options_(options),
       featurizer_(options.scratch_dir, options.reconstruct),
@@ -57,13 +75,14 @@ void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
       return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
     const auto info = engine.Info();
     SearchPlan plan;
-    if (auto status = PlanSearch(request, *info, featurizer, limits, &plan); !status.ok())
-      return finish(status);
+    PlanSearch(request, *info, featurizer, limits, &plan);
     engine.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
-      if (out.status.ok())
-        FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
-      finish(out.status);
+      if (out.error) return finish(ToStatus(*out.error));
+      FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
+      finish(grpc::Status::OK);
     });
+  } catch (const SearchError& e) {
+    finish(ToStatus(e));
   } catch (const std::exception& e) {
     finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
   }
@@ -82,31 +101,7 @@ grpc::Status AnswerGetSample(const SearchEngine& engine, const RequestLimits& li
   if (!meta)
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
                         "sample '" + request.id() + "' is not in the catalogue");
-  response->set_id(meta->id());
-  response->set_class_name(meta->class_name());
-  response->set_source_path(meta->source_path());
-  response->set_content_hash(meta->content_hash());
-  response->set_width(meta->width());
-  response->set_height(meta->height());
-  response->set_has_geometry(meta->has_geometry());
-  response->set_lights(meta->lights_size());
-  const auto& q = meta->quality();
-  auto* quality = response->mutable_quality();
-  quality->set_condition_number(q.condition_number());
-  quality->set_rms_residual(q.rms_residual());
-  quality->set_shadow_fraction(q.shadow_fraction());
-  quality->set_pixels(q.pixels());
-  quality->set_method(q.method());
-  quality->set_integration(q.integration());
-  response->set_indexed_unix_ms(meta->indexed_unix_ms());
-  response->set_job_id(meta->job_id());
-  for (const std::string& key : meta->feature_keys()) {
-    TableKey table_key;
-    if (!TableOfFeatureKey(key, &table_key)) continue;
-    auto* table = response->add_tables();
-    table->set_method(table_key.method);
-    table->set_data(table_key.data);
-  }
+  ToApi(*meta, response);
   return grpc::Status::OK;
 }
 

@@ -20,6 +20,9 @@ struct ServiceOptions {
   std::filesystem::path scratch_dir = std::filesystem::temp_directory_path();
   photometric::ReconstructOptions reconstruct;  // for uploaded captures
   double max_call_s = 0;    // a search stops this long after it arrived, whatever the client's deadline (0: none)
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
 };
 
 // textile.v1.QueryService on gRPC's callback API: Search plans the request and runs it on a

@@ -5,10 +5,11 @@
 namespace textile::query {
 
 SearchOutcome RunOnSnapshot(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop) {
-  const grpc::Status status = ResolveStoredQuery(snapshot, &plan);
-  if (!status.ok()) {
+  try {
+    ResolveStoredQuery(snapshot, &plan);
+  } catch (const SearchError& e) {
     SearchOutcome out;
-    out.status = status;
+    out.error = e;
     out.snapshot = snapshot.sequence;
     out.plan = std::move(plan);
     return out;
@@ -19,8 +20,12 @@ SearchOutcome RunOnSnapshot(const Snapshot& snapshot, SearchPlan plan, const Sto
 SearchOutcome SearchResolved(const Snapshot& snapshot, SearchPlan plan, const StopToken* stop) {
   SearchOutcome out;
   out.snapshot = snapshot.sequence;
-  out.status = FinishPlan(snapshot, &plan);
-  if (out.status.ok()) {
+  try {
+    FinishPlan(snapshot, &plan);
+  } catch (const SearchError& e) {
+    out.error = e;
+  }
+  if (!out.error) {
     ApplyScales(snapshot.scales, plan.fused, &plan.spec);
     const auto layouts = snapshot.Layouts();
     bool present = true;
@@ -29,11 +34,11 @@ SearchOutcome SearchResolved(const Snapshot& snapshot, SearchPlan plan, const St
     try {
       if (present) out.hits = Search(snapshot, plan.spec, plan.vectors, stop, &out.counters);
     } catch (const SearchStopped& e) {
-      out.status = grpc::Status(
-          e.deadline() ? grpc::StatusCode::DEADLINE_EXCEEDED : grpc::StatusCode::CANCELLED,
+      out.error = SearchError(
+          e.deadline() ? SearchErrorCode::kDeadlineExceeded : SearchErrorCode::kCancelled,
           e.what());
     } catch (const std::invalid_argument& e) {
-      out.status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.what());
+      out.error = SearchError(SearchErrorCode::kInvalidArgument, e.what());
     }
     out.search_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

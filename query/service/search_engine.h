@@ -5,15 +5,13 @@
 #include <optional>
 #include <string>
 
-#include <grpcpp/support/status.h>
-
 #include "proto/textile.pb.h"
 #include "query/search/search_plan.h"
 
 namespace textile::query {
 
 struct SearchOutcome {
-  grpc::Status status;
+  std::optional<SearchError> error;  // none: the search ran and hits are its matches
   SearchPlan plan;  // as run: default fusion restricted, scales set
   std::vector<Hit> hits;
   SearchCounters counters;

@@ -105,8 +105,9 @@ void AddShardStats(const proto::ShardStats& s, CatalogueInfo* info) {
 
 void EncodeShardResult(const SearchOutcome& outcome, uint64_t id, proto::ShardResult* r) {
   r->set_id(id);
-  r->set_code(int(outcome.status.error_code()));
-  r->set_message(outcome.status.error_message());
+  // 0 for success, else the SearchErrorCode (the canonical status code's number).
+  r->set_code(outcome.error ? int(outcome.error->code()) : 0);
+  r->set_message(outcome.error ? outcome.error->what() : "");
   for (const Hit& hit : outcome.hits) FillMatch(hit, outcome.plan.spec, /*fused=*/true, r->add_matches());
   auto* s = r->mutable_stats();
   s->set_candidates(outcome.counters.candidates);
@@ -124,8 +125,8 @@ void MergeShardResults(const std::vector<proto::ShardReply>& replies, int query,
   double search_ms = 0;
   for (const proto::ShardReply& reply : replies) {
     const proto::ShardResult& r = reply.results(query);
-    if (out->status.ok() && r.code() != 0)
-      out->status = grpc::Status(grpc::StatusCode(r.code()), r.message());
+    if (!out->error && r.code() != 0)
+      out->error = SearchError(SearchErrorCode(r.code()), r.message());
     for (const auto& m : r.matches()) out->hits.push_back(HitFromMatch(m));
     out->counters.candidates += r.stats().candidates();
     out->counters.refined += r.stats().refined();
@@ -137,7 +138,7 @@ void MergeShardResults(const std::vector<proto::ShardReply>& replies, int query,
             [](const Hit& a, const Hit& b) { return HitBefore(a, b); });
   if (out->hits.size() > size_t(out->plan.spec.k)) out->hits.resize(size_t(out->plan.spec.k));
   out->search_ms = search_ms;
-  if (!out->status.ok()) out->hits.clear();
+  if (out->error) out->hits.clear();
 }
 
 }  // namespace textile::query

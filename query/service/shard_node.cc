@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "indexer/core/parallel_for.h"
 #include "indexer/features/feature_proto.h"
 #include "query/service/mpi_collectives.h"
 #include "query/service/shard_codec.h"
@@ -10,7 +11,7 @@ namespace textile::query {
 
 ShardNode::ShardNode(ServingOptions serving, MPI_Comm comm, int threads,
                      std::function<void(const std::string&)> log)
-    : comm_(comm), pool_(threads, 1 << 16), log_(std::move(log)) {
+    : comm_(comm), threads_(threads), log_(std::move(log)) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
   serving.catalogue.shard = rank_;
@@ -47,18 +48,18 @@ std::vector<proto::ShardReply> ShardNode::SearchRound(const proto::ShardBatch& b
   const int n = batch.queries_size();
   std::vector<SearchPlan> plans(n);
   std::vector<StopToken> stops(n);
-  std::vector<grpc::Status> status(n);
+  std::vector<std::optional<SearchError>> errors(n);
   for (int i = 0; i < n; ++i) {
     plans[i] = DecodeShardQuery(batch.queries(i));
     if (batch.queries(i).remaining_ms() > 0)
       stops[i].SetDeadline(std::chrono::steady_clock::now() +
                            std::chrono::milliseconds(batch.queries(i).remaining_ms()));
   }
-  ResolveStoredQueries(*snapshot, &plans, &status);
+  ResolveStoredQueries(*snapshot, &plans, &errors);
   std::vector<SearchOutcome> outcomes(n);
-  pool_.ParallelFor(n, [&](int i) {
-    if (!status[i].ok()) {
-      outcomes[i].status = status[i];
+  textile::ParallelFor(size_t(n), threads_, [&](size_t i) {
+    if (errors[i]) {
+      outcomes[i].error = errors[i];
       outcomes[i].plan = plans[i];
       return;
     }
@@ -74,7 +75,7 @@ std::vector<proto::ShardReply> ShardNode::SearchRound(const proto::ShardBatch& b
 }
 
 void ShardNode::ResolveStoredQueries(const Snapshot& snapshot, std::vector<SearchPlan>* plans,
-                                     std::vector<grpc::Status>* status) {
+                                     std::vector<std::optional<SearchError>>* errors) {
   bool stored = false;
   for (const SearchPlan& plan : *plans) stored |= !plan.sample_id.empty();
   if (!stored) return;  // every rank sees the same batch, so all skip the collective alike
@@ -99,8 +100,7 @@ void ShardNode::ResolveStoredQueries(const Snapshot& snapshot, std::vector<Searc
   }
   for (size_t i = 0; i < plans->size(); ++i)
     if (!(*plans)[i].sample_id.empty() && (*plans)[i].vectors.empty())
-      (*status)[i] = grpc::Status(grpc::StatusCode::NOT_FOUND,
-                                  "sample '" + (*plans)[i].sample_id + "' is not in the catalogue");
+      (*errors)[i] = SampleNotFound((*plans)[i].sample_id);
 }
 
 std::map<TableKey, double> ShardNode::GlobalScales(const Snapshot& snapshot) {

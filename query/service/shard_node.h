@@ -3,6 +3,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,7 +12,6 @@
 #include "proto/query_shard.pb.h"
 #include "query/service/search_engine.h"
 #include "query/service/serving_catalogue.h"
-#include "query/service/worker_pool.h"
 
 namespace textile::query {
 
@@ -34,9 +34,9 @@ class ShardNode {
                                              std::vector<SearchOutcome>* local);
 
  private:
-  // Stored query samples' vectors from the ranks that hold them; NOT_FOUND where none does.
+  // Stored query samples' vectors from the ranks that hold them; SampleNotFound where none does.
   void ResolveStoredQueries(const Snapshot& snapshot, std::vector<SearchPlan>* plans,
-                            std::vector<grpc::Status>* status);
+                            std::vector<std::optional<SearchError>>* errors);
   // The fusion scales over every rank's rows (query/search/fusion.h): the same on every rank and
   // the same as a single process's.
   std::map<TableKey, double> GlobalScales(const Snapshot& snapshot);
@@ -44,7 +44,7 @@ class ShardNode {
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
   std::unique_ptr<ServingCatalogue> catalogue_;
-  WorkerPool pool_;
+  int threads_;  // a round's searches run on this many threads
   std::function<void(const std::string&)> log_;
 };
 

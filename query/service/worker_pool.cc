@@ -1,8 +1,6 @@
 #include "query/service/worker_pool.h"
 
-#include <atomic>
-#include <exception>
-#include <memory>
+#include <algorithm>
 
 namespace textile::query {
 
@@ -46,48 +44,6 @@ void WorkerPool::Loop() {
     }
     task();
   }
-}
-
-void WorkerPool::ParallelFor(int n, const std::function<void(int)>& fn) {
-  // Shared with the helper tasks, which may start after the call returned: they then find no
-  // index left and never touch fn.
-  struct State {
-    std::atomic<int> next{0};
-    int done = 0;
-    int n = 0;
-    const std::function<void(int)>* fn = nullptr;
-    std::mutex mutex;
-    std::condition_variable finished;
-    std::exception_ptr error;
-  };
-  auto state = std::make_shared<State>();
-  state->n = n;
-  state->fn = &fn;
-  auto work = [state] {
-    for (int i; (i = state->next.fetch_add(1)) < state->n;) {
-      std::exception_ptr error;
-      try {
-        (*state->fn)(i);
-      } catch (...) {
-        error = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(state->mutex);
-      if (error && !state->error) state->error = error;
-      if (++state->done == state->n) state->finished.notify_all();
-    }
-  };
-  const int helpers = std::min(n - 1, int(threads_.size()));
-  if (helpers > 0) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (int h = 0; h < helpers; ++h) queue_.push_back(work);
-    }
-    cv_.notify_all();
-  }
-  work();
-  std::unique_lock<std::mutex> lock(state->mutex);
-  state->finished.wait(lock, [&] { return state->done >= state->n; });
-  if (state->error) std::rethrow_exception(state->error);
 }
 
 }  // namespace textile::query

@@ -19,9 +19,6 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   bool TrySubmit(std::function<void()> task);
-  // Runs fn(i) for i in [0, n) on the pool and the calling thread, returning when all are done
-  // (ignores the queue bound: the caller already holds a slot).
-  void ParallelFor(int n, const std::function<void(int)>& fn);
   int threads() const { return int(threads_.size()); }
   size_t queued() const;
 

@@ -8,9 +8,21 @@
 
 #include <opencv2/core.hpp>
 
+#include "indexer/core/check_option.h"
 #include "query/tables/vector_math.h"
 
 namespace textile::query {
+
+void ClusterIndexOptions::Check() const {
+  const char* o = "ClusterIndexOptions";
+  CheckOption(clusters >= 0, o, "clusters", clusters, "0 (about sqrt(rows)) or more");
+  CheckOption(projection_dims >= 1, o, "projection_dims", projection_dims, "at least 1");
+  CheckOption(pca_rows >= 1, o, "pca_rows", pca_rows, "at least 1");
+  CheckOption(train_rows >= 1, o, "train_rows", train_rows, "at least 1");
+  CheckOption(kmeans_iterations >= 1, o, "kmeans_iterations", kmeans_iterations, "at least 1");
+  CheckOption(block_rows >= 1, o, "block_rows", block_rows, "at least 1");
+}
+
 namespace {
 
 

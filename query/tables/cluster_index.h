@@ -38,6 +38,9 @@ struct ClusterIndexOptions {
   int kmeans_iterations = 10;
   int block_rows = 32;  // rows per block (at most) of a cluster's bounding boxes
   uint64_t seed = 1;
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
 };
 
 // The exact pruning structure over a segment's samples that have every table of `terms`

@@ -90,8 +90,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   service.max_call_s = serve.max_call_s;
+  const query::MpiOptions mpi_options{catch_up_s, 64, service.threads};
   try {
     serving::CheckServeOptions(serve);  // before loading the catalogue, which can take long
+    service.Check();
+    index.Check();
+    mpi_options.Check();
   } catch (const std::invalid_argument& e) {
     std::cerr << "textile-query-server: " << e.what() << "\n";
     return 2;
@@ -128,13 +132,11 @@ int main(int argc, char** argv) {
     serving.catalogue.log = log;
 
     if (ranks > 1 && rank > 0) {
-      query::MpiOptions mpi_options{catch_up_s, 64, service.threads};
       query::RunShardWorker(serving, MPI_COMM_WORLD, mpi_options, log);
     } else {
       std::unique_ptr<query::SearchEngine> engine;
       if (ranks > 1)
-        engine = std::make_unique<query::MpiEngine>(
-            serving, MPI_COMM_WORLD, query::MpiOptions{catch_up_s, 64, service.threads}, log);
+        engine = std::make_unique<query::MpiEngine>(serving, MPI_COMM_WORLD, mpi_options, log);
       else
         engine = std::make_unique<query::LocalEngine>(serving, catch_up_s, log);
       const auto info = engine->Info();

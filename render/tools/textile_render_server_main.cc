@@ -51,6 +51,13 @@ int main(int argc, char** argv) {
   previewer_options.limits.max_height = previewer_options.limits.max_width;
   previewer_options.cache_bytes = cache_mb << 20;
   queue_options.platform = render::kEglPlatformNames.Parse(egl);
+  try {
+    queue_options.Check();
+    previewer_options.Check();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "textile-render-server: " << e.what() << "\n";
+    return 2;
+  }
 
   // A store that cannot be opened (missing, corrupt, unreadable) does not stop the server: it
   // reports NOT_SERVING and answers every call with the cause, as it does when reads fail later.

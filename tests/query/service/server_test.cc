@@ -12,6 +12,7 @@
 #include "query/ranking/fusion_defaults.h"
 #include "grpc_health_client.grpc.pb.h"
 #include "grpc_reflection_client.grpc.pb.h"
+#include "tests/testing/command_runner.h"
 #include "tests/testing/query_test_util.h"
 #include "tests/testing/server_process.h"
 #include "tests/testing/temp_dir.h"
@@ -356,6 +357,26 @@ TEST(ServerLifecycle, RefusesAMissingStoreAndABadAddress) {
   EXPECT_THROW(ServerProcess({testing::Bin("textile-query-server"), "--db",
                               (dir / "store").string(), "--listen", "127.0.0.1:99999"}, 30),
                std::runtime_error);
+}
+
+TEST(ServerLifecycle, RefusesBadOptionsNamingTheField) {
+  TempDir dir("query_bad_options");
+  testing::WriteStore(dir / "store", {Catalogue()[0], Catalogue()[1]});
+  const std::string db = (dir / "store").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--threads", "0"}, "ServiceOptions.threads = 0: must be at least 1"},
+      {{"--max-k", "0"}, "ServiceOptions.limits.max_k = 0"},
+      {{"--projection-dims", "0"}, "ClusterIndexOptions.projection_dims = 0"},
+      {{"--catch-up-interval", "-1"}, "MpiOptions.catch_up_interval_s = -1"},
+  };
+  for (const auto& [flags, message] : cases) {
+    std::vector<std::string> argv = {testing::Bin("textile-query-server"), "--db", db, "--listen",
+                                     "127.0.0.1:0"};
+    argv.insert(argv.end(), flags.begin(), flags.end());
+    const auto r = textile::testing::RunCommand(argv);
+    EXPECT_TRUE(textile::testing::ExitedWith(r, 2)) << flags[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace
