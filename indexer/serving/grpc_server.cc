@@ -8,6 +8,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "indexer/core/check_option.h"
 #include "indexer/serving/host_port.h"
 
 namespace textile::serving {
@@ -45,8 +46,14 @@ void AddServeFlags(CLI::App& app, ServeOptions* options) {
   AddServerSecurityFlags(app, &options->security);
 }
 
-void CheckServeOptions(const ServeOptions& options) {
-  MakeServerSecurity(options.security, SplitHostPort(options.listen).first);
+void ServeOptions::Check() const {
+  CheckOption(max_request_bytes >= 1, "ServeOptions", "max_request_bytes", max_request_bytes,
+              "at least 1");
+  CheckOption(max_streams_per_connection >= 1, "ServeOptions", "max_streams_per_connection",
+              max_streams_per_connection, "at least 1");
+  CheckOption(max_call_s > 0, "ServeOptions", "max_call_s", max_call_s, "more than 0");
+  CheckOption(drain_s >= 0, "ServeOptions", "drain_s", drain_s, "0 or more");
+  MakeServerSecurity(security, SplitHostPort(listen).first);
 }
 
 int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOptions& options,

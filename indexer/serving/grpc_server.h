@@ -30,15 +30,16 @@ struct ServeOptions {
   // later (a store that breaks: NOT_SERVING). Valid until ServeUntilSignal returns.
   std::function<void(grpc::HealthCheckServiceInterface*)> on_serving;
   ServerSecurityOptions security;
+
+  // Throws std::invalid_argument naming the bad field, or the cause when ServeUntilSignal would
+  // refuse the options (a bad address, refused security flags): lets a server that loads for
+  // long fail first.
+  void Check() const;
 };
 
 // --listen, --max-request-bytes, --max-call-seconds, --drain-seconds and the security flags
 // (AddServerSecurityFlags), bound to *options with its current values as the defaults.
 void AddServeFlags(CLI::App& app, ServeOptions* options);
-
-// Throws std::invalid_argument with the cause when ServeUntilSignal would refuse the options (a
-// bad address, refused security flags): lets a server that loads for long fail first.
-void CheckServeOptions(const ServeOptions& options);
 
 // Serves `services` (with the grpc.health.v1 health service and server reflection) on
 // options.listen with the credentials of options.security, prints "listening on HOST:PORT" with

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   service.max_call_s = serve.max_call_s;
   const query::MpiOptions mpi_options{catch_up_s, 64, service.threads};
   try {
-    serving::CheckServeOptions(serve);  // before loading the catalogue, which can take long
+    serve.Check();  // before loading the catalogue, which can take long
     service.Check();
     index.Check();
     mpi_options.Check();

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   previewer_options.cache_bytes = cache_mb << 20;
   queue_options.platform = render::kEglPlatformNames.Parse(egl);
   try {
+    serve.Check();
     queue_options.Check();
     previewer_options.Check();
   } catch (const std::invalid_argument& e) {
