@@ -2,7 +2,7 @@
 # Runs every benchmark of docs/benchmarks.md from a clean checkout, making the data each needs,
 # and rewrites that page's tables from the results.
 #
-#   deploy/bench.sh [--quick | --tiny] [--out DIR] [--no-build] [--no-docs]
+#   deploy/bench.sh [--quick | --tiny] [--out DIR] [--no-build] [--docs | --no-docs]
 #
 # Writes DIR (default out/bench, or out/bench-quick / out/bench-tiny):
 #   index.json     textile-index-bench --json (synthetic captures made by the bench itself)
@@ -14,10 +14,10 @@
 # The query bench's base set (DIR/benchbase): textile-synth captures (1000 classes of 4 captures,
 # 128 x 128, 4 lights: one unrotated, three at random rotations) and their textile-features
 # vectors (features.jsonl), read with the synth manifest naming the classes.
-# The full run is what docs/benchmarks.md shows (hours on 2 cores: the 1M-sample query store is
-# most of it); --quick runs the same benches at small sizes (about 20 minutes on 2 cores) and
-# --tiny at the smallest (a check that everything runs); neither rewrites the page unless
-# --docs is given. deploy/bench_tables.py does the rewriting.
+# The full run is what docs/benchmarks.md shows (the 1M-sample query store, about 10 GB at 9.6 KB
+# a sample, is most of its time and disk; it is removed after the run); --quick runs the same benches at small sizes (sized for well under 20 minutes on
+# 2 cores) and --tiny at the smallest (a check that everything runs: about a minute);
+# neither rewrites the page unless --docs is given. deploy/bench_tables.py does the rewriting.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
@@ -31,7 +31,7 @@ while (($#)); do
     --no-build) BUILD=0; shift ;;
     --docs) DOCS=1; shift ;;
     --no-docs) DOCS=0; shift ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "deploy/bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -96,7 +96,7 @@ run index "$OUT/index.json" "$BIN/textile-index-bench" "${INDEX[@]}" --json --wo
 rm -rf "$OUT/index-work"
 
 # The query bench's base set: made once per DIR (kept for reruns), then a store of generated
-# samples written by the bench's own setup (removed after the run: 1M samples are ~10 GB).
+# samples written by the bench's own setup (removed after the run).
 BASE_DIR=$OUT/benchbase
 if [[ ! -s $BASE_DIR/features.jsonl ]]; then
   rm -rf "$BASE_DIR"
