@@ -15,9 +15,10 @@
 # 128 x 128, 4 lights: one unrotated, three at random rotations) and their textile-features
 # vectors (features.jsonl), read with the synth manifest naming the classes.
 # The full run is what docs/benchmarks.md shows (the 1M-sample query store, about 10 GB at 9.6 KB
-# a sample, is most of its time and disk; it is removed after the run); --quick runs the same benches at small sizes (sized for well under 20 minutes on
-# 2 cores) and --tiny at the smallest (a check that everything runs: about a minute);
-# neither rewrites the page unless --docs is given. deploy/bench_tables.py does the rewriting.
+# a sample, is most of its time and disk; it is removed after the run). --quick runs the same
+# benches at small sizes (sized for well under 20 minutes on 2 cores), --tiny at the smallest (a
+# check that everything runs: about a minute); neither rewrites the page unless --docs is given.
+# deploy/bench_tables.py does the rewriting.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
@@ -31,7 +32,7 @@ while (($#)); do
     --no-build) BUILD=0; shift ;;
     --docs) DOCS=1; shift ;;
     --no-docs) DOCS=0; shift ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "deploy/bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
