@@ -46,6 +46,10 @@ find_package(benchmark REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
+# Prometheus metrics (prometheus-cpp-dev) and the HTTP faces: /metrics and textile-web
+# (libcpp-httplib-dev: a pkg-config file, no CMake config).
+find_package(prometheus-cpp CONFIG REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(textile_fftw INTERFACE)
 target_link_libraries(textile_fftw INTERFACE PkgConfig::FFTW3 ${FFTW3_THREADS_LIBRARY})

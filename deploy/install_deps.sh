@@ -17,6 +17,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   python3-grpcio python3-protobuf
   libxxhash-dev libdeflate-dev
+  libcpp-httplib-dev prometheus-cpp-dev
+  chromium prometheus python3-websocket
   gnuplot-nox
   clang libclang-rt-14-dev
 )

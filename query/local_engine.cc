@@ -83,4 +83,8 @@ std::optional<proto::SampleMeta> LocalEngine::GetSample(const std::string& id) c
   return catalogue_.store().GetSample(id);
 }
 
+void LocalEngine::ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const {
+  catalogue_.store().ForEachSample(fn);
+}
+
 }  // namespace textile::query

@@ -24,6 +24,7 @@ class LocalEngine : public SearchEngine {
            std::function<void(SearchOutcome)> done) override;
   std::shared_ptr<const CatalogueInfo> Info() const override;
   std::optional<proto::SampleMeta> GetSample(const std::string& id) const override;
+  void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const override;
   void Stop() override;
 
   // One catch-up now (the follower thread's step); returns whether a new snapshot was published.

@@ -506,6 +506,10 @@ std::optional<proto::SampleMeta> MpiEngine::GetSample(const std::string& id) con
   return node_->catalogue().store().GetSample(id);
 }
 
+void MpiEngine::ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const {
+  node_->catalogue().store().ForEachSample(fn);
+}
+
 void RunShardWorker(ServingOptions serving, MPI_Comm comm, MpiOptions options,
                     std::function<void(const std::string&)> log) {
   ShardNode node(std::move(serving), comm, options.threads, std::move(log));

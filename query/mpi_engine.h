@@ -41,6 +41,7 @@ class MpiEngine : public SearchEngine {
            std::function<void(SearchOutcome)> done) override;
   std::shared_ptr<const CatalogueInfo> Info() const override;
   std::optional<proto::SampleMeta> GetSample(const std::string& id) const override;
+  void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const override;
   // Finishes the queued searches, tells the other ranks to stop, joins the coordinator.
   void Stop() override;
 

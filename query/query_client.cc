@@ -84,7 +84,7 @@ void SetQueryFromPath(const fs::path& path, const std::string& id, v1::SearchReq
   v1::PhotometricCapture* capture = request->mutable_capture();
   for (size_t i = 0; i < sample.filenames.size(); ++i) {
     capture->add_images(ReadBytes(path / sample.filenames[i], id));
-    v1::Light* light = capture->add_lights();
+    v1::CaptureLight* light = capture->add_lights();
     light->set_x(sample.light_directions[i][0]);
     light->set_y(sample.light_directions[i][1]);
     light->set_z(sample.light_directions[i][2]);

@@ -129,7 +129,7 @@ QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
   ScratchDir dir(scratch_dir_);
   std::ofstream names(dir.path() / "filenames.txt"), lights(dir.path() / "light_directions.txt");
   bool intensities = false;
-  for (const v1::Light& l : capture.lights()) intensities |= l.r() != 0 || l.g() != 0 || l.b() != 0;
+  for (const v1::CaptureLight& l : capture.lights()) intensities |= l.r() != 0 || l.g() != 0 || l.b() != 0;
   std::ofstream rgb;
   if (intensities) rgb.open(dir.path() / "light_intensities.txt");
   for (int i = 0; i < capture.images_size(); ++i) {
@@ -140,7 +140,7 @@ QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
     std::snprintf(name, sizeof(name), "%03d%s", i + 1, ext.c_str());
     WriteFile(dir.path() / name, capture.images(i));
     names << name << "\n";
-    const v1::Light& l = capture.lights(i);
+    const v1::CaptureLight& l = capture.lights(i);
     lights << Number(l.x()) << " " << Number(l.y()) << " " << Number(l.z()) << "\n";
     if (intensities) rgb << Number(l.r()) << " " << Number(l.g()) << " " << Number(l.b()) << "\n";
   }

@@ -5,6 +5,7 @@
 #include "indexer/features/method_registry.h"
 #include "indexer/serving/call_deadline.h"
 #include "indexer/store/feature_store.h"
+#include "query/sample_listing.h"
 #include "query/serving_catalogue.h"
 
 namespace textile::query {
@@ -82,31 +83,7 @@ grpc::Status AnswerGetSample(const SearchEngine& engine, const RequestLimits& li
   if (!meta)
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
                         "sample '" + request.id() + "' is not in the catalogue");
-  response->set_id(meta->id());
-  response->set_class_name(meta->class_name());
-  response->set_source_path(meta->source_path());
-  response->set_content_hash(meta->content_hash());
-  response->set_width(meta->width());
-  response->set_height(meta->height());
-  response->set_has_geometry(meta->has_geometry());
-  response->set_lights(meta->lights_size());
-  const auto& q = meta->quality();
-  auto* quality = response->mutable_quality();
-  quality->set_condition_number(q.condition_number());
-  quality->set_rms_residual(q.rms_residual());
-  quality->set_shadow_fraction(q.shadow_fraction());
-  quality->set_pixels(q.pixels());
-  quality->set_method(q.method());
-  quality->set_integration(q.integration());
-  response->set_indexed_unix_ms(meta->indexed_unix_ms());
-  response->set_job_id(meta->job_id());
-  for (const std::string& key : meta->feature_keys()) {
-    TableKey table_key;
-    if (!TableOfFeatureKey(key, &table_key)) continue;
-    auto* table = response->add_tables();
-    table->set_method(table_key.method);
-    table->set_data(table_key.data);
-  }
+  FillSample(*meta, response);
   return grpc::Status::OK;
 }
 
@@ -137,6 +114,14 @@ grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* c
                                                   v1::Sample* response) {
   auto* reactor = context->DefaultReactor();
   reactor->Finish(AnswerGetSample(engine_, options_.limits, *request, response));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::ListSamples(grpc::CallbackServerContext* context,
+                                                    const v1::ListSamplesRequest* request,
+                                                    v1::ListSamplesResponse* response) {
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(AnswerListSamples(engine_, *request, response));
   return reactor;
 }
 

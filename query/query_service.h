@@ -37,6 +37,9 @@ class QueryService final : public v1::QueryService::CallbackService {
   grpc::ServerUnaryReactor* GetSample(grpc::CallbackServerContext* context,
                                       const v1::GetSampleRequest* request,
                                       v1::Sample* response) override;
+  grpc::ServerUnaryReactor* ListSamples(grpc::CallbackServerContext* context,
+                                        const v1::ListSamplesRequest* request,
+                                        v1::ListSamplesResponse* response) override;
   grpc::ServerUnaryReactor* ListMethods(grpc::CallbackServerContext* context,
                                         const v1::ListMethodsRequest* request,
                                         v1::ListMethodsResponse* response) override;

@@ -33,6 +33,8 @@ class SearchEngine {
   virtual std::shared_ptr<const CatalogueInfo> Info() const = 0;
   // A stored sample's metadata (from the store).
   virtual std::optional<proto::SampleMeta> GetSample(const std::string& id) const = 0;
+  // Every stored sample's metadata in id order (from the store).
+  virtual void ForEachSample(const std::function<void(const proto::SampleMeta&)>& fn) const = 0;
   // Stops following the store and any coordination; searches in flight complete first.
   virtual void Stop() = 0;
 };

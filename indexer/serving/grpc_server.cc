@@ -9,6 +9,7 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "indexer/serving/host_port.h"
+#include "indexer/serving/request_interceptor.h"
 
 namespace textile::serving {
 namespace {
@@ -43,6 +44,7 @@ void AddServeFlags(CLI::App& app, ServeOptions* options) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   AddServerSecurityFlags(app, &options->security);
+  AddTelemetryFlags(app, &options->telemetry);
 }
 
 void CheckServeOptions(const ServeOptions& options) {
@@ -52,11 +54,15 @@ void CheckServeOptions(const ServeOptions& options) {
 int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOptions& options,
                      const std::function<void()>& before_drain) {
   const std::string log = options.name.empty() ? "" : options.name + ": ";
-  std::string host;
+  std::string host, metrics_address;
   ServerSecurity security;
+  std::unique_ptr<Telemetry> own_telemetry;
+  Telemetry* telemetry = options.metrics;
   try {
     host = SplitHostPort(options.listen).first;
     security = MakeServerSecurity(options.security, host);
+    if (!telemetry) telemetry = (own_telemetry = std::make_unique<Telemetry>(options.telemetry)).get();
+    metrics_address = telemetry->Start();
   } catch (const std::invalid_argument& e) {
     std::cerr << log << e.what() << "\n";
     return 2;
@@ -69,6 +75,9 @@ int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOpt
   builder.SetMaxReceiveMessageSize(options.max_request_bytes);
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_streams_per_connection);
   for (grpc::Service* service : services) builder.RegisterService(service);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<RequestInterceptorFactory>(*telemetry));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     std::cerr << log << "cannot listen on " << options.listen << "\n";
@@ -79,7 +88,9 @@ int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOpt
   for (const std::string& name : options.health_services) health->SetServingStatus(name, options.serving);
   if (options.on_serving) options.on_serving(health);
   std::cerr << log << security.description << "\n";
-  std::cout << "listening on " << host << ":" << port << std::endl;
+  // One write, so a reader waiting for the first line finds the second with it.
+  std::cout << "listening on " << host << ":" << port << "\n"
+            << (metrics_address.empty() ? "" : "metrics on " + metrics_address + "\n") << std::flush;
 
   // SIGTERM / SIGINT: stop accepting, let the calls in flight finish, return 0.
   const sigset_t set = TerminationSignals();

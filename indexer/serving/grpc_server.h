@@ -9,6 +9,7 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "indexer/serving/server_credentials.h"
+#include "indexer/serving/telemetry.h"
 
 namespace textile::serving {
 
@@ -30,10 +31,14 @@ struct ServeOptions {
   // later (a store that breaks: NOT_SERVING). Valid until ServeUntilSignal returns.
   std::function<void(grpc::HealthCheckServiceInterface*)> on_serving;
   ServerSecurityOptions security;
+  TelemetryOptions telemetry;  // --metrics-listen, --access-log
+  // Where the calls are counted and logged, with the server's own figures added (AddGauge);
+  // null: ServeUntilSignal makes one from `telemetry` with the request figures alone.
+  Telemetry* metrics = nullptr;
 };
 
-// --listen, --max-request-bytes, --max-call-seconds, --drain-seconds and the security flags
-// (AddServerSecurityFlags), bound to *options with its current values as the defaults.
+// --listen, --max-request-bytes, --max-call-seconds, --drain-seconds, the security flags
+// (AddServerSecurityFlags) and the telemetry flags (AddTelemetryFlags), bound to *options with its current values as the defaults.
 void AddServeFlags(CLI::App& app, ServeOptions* options);
 
 // Throws std::invalid_argument with the cause when ServeUntilSignal would refuse the options (a
@@ -42,9 +47,10 @@ void CheckServeOptions(const ServeOptions& options);
 
 // Serves `services` (with the grpc.health.v1 health service and server reflection) on
 // options.listen with the credentials of options.security, prints "listening on HOST:PORT" with
-// the real port once it serves, and returns 0 after SIGTERM or SIGINT, when the calls in flight
+// the real port once it serves (then "metrics on HOST:PORT" when --metrics-listen is given;
+// every call counted, timed and logged by RequestInterceptorFactory), and returns 0 after SIGTERM or SIGINT, when the calls in flight
 // have finished (or drain_s passed); before_drain runs first (health NOT_SERVING is set by then).
-// Returns 2, with the cause on stderr, when the security options are refused or the address
+// Returns 2, with the cause on stderr, when the security options are refused or an address
 // cannot be bound.
 int ServeUntilSignal(const std::vector<grpc::Service*>& services, const ServeOptions& options,
                      const std::function<void()>& before_drain = {});

@@ -1,4 +1,5 @@
 // textile-query-server: the gRPC query service over a feature store (README, "Query service").
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "indexer/tools/reconstruct_flags.h"
 #include "indexer/serving/grpc_server.h"
+#include "indexer/serving/telemetry.h"
 #include "query/local_engine.h"
 #include "query/mpi_engine.h"
 #include "query/query_service.h"
@@ -29,6 +31,27 @@ std::vector<textile::query::TableKey> ParseTables(const std::string& list) {
   for (std::string item; std::getline(in, item, ',');)
     if (!item.empty()) out.push_back(textile::query::ParseTableKey(item));
   return out;
+}
+
+// The catalogue's figures beside the request metrics (docs/operations.md, "Metrics").
+void AddCatalogueMetrics(textile::serving::Telemetry& telemetry, const textile::query::SearchEngine& engine) {
+  using textile::query::SearchEngine;
+  telemetry.AddGauge("textile_catalogue_samples", "Samples in the served snapshot",
+                     [&engine] { return double(engine.Info()->samples); });
+  telemetry.AddGauge("textile_snapshot_version", "Store sequence number of the served snapshot",
+                     [&engine] { return double(engine.Info()->sequence); });
+  telemetry.AddGauge("textile_catch_up_lag_seconds", "Seconds since the last catch-up with the store",
+                     [&engine] {
+                       const int64_t last = engine.Info()->last_catch_up_unix_ms;
+                       const int64_t now = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                               std::chrono::system_clock::now().time_since_epoch())
+                                               .count();
+                       return last > 0 ? double(now - last) / 1000 : 0.0;
+                     });
+  telemetry.AddGauge("textile_resident_bytes", "Resident memory, summed over the ranks", [&engine] {
+    const auto info = engine.Info();
+    return double(info->ranks > 1 ? info->resident_bytes : textile::serving::ProcessResidentBytes());
+  });
 }
 
 }  // namespace
@@ -145,6 +168,9 @@ int main(int argc, char** argv) {
           " bytes per sample)");
       {
         query::QueryService query_service(*engine, service);
+        serving::Telemetry telemetry(serve.telemetry);
+        AddCatalogueMetrics(telemetry, *engine);
+        serve.metrics = &telemetry;
         serve.health_services = {"textile.v1.QueryService"};
         rc = serving::ServeUntilSignal({&query_service}, serve);
       }  // the service's queued searches finish here, then the engine stops (and the ranks)

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "indexer/serving/grpc_server.h"
+#include "indexer/serving/telemetry.h"
 #include "indexer/store/feature_store.h"
 #include "render/map_source.h"
 #include "render/previewer.h"
@@ -19,6 +20,24 @@
 #include "render/render_service.h"
 
 using namespace textile;
+
+namespace {
+
+// The render cache and queue beside the request metrics (docs/operations.md, "Metrics").
+void AddRenderMetrics(serving::Telemetry& telemetry, render::Previewer& previewer, render::RenderQueue& queue) {
+  telemetry.AddCounter("textile_render_cache_hits_total", "Renders answered from the render cache",
+                       [&previewer] { return double(previewer.cache().stats().hits); });
+  telemetry.AddCounter("textile_render_cache_misses_total", "Renders not in the render cache",
+                       [&previewer] { return double(previewer.cache().stats().misses); });
+  telemetry.AddGauge("textile_render_cache_bytes", "PNG bytes held by the render cache",
+                     [&previewer] { return double(previewer.cache().stats().bytes); });
+  telemetry.AddCounter("textile_render_queue_refused_total", "Renders refused with the queue full",
+                       [&queue] { return double(queue.stats().refused); });
+  telemetry.AddGauge("textile_resident_bytes", "Resident memory of the process",
+                     [] { return double(serving::ProcessResidentBytes()); });
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Before any thread exists, so the signal waiter alone receives SIGTERM.
@@ -90,6 +109,15 @@ int main(int argc, char** argv) {
     });
   });
 
+  std::unique_ptr<serving::Telemetry> telemetry;  // ends before the previewer it reads
+  try {
+    telemetry = std::make_unique<serving::Telemetry>(serve.telemetry);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "textile-render-server: " << e.what() << "\n";
+    return 2;
+  }
+  AddRenderMetrics(*telemetry, previewer, queue);
+  serve.metrics = telemetry.get();
   serve.health_services = {service_name};
   serve.serving = queue.available() && store_error.empty();
   serve.on_serving = [&](grpc::HealthCheckServiceInterface* h) { health = h; };
