@@ -40,3 +40,5 @@ textile_add_test(NAME query_eval_query_check_test SRCS eval_query_check_test.cc
   DEPS textile::testing nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 add_dependencies(query_eval_query_check_test textile-eval textile-eval-check textile-index
   textile-query-server textile-query)
+# textile-web (query/web/) end to end.
+add_subdirectory(web)

@@ -191,19 +191,18 @@ function renderPreview() {
   if (state.sample) renderInto("preview-frame", view(384, 384));
 }
 
+// The side-by-side image is two panels of the view's size.
 function renderPair() {
   if (!state.sample || !state.selected) return;
-  renderInto("pair-frame", { ...view(640, 320), match_id: state.selected.id,
+  renderInto("pair-frame", { ...view(320, 320), match_id: state.selected.id,
                              rotation_deg: state.selected.rotation_deg });
 }
 
 // The light pad: the dot is the light's direction seen from above (x right, y up); dragging
 // moves it, releasing renders again.
 function placeDot() {
-  const pad = $("light-pad");
-  const r = pad.clientWidth / 2;
-  $("light-dot").style.left = `${r + state.light.x * r}px`;
-  $("light-dot").style.top = `${r - state.light.y * r}px`;
+  $("light-dot").style.left = `${50 + state.light.x * 50}%`;
+  $("light-dot").style.top = `${50 - state.light.y * 50}%`;
   const d = lightDirection();
   $("light-text").textContent = `light (${d.x.toFixed(2)}, ${d.y.toFixed(2)}, ${d.z.toFixed(2)})`;
 }
