@@ -3,13 +3,14 @@
 #include <functional>
 #include <memory>
 #include <string>
-#include <thread>
 
 namespace httplib {
 class Server;
 }
 
 namespace textile::serving {
+
+class HttpListener;
 
 // A small HTTP server (cpp-httplib) answering GET /metrics with exposition() as
 // "text/plain; version=0.0.4" (the Prometheus text format), on its own thread.
@@ -23,8 +24,8 @@ class MetricsEndpoint {
 
  private:
   std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<HttpListener> listener_;
   std::string address_;
-  std::thread thread_;
 };
 
 }  // namespace textile::serving

@@ -6,7 +6,6 @@
 // accepting, finishes the requests in flight and exits 0.
 #include <csignal>
 #include <iostream>
-#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -57,9 +56,8 @@ int main(int argc, char** argv) {
     telemetry.AddGauge("textile_resident_bytes", "Resident memory of the process",
                        [] { return double(serving::ProcessResidentBytes()); });
     web::WebServer server(options, gateway, telemetry);
-    const std::string address = server.Bind();
     const std::string metrics = telemetry.Start();
-    std::thread serving_thread([&server] { server.Serve(); });
+    const std::string address = server.Start();
     std::cout << "listening on " << address << "\n"
               << (metrics.empty() ? "" : "metrics on " + metrics + "\n") << std::flush;
     sigset_t set;
@@ -71,7 +69,6 @@ int main(int argc, char** argv) {
     std::cerr << "textile-web: " << (signal == SIGTERM ? "SIGTERM" : "SIGINT")
               << ", finishing the requests in flight\n";
     server.Stop();
-    serving_thread.join();
   } catch (const std::invalid_argument& e) {
     std::cerr << "textile-web: " << e.what() << "\n";
     return 2;

@@ -1,11 +1,9 @@
 #include "query/web/web_server.h"
 
 #include <chrono>
-#include <stdexcept>
 
 #include <httplib.h>
 
-#include "indexer/serving/host_port.h"
 #include "query/web/embedded_files.h"
 
 namespace textile::web {
@@ -30,7 +28,8 @@ ApiRequest ToApiRequest(const httplib::Request& request) {
 }  // namespace
 
 WebServer::WebServer(const WebServerOptions& options, ApiGateway& gateway, serving::Telemetry& telemetry)
-    : options_(options), gateway_(gateway), telemetry_(telemetry), server_(std::make_unique<httplib::Server>()) {
+    : options_(options), gateway_(gateway), telemetry_(telemetry), server_(std::make_unique<httplib::Server>()),
+      listener_(std::make_unique<serving::HttpListener>(*server_)) {
   const int threads = options_.threads;
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
   server_->set_payload_max_length(options_.max_body_bytes);
@@ -64,7 +63,7 @@ WebServer::WebServer(const WebServerOptions& options, ApiGateway& gateway, servi
   });
 }
 
-WebServer::~WebServer() = default;
+WebServer::~WebServer() { Stop(); }
 
 void WebServer::Route(const std::string& verb, const std::string& pattern, const std::string& name,
                       Handler handler) {
@@ -104,18 +103,8 @@ void WebServer::Answer(const std::string& name, const Handler& handler, const ht
   telemetry_.Record(record);
 }
 
-std::string WebServer::Bind() {
-  const auto [host, port] = serving::SplitHostPort(options_.listen);
-  const std::string bind_host =
-      host.size() > 1 && host.front() == '[' ? host.substr(1, host.size() - 2) : host;
-  const int bound = port == 0 ? server_->bind_to_any_port(bind_host)
-                              : (server_->bind_to_port(bind_host, port) ? port : -1);
-  if (bound <= 0) throw std::invalid_argument("cannot listen on " + options_.listen);
-  return host + ":" + std::to_string(bound);
-}
+std::string WebServer::Start() { return listener_->Start(options_.listen, "--listen"); }
 
-void WebServer::Serve() { server_->listen_after_bind(); }
-
-void WebServer::Stop() { server_->stop(); }
+void WebServer::Stop() { listener_->Stop(); }
 
 }  // namespace textile::web

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "indexer/serving/http_listener.h"
 #include "indexer/serving/telemetry.h"
 #include "query/web/api_gateway.h"
 
@@ -30,11 +31,10 @@ class WebServer {
   WebServer(const WebServerOptions& options, ApiGateway& gateway, serving::Telemetry& telemetry);
   ~WebServer();
 
-  // Binds options.listen; returns HOST:PORT with the real port. Throws std::invalid_argument
-  // naming the address when it cannot.
-  std::string Bind();
-  // Serves until Stop; the requests in flight finish before it returns.
-  void Serve();
+  // Binds options.listen and serves on a thread of its own; returns HOST:PORT with the real
+  // port once it accepts. Throws std::invalid_argument naming the address when it cannot bind.
+  std::string Start();
+  // Stops accepting; returns once the requests in flight have been answered.
   void Stop();
 
  private:
@@ -47,6 +47,7 @@ class WebServer {
   ApiGateway& gateway_;
   serving::Telemetry& telemetry_;
   std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<serving::HttpListener> listener_;
 };
 
 }  // namespace textile::web
