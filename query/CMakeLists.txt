@@ -7,6 +7,7 @@
 #   service  where searches run and how they are served (loaders, local and MPI engines, shards,
 #            worker pool, gRPC service, client)
 #   eval     the evaluation behind textile-eval and textile-fusion-study
-foreach(layer ranking tables search service eval tools)
+#   web      textile-web: the catalogue in a browser and a JSON API over the two services
+foreach(layer ranking tables search service eval tools web)
   add_subdirectory(${layer})
 endforeach()

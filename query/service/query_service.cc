@@ -8,6 +8,7 @@
 #include "indexer/store/feature_store.h"
 #include "query/service/api_convert.h"
 #include "query/service/serving_catalogue.h"
+#include "query/service/sample_listing.h"
 
 namespace textile::query {
 namespace {
@@ -155,6 +156,14 @@ grpc::ServerUnaryReactor* QueryService::GetSample(grpc::CallbackServerContext* c
                                                   v1::Sample* response) {
   auto* reactor = context->DefaultReactor();
   reactor->Finish(Bounded(AnswerGetSample(engine_, options_.limits, *request, response)));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* QueryService::ListSamples(grpc::CallbackServerContext* context,
+                                                    const v1::ListSamplesRequest* request,
+                                                    v1::ListSamplesResponse* response) {
+  auto* reactor = context->DefaultReactor();
+  reactor->Finish(AnswerListSamples(engine_, *request, response));
   return reactor;
 }
 
