@@ -151,8 +151,9 @@ struct Fit {
   double squared_residuals = 0, used_observations = 0, solved_pixels = 0;
 };
 
-// Refusals here depend on the lights alone, so every part of a sample refuses alike.
-Fit SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
+// Refuses a sample whose lights cannot give a fit; otherwise returns the lights' condition
+// number. Refusals here depend on the lights alone, so every part of a sample refuses alike.
+double CheckLights(const PhotometricSample& sample, const PsOptions& options) {
   if (sample.albedo_only)
     throw ReconstructError(sample.id, ReconstructFailure::kBadInput,
                            "photometric stereo needs lights; this is an albedo-only image");
@@ -160,168 +161,242 @@ Fit SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
   if (n < 3)
     throw ReconstructError(sample.id, ReconstructFailure::kBadInput,
                            "photometric stereo needs at least 3 lights, got " + std::to_string(n));
-  Fit fit;
-  PsResult& result = fit.result;
-  result.condition_number = LightConditionNumber(sample.light_directions);
-  if (!(result.condition_number <= options.max_condition_number)) {
+  const double condition_number = LightConditionNumber(sample.light_directions);
+  if (!(condition_number <= options.max_condition_number)) {
     std::ostringstream cause;
-    cause << "light directions are near coplanar: condition number " << result.condition_number
+    cause << "light directions are near coplanar: condition number " << condition_number
           << " exceeds " << options.max_condition_number
           << " (add lights at a different slant, or raise --max-condition)";
     throw ReconstructError(sample.id, ReconstructFailure::kIllConditioned, cause.str());
   }
+  return condition_number;
+}
 
-  const Observations obs = Gather(sample);
-  const size_t pixels = obs.pixel_index.size();
-  const std::vector<cv::Vec3d>& lights = sample.light_directions;
-  const bool robust = options.method == PsMethod::kRobust && n >= 4;
+// The fit's output maps. Each pixel writes only its own element, so threads share them without
+// locks.
+struct FitMaps {
+  cv::Vec3f* normal = nullptr;
+  cv::Vec3f* albedo = nullptr;
+  uchar* mask = nullptr;
+};
 
-  // Each pixel writes only its own output element, so threads share the maps without locks.
-  result.normal = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
-  result.albedo = cv::Mat::zeros(sample.mask.size(), CV_32FC3);
-  result.mask = cv::Mat::zeros(sample.mask.size(), CV_8UC1);
-  cv::Vec3f* normal_out = result.normal.ptr<cv::Vec3f>();
-  cv::Vec3f* albedo_out = result.albedo.ptr<cv::Vec3f>();
-  uchar* mask_out = result.mask.ptr<uchar>();
-  std::mutex totals_mutex;
-  double total_sq = 0, total_used = 0;
-  long total_solved = 0;
-  auto add_totals = [&](double sq, double used, long solved) {
-    std::lock_guard<std::mutex> lock(totals_mutex);
-    total_sq += sq;
-    total_used += used;
-    total_solved += solved;
-  };
+// Zeroed normal, albedo and mask maps of the sample's size in `result`.
+FitMaps AllocateMaps(cv::Size size, PsResult* result) {
+  result->normal = cv::Mat::zeros(size, CV_32FC3);
+  result->albedo = cv::Mat::zeros(size, CV_32FC3);
+  result->mask = cv::Mat::zeros(size, CV_8UC1);
+  return {result->normal.ptr<cv::Vec3f>(), result->albedo.ptr<cv::Vec3f>(),
+          result->mask.ptr<uchar>()};
+}
 
-  // Least squares uses every observation, so b = L^+ y with one pseudo-inverse for all pixels.
+// Sums over the solved pixels: squared luma residuals, observations used, pixels solved.
+struct FitSums {
+  double squared = 0, used = 0;
+  long solved = 0;
+};
+
+// The sums of every range of pixels, added by the worker threads as they finish.
+class SharedSums {
+ public:
+  void Add(const FitSums& range) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    sums_.squared += range.squared;
+    sums_.used += range.used;
+    sums_.solved += range.solved;
+  }
+  const FitSums& sums() const { return sums_; }
+
+ private:
+  std::mutex mutex_;
+  FitSums sums_;
+};
+
+// Least squares uses every observation, so b = L^+ y with one pseudo-inverse for all pixels.
+// Pixel-parallel: each pixel's fit is independent.
+void SolveLeastSquares(const Observations& obs, const std::vector<cv::Vec3d>& lights,
+                       const FitMaps& maps, SharedSums* totals) {
+  const int n = obs.num_lights;
   cv::Matx<double, 3, 3> ltl = cv::Matx<double, 3, 3>::zeros();
   for (const cv::Vec3d& l : lights) ltl += l * l.t();
   const cv::Matx<double, 3, 3> ltl_inv = ltl.inv(cv::DECOMP_SVD);
   std::vector<cv::Vec3f> pinv(n);  // column i of L^+ = (L^T L)^-1 l_i
   for (int i = 0; i < n; ++i) pinv[i] = cv::Vec3f(ltl_inv * lights[i]);
   std::vector<cv::Vec3f> lights_f(lights.begin(), lights.end());
-
-  // Pixel-parallel: each pixel's fit is independent.
-  if (!robust) {
-    cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
-      double range_sq = 0, range_used = 0;
-      long range_solved = 0;
-      for (int p = range.start; p < range.end; ++p) {
-        const float* y = &obs.luma[static_cast<size_t>(p) * n];
-        const float* rgb = &obs.rgb[static_cast<size_t>(p) * n * 3];
-        cv::Vec3f b(0, 0, 0);
-        for (int i = 0; i < n; ++i) b += pinv[i] * y[i];
-        const float rho = std::sqrt(b.dot(b));
-        if (!(rho > 1e-12f) || !std::isfinite(rho)) continue;
-        const cv::Vec3f nrm = b / rho;
-        float num[3] = {0, 0, 0}, den = 0, res = 0;
-        for (int i = 0; i < n; ++i) {
-          const float s = lights_f[i].dot(nrm);
-          num[0] += rgb[3 * i] * s;
-          num[1] += rgb[3 * i + 1] * s;
-          num[2] += rgb[3 * i + 2] * s;
-          den += s * s;
-          res += (y[i] - rho * s) * (y[i] - rho * s);
-        }
-        const int idx = obs.pixel_index[p];
-        normal_out[idx] = nrm;
-        for (int c = 0; c < 3; ++c) albedo_out[idx][c] = den > 0 ? num[c] / den : 0.f;
-        mask_out[idx] = 255;
-        range_sq += res;
-        range_used += n;
-        ++range_solved;
-      }
-      add_totals(range_sq, range_used, range_solved);
-    });
-  } else cv::parallel_for_(cv::Range(0, static_cast<int>(pixels)), [&](const cv::Range& range) {
-    std::vector<uint8_t> use(n);
-    std::vector<int> order(n);
-    std::vector<double> shading(n), residual(n);
-    double range_sq = 0, range_used = 0;
-    long range_solved = 0;
+  const int pixels = static_cast<int>(obs.pixel_index.size());
+  cv::parallel_for_(cv::Range(0, pixels), [&](const cv::Range& range) {
+    FitSums sums;
     for (int p = range.start; p < range.end; ++p) {
       const float* y = &obs.luma[static_cast<size_t>(p) * n];
-      std::fill(use.begin(), use.end(), 1);
-      const uint8_t* saturated = &obs.saturated[static_cast<size_t>(p) * n];
-      if (robust) {
-        std::iota(order.begin(), order.end(), 0);
-        std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
-        // Order statistics need spare observations; with 4 or 5 lights dropping any leaves an
-        // exact 3-light fit that cannot be checked, so only near-black ones go.
-        const bool spare = n >= kMinLightsForOrderStatistics;
-        int drop_dark = spare ? static_cast<int>(kDropDarkest * n) : 0;
-        int drop_bright = spare ? static_cast<int>(kDropBrightest * n) : 0;
-        // Observations near black are shadowed whatever their share: drop them all.
-        const float brightest_kept = y[order[n - 1 - drop_bright]];
-        while (drop_dark < n && y[order[drop_dark]] < kShadowFloor * brightest_kept) ++drop_dark;
-        // Keep at least three observations (N = 4: drop only the darkest).
-        drop_bright = std::min(drop_bright, std::max(0, n - 3 - drop_dark));
-        drop_dark = std::min(drop_dark, n - 3 - drop_bright);
-        for (int k = 0; k < drop_dark; ++k) use[order[k]] = 0;
-        for (int k = 0; k < drop_bright; ++k) use[order[n - 1 - k]] = 0;
-        int unsaturated = 0;
-        for (int i = 0; i < n; ++i) unsaturated += use[i] && !saturated[i];
-        if (unsaturated >= 3)
-          for (int i = 0; i < n; ++i) use[i] = use[i] && !saturated[i];
-      }
-      double b[3];
-      if (!FitSelected(lights, y, use.data(), b)) continue;
-      for (int it = 0; robust && it < kIterations; ++it) {
-        const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-        if (!(rho > 0)) break;
-        double sum_sq = 0;
-        int kept = 0;
-        for (int i = 0; i < n; ++i) {
-          shading[i] = (lights[i][0] * b[0] + lights[i][1] * b[1] + lights[i][2] * b[2]) / rho;
-          residual[i] = y[i] - rho * shading[i];
-          if (use[i]) sum_sq += residual[i] * residual[i], ++kept;
-        }
-        // Unbiased for a 3-parameter fit: kept - 3 degrees of freedom.
-        const double sigma = std::sqrt(sum_sq / std::max(kept - 3, 1)) + 1e-6 * rho;
-        int next = 0;
-        for (int i = 0; i < n; ++i) {
-          use[i] = !saturated[i] && shading[i] > kMinShading &&
-                   std::abs(residual[i]) < kRejectSigmas * sigma;
-          next += use[i];
-        }
-        // Too few consistent observations: keep the previous fit rather than extrapolate.
-        double nb[3];
-        if (next < 3 || !FitSelected(lights, y, use.data(), nb)) {
-          for (int i = 0; i < n; ++i) use[i] = shading[i] > kMinShading;
-          break;
-        }
-        std::copy(nb, nb + 3, b);
-      }
-      const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-      if (!(rho > 1e-12) || !std::isfinite(rho)) continue;
-      const cv::Vec3d nrm(b[0] / rho, b[1] / rho, b[2] / rho);
-      // Per-channel albedo for the fixed normal: rho_c = sum I_c s / sum s^2 (least squares).
-      double num[3] = {0, 0, 0}, den = 0, res = 0;
-      int used = 0;
+      const float* rgb = &obs.rgb[static_cast<size_t>(p) * n * 3];
+      cv::Vec3f b(0, 0, 0);
+      for (int i = 0; i < n; ++i) b += pinv[i] * y[i];
+      const float rho = std::sqrt(b.dot(b));
+      if (!(rho > 1e-12f) || !std::isfinite(rho)) continue;
+      const cv::Vec3f nrm = b / rho;
+      float num[3] = {0, 0, 0}, den = 0, res = 0;
       for (int i = 0; i < n; ++i) {
-        if (!use[i]) continue;
-        const double s = lights[i].dot(nrm);
-        const float* rgb = &obs.rgb[(static_cast<size_t>(p) * n + i) * 3];
-        for (int c = 0; c < 3; ++c) num[c] += rgb[c] * s;
+        const float s = lights_f[i].dot(nrm);
+        num[0] += rgb[3 * i] * s;
+        num[1] += rgb[3 * i + 1] * s;
+        num[2] += rgb[3 * i + 2] * s;
         den += s * s;
-        const double r = y[i] - rho * s;
-        res += r * r;
-        ++used;
+        res += (y[i] - rho * s) * (y[i] - rho * s);
       }
       const int idx = obs.pixel_index[p];
-      normal_out[idx] = cv::Vec3f(nrm);
-      for (int c = 0; c < 3; ++c) albedo_out[idx][c] = den > 0 ? static_cast<float>(num[c] / den) : 0.f;
-      mask_out[idx] = 255;
-      range_sq += res;
-      range_used += used;
-      ++range_solved;
+      maps.normal[idx] = nrm;
+      for (int c = 0; c < 3; ++c) maps.albedo[idx][c] = den > 0 ? num[c] / den : 0.f;
+      maps.mask[idx] = 255;
+      sums.squared += res;
+      sums.used += n;
+      ++sums.solved;
     }
-    add_totals(range_sq, range_used, range_solved);
+    totals->Add(sums);
   });
+}
 
-  fit.squared_residuals = total_sq;
-  fit.used_observations = total_used;
-  fit.solved_pixels = static_cast<double>(total_solved);
+// One thread's scratch for the robust fit of N-light pixels.
+struct RobustScratch {
+  explicit RobustScratch(int n) : use(n), order(n), shading(n), residual(n) {}
+  std::vector<uint8_t> use;  // use[i]: observation i enters the fit
+  std::vector<int> order;
+  std::vector<double> shading, residual;
+};
+
+// The robust fit's starting selection of one pixel's observations `y`: drop the darkest and the
+// brightest by order statistics, then the saturated ones while three remain.
+void SelectByOrder(const float* y, const uint8_t* saturated, int n, RobustScratch* s) {
+  std::vector<uint8_t>& use = s->use;
+  std::vector<int>& order = s->order;
+  std::fill(use.begin(), use.end(), 1);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return y[a] < y[b]; });
+  // Order statistics need spare observations; with 4 or 5 lights dropping any leaves an
+  // exact 3-light fit that cannot be checked, so only near-black ones go.
+  const bool spare = n >= kMinLightsForOrderStatistics;
+  int drop_dark = spare ? static_cast<int>(kDropDarkest * n) : 0;
+  int drop_bright = spare ? static_cast<int>(kDropBrightest * n) : 0;
+  // Observations near black are shadowed whatever their share: drop them all.
+  const float brightest_kept = y[order[n - 1 - drop_bright]];
+  while (drop_dark < n && y[order[drop_dark]] < kShadowFloor * brightest_kept) ++drop_dark;
+  // Keep at least three observations (N = 4: drop only the darkest).
+  drop_bright = std::min(drop_bright, std::max(0, n - 3 - drop_dark));
+  drop_dark = std::min(drop_dark, n - 3 - drop_bright);
+  for (int k = 0; k < drop_dark; ++k) use[order[k]] = 0;
+  for (int k = 0; k < drop_bright; ++k) use[order[n - 1 - k]] = 0;
+  int unsaturated = 0;
+  for (int i = 0; i < n; ++i) unsaturated += use[i] && !saturated[i];
+  if (unsaturated >= 3)
+    for (int i = 0; i < n; ++i) use[i] = use[i] && !saturated[i];
+}
+
+// Iterates the fit `b` of one pixel: reject observations whose residual exceeds kRejectSigmas
+// robust standard deviations, that are saturated or whose shading is at most kMinShading, and
+// refit the rest; stops early when too few consistent observations remain.
+void RefineByRejection(const std::vector<cv::Vec3d>& lights, const float* y,
+                       const uint8_t* saturated, RobustScratch* s, double b[3]) {
+  const int n = static_cast<int>(lights.size());
+  std::vector<uint8_t>& use = s->use;
+  std::vector<double>& shading = s->shading;
+  std::vector<double>& residual = s->residual;
+  for (int it = 0; it < kIterations; ++it) {
+    const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    if (!(rho > 0)) break;
+    double sum_sq = 0;
+    int kept = 0;
+    for (int i = 0; i < n; ++i) {
+      shading[i] = (lights[i][0] * b[0] + lights[i][1] * b[1] + lights[i][2] * b[2]) / rho;
+      residual[i] = y[i] - rho * shading[i];
+      if (use[i]) sum_sq += residual[i] * residual[i], ++kept;
+    }
+    // Unbiased for a 3-parameter fit: kept - 3 degrees of freedom.
+    const double sigma = std::sqrt(sum_sq / std::max(kept - 3, 1)) + 1e-6 * rho;
+    int next = 0;
+    for (int i = 0; i < n; ++i) {
+      use[i] = !saturated[i] && shading[i] > kMinShading &&
+               std::abs(residual[i]) < kRejectSigmas * sigma;
+      next += use[i];
+    }
+    // Too few consistent observations: keep the previous fit rather than extrapolate.
+    double nb[3];
+    if (next < 3 || !FitSelected(lights, y, use.data(), nb)) {
+      for (int i = 0; i < n; ++i) use[i] = shading[i] > kMinShading;
+      break;
+    }
+    std::copy(nb, nb + 3, b);
+  }
+}
+
+// Writes pixel p's normal from the fit `b` and its per-channel albedo over the used
+// observations, adding its residuals to `sums`; false (nothing written) for a degenerate fit.
+bool WriteRobustPixel(const Observations& obs, const std::vector<cv::Vec3d>& lights, int p,
+                      const uint8_t* use, const double b[3], const FitMaps& maps,
+                      FitSums* sums) {
+  const int n = obs.num_lights;
+  const float* y = &obs.luma[static_cast<size_t>(p) * n];
+  const double rho = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  if (!(rho > 1e-12) || !std::isfinite(rho)) return false;
+  const cv::Vec3d nrm(b[0] / rho, b[1] / rho, b[2] / rho);
+  // Per-channel albedo for the fixed normal: rho_c = sum I_c s / sum s^2 (least squares).
+  double num[3] = {0, 0, 0}, den = 0, res = 0;
+  int used = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!use[i]) continue;
+    const double s = lights[i].dot(nrm);
+    const float* rgb = &obs.rgb[(static_cast<size_t>(p) * n + i) * 3];
+    for (int c = 0; c < 3; ++c) num[c] += rgb[c] * s;
+    den += s * s;
+    const double r = y[i] - rho * s;
+    res += r * r;
+    ++used;
+  }
+  const int idx = obs.pixel_index[p];
+  maps.normal[idx] = cv::Vec3f(nrm);
+  for (int c = 0; c < 3; ++c)
+    maps.albedo[idx][c] = den > 0 ? static_cast<float>(num[c] / den) : 0.f;
+  maps.mask[idx] = 255;
+  sums->squared += res;
+  sums->used += used;
+  ++sums->solved;
+  return true;
+}
+
+// The robust mode (the constants above): per pixel, the order-statistic selection, the first
+// fit, the rejection iterations and the output. Pixel-parallel: each pixel's fit is independent.
+void SolveRobust(const Observations& obs, const std::vector<cv::Vec3d>& lights,
+                 const FitMaps& maps, SharedSums* totals) {
+  const int n = obs.num_lights;
+  const int pixels = static_cast<int>(obs.pixel_index.size());
+  cv::parallel_for_(cv::Range(0, pixels), [&](const cv::Range& range) {
+    RobustScratch scratch(n);
+    FitSums sums;
+    for (int p = range.start; p < range.end; ++p) {
+      const float* y = &obs.luma[static_cast<size_t>(p) * n];
+      const uint8_t* saturated = &obs.saturated[static_cast<size_t>(p) * n];
+      SelectByOrder(y, saturated, n, &scratch);
+      double b[3];
+      if (!FitSelected(lights, y, scratch.use.data(), b)) continue;
+      RefineByRejection(lights, y, saturated, &scratch, b);
+      WriteRobustPixel(obs, lights, p, scratch.use.data(), b, maps, &sums);
+    }
+    totals->Add(sums);
+  });
+}
+
+// Photometric stereo over the sample's pixels by options.method (robust needs N >= 4; fewer
+// lights fall back to least squares).
+Fit SolveOnce(const PhotometricSample& sample, const PsOptions& options) {
+  Fit fit;
+  fit.result.condition_number = CheckLights(sample, options);
+  const Observations obs = Gather(sample);
+  const FitMaps maps = AllocateMaps(sample.mask.size(), &fit.result);
+  SharedSums totals;
+  if (options.method == PsMethod::kRobust && sample.num_lights() >= 4)
+    SolveRobust(obs, sample.light_directions, maps, &totals);
+  else
+    SolveLeastSquares(obs, sample.light_directions, maps, &totals);
+  fit.squared_residuals = totals.sums().squared;
+  fit.used_observations = totals.sums().used;
+  fit.solved_pixels = static_cast<double>(totals.sums().solved);
   return fit;
 }
 
