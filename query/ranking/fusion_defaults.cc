@@ -23,14 +23,18 @@ using features::Method;
 // (polarogram, combined: ~15 us per comparison against ~1 us, and combined is itself a fixed
 // fusion of the others). Each on one set, checked on the others.
 //
-// Plain images: the rule's first three units on rotated Brodatz, checked on KTH-TIPS. Its fourth
-// unit (ring/albedo~centred) is left out by the rule "model no more than a scene needs"
-// (textile-eval, docs/eval/report.md): the smallest configuration within 1 % of the best mAP.
-// Without it: Brodatz P@1 0.993, mAP 0.909 (with it 0.996 / 0.917: -0.8 %, within 1 %), KTH-TIPS
-// 0.984 / 0.515 (with it 0.994 / 0.505: the four tables are not within 1 % there), 2984 bytes
-// per sample instead of 3224; Gabor alone Brodatz 0.927 / 0.819, KTH-TIPS 0.969 / 0.439.
+// Plain images: the completed LBP beside the rule's first three units on rotated Brodatz (Gabor,
+// the colour histogram's square roots, Leung-Malik centred), its weight chosen on one set and
+// scored on the other (textile-fusion-study, docs/evaluation.md, "Fused rankings"): chosen on
+// rotated Brodatz (weights 1, 2, 3, 4, 6) it is 2 (mAP 0.965), which scores 0.533 on KTH-TIPS; chosen
+// on KTH-TIPS it is 2 as well (0.533 there, 0.965 on Brodatz), so the worst case across the two
+// is also the per-set best. Brodatz P@1 0.998 / mAP 0.965, KTH-TIPS 0.996 / 0.533, against the
+// three tables alone 0.993 / 0.909 and 0.984 / 0.515; clbp alone 0.989 / 0.909 and 0.984 / 0.476;
+// 3632 bytes per sample. Gabor comes first: the ranking's rotation is its best offset (the one
+// directional table).
 constexpr FusionEntry kAlbedo[] = {
     {Method::kGabor, DataType::kAlbedo, Transform::kNone, 1.0},
+    {Method::kClbp, DataType::kAlbedo, Transform::kNone, 2.0},
     {Method::kHistogram, DataType::kAlbedo, Transform::kSqrt, 1.0},
     {Method::kLeungMalik, DataType::kAlbedo, Transform::kCentred, 1.0},
 };

@@ -49,7 +49,7 @@ class Client : public ::testing::Test {
                                  "--tables",
                                  "gabor/albedo,ring/albedo,histogram/albedo,gabor/normal,"
                                  // the plain-image default's transformed tables
-                                 "histogram/albedo~sqrt,leung_malik/albedo~centred,ring/albedo~centred"});
+                                 "histogram/albedo~sqrt,leung_malik/albedo~centred,ring/albedo~centred,clbp/albedo"});
   }
   static void TearDownTestSuite() {
     delete server_;
@@ -224,7 +224,7 @@ TEST(Load, ConcurrentSearchesWithoutErrorsOrGrowth) {
                         "--listen", "127.0.0.1:0", "--tables",
                         // an albedo-only catalogue: the plain-image default, and ring/albedo
                         "gabor/albedo,histogram/albedo~sqrt,leung_malik/albedo~centred,"
-                        "ring/albedo~centred,ring/albedo"});
+                        "clbp/albedo,ring/albedo~centred,ring/albedo"});
   const auto r = RunCommand({testing::Bin("textile-query-load"), "--server", server.address(),
                              "--ids", "t000_r0,t003_r1,t007_r0", "--searches", "3000",
                              "--concurrency", "64", "--method", "ring", "--data", "albedo",

@@ -49,8 +49,8 @@ TEST_F(Accuracy, RotatedBrodatzMeetsTheGoal) {
   if (!fs::is_directory(kData / "brodatz-rotated")) GTEST_SKIP() << "no brodatz-rotated";
   const nlohmann::json f = DefaultFigures("--brodatz", kData / "brodatz-rotated");
   ASSERT_FALSE(f.is_null());
-  EXPECT_GE(f["p_at_1"].get<double>(), 0.97);  // measured 0.993
-  EXPECT_GE(f["map"].get<double>(), 0.90);     // measured 0.909
+  EXPECT_GE(f["p_at_1"].get<double>(), 0.99);  // measured 0.998
+  EXPECT_GE(f["map"].get<double>(), 0.95);     // measured 0.965
 }
 
 // All 810 images against all, the query left out.
@@ -58,7 +58,7 @@ TEST_F(Accuracy, KthTipsMeetsTheGoal) {
   if (!fs::is_directory(kData / "kth-tips-gray")) GTEST_SKIP() << "no kth-tips-gray";
   const nlohmann::json f = DefaultFigures("--kth", kData / "kth-tips-gray");
   ASSERT_FALSE(f.is_null());
-  EXPECT_GE(f["map"].get<double>(), 0.50);  // measured 0.515
+  EXPECT_GE(f["map"].get<double>(), 0.52);  // measured 0.533
 }
 
 }  // namespace
