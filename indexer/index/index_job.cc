@@ -360,370 +360,449 @@ WritePath ChooseWritePath(const std::string& asked, int64_t entries) {
   return entries >= 2 ? WritePath::kSst : WritePath::kBatch;
 }
 
-int RunIndexJob(const JobOptions& options, MPI_Comm comm) {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  const auto job_start = SteadyClock::now();
+namespace {
 
+// One run of the job on one rank, in its phases (RunIndexJob): the manifest, the store, the
+// resume state, the dynamic distribution of the catalogue, the collective pass of the big
+// samples, and the summary. A phase that fails returns false after the cause is logged; `fatal`
+// carries a cause to every rank's check (AllOk).
+class IndexJob {
+ public:
+  IndexJob(const JobOptions& options, MPI_Comm comm) : options_(options), comm_(comm) {
+    MPI_Comm_rank(comm, &rank_);
+    MPI_Comm_size(comm, &size_);
+  }
+
+  int Run() {
+    if (!ReadManifest() || !OpenStore()) return kExitFatal;
+    StartJob();
+    if (!Resume()) return kExitFatal;
+    Distribute();
+    if (Stopped("while indexing")) return kExitFatal;
+    if (!RunCollectivePass()) return kExitFatal;
+    return Finish();
+  }
+
+ private:
   // Every rank reads the manifest itself (it lives on the shared file system with the samples).
-  io::Catalogue catalogue;
-  std::string fatal;
-  try {
-    catalogue = io::ReadCatalogue(options.manifest, {options.root, options.allow_outside_root});
-  } catch (const std::exception& e) {
-    fatal = e.what();
-  }
-  if (!AllOk(fatal.empty(), comm)) {
-    if (rank == 0) spdlog::error("{}", fatal.empty() ? "a rank could not read the manifest" : fatal);
-    return kExitFatal;
-  }
-  const WritePath write_path =
-      ChooseWritePath(options.write_path, static_cast<int64_t>(catalogue.entries.size()));
-  const bool sst = write_path == WritePath::kSst;
-
-  if (options.compactions != "workers" && options.compactions != "writer") {
-    if (rank == 0) spdlog::error("unknown --compactions '{}' (workers or writer)", options.compactions);
-    return kExitFatal;
-  }
-  const bool remote_compactions = sst && size > 1 && options.compactions == "workers";
-  std::shared_ptr<store::CompactionQueue> compactions;  // rank 0's, with remote_compactions
-  std::unique_ptr<store::FeatureStore> store;
-  if (rank == 0) {
+  bool ReadManifest() {
     try {
-      store::StoreOptions store_options;
-      store_options.sync = options.sync;
-      if (remote_compactions) {
-        compactions = std::make_shared<store::CompactionQueue>();
-        store_options.compaction_service = compactions;
-      }
-      store = store::FeatureStore::Open(options.db, store_options);
-      // What a killed job left to ingest: never ingested, so never counted as done.
-      std::error_code ec;
-      fs::remove_all(store::StagingDir(options.db), ec);
-      if (ec) throw std::runtime_error("cannot clear " + store::StagingDir(options.db).string() +
-                                       ": " + ec.message());
+      catalogue_ = io::ReadCatalogue(options_.manifest, {options_.root, options_.allow_outside_root});
     } catch (const std::exception& e) {
-      fatal = e.what();
+      fatal_ = e.what();
     }
+    if (!AllOk(fatal_.empty(), comm_)) {
+      if (rank_ == 0)
+        spdlog::error("{}", fatal_.empty() ? "a rank could not read the manifest" : fatal_);
+      return false;
+    }
+    sst_ = ChooseWritePath(options_.write_path, static_cast<int64_t>(catalogue_.entries.size())) ==
+           WritePath::kSst;
+    if (options_.compactions != "workers" && options_.compactions != "writer") {
+      if (rank_ == 0)
+        spdlog::error("unknown --compactions '{}' (workers or writer)", options_.compactions);
+      return false;
+    }
+    remote_compactions_ = sst_ && size_ > 1 && options_.compactions == "workers";
+    return true;
   }
-  if (!AllOk(fatal.empty(), comm)) {
-    if (rank == 0) spdlog::error("{}", fatal);
-    return kExitFatal;
-  }
-  if (rank == 0 && store->upgraded_from())
-    spdlog::warn("store {} had schema version {} (content hashes of another kind): upgraded to "
-                 "version {}; every sample is re-indexed",
-                 options.db.string(), store->upgraded_from(), store::kSchemaVersion);
 
-  std::string job_id = rank == 0 ? MakeJobId() : "";
-  BcastString(&job_id, comm);
-  IndexOptions index_options = options.index;
-  index_options.job_id = job_id;
+  // Rank 0 opens the store (with the compaction queue the workers serve) and clears what a
+  // killed job left to ingest: never ingested, so never counted as done.
+  bool OpenStore() {
+    if (rank_ == 0) {
+      try {
+        store::StoreOptions store_options;
+        store_options.sync = options_.sync;
+        if (remote_compactions_) {
+          compactions_ = std::make_shared<store::CompactionQueue>();
+          store_options.compaction_service = compactions_;
+        }
+        store_ = store::FeatureStore::Open(options_.db, store_options);
+        std::error_code ec;
+        fs::remove_all(store::StagingDir(options_.db), ec);
+        if (ec)
+          throw std::runtime_error("cannot clear " + store::StagingDir(options_.db).string() + ": " +
+                                   ec.message());
+      } catch (const std::exception& e) {
+        fatal_ = e.what();
+      }
+    }
+    if (!AllOk(fatal_.empty(), comm_)) {
+      if (rank_ == 0) spdlog::error("{}", fatal_);
+      return false;
+    }
+    if (rank_ == 0 && store_->upgraded_from())
+      spdlog::warn("store {} had schema version {} (content hashes of another kind): upgraded to "
+                   "version {}; every sample is re-indexed",
+                   options_.db.string(), store_->upgraded_from(), store::kSchemaVersion);
+    return true;
+  }
+
+  void StartJob() {
+    job_id_ = rank_ == 0 ? MakeJobId() : "";
+    BcastString(&job_id_, comm_);
+    index_options_ = options_.index;
+    index_options_.job_id = job_id_;
+  }
 
   // A store fault (StoreWriteError: disk full, read-only, I/O error; corruption) stops the job on
   // every rank with the cause; what was committed before stays, and a rerun resumes from it.
-  auto stopped = [&](const std::string& when) {
-    if (AllOk(fatal.empty(), comm)) return false;
-    if (rank == 0)
+  bool Stopped(const std::string& when) {
+    if (AllOk(fatal_.empty(), comm_)) return false;
+    if (rank_ == 0)
       spdlog::error("job {} stopped {}: {}; samples committed before are kept, and a rerun after "
                     "the fault is removed resumes from them",
-                    job_id, when, fatal);
+                    job_id_, when, fatal_);
     return true;
-  };
-
-  int64_t pruned = 0;
-  std::string known_text;
-  std::set<std::string> errored;
-  json job;
-  if (rank == 0) try {
-    if (auto last = store->GetJob("last")) {
-      if (auto previous = store->GetJob(*last)) {
-        if (store::JobState(*previous) == "running") {  // then an object (JobState)
-          auto j = json::parse(*previous);
-          spdlog::warn("job {} did not finish (killed?); resuming from what it committed", *last);
-          j["state"] = "interrupted";
-          store->PutJob(*last, j.dump());
-        }
-      }
-    }
-    job = json{{"state", "running"}, {"started_unix_ms", UnixMs()}, {"ranks", size},
-               {"manifest", catalogue.manifest.string()}, {"entries", catalogue.entries.size()},
-               {"options", OptionsFingerprint(index_options)}, {"force", index_options.force},
-               {"write_path", sst ? "sst" : "batch"}};
-    store->PutJob(job_id, job.dump());
-    store->PutJob("last", job_id);
-
-    // Manifest errors describe the current manifest only: replace the previous job's.
-    store->DeleteErrorsWithPrefix(std::string(store::kManifestErrorPrefix));
-    for (const auto& issue : catalogue.issues) {
-      const std::string key = issue.sample_error ? store::SampleErrorKey(issue.sample)
-                                                 : store::ManifestErrorKey(issue.line);
-      store->PutError({key, issue.sample, issue.sample_error ? "catalogue" : "manifest",
-                       "line " + std::to_string(issue.line) + ": " + issue.cause, UnixMs(), job_id});
-      spdlog::warn("manifest line {}: {}", issue.line, issue.cause);
-    }
-    if (options.prune) {
-      std::set<std::string> named;
-      for (const auto& e : catalogue.entries) named.insert(e.id);
-      for (const auto& issue : catalogue.issues)
-        if (!issue.sample.empty()) named.insert(issue.sample);
-      for (const auto& [id, hash] : store->SampleHashes())
-        if (!named.count(id)) store->DeleteSample(id), ++pruned;
-      for (const auto& error : store->ListErrors())
-        if (error.key.starts_with("sample/") && !named.count(error.key.substr(7)))
-          store->DeleteErrorsWithPrefix(error.key);
-      if (pruned) spdlog::info("pruned {} samples no longer in the catalogue", pruned);
-    }
-    // An upgraded store's hashes are of another kind: its samples are known (their old
-    // records get replaced) but none matches.
-    std::ostringstream known;
-    for (const auto& [id, hash] : store->SampleHashes())
-      known << id << '\t' << (store->upgraded_from() ? "" : hash) << '\n';
-    known_text = known.str();
-    for (const auto& error : store->ListErrors())
-      if (!error.sample.empty() && error.key == store::SampleErrorKey(error.sample))
-        errored.insert(error.sample);
-  } catch (const store::StoreError& e) {
-    fatal = e.what();
   }
-  if (stopped("before indexing")) return kExitFatal;
-  BcastString(&known_text, comm);
-  std::map<std::string, std::string> known;
-  {
+
+  // Rank 0 records the job, the manifest's errors and the pruning; every rank gets the stored
+  // samples' content hashes (what is already indexed).
+  bool Resume() {
+    std::string known_text;
+    if (rank_ == 0) try {
+      RecordJobStart();
+      RecordManifestErrors();
+      if (options_.prune) Prune();
+      // An upgraded store's hashes are of another kind: its samples are known (their old
+      // records get replaced) but none matches.
+      std::ostringstream known;
+      for (const auto& [id, hash] : store_->SampleHashes())
+        known << id << '\t' << (store_->upgraded_from() ? "" : hash) << '\n';
+      known_text = known.str();
+      for (const auto& error : store_->ListErrors())
+        if (!error.sample.empty() && error.key == store::SampleErrorKey(error.sample))
+          errored_.insert(error.sample);
+    } catch (const store::StoreError& e) {
+      fatal_ = e.what();
+    }
+    if (Stopped("before indexing")) return false;
+    BcastString(&known_text, comm_);
     std::istringstream in(known_text);
     std::string line;
     while (std::getline(in, line)) {
       const auto tab = line.rfind('\t');
-      if (tab != std::string::npos) known[line.substr(0, tab)] = line.substr(tab + 1);
+      if (tab != std::string::npos) known_[line.substr(0, tab)] = line.substr(tab + 1);
+    }
+    return true;
+  }
+
+  void RecordJobStart() {
+    if (auto last = store_->GetJob("last")) {
+      if (auto previous = store_->GetJob(*last)) {
+        if (store::JobState(*previous) == "running") {  // then an object (JobState)
+          auto j = json::parse(*previous);
+          spdlog::warn("job {} did not finish (killed?); resuming from what it committed", *last);
+          j["state"] = "interrupted";
+          store_->PutJob(*last, j.dump());
+        }
+      }
+    }
+    job_ = json{{"state", "running"}, {"started_unix_ms", UnixMs()}, {"ranks", size_},
+                {"manifest", catalogue_.manifest.string()}, {"entries", catalogue_.entries.size()},
+                {"options", OptionsFingerprint(index_options_)}, {"force", index_options_.force},
+                {"write_path", sst_ ? "sst" : "batch"}};
+    store_->PutJob(job_id_, job_.dump());
+    store_->PutJob("last", job_id_);
+  }
+
+  // Manifest errors describe the current manifest only: replace the previous job's.
+  void RecordManifestErrors() {
+    store_->DeleteErrorsWithPrefix(std::string(store::kManifestErrorPrefix));
+    for (const auto& issue : catalogue_.issues) {
+      const std::string key = issue.sample_error ? store::SampleErrorKey(issue.sample)
+                                                 : store::ManifestErrorKey(issue.line);
+      store_->PutError({key, issue.sample, issue.sample_error ? "catalogue" : "manifest",
+                        "line " + std::to_string(issue.line) + ": " + issue.cause, UnixMs(),
+                        job_id_});
+      spdlog::warn("manifest line {}: {}", issue.line, issue.cause);
     }
   }
 
+  void Prune() {
+    std::set<std::string> named;
+    for (const auto& e : catalogue_.entries) named.insert(e.id);
+    for (const auto& issue : catalogue_.issues)
+      if (!issue.sample.empty()) named.insert(issue.sample);
+    for (const auto& [id, hash] : store_->SampleHashes())
+      if (!named.count(id)) store_->DeleteSample(id), ++pruned_;
+    for (const auto& error : store_->ListErrors())
+      if (error.key.starts_with("sample/") && !named.count(error.key.substr(7)))
+        store_->DeleteErrorsWithPrefix(error.key);
+    if (pruned_) spdlog::info("pruned {} samples no longer in the catalogue", pruned_);
+  }
+
   // Dynamic phase: chunks of the catalogue to whichever rank asks (work_queue.h).
-  WorkQueueOptions queue;
-  queue.prefetch = options.prefetch;
-  queue.coordinator_works = options.coordinator_works == "yes" ||
-                            (options.coordinator_works == "auto" && size <= 4) || size == 1;
-  queue.max_chunk = sst ? std::max<int64_t>(1, options.chunk) : 1;
-  // Each chunk is an SST batch, 3 files that its rank writes and rank 0 opens when it ingests
-  // them (the ingests themselves are gathered: Writer::OnMessage): the guided tail stops at 4
-  // samples, small enough that the ranks finish within ~4 samples' time of each other.
-  queue.min_chunk = sst ? std::min<int64_t>(4, queue.max_chunk) : 1;
-  std::unique_ptr<BatchWriter> batches;  // used by the one thread of this rank that indexes
-  auto process = [&](int64_t begin, int64_t end) {
+  void Distribute() {
+    queue_.prefetch = options_.prefetch;
+    queue_.coordinator_works = options_.coordinator_works == "yes" ||
+                               (options_.coordinator_works == "auto" && size_ <= 4) || size_ == 1;
+    queue_.max_chunk = sst_ ? std::max<int64_t>(1, options_.chunk) : 1;
+    // Each chunk is an SST batch, 3 files that its rank writes and rank 0 opens when it ingests
+    // them (the ingests themselves are gathered: Writer::OnMessage): the guided tail stops at 4
+    // samples, small enough that the ranks finish within ~4 samples' time of each other.
+    queue_.min_chunk = sst_ ? std::min<int64_t>(4, queue_.max_chunk) : 1;
+    const auto process = [this](int64_t begin, int64_t end) { return ProcessChunk(begin, end); };
+    // The workers stay until the last batches are in and the store has no compaction left to run.
+    SideJobs side = RemoteCompactions(compactions_.get(), options_.db, job_id_);
+    bool settling = false;
+    side.settle = [&] {
+      writer_->IngestPending();
+      const bool settled = !writer_->pending() && !store_->CompactionsPending();
+      if (!settled && !settling)
+        spdlog::info("every sample is in; waiting for the store's compactions on the workers");
+      settling = true;
+      return settled;
+    };
+    const SideJobs* side_jobs = remote_compactions_ ? &side : nullptr;
+    if (rank_ != 0) {
+      RunWorker(comm_, queue_, process, side_jobs);
+      return;
+    }
+    writer_ = std::make_unique<Writer>(store_.get(), &catalogue_, &options_, job_id_,
+                                       std::move(errored_), job_);
+    spdlog::info("job {}: {} samples on {} ranks (rank 0 {}), {} write path", job_id_,
+                 catalogue_.entries.size(), size_,
+                 queue_.coordinator_works ? "coordinates and indexes" : "coordinates",
+                 sst_ ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
+    writer_->DeferIngests(remote_compactions_);
+    const double cpu_start = ProcessCpuMs(), thread_cpu_start = ThreadCpuMs();
+    const auto dynamic_start = SteadyClock::now();
+    try {
+      RunCoordinator(static_cast<int64_t>(catalogue_.entries.size()), comm_, queue_, process,
+                     [&](std::string bytes) { writer_->OnMessage(bytes); },
+                     [&] { writer_->Tick(); }, side_jobs);
+      writer_->DeferIngests(false);  // the compactions are rank 0's again
+      writer_->IngestPending();
+      // So that the CPU below has every compaction the job's writes caused, on either path.
+      store_->WaitForCompactions();
+    } catch (const store::StoreError& e) {
+      fatal_ = e.what();
+    }
+    coordinator_cpu_ms_ = ProcessCpuMs() - cpu_start;
+    coordinator_thread_cpu_ms_ = ThreadCpuMs() - thread_cpu_start;
+    dynamic_wall_s_ = MsSince(dynamic_start) / 1000.0;
+  }
+
+  // One chunk of the catalogue on this rank (the one thread that indexes here): each sample
+  // indexed, its records serialised (batch path) or added to this rank's SST batch.
+  std::string ProcessChunk(int64_t begin, int64_t end) {
     WorkMessage message;
     std::string sst_error;
     for (int64_t index = begin; index < end; ++index) {
-      const io::CatalogueEntry& entry = catalogue.entries[index];
+      const io::CatalogueEntry& entry = catalogue_.entries[index];
       store::SampleRecords records;
-      WorkResult r = IndexSample(entry, index, index_options, known, &records);
-      r.rank = rank;
+      WorkResult r = IndexSample(entry, index, index_options_, known_, &records);
+      r.rank = rank_;
       if (r.status == WorkStatus::kIndexed) {
         StageClock clock;
-        if (!sst) {
+        if (!sst_) {
           r.records = records.Serialize();
         } else if (sst_error.empty()) {
           try {
-            if (!batches) batches = std::make_unique<BatchWriter>(options, job_id, rank);
-            batches->Add(std::move(records), known.count(entry.id) > 0, &message.batches);
+            if (!batches_) batches_ = std::make_unique<BatchWriter>(options_, job_id_, rank_);
+            batches_->Add(std::move(records), known_.count(entry.id) > 0, &message.batches);
           } catch (const std::exception& e) {
             sst_error = e.what();
-            batches.reset();
+            batches_.reset();
           }
         }
         r.times.Add(Stage::kStore, clock);
       }
       message.results.push_back(std::move(r));
     }
-    if (sst) {
-      StageClock clock;
-      try {
-        if (batches) batches->Finish(&message.batches);
-      } catch (const std::exception& e) {
-        sst_error = e.what();
-        batches.reset();
-      }
-      if (!message.results.empty()) message.results.back().times.Add(Stage::kStore, clock);
-      message.store_fault = sst_error;
-      // Samples whose batch could not be written fail at the store stage; the rest stand.
-      std::set<std::string> written;
-      for (const auto& batch : message.batches)
-        written.insert(batch.sample_ids.begin(), batch.sample_ids.end());
-      for (WorkResult& r : message.results)
-        if (r.status == WorkStatus::kIndexed && !written.count(catalogue.entries[r.index].id)) {
-          r.status = WorkStatus::kFailed;
-          r.stage = "store";
-          r.cause = "SST batch not written: " + sst_error;
-        }
-    }
+    if (sst_) FinishBatches(&message, &sst_error);
     return message.Serialize();
-  };
-  std::unique_ptr<Writer> writer;
-  // The workers stay until the last batches are in and the store has no compaction left to run.
-  SideJobs side = RemoteCompactions(compactions.get(), options.db, job_id);
-  bool settling = false;
-  side.settle = [&] {
-    writer->IngestPending();
-    const bool settled = !writer->pending() && !store->CompactionsPending();
-    if (!settled && !settling)
-      spdlog::info("every sample is in; waiting for the store's compactions on the workers");
-    settling = true;
-    return settled;
-  };
-  const SideJobs* side_jobs = remote_compactions ? &side : nullptr;
-  double coordinator_cpu_ms = 0;  // rank 0's process CPU in the dynamic phase
-  double coordinator_thread_cpu_ms = 0;  // of which its main thread's (the serial part)
-  double dynamic_wall_s = 0;             // and its wall time
-  if (rank == 0) {
-    writer = std::make_unique<Writer>(store.get(), &catalogue, &options, job_id, std::move(errored),
-                                      job);
-    spdlog::info("job {}: {} samples on {} ranks (rank 0 {}), {} write path", job_id,
-                 catalogue.entries.size(), size,
-                 queue.coordinator_works ? "coordinates and indexes" : "coordinates",
-                 sst ? "SST batch + ingest" : "one WriteBatch per sample on rank 0");
-    writer->DeferIngests(remote_compactions);
-    const double cpu_start = ProcessCpuMs(), thread_cpu_start = ThreadCpuMs();
-    const auto dynamic_start = SteadyClock::now();
-    try {
-      RunCoordinator(static_cast<int64_t>(catalogue.entries.size()), comm, queue, process,
-                     [&](std::string bytes) { writer->OnMessage(bytes); },
-                     [&] { writer->Tick(); }, side_jobs);
-      writer->DeferIngests(false);  // the compactions are rank 0's again
-      writer->IngestPending();
-      // So that the CPU below has every compaction the job's writes caused, on either path.
-      store->WaitForCompactions();
-    } catch (const store::StoreError& e) {
-      fatal = e.what();
-    }
-    coordinator_cpu_ms = ProcessCpuMs() - cpu_start;
-    coordinator_thread_cpu_ms = ThreadCpuMs() - thread_cpu_start;
-    dynamic_wall_s = MsSince(dynamic_start) / 1000.0;
-  } else {
-    RunWorker(comm, queue, process, side_jobs);
   }
-  if (stopped("while indexing")) return kExitFatal;
+
+  // The chunk's SST batch closed; samples whose batch could not be written fail at the store
+  // stage, the rest stand.
+  void FinishBatches(WorkMessage* message, std::string* sst_error) {
+    StageClock clock;
+    try {
+      if (batches_) batches_->Finish(&message->batches);
+    } catch (const std::exception& e) {
+      *sst_error = e.what();
+      batches_.reset();
+    }
+    if (!message->results.empty()) message->results.back().times.Add(Stage::kStore, clock);
+    message->store_fault = *sst_error;
+    std::set<std::string> written;
+    for (const auto& batch : message->batches)
+      written.insert(batch.sample_ids.begin(), batch.sample_ids.end());
+    for (WorkResult& r : message->results)
+      if (r.status == WorkStatus::kIndexed && !written.count(catalogue_.entries[r.index].id)) {
+        r.status = WorkStatus::kFailed;
+        r.stage = "store";
+        r.cause = "SST batch not written: " + *sst_error;
+      }
+  }
 
   // Collective phase: samples above --mpi-fft-threshold, all ranks on one sample at a time.
-  std::vector<int64_t> big;
-  if (rank == 0)
-    for (const auto& r : writer->deferred()) big.push_back(r.index);
-  uint64_t num_big = big.size();
-  BcastIdle(&num_big, 1, MPI_UINT64_T, 0, comm);
-  big.resize(num_big);
-  BcastIdle(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm);
-  for (uint64_t k = 0; k < num_big; ++k) {
-    const io::CatalogueEntry& entry = catalogue.entries[big[k]];
-    WorkResult r = rank == 0 ? writer->deferred()[k] : WorkResult{};
-    std::string stage = "reconstruct";
-    bool failed = false;
-    try {  // a store fault, also one from Fail's error record, stops the job
-      try {
-        photometric::ReconstructReport report;
-        PhotometricSample sample;
-        const StageClock clock;
-        Surface surface = photometric::DistributedReconstruct(
-            entry.path, entry.id, index_options.reconstruct, comm, &report, &sample);
-        if (rank == 0) {
-          r.times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
-          r.times.Add(Stage::kIntegrate, std::max(0.0, clock.wall_ms() - report.solve_ms),
-                      std::max(0.0, clock.cpu_ms() - report.solve_cpu_ms));
-          stage = "features";
-          auto records = BuildRecords(entry, sample, surface, report, r.content_hash,
-                                      index_options, &r.times);
-          stage = "store";
-          writer->Commit(entry, std::move(records), &r.times);
-        }
-      } catch (const photometric::ReconstructError& e) {
-        // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
-        const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
-        if (rank == 0) writer->Fail(entry, unreadable ? "read" : stage, e.cause()), failed = true;
-      } catch (const SampleError& e) {
-        if (rank == 0) writer->Fail(entry, stage, e.cause()), failed = true;
-      } catch (const store::StoreWriteError&) {
-        throw;
-      } catch (const std::exception& e) {
-        if (rank == 0) writer->Fail(entry, stage, e.what()), failed = true;
+  bool RunCollectivePass() {
+    std::vector<int64_t> big;
+    if (rank_ == 0)
+      for (const auto& r : writer_->deferred()) big.push_back(r.index);
+    uint64_t num_big = big.size();
+    BcastIdle(&num_big, 1, MPI_UINT64_T, 0, comm_);
+    big.resize(num_big);
+    BcastIdle(big.data(), static_cast<int>(num_big), MPI_INT64_T, 0, comm_);
+    for (uint64_t k = 0; k < num_big; ++k) {
+      WorkResult r = rank_ == 0 ? writer_->deferred()[k] : WorkResult{};
+      bool failed = false;
+      try {  // a store fault, also one from Fail's error record, stops the job
+        failed = !IndexBigSample(catalogue_.entries[big[k]], &r);
+      } catch (const store::StoreWriteError& e) {
+        fatal_ = e.what();
       }
-    } catch (const store::StoreWriteError& e) {
-      fatal = e.what();
+      if (Stopped("in the collective pass")) return false;
+      if (rank_ == 0) {
+        writer_->Finish(r, failed);
+        writer_->Tick();
+      }
     }
-    if (stopped("in the collective pass")) return kExitFatal;
-    if (rank == 0) {
-      writer->Finish(r, failed);
-      writer->Tick();
-    }
+    return true;
   }
 
-  // CPU seconds of every rank (user + system), to tell a slow job from a starved one.
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  double cpu_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
-                 usage.ru_stime.tv_usec * 1e-6;
-  double total_cpu_s = 0;
-  ReduceIdle(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
+  // One big sample reconstructed by every rank together; rank 0 featurises and commits it.
+  // False when the sample failed (recorded by rank 0); a store fault throws StoreWriteError.
+  bool IndexBigSample(const io::CatalogueEntry& entry, WorkResult* r) {
+    std::string stage = "reconstruct";
+    try {
+      photometric::ReconstructReport report;
+      PhotometricSample sample;
+      const StageClock clock;
+      Surface surface = photometric::DistributedReconstruct(
+          entry.path, entry.id, index_options_.reconstruct, comm_, &report, &sample);
+      if (rank_ == 0) {
+        r->times.Add(Stage::kSolve, report.solve_ms, report.solve_cpu_ms);
+        r->times.Add(Stage::kIntegrate, std::max(0.0, clock.wall_ms() - report.solve_ms),
+                     std::max(0.0, clock.cpu_ms() - report.solve_cpu_ms));
+        stage = "features";
+        auto records = BuildRecords(entry, sample, surface, report, r->content_hash,
+                                    index_options_, &r->times);
+        stage = "store";
+        writer_->Commit(entry, std::move(records), &r->times);
+      }
+      return true;
+    } catch (const photometric::ReconstructError& e) {
+      // The sample changed on disk since the dynamic pass read it, or cannot be reconstructed.
+      const bool unreadable = e.failure() == photometric::ReconstructFailure::kUnreadable;
+      if (rank_ == 0) writer_->Fail(entry, unreadable ? "read" : stage, e.cause());
+    } catch (const SampleError& e) {
+      if (rank_ == 0) writer_->Fail(entry, stage, e.cause());
+    } catch (const store::StoreWriteError&) {
+      throw;
+    } catch (const std::exception& e) {
+      if (rank_ == 0) writer_->Fail(entry, stage, e.what());
+    }
+    return false;
+  }
 
-  int exit_code = kExitOk;
-  if (rank == 0) try {
-    writer->progress().PrintNow();
-    store->Flush();
-    const double wall_s = MsSince(job_start) / 1000.0;
-    json summary = writer->Summary(catalogue, size, pruned, wall_s);
-    summary["write_path"] = sst ? "sst" : "batch";
-    summary["chunk"] = queue.max_chunk;
+  // The job's CPU over every rank, its summary (stdout, --summary) and job record; the exit
+  // status, the same on every rank.
+  int Finish() {
+    // CPU seconds of every rank (user + system), to tell a slow job from a starved one.
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    double cpu_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+                   usage.ru_stime.tv_usec * 1e-6;
+    double total_cpu_s = 0;
+    ReduceIdle(&cpu_s, &total_cpu_s, 1, MPI_DOUBLE, MPI_SUM, 0, comm_);
+    int exit_code = kExitOk;
+    if (rank_ == 0) try {
+      exit_code = WriteSummary(total_cpu_s);
+    } catch (const store::StoreError& e) {
+      spdlog::error("job {} stopped while finishing: {}; samples committed before are kept, and "
+                    "a rerun after the fault is removed resumes from them",
+                    job_id_, e.what());
+      exit_code = kExitFatal;
+    }
+    BcastIdle(&exit_code, 1, MPI_INT, 0, comm_);
+    if (rank_ == 0 && sst_) {
+      // The store closed, nothing is left in staging/ but the workers' compaction directories
+      // (their outputs moved into the store).
+      store_.reset();
+      std::error_code ignored;
+      fs::remove_all(store::StagingDir(options_.db), ignored);
+    }
+    return exit_code;
+  }
+
+  int WriteSummary(double total_cpu_s) {
+    writer_->progress().PrintNow();
+    store_->Flush();
+    const double wall_s = MsSince(job_start_) / 1000.0;
+    json summary = writer_->Summary(catalogue_, size_, pruned_, wall_s);
+    summary["write_path"] = sst_ ? "sst" : "batch";
+    summary["chunk"] = queue_.max_chunk;
     summary["cpu_s"] = total_cpu_s;
-    const int64_t processed = summary["indexed"].get<int64_t>() + writer->failed();
+    const int64_t processed = summary["indexed"].get<int64_t>() + writer_->failed();
     summary["cpu_ms_per_sample"] = processed > 0 ? total_cpu_s * 1000 / processed : 0.0;
     // With --coordinator-works no, what rank 0 spends per sample on messages, bookkeeping and the
     // store (RocksDB's background threads included): 1000 / it is the job's ceiling in samples/s
     // however many ranks index (textile-index-bench, "ceiling").
     // wall_s less this: the store's opening, the resume check, the collective pass, the final
     // flush (textile-index-bench prints both rates).
-    summary["dynamic_wall_s"] = dynamic_wall_s;
+    summary["dynamic_wall_s"] = dynamic_wall_s_;
     summary["coordinator_cpu_ms_per_sample"] =
-        processed > 0 ? coordinator_cpu_ms / static_cast<double>(processed) : 0.0;
+        processed > 0 ? coordinator_cpu_ms_ / static_cast<double>(processed) : 0.0;
     // Its main thread alone (messages, bookkeeping, ingests or commits); the rest is RocksDB's
     // background flushes and compactions, which run beside it on other cores.
     summary["coordinator_thread_cpu_ms_per_sample"] =
-        processed > 0 ? coordinator_thread_cpu_ms / static_cast<double>(processed) : 0.0;
+        processed > 0 ? coordinator_thread_cpu_ms_ / static_cast<double>(processed) : 0.0;
     // Compactions run by the workers, and those that were started after the dynamic phase or
     // failed there and so ran on rank 0 (remote_compaction.h); 0 and 0 when RocksDB ran them all.
-    summary["compactions_on_workers"] = compactions ? compactions->remote() : 0;
-    summary["compactions_on_writer"] = compactions ? compactions->local() : 0;
-    summary["schema_version"] = store->schema_version();
-    summary["upgraded_from_schema"] = store->upgraded_from();
-    summary["store_bytes"] = store->DiskBytes();
-    summary["store_samples"] = store->SampleHashes().size();
-    const bool any_failed = writer->failed() > 0 || !catalogue.issues.empty();
-    exit_code = any_failed ? kExitSampleFailures : kExitOk;
-    json& job = writer->job();
+    summary["compactions_on_workers"] = compactions_ ? compactions_->remote() : 0;
+    summary["compactions_on_writer"] = compactions_ ? compactions_->local() : 0;
+    summary["schema_version"] = store_->schema_version();
+    summary["upgraded_from_schema"] = store_->upgraded_from();
+    summary["store_bytes"] = store_->DiskBytes();
+    summary["store_samples"] = store_->SampleHashes().size();
+    const bool any_failed = writer_->failed() > 0 || !catalogue_.issues.empty();
+    json& job = writer_->job();
     job["state"] = "complete";
     job["finished_unix_ms"] = UnixMs();
-    for (const char* key : {"indexed", "skipped", "failed", "pruned", "wall_s"})
-      job[key] = summary[key];
-    store->PutJob(job_id, job.dump());
-    store->Flush();
+    for (const char* key : {"indexed", "skipped", "failed", "pruned", "wall_s"}) job[key] = summary[key];
+    store_->PutJob(job_id_, job.dump());
+    store_->Flush();
     const std::string text = summary.dump(2);
     std::cout << text << std::endl;
-    if (!options.summary.empty()) {
-      std::ofstream out(options.summary);
+    if (!options_.summary.empty()) {
+      std::ofstream out(options_.summary);
       out << text << "\n";
-      if (!out) spdlog::error("cannot write summary {}", options.summary.string());
+      if (!out) spdlog::error("cannot write summary {}", options_.summary.string());
     }
-  } catch (const store::StoreError& e) {
-    spdlog::error("job {} stopped while finishing: {}; samples committed before are kept, and a "
-                  "rerun after the fault is removed resumes from them",
-                  job_id, e.what());
-    exit_code = kExitFatal;
+    return any_failed ? kExitSampleFailures : kExitOk;
   }
-  BcastIdle(&exit_code, 1, MPI_INT, 0, comm);
-  if (rank == 0 && sst) {
-    // The store closed, nothing is left in staging/ but the workers' compaction directories
-    // (their outputs moved into the store).
-    store.reset();
-    std::error_code ignored;
-    fs::remove_all(store::StagingDir(options.db), ignored);
-  }
-  return exit_code;
-}
+
+  const JobOptions& options_;
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  const SteadyClock::time_point job_start_ = SteadyClock::now();
+  io::Catalogue catalogue_;
+  bool sst_ = false;
+  bool remote_compactions_ = false;
+  std::string fatal_;
+  std::shared_ptr<store::CompactionQueue> compactions_;  // rank 0's, with remote_compactions_
+  std::unique_ptr<store::FeatureStore> store_;           // rank 0's
+  std::string job_id_;
+  IndexOptions index_options_;
+  int64_t pruned_ = 0;
+  std::set<std::string> errored_;
+  json job_;
+  std::map<std::string, std::string> known_;  // stored id -> content hash
+  WorkQueueOptions queue_;
+  std::unique_ptr<BatchWriter> batches_;  // used by the one thread of this rank that indexes
+  std::unique_ptr<Writer> writer_;        // rank 0's
+  double coordinator_cpu_ms_ = 0;         // rank 0's process CPU in the dynamic phase
+  double coordinator_thread_cpu_ms_ = 0;  // of which its main thread's (the serial part)
+  double dynamic_wall_s_ = 0;             // and its wall time
+};
+
+}  // namespace
+
+int RunIndexJob(const JobOptions& options, MPI_Comm comm) { return IndexJob(options, comm).Run(); }
 
 }  // namespace textile::index
