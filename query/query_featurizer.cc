@@ -56,38 +56,6 @@ std::string ImageExtension(const std::string& bytes) {
   return "";
 }
 
-std::optional<uint64_t> DeclaredPixels(const std::string& bytes) {
-  const auto byte = [&](size_t i) { return uint64_t(uint8_t(bytes[i])); };
-  if (ImageExtension(bytes) == ".png") {
-    // Signature, then the IHDR chunk (length, "IHDR", width, height: big-endian) (PNG spec 11.2.2).
-    if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0) return std::nullopt;
-    const auto be32 = [&](size_t i) { return byte(i) << 24 | byte(i + 1) << 16 | byte(i + 2) << 8 | byte(i + 3); };
-    return be32(16) * be32(20);
-  }
-  if (ImageExtension(bytes) != ".tif") return std::nullopt;
-  // TIFF 6.0, section 2: the first IFD's offset at 4; 12-byte entries of tag, type, count and a
-  // value that SHORT (3) or LONG (4) ImageWidth (256) and ImageLength (257) hold in place.
-  const bool little = bytes[0] == 'I';
-  const auto get = [&](size_t i, int n) {
-    uint64_t v = 0;
-    for (int k = 0; k < n; ++k) v |= byte(i + k) << (8 * (little ? k : n - 1 - k));
-    return v;
-  };
-  const uint64_t ifd = get(4, 4);
-  if (ifd + 2 > bytes.size()) return std::nullopt;
-  const uint64_t entries = get(ifd, 2);
-  uint64_t width = 0, height = 0;
-  for (uint64_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= bytes.size(); ++e) {
-    const uint64_t at = ifd + 2 + 12 * e;
-    const uint64_t tag = get(at, 2), type = get(at + 2, 2);
-    const uint64_t value = type == 3 ? get(at + 8, 2) : type == 4 ? get(at + 8, 4) : 0;
-    if (tag == 256) width = value;
-    if (tag == 257) height = value;
-  }
-  if (width == 0 || height == 0) return std::nullopt;
-  return width * height;
-}
-
 QueryFeaturizer::QueryFeaturizer(fs::path scratch_dir, photometric::ReconstructOptions defaults)
     : scratch_dir_(std::move(scratch_dir)), defaults_(defaults) {}
 

@@ -2,7 +2,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <optional>
 #include <string>
 
 #include "indexer/photometric/reconstruct.h"
@@ -35,10 +34,5 @@ class QueryFeaturizer {
 
 // ".png" or ".tif" from the first bytes; empty when neither.
 std::string ImageExtension(const std::string& bytes);
-// Pixels (width x height) an image's header declares: a PNG's IHDR, a TIFF's first IFD (the
-// page OpenCV decodes). Read before decoding, so an upload that would decode to more pixels
-// than the server allows is refused before any pixel is allocated (a few compressed bytes can
-// declare gigapixels). nullopt when the header is cut short or names no size.
-std::optional<uint64_t> DeclaredPixels(const std::string& bytes);
 
 }  // namespace textile::query

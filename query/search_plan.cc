@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <utility>
 #include <set>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/io/image_header.h"
 
 namespace textile::query {
 namespace {
@@ -45,19 +48,29 @@ const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
   return nullptr;
 }
 
-// An upload's images (and mask) decode to at most limits.max_upload_pixels, as their headers
-// declare them: checked before anything is decoded. Bytes that are neither PNG nor TIFF are
-// left to the featuriser, which names them.
-grpc::Status CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
-                               const RequestLimits& limits) {
+// An upload's images (a capture's mask last), as their headers declare them (io::ReadImageHeader:
+// PNG, TIFF or JPEG by signature, else refused by name): each within the process's pixel limit
+// (--max-image-pixels), all of a capture of one size, together within limits.max_upload_pixels.
+// Checked before anything is decoded.
+grpc::Status CheckUploadPixels(const std::vector<std::pair<std::string, const std::string*>>& images,
+                               const std::string& id, const RequestLimits& limits) {
   uint64_t pixels = 0;
-  for (size_t i = 0; i < images.size(); ++i) {
-    if (ImageExtension(*images[i]).empty()) continue;
-    const std::optional<uint64_t> declared = DeclaredPixels(*images[i]);
-    if (!declared)
-      return Invalid(id + ": uploaded image " + std::to_string(i) +
-                     " is cut short before its size (not a whole PNG or TIFF)");
-    pixels += std::min(*declared, limits.max_upload_pixels + 1);
+  std::optional<io::ImageHeader> first;
+  for (const auto& [field, bytes] : images) {
+    if (bytes->empty()) continue;  // no mask
+    io::ImageHeader h;
+    try {
+      h = io::CheckImageHeader(*bytes, field, id);
+    } catch (const SampleError& e) {
+      const bool over = e.cause().find("--max-image-pixels") != std::string::npos;
+      return grpc::Status(over ? grpc::StatusCode::RESOURCE_EXHAUSTED
+                               : grpc::StatusCode::INVALID_ARGUMENT, e.what());
+    }
+    if (first && (h.width != first->width || h.height != first->height))
+      return Invalid(id + ": " + field + " declares " + h.Shape() + ", " + images[0].first +
+                     " " + first->Shape() + ": a capture's images are of one size");
+    if (!first) first = h;
+    pixels += std::min(h.pixels(), limits.max_upload_pixels + 1);
   }
   if (pixels > limits.max_upload_pixels)
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -137,14 +150,15 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
         break;
       case v1::SearchRequest::kImage:
         if (request.image().empty()) return Invalid("the image is empty");
-        if (auto status = CheckUploadPixels({&request.image()}, id, limits); !status.ok())
+        if (auto status = CheckUploadPixels({{"image", &request.image()}}, id, limits); !status.ok())
           return status;
         plan->vectors = featurizer.FromImage(request.image(), id);
         break;
       case v1::SearchRequest::kCapture: {
-        std::vector<const std::string*> images;
-        for (const std::string& image : request.capture().images()) images.push_back(&image);
-        images.push_back(&request.capture().mask());
+        std::vector<std::pair<std::string, const std::string*>> images;
+        for (int i = 0; i < request.capture().images_size(); ++i)
+          images.push_back({"capture.images[" + std::to_string(i) + "]", &request.capture().images(i)});
+        images.push_back({"capture.mask", &request.capture().mask()});
         if (auto status = CheckUploadPixels(images, id, limits); !status.ok()) return status;
         plan->vectors = featurizer.FromCapture(request.capture(), id);
         break;

@@ -1,5 +1,5 @@
 # textile::io: the file formats every tool reads and writes (DESIGN.md, Formats).
 textile_add_library(NAME io
-  SRCS npy.cc diligent_format.cc png_fast_decode.cc catalogue.cc surface_io.cc
+  SRCS npy.cc image_header.cc diligent_format.cc png_fast_decode.cc catalogue.cc surface_io.cc
   DEPS textile::core textile::store opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::LIBDEFLATE)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::LIBDEFLATE ZLIB::ZLIB)

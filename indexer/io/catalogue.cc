@@ -38,7 +38,8 @@ Catalogue ReadCatalogue(const fs::path& manifest, const CatalogueOptions& option
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a
+                                                     // number beyond a double (1e999999)
       catalogue.issues.push_back({line, "", std::string("malformed JSON: ") + e.what(), false});
       continue;
     }

@@ -13,6 +13,7 @@
 
 #include "indexer/core/parse_number.h"
 #include "indexer/core/sample_error.h"
+#include "indexer/io/image_header.h"
 #include "indexer/io/png_fast_decode.h"
 
 namespace textile::io {
@@ -100,11 +101,67 @@ std::vector<std::string> ListImages(const fs::path& dir, const std::string& id) 
   return names;
 }
 
+// Bytes whose header CheckImageHeader passed: their signature is PNG, TIFF or JPEG, so
+// imdecode's codec search stops at that codec and no other decoder sees them.
 cv::Mat DecodeBytes(std::string_view bytes, int flags) {
-  if (bytes.empty()) return {};
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
                        const_cast<char*>(bytes.data()));  // imdecode only reads it
   return cv::imdecode(buffer, flags);
+}
+
+cv::Mat DecodeCheckedOpenCv(std::string_view bytes, const ImageHeader& header,
+                            const std::string& name, const std::string& id) {
+  if (header.format == ImageFormat::kPng) CheckPngDataLength(bytes, header, name, id);
+  const cv::Mat raw = DecodeBytes(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (raw.empty()) throw SampleError(id, "corrupt or unreadable image " + name);
+  double scale = 1.0;
+  switch (raw.depth()) {
+    case CV_8U: scale = 1.0 / 255.0; break;
+    case CV_16U: scale = 1.0 / 65535.0; break;
+    case CV_32F: scale = 1.0; break;
+    default:
+      throw SampleError(id, "unsupported pixel depth in " + name);
+  }
+  cv::Mat rgb;
+  switch (raw.channels()) {
+    case 1: cv::cvtColor(raw, rgb, cv::COLOR_GRAY2RGB); break;
+    case 3: cv::cvtColor(raw, rgb, cv::COLOR_BGR2RGB); break;
+    case 4: cv::cvtColor(raw, rgb, cv::COLOR_BGRA2RGB); break;
+    default:
+      throw SampleError(id, "unsupported channel count in " + name);
+  }
+  cv::Mat out;
+  rgb.convertTo(out, CV_32FC3, scale);
+  // Integer pixels are finite by construction; only float images (TIFF) need the check.
+  if (raw.depth() == CV_32F && cv::checkRange(out) == false)
+    throw SampleError(id, "non-finite pixels in " + name);
+  return out;
+}
+
+// The images' headers, each checked against the limits, all of one size, their decoded bytes
+// (and the mask's) within the sample's budget: refused before any image is decoded.
+void CheckSampleHeaders(const SampleFiles& files, const std::vector<std::string>& names,
+                        const std::string& id) {
+  DecodeBudget budget;
+  ImageHeader first;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const SampleFile* file = files.Find(names[i]);
+    if (!file) throw SampleError(id, "missing image " + names[i]);
+    const ImageHeader h = CheckImageHeader(file->bytes, file->name, id);
+    if (i == 0) first = h;
+    if (h.width != first.width || h.height != first.height)
+      throw SampleError(id, "image size mismatch: " + names[i] + " declares " +
+                                std::to_string(h.width) + "x" + std::to_string(h.height) + ", " +
+                                names[0] + " " + std::to_string(first.width) + "x" +
+                                std::to_string(first.height));
+    budget.Charge(h.decoded_bytes(), file->name, id);
+  }
+  if (const SampleFile* mask = files.Find("mask.png")) {
+    const ImageHeader h = CheckImageHeader(mask->bytes, mask->name, id);
+    if (h.width != first.width || h.height != first.height)
+      throw SampleError(id, "mask.png size differs from the images");
+    budget.Charge(h.pixels(), mask->name, id);  // CV_8UC1
+  }
 }
 
 }  // namespace
@@ -190,41 +247,29 @@ std::vector<cv::Vec3d> ReadLightTriples(const fs::path& path, const std::string&
 bool IsImageFile(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  return ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".jpg" || ext == ".jpeg" ||
-         ext == ".bmp" || ext == ".pgm" || ext == ".ppm";
+  return ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".jpg" || ext == ".jpeg";
 }
 
 cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id) {
-  if (std::optional<cv::Mat> fast = DecodePngLinearRgb(bytes)) return std::move(*fast);
-  return DecodeLinearImageOpenCv(bytes, name, id);
+  const ImageHeader header = CheckImageHeader(bytes, name, id);
+  if (header.format == ImageFormat::kPng)
+    if (std::optional<cv::Mat> fast = DecodePngLinearRgb(bytes)) return std::move(*fast);
+  return DecodeCheckedOpenCv(bytes, header, name, id);
 }
 
 cv::Mat DecodeLinearImageOpenCv(std::string_view bytes, const std::string& name,
                                 const std::string& id) {
-  const cv::Mat raw = DecodeBytes(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (raw.empty()) throw SampleError(id, "corrupt or unreadable image " + name);
-  double scale = 1.0;
-  switch (raw.depth()) {
-    case CV_8U: scale = 1.0 / 255.0; break;
-    case CV_16U: scale = 1.0 / 65535.0; break;
-    case CV_32F: scale = 1.0; break;
-    default:
-      throw SampleError(id, "unsupported pixel depth in " + name);
-  }
-  cv::Mat rgb;
-  switch (raw.channels()) {
-    case 1: cv::cvtColor(raw, rgb, cv::COLOR_GRAY2RGB); break;
-    case 3: cv::cvtColor(raw, rgb, cv::COLOR_BGR2RGB); break;
-    case 4: cv::cvtColor(raw, rgb, cv::COLOR_BGRA2RGB); break;
-    default:
-      throw SampleError(id, "unsupported channel count in " + name);
-  }
-  cv::Mat out;
-  rgb.convertTo(out, CV_32FC3, scale);
-  // Integer pixels are finite by construction; only float images (TIFF) need the check.
-  if (raw.depth() == CV_32F && cv::checkRange(out) == false)
-    throw SampleError(id, "non-finite pixels in " + name);
-  return out;
+  return DecodeCheckedOpenCv(bytes, CheckImageHeader(bytes, name, id), name, id);
+}
+
+cv::Mat DecodeMask(std::string_view bytes, const std::string& name, const std::string& id) {
+  const ImageHeader header = CheckImageHeader(bytes, name, id);
+  std::optional<cv::Mat> fast;
+  if (header.format == ImageFormat::kPng) fast = DecodePngGrey8(bytes);
+  if (!fast && header.format == ImageFormat::kPng) CheckPngDataLength(bytes, header, name, id);
+  const cv::Mat raw = fast ? std::move(*fast) : DecodeBytes(bytes, cv::IMREAD_GRAYSCALE);
+  if (raw.empty()) throw SampleError(id, "corrupt or unreadable " + name);
+  return raw > 0;  // as DiLiGenT's masks: any non-zero pixel is inside
 }
 
 cv::Mat ReadLinearImage(const fs::path& path, const std::string& id) {
@@ -249,6 +294,8 @@ PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::s
     if (!IsImageFile(path)) throw SampleError(id, "not an image file: " + path.string());
     sample.albedo_only = true;
     sample.filenames = {files.files.at(0).name};
+    DecodeBudget().Charge(CheckImageHeader(files.files[0].bytes, files.files[0].name, id)
+                              .decoded_bytes(), files.files[0].name, id);
     sample.images.push_back(DecodeLinearImage(files.files[0].bytes, files.files[0].name, id));
     sample.mask = cv::Mat(sample.height(), sample.width(), CV_8UC1, cv::Scalar(255));
     return sample;
@@ -285,6 +332,7 @@ PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::s
     sample.light_intensities.assign(sample.filenames.size(), cv::Vec3d(1, 1, 1));
   }
 
+  CheckSampleHeaders(files, sample.filenames, id);
   const int n = static_cast<int>(sample.filenames.size());
   sample.images.resize(n);
   std::vector<std::string> errors(n);  // reported below in image order, from this thread
@@ -310,13 +358,9 @@ PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::s
   }
 
   if (const SampleFile* mask_file = files.Find("mask.png")) {
-    std::optional<cv::Mat> fast = DecodePngGrey8(mask_file->bytes);
-    const cv::Mat raw =
-        fast ? std::move(*fast) : DecodeBytes(mask_file->bytes, cv::IMREAD_GRAYSCALE);
-    if (raw.empty()) throw SampleError(id, "corrupt or unreadable mask.png");
-    if (raw.size() != sample.images[0].size())
+    sample.mask = DecodeMask(mask_file->bytes, mask_file->name, id);
+    if (sample.mask.size() != sample.images[0].size())
       throw SampleError(id, "mask.png size differs from the images");
-    sample.mask = raw > 0;
     if (cv::countNonZero(sample.mask) == 0) throw SampleError(id, "mask.png is empty");
   } else {
     sample.mask = cv::Mat(sample.height(), sample.width(), CV_8UC1, cv::Scalar(255));

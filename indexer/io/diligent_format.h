@@ -42,7 +42,9 @@ SampleFiles ReadSampleFiles(const std::filesystem::path& path, const std::string
 // sample after sample keeps one SampleFiles, so that its buffers are not allocated, page-faulted
 // and zeroed again for every sample (README, "Indexer throughput").
 void ReadSampleFiles(const std::filesystem::path& path, const std::string& id, SampleFiles* out);
-// The sample those bytes hold, with ReadPhotometricSample's checks and messages.
+// The sample those bytes hold, with ReadPhotometricSample's checks and messages. Every image's
+// header (and the mask's) is checked before any is decoded: each within the process's pixel
+// limit, all of one size, their decoded bytes together within its byte budget (image_header.h).
 PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::string& id);
 
 // Reads a DiLiGenT light file (light_directions.txt, light_intensities.txt): one line of three
@@ -56,16 +58,21 @@ std::vector<cv::Vec3d> ParseLightTriples(std::string_view text, const std::strin
 
 // Reads one image file into CV_32FC3 RGB in [0, 1]; throws SampleError on failure.
 cv::Mat ReadLinearImage(const std::filesystem::path& path, const std::string& id);
-// The same from the file's bytes; `name` names it in messages. Plain 8/16-bit grey and RGB PNGs
-// (the captures) take io::DecodePngLinearRgb's fast path, everything else
-// DecodeLinearImageOpenCv; the pixels are the same either way.
+// The same from the file's bytes; `name` names it in messages. The header is checked first
+// (io::CheckImageHeader: PNG, TIFF or JPEG by signature, the process's pixel limit), so that a
+// refused file allocates nothing. Plain 8/16-bit grey and RGB PNGs (the captures) then take
+// io::DecodePngLinearRgb's fast path, everything else OpenCV's imdecode; the pixels are the
+// same either way.
 cv::Mat DecodeLinearImage(std::string_view bytes, const std::string& name, const std::string& id);
-// DecodeLinearImage with OpenCV's imdecode for every file: the fast path's fallback, and the
-// reference it is tested and benchmarked against.
+// DecodeLinearImage with OpenCV's imdecode for every file (after the same header check): the
+// fast path's fallback, and the reference it is tested and benchmarked against.
 cv::Mat DecodeLinearImageOpenCv(std::string_view bytes, const std::string& name,
                                 const std::string& id);
+// A mask image (mask.png) as CV_8UC1, 255 where a pixel is non-zero, after the same header
+// check; throws SampleError naming `name`.
+cv::Mat DecodeMask(std::string_view bytes, const std::string& name, const std::string& id);
 
-// True when a path names a file that OpenCV reads as an image (by extension).
+// True when a path names a file of a format the readers decode (PNG, TIFF, JPEG: by extension).
 bool IsImageFile(const std::filesystem::path& path);
 
 // Linear RGB float (CV_32FC3) -> 16-bit BGR for cv::imwrite (round to nearest, clipped to

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "indexer/core/parse_number.h"
+#include "indexer/io/image_header.h"
 
 namespace textile::io {
 namespace {
@@ -91,6 +92,12 @@ cv::Mat ReadNpy(const std::filesystem::path& path) {
   if (shape.size() < 2 || shape.size() > 3 || (shape.size() == 3 && (shape[2] < 1 || shape[2] > 4)))
     throw NpyError(path, "shape must be H x W or H x W x C with C <= 4");
   const int channels = shape.size() == 3 ? shape[2] : 1;
+  // The limit every image reader applies (image_header.h), before the data is read.
+  const uint64_t pixels = uint64_t(shape[0]) * uint64_t(shape[1]);
+  if (pixels > GetImageLimits().max_pixels)
+    throw NpyError(path, "shape " + m[0].str() + " declares " + std::to_string(pixels) +
+                             " pixels, over the limit of " +
+                             std::to_string(GetImageLimits().max_pixels) + " (--max-image-pixels)");
   const size_t count = static_cast<size_t>(shape[0]) * shape[1] * channels;
   // Refuse a shape the file cannot hold before allocating for it.
   const auto data_start = static_cast<uintmax_t>(in.tellg());

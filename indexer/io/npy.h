@@ -11,7 +11,8 @@ namespace textile::io {
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& mat);
 
 // Reads a little-endian float32 or float64 .npy of rank 2 or 3 (C <= 4) into a CV_32FC(C) Mat.
-// Throws std::runtime_error naming the file on anything else.
+// Throws std::runtime_error naming the file on anything else, and on a shape of more pixels
+// (H x W) than the process's limit (io::GetImageLimits), before the data is read.
 cv::Mat ReadNpy(const std::filesystem::path& path);
 
 }  // namespace textile::io

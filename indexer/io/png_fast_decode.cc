@@ -1,5 +1,6 @@
 #include "indexer/io/png_fast_decode.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -9,6 +10,8 @@
 #include <vector>
 
 #include <libdeflate.h>
+
+#include "indexer/io/image_header.h"
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -60,7 +63,7 @@ bool ParseHeader(const unsigned char* p, Header* h) {
   h->height = Be32(p + 4);
   const int depth = p[8], colour = p[9];
   if (h->width == 0 || h->height == 0 || h->width > kMaxSide || h->height > kMaxSide ||
-      uint64_t{h->width} * h->height > kMaxPixels)
+      uint64_t{h->width} * h->height > std::min(kMaxPixels, GetImageLimits().max_pixels))
     return false;
   if (depth != 8 && depth != 16) return false;
   if (colour != 0 && colour != 2) return false;  // palette and alpha go to OpenCV

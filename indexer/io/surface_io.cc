@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <system_error>
 
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/io/diligent_format.h"
 #include "indexer/io/npy.h"
 #include "indexer/store/gpu_maps.h"
 
@@ -149,10 +151,11 @@ Surface ReadSurface(const fs::path& dir, const std::string& id) {
   s.albedo = ReadArray(dir / "albedo.npy", id, 3, {});
   const cv::Size size = s.albedo.size();
   if (fs::exists(dir / "mask.png")) {
-    const cv::Mat raw = cv::imread((dir / "mask.png").string(), cv::IMREAD_GRAYSCALE);
-    if (raw.empty()) throw SampleError(id, "corrupt or unreadable mask.png");
-    if (raw.size() != size) throw SampleError(id, "mask.png size differs from albedo.npy");
-    s.mask = raw > 0;  // as the DiLiGenT reader: any non-zero pixel is inside
+    std::ifstream in(dir / "mask.png", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    if (!in && !in.eof()) throw SampleError(id, "cannot read mask.png");
+    s.mask = DecodeMask(bytes, "mask.png", id);  // as the DiLiGenT reader
+    if (s.mask.size() != size) throw SampleError(id, "mask.png size differs from albedo.npy");
   } else {
     s.mask = cv::Mat(size, CV_8UC1, cv::Scalar(255));
   }

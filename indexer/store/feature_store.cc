@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdarg>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -496,6 +498,29 @@ void FeatureStore::DeleteErrorsWithPrefix(const std::string& prefix) {
   CheckWrite(db_->Write(rocksdb::WriteOptions(), &batch), "delete errors");
 }
 
+namespace {
+
+// A JSON integer field, 0 when absent. A float is taken only when it is a whole number inside
+// int64's range: converting one outside it is undefined behaviour (C++20 [conv.fpint]).
+int64_t IntegerField(const nlohmann::json& j, const char* name) {
+  const auto it = j.find(name);
+  if (it == j.end()) return 0;
+  if (it->is_number_unsigned()) {
+    if (it->get<uint64_t>() > uint64_t(std::numeric_limits<int64_t>::max()))
+      throw std::out_of_range(std::string(name) + " is beyond a 64-bit integer");
+    return int64_t(it->get<uint64_t>());
+  }
+  if (it->is_number_integer()) return it->get<int64_t>();
+  if (!it->is_number_float()) throw std::invalid_argument(std::string(name) + " is not a number");
+  const double x = it->get<double>();
+  // -2^63 is exact in a double; 2^63 is the first value past the range.
+  if (!(x >= -9223372036854775808.0 && x < 9223372036854775808.0) || x != std::trunc(x))
+    throw std::out_of_range(std::string(name) + " is not an integer in a 64-bit range");
+  return int64_t(x);
+}
+
+}  // namespace
+
 ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value) {
   ErrorRecord e;
   e.key = key;
@@ -504,7 +529,7 @@ ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value) 
     e.sample = j.value("sample", "");
     e.stage = j.value("stage", "");
     e.cause = j.value("cause", "");
-    e.unix_ms = j.value("unix_ms", int64_t{0});
+    e.unix_ms = IntegerField(j, "unix_ms");
     e.job = j.value("job", "");
   } catch (const std::exception&) {  // not JSON, not an object, or a field of another type
     e = ErrorRecord{key, "", "", value, 0, ""};

@@ -67,7 +67,8 @@ struct ErrorRecord {
 };
 
 // An errors column family value (JSON) as an ErrorRecord; a value that is not a JSON object of
-// the expected fields becomes the cause, verbatim. Never throws.
+// the expected fields (a unix_ms that is not a whole number in int64's range included) becomes
+// the cause, verbatim. Never throws.
 ErrorRecord DecodeErrorRecord(const std::string& key, const std::string& value);
 
 // The "state" of a jobs column family record ("running", "interrupted", "complete"), or "" when

@@ -1,7 +1,7 @@
 # The indexer's programs (build/bin/): one *_main.cc per tool, one *_benchmark.cc per benchmark.
 # textile::tool_flags: command-line flags that several programs share (one registration each).
-textile_add_library(NAME tool_flags SRCS reconstruct_flags.cc
-  DEPS textile::photometric CLI11::CLI11)
+textile_add_library(NAME tool_flags SRCS reconstruct_flags.cc image_limit_flags.cc
+  DEPS textile::photometric textile::io CLI11::CLI11)
 
 textile_add_executable(NAME textile-reconstruct SRCS textile_reconstruct_main.cc
   DEPS textile::photometric textile::io textile::tool_flags nlohmann_json::nlohmann_json)

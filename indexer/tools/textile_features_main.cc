@@ -16,6 +16,7 @@
 #include "indexer/features/filter_drawing.h"
 #include "indexer/features/method_registry.h"
 #include "indexer/photometric/surface_from_path.h"
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/tools/reconstruct_flags.h"
 
 namespace fs = std::filesystem;
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--draw-filters", draw_dir, "write one PNG per filter bank into DIR");
   photometric::ReconstructOptions reconstruct;  // for photometric directories
   tools::AddReconstructFlags(app, &reconstruct);
+  tools::AddImageLimitFlags(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,6 +13,7 @@
 
 #include "indexer/core/fftw_planner.h"
 #include "indexer/index/index_job.h"
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/tools/reconstruct_flags.h"
 
 int main(int argc, char** argv) {
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
                  "(FFTW-MPI slabs); 0 = never")
       ->default_val(2048 * 2048);
   tools::AddReconstructFlags(app, &options.index.reconstruct);
+  tools::AddImageLimitFlags(app);
   app.add_option("--maps", map_encoding,
                  "GPU map encoding in the store: " + store::kMapEncodingNames.Joined(" | "))
       ->default_val("raw")

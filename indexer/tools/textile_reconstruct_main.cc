@@ -20,6 +20,7 @@
 #include "indexer/photometric/normal_error.h"
 #include "indexer/photometric/reconstruct.h"
 #include "indexer/io/surface_io.h"
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/tools/reconstruct_flags.h"
 
 namespace fs = std::filesystem;
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
       ->excludes(sample_option);
   app.add_option("--out", out_dir, "output directory")->required();
   tools::AddReconstructFlags(app, &options);
+  tools::AddImageLimitFlags(app);
   app.add_option("--id", id, "sample id used in messages (default: the path's name)");
   CLI11_PARSE(app, argc, argv);
   if (sample_path.empty() && list.empty()) {

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fftw3.h>
 
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/tools/reconstruct_flags.h"
 #include "indexer/serving/grpc_server.h"
 #include "query/local_engine.h"
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1 << 20));
   // Uploaded captures are reconstructed with textile-index's flags and defaults.
   tools::AddReconstructFlags(app, &service.reconstruct);
+  tools::AddImageLimitFlags(app);
   app.add_option("--scratch-dir", service.scratch_dir,
                  "where uploads are written while they are featurised")
       ->capture_default_str();

@@ -16,6 +16,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "indexer/serving/channel_credentials.h"
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/store/feature_store.h"
 #include "proto/textile/v1/render.grpc.pb.h"
 #include "render/egl_context.h"
@@ -77,6 +78,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   serving::ClientSecurityOptions security;
   serving::AddClientSecurityFlags(app, &security);
+  tools::AddImageLimitFlags(app);  // --maps: the surface directory's files
   CLI11_PARSE(app, argc, argv);
 
   if (maps_dir.empty() && db.empty() && server.empty())

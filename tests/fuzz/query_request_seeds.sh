@@ -39,6 +39,12 @@ struct.pack_into("<H", b, 18, 30000); struct.pack_into("<H", b, 30, 30000)
 open(sys.argv[2], "wb").write(b)
 EOF
 seed image_declares_gigapixels "image: \"$(octal "$TMP/bomb.tif")\""
+# 164 bytes declaring 30000 x 30000 RGB of 146 bits per sample (tests/fuzz/image_bombs.py)
+seed image_tiff_146_bits "image: \"$(octal "$ROOT/tests/fuzz/corpus/sample_image/bits146.tif")\" query_id: \"q\""
+# a capture whose second image (2 x 2) differs in size from the first (4 x 4)
+grey=$(octal "$ROOT/tests/fuzz/corpus/sample_image/grey8.png")
+rgb=$(octal "$ROOT/tests/fuzz/corpus/sample_image/rgb16.png")
+seed capture_sizes_differ "capture { images: \"$grey\" images: \"$rgb\" images: \"$grey\" lights { z: 1 } lights { x: 0.5 z: 1 } lights { y: 0.5 z: 1 } }"
 capture="capture {"
 i=1
 while read -r name; do

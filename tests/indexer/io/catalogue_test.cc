@@ -84,6 +84,20 @@ TEST_F(Catalogue, MalformedLinesAreRecordedAndSkipped) {
   EXPECT_NE(c.issues[0].cause.find("malformed JSON"), std::string::npos);
 }
 
+// A number beyond a double is nlohmann::json's out_of_range, not a parse_error: still the
+// line's issue, and the lines after it are read.
+TEST_F(Catalogue, ANumberBeyondADoubleIsThatLinesIssue) {
+  const fs::path manifest = WriteManifest(R"({"id": "n", "path": "a", "x": 9999999999e99999997777775555}
+{"id": "ok", "path": "a"}
+)");
+  const io::Catalogue c = io::ReadCatalogue(manifest);
+  ASSERT_EQ(c.entries.size(), 1u);
+  EXPECT_EQ(c.entries[0].id, "ok");
+  ASSERT_EQ(c.issues.size(), 1u);
+  EXPECT_EQ(c.issues[0].line, 1);
+  EXPECT_NE(c.issues[0].cause.find("malformed JSON"), std::string::npos) << c.issues[0].cause;
+}
+
 TEST_F(Catalogue, UnreadableManifestThrows) {
   EXPECT_THROW(io::ReadCatalogue("/nonexistent/manifest.jsonl"), std::runtime_error);
 }

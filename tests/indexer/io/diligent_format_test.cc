@@ -62,8 +62,13 @@ TEST_F(SampleDir, MissingImageNamesTheFile) {
 }
 
 TEST_F(SampleDir, TruncatedImageIsCorrupt) {
-  fs::resize_file(dir_ / "img2.png", 20);
+  fs::resize_file(dir_ / "img2.png", 40);  // IHDR whole (33 bytes), the pixels cut off
   ExpectErrorContaining("corrupt or unreadable image img2.png");
+}
+
+TEST_F(SampleDir, ImageCutShortInItsHeader) {
+  fs::resize_file(dir_ / "img2.png", 20);
+  ExpectErrorContaining("image img2.png is cut short in its header");
 }
 
 TEST_F(SampleDir, ImagesOfDifferentSizes) {

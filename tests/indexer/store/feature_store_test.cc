@@ -21,6 +21,24 @@ namespace textile::store {
 namespace {
 namespace fs = std::filesystem;
 
+// unix_ms is an int64: a float outside its range (converting one is undefined behaviour) or not
+// whole makes the record unreadable, its value the cause; whole floats inside it are taken.
+TEST(DecodeErrorRecord, AnIntegerFieldOutsideInt64IsRefused) {
+  for (const char* value : {R"({"sample": "a", "unix_ms": 1.7e22})", R"({"sample": "a", "unix_ms": -1e19})",
+                            R"({"sample": "a", "unix_ms": 9223372036854775808.0})",
+                            R"({"sample": "a", "unix_ms": 18446744073709551615})",
+                            R"({"sample": "a", "unix_ms": 1.5})"}) {
+    const ErrorRecord e = DecodeErrorRecord("sample/a", value);
+    EXPECT_EQ(e.cause, value);
+    EXPECT_EQ(e.unix_ms, 0);
+    EXPECT_EQ(e.sample, "");
+  }
+  const ErrorRecord whole = DecodeErrorRecord("sample/a", R"({"sample": "a", "unix_ms": 1.7e12})");
+  EXPECT_EQ(whole.unix_ms, 1700000000000);
+  EXPECT_EQ(whole.sample, "a");
+  EXPECT_EQ(DecodeErrorRecord("k", R"({"unix_ms": -9223372036854775808})").unix_ms, INT64_MIN);
+}
+
 // Each test's store in a directory of its own (parallel ctest, other checkouts' suites).
 class FeatureStoreTest : public ::testing::Test {
  protected:
