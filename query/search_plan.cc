@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <utility>
 #include <set>
+#include <utility>
 
 #include "indexer/core/sample_error.h"
 #include "indexer/io/image_header.h"
@@ -52,8 +52,9 @@ const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
 // PNG, TIFF or JPEG by signature, else refused by name): each within the process's pixel limit
 // (--max-image-pixels), all of a capture of one size, together within limits.max_upload_pixels.
 // Checked before anything is decoded.
-grpc::Status CheckUploadPixels(const std::vector<std::pair<std::string, const std::string*>>& images,
-                               const std::string& id, const RequestLimits& limits) {
+grpc::Status CheckUploadPixels(
+    const std::vector<std::pair<std::string, const std::string*>>& images, const std::string& id,
+    const RequestLimits& limits) {
   uint64_t pixels = 0;
   std::optional<io::ImageHeader> first;
   for (const auto& [field, bytes] : images) {
@@ -63,12 +64,13 @@ grpc::Status CheckUploadPixels(const std::vector<std::pair<std::string, const st
       h = io::CheckImageHeader(*bytes, field, id);
     } catch (const SampleError& e) {
       const bool over = e.cause().find("--max-image-pixels") != std::string::npos;
-      return grpc::Status(over ? grpc::StatusCode::RESOURCE_EXHAUSTED
-                               : grpc::StatusCode::INVALID_ARGUMENT, e.what());
+      return grpc::Status(
+          over ? grpc::StatusCode::RESOURCE_EXHAUSTED : grpc::StatusCode::INVALID_ARGUMENT,
+          e.what());
     }
     if (first && (h.width != first->width || h.height != first->height))
-      return Invalid(id + ": " + field + " declares " + h.Shape() + ", " + images[0].first +
-                     " " + first->Shape() + ": a capture's images are of one size");
+      return Invalid(id + ": " + field + " declares " + h.Shape() + ", " + images[0].first + " " +
+                     first->Shape() + ": a capture's images are of one size");
     if (!first) first = h;
     pixels += std::min(h.pixels(), limits.max_upload_pixels + 1);
   }
@@ -150,15 +152,17 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
         break;
       case v1::SearchRequest::kImage:
         if (request.image().empty()) return Invalid("the image is empty");
-        if (auto status = CheckUploadPixels({{"image", &request.image()}}, id, limits); !status.ok())
+        if (auto status = CheckUploadPixels({{"field image", &request.image()}}, id, limits);
+            !status.ok())
           return status;
         plan->vectors = featurizer.FromImage(request.image(), id);
         break;
       case v1::SearchRequest::kCapture: {
         std::vector<std::pair<std::string, const std::string*>> images;
         for (int i = 0; i < request.capture().images_size(); ++i)
-          images.push_back({"capture.images[" + std::to_string(i) + "]", &request.capture().images(i)});
-        images.push_back({"capture.mask", &request.capture().mask()});
+          images.push_back(
+              {"field capture.images[" + std::to_string(i) + "]", &request.capture().images(i)});
+        images.push_back({"field capture.mask", &request.capture().mask()});
         if (auto status = CheckUploadPixels(images, id, limits); !status.ok()) return status;
         plan->vectors = featurizer.FromCapture(request.capture(), id);
         break;

@@ -294,8 +294,9 @@ PhotometricSample DecodePhotometricSample(const SampleFiles& files, const std::s
     if (!IsImageFile(path)) throw SampleError(id, "not an image file: " + path.string());
     sample.albedo_only = true;
     sample.filenames = {files.files.at(0).name};
-    DecodeBudget().Charge(CheckImageHeader(files.files[0].bytes, files.files[0].name, id)
-                              .decoded_bytes(), files.files[0].name, id);
+    DecodeBudget().Charge(
+        CheckImageHeader(files.files[0].bytes, files.files[0].name, id).decoded_bytes(),
+        files.files[0].name, id);
     sample.images.push_back(DecodeLinearImage(files.files[0].bytes, files.files[0].name, id));
     sample.mask = cv::Mat(sample.height(), sample.width(), CV_8UC1, cv::Scalar(255));
     return sample;

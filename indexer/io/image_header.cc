@@ -15,7 +15,7 @@ namespace textile::io {
 namespace {
 
 constexpr unsigned char kPngSignature[8] = {137, 'P', 'N', 'G', '\r', '\n', 26, '\n'};
-constexpr int kMaxTiffPages = 256;       // more IFDs than this: refused, not walked
+constexpr int kMaxTiffPages = 256;        // more IFDs than this: refused, not walked
 constexpr uint64_t kMaxTiffSamples = 16;  // BitsPerSample values read per IFD
 constexpr uint64_t kMaxSide = (uint64_t{1} << 31) - 1;
 
@@ -52,13 +52,13 @@ ImageHeader ParsePng(const Reader& r) {
   if (r.Get(8, 4) != 13 || r.Get(12, 4) != 0x49484452) r.Fail("has no IHDR chunk first");
   ImageHeader h{ImageFormat::kPng, r.Get(16, 4), r.Get(20, 4)};
   const int depth = int(r.Get(24, 1)), colour = int(r.Get(25, 1));
-  const bool ok = (colour == 0 && (depth == 1 || depth == 2 || depth == 4 || depth == 8 ||
-                                   depth == 16)) ||
-                  (colour == 3 && (depth == 1 || depth == 2 || depth == 4 || depth == 8)) ||
-                  ((colour == 2 || colour == 4 || colour == 6) && (depth == 8 || depth == 16));
+  const bool ok =
+      (colour == 0 && (depth == 1 || depth == 2 || depth == 4 || depth == 8 || depth == 16)) ||
+      (colour == 3 && (depth == 1 || depth == 2 || depth == 4 || depth == 8)) ||
+      ((colour == 2 || colour == 4 || colour == 6) && (depth == 8 || depth == 16));
   if (!ok)
-    r.Fail("declares PNG colour type " + std::to_string(colour) + " with " +
-           std::to_string(depth) + " bits, which PNG does not define");
+    r.Fail("declares PNG colour type " + std::to_string(colour) + " with " + std::to_string(depth) +
+           " bits, which PNG does not define");
   h.channels = colour == 0 ? 1 : colour == 4 ? 2 : colour == 6 ? 4 : 3;
   h.bits_per_sample = depth;
   if (r.Get(26, 1) != 0 || r.Get(27, 1) != 0 || r.Get(28, 1) > 1)
@@ -92,16 +92,25 @@ int BitsPerSample(const Reader& r, uint64_t entry) {
 ImageHeader ParseTiffPage(const Reader& r, uint64_t ifd, uint64_t* next) {
   const uint64_t entries = r.Get(ifd, 2);
   ImageHeader h{ImageFormat::kTiff};
-  h.channels = 1;         // the defaults of SamplesPerPixel and BitsPerSample
+  h.channels = 1;  // the defaults of SamplesPerPixel and BitsPerSample
   h.bits_per_sample = 1;
   for (uint64_t e = 0; e < entries; ++e) {
     const uint64_t at = ifd + 2 + 12 * e;
     switch (r.Get(at, 2)) {
-      case 256: h.width = InlineValue(r, at); break;
-      case 257: h.height = InlineValue(r, at); break;
-      case 258: h.bits_per_sample = BitsPerSample(r, at); break;
-      case 277: h.channels = int(std::min<uint64_t>(InlineValue(r, at), 1 << 16)); break;
-      default: break;
+      case 256:
+        h.width = InlineValue(r, at);
+        break;
+      case 257:
+        h.height = InlineValue(r, at);
+        break;
+      case 258:
+        h.bits_per_sample = BitsPerSample(r, at);
+        break;
+      case 277:
+        h.channels = int(std::min<uint64_t>(InlineValue(r, at), 1 << 16));
+        break;
+      default:
+        break;
     }
   }
   *next = r.Get(ifd + 2 + 12 * entries, 4);
@@ -123,7 +132,8 @@ ImageHeader ParseTiff(const Reader& r) {
     if (b != 1 && b != 2 && b != 4 && b != 8 && b != 16 && b != 32)
       r.Fail("declares " + std::to_string(b) + " bits per sample (1, 2, 4, 8, 16 or 32 are read)");
     if (page.width > kMaxSide || page.height > kMaxSide)
-      r.Fail("declares a TIFF page of " + page.Shape() + ", a side over " + std::to_string(kMaxSide));
+      r.Fail("declares a TIFF page of " + page.Shape() + ", a side over " +
+             std::to_string(kMaxSide));
     if (seen.size() == 1) first = page;
     first.largest_page_pixels = std::max(first.largest_page_pixels, page.pixels());
   }
@@ -214,7 +224,8 @@ void CheckPngDataLength(std::string_view bytes, const ImageHeader& header, const
 }
 
 ImageFormat SniffImageFormat(std::string_view b) {
-  if (b.size() >= 8 && b.compare(0, 8, std::string_view(reinterpret_cast<const char*>(kPngSignature), 8)) == 0)
+  if (b.size() >= 8 &&
+      b.compare(0, 8, std::string_view(reinterpret_cast<const char*>(kPngSignature), 8)) == 0)
     return ImageFormat::kPng;
   if (b.size() >= 4 && (b.compare(0, 4, std::string_view("II*\0", 4)) == 0 ||
                         b.compare(0, 4, std::string_view("MM\0*", 4)) == 0))
@@ -226,11 +237,16 @@ ImageFormat SniffImageFormat(std::string_view b) {
 
 std::string_view ImageFormatName(ImageFormat format) {
   switch (format) {
-    case ImageFormat::kPng: return "PNG";
-    case ImageFormat::kTiff: return "TIFF";
-    case ImageFormat::kJpeg: return "JPEG";
-    case ImageFormat::kNpy: return ".npy";
-    default: return "unknown";
+    case ImageFormat::kPng:
+      return "PNG";
+    case ImageFormat::kTiff:
+      return "TIFF";
+    case ImageFormat::kJpeg:
+      return "JPEG";
+    case ImageFormat::kNpy:
+      return ".npy";
+    default:
+      return "unknown";
   }
 }
 
@@ -254,11 +270,19 @@ ImageHeader ReadImageHeader(std::string_view bytes, const std::string& name,
   const Reader big(bytes, false, name, id);
   ImageHeader h;
   switch (format) {
-    case ImageFormat::kPng: h = ParsePng(big); break;
-    case ImageFormat::kTiff: h = ParseTiff(Reader(bytes, bytes[0] == 'I', name, id)); break;
-    case ImageFormat::kJpeg: h = ParseJpeg(big); break;
-    case ImageFormat::kNpy: big.Fail("is a .npy array, not an image (PNG, TIFF or JPEG)");
-    default: big.Fail("is not a PNG, TIFF or JPEG image (by its first bytes)");
+    case ImageFormat::kPng:
+      h = ParsePng(big);
+      break;
+    case ImageFormat::kTiff:
+      h = ParseTiff(Reader(bytes, bytes[0] == 'I', name, id));
+      break;
+    case ImageFormat::kJpeg:
+      h = ParseJpeg(big);
+      break;
+    case ImageFormat::kNpy:
+      big.Fail("is a .npy array, not an image (PNG, TIFF or JPEG)");
+    default:
+      big.Fail("is not a PNG, TIFF or JPEG image (by its first bytes)");
   }
   if (h.width == 0 || h.height == 0) big.Fail("declares no pixels (" + h.Shape() + ")");
   // PNG's bound on a side (PNG spec 11.2.2), for every format: products stay below 2^62.
@@ -268,25 +292,26 @@ ImageHeader ReadImageHeader(std::string_view bytes, const std::string& name,
   return h;
 }
 
-ImageHeader CheckImageHeader(std::string_view bytes, const std::string& name,
-                             const std::string& id, const ImageLimits& limits) {
+ImageHeader CheckImageHeader(std::string_view bytes, const std::string& name, const std::string& id,
+                             const ImageLimits& limits) {
   const ImageHeader h = ReadImageHeader(bytes, name, id);
   if (h.largest_page_pixels > limits.max_pixels)
     throw SampleError(id, "image " + name + " declares " + h.Shape() + " (" +
                               std::to_string(h.largest_page_pixels) + " pixels" +
-                              (h.pages > 1 ? " in its largest page" : "") + "), over the limit of " +
-                              std::to_string(limits.max_pixels) + " (--max-image-pixels)");
+                              (h.pages > 1 ? " in its largest page" : "") +
+                              "), over the limit of " + std::to_string(limits.max_pixels) +
+                              " (--max-image-pixels)");
   return h;
 }
 
 void DecodeBudget::Charge(uint64_t bytes, const std::string& name, const std::string& id) {
-  used_ = bytes > std::numeric_limits<uint64_t>::max() - used_ ? std::numeric_limits<uint64_t>::max()
-                                                                : used_ + bytes;
+  used_ = bytes > std::numeric_limits<uint64_t>::max() - used_
+              ? std::numeric_limits<uint64_t>::max()
+              : used_ + bytes;
   if (used_ > limits_.max_decoded_bytes)
     throw SampleError(id, "image " + name + " brings the sample's decoded images to " +
                               std::to_string(used_) + " bytes, over the limit of " +
-                              std::to_string(limits_.max_decoded_bytes) +
-                              " (--max-decoded-bytes)");
+                              std::to_string(limits_.max_decoded_bytes) + " (--max-decoded-bytes)");
 }
 
 }  // namespace textile::io

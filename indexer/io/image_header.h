@@ -24,7 +24,7 @@ struct ImageHeader {
   uint64_t width = 0, height = 0;  // of the image a decoder reads (a TIFF's first page)
   int channels = 0;                // samples per pixel (a PNG palette counts as 3)
   int bits_per_sample = 0;
-  int pages = 1;                    // TIFF: the IFDs in the file
+  int pages = 1;                     // TIFF: the IFDs in the file
   uint64_t largest_page_pixels = 0;  // TIFF: the largest page's width x height; else pixels()
   uint64_t pixels() const { return width * height; }
   // What the readers hold per image: linear RGB float (CV_32FC3), 12 bytes a pixel.
@@ -38,7 +38,7 @@ inline constexpr uint64_t kDefaultMaxImagePixels = uint64_t{64} << 20;
 inline constexpr uint64_t kDefaultMaxDecodedBytes = uint64_t{2} << 30;
 
 struct ImageLimits {
-  uint64_t max_pixels = kDefaultMaxImagePixels;         // each image (--max-image-pixels)
+  uint64_t max_pixels = kDefaultMaxImagePixels;          // each image (--max-image-pixels)
   uint64_t max_decoded_bytes = kDefaultMaxDecodedBytes;  // all of a sample's (--max-decoded-bytes)
 };
 
@@ -55,8 +55,8 @@ ImageHeader ReadImageHeader(std::string_view bytes, const std::string& name, con
 
 // ReadImageHeader, then the pixel limit (every page of a TIFF): the SampleError names the file,
 // the declared size and the limit.
-ImageHeader CheckImageHeader(std::string_view bytes, const std::string& name,
-                             const std::string& id, const ImageLimits& limits = GetImageLimits());
+ImageHeader CheckImageHeader(std::string_view bytes, const std::string& name, const std::string& id,
+                             const ImageLimits& limits = GetImageLimits());
 
 // For a PNG that passed CheckImageHeader: its IDAT data, inflated in 64 KB pieces and counted,
 // holds no more than the rows its header declares (PNG spec 7.2, 8.2: a filter byte and the

@@ -14,7 +14,8 @@
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const bool limited = (textile::io::SetImageLimits({uint64_t{1} << 22, uint64_t{256} << 20}), true);
+  static const bool limited =
+      (textile::io::SetImageLimits({uint64_t{1} << 22, uint64_t{256} << 20}), true);
   (void)limited;
   // PNG or TIFF by the first bytes, as a scanner names its files.
   const bool tiff = size >= 2 && (data[0] == 'I' || data[0] == 'M') && data[1] == data[0];

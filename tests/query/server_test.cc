@@ -13,6 +13,7 @@
 #include "grpc_health_client.grpc.pb.h"
 #include "grpc_reflection_client.grpc.pb.h"
 #include "tests/query/query_test_util.h"
+#include "tests/testing/read_file.h"
 #include "tests/testing/server_process.h"
 #include "tests/testing/temp_dir.h"
 
@@ -254,6 +255,47 @@ TEST_F(Server, BadRequestsGetClearStatusesAndTheServerKeepsServing) {
   request.set_k(5);
   ASSERT_TRUE(testing::Call(*stub, request, &response).ok());
   EXPECT_EQ(response.matches_size(), 5);
+}
+
+// Uploads refused from their headers (io::CheckImageHeader) before anything is decoded, each
+// naming the request field: the server goes on answering.
+TEST_F(Server, ImageBombsAreRefusedFromTheirHeaders) {
+  auto stub = testing::Stub(server_->address());
+  const std::filesystem::path corpus =
+      std::filesystem::path(TEXTILE_SOURCE_DIR) / "tests/fuzz/corpus/sample_image";
+  v1::SearchResponse response;
+  v1::SearchRequest image;
+  image.set_image(textile::testing::ReadFile(corpus / "bits146.tif"));
+  grpc::Status s = testing::Call(*stub, image, &response);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("image field image declares 146 bits per sample"),
+            std::string::npos)
+      << s.error_message();
+  image.set_image(textile::testing::ReadFile(corpus / "grey_20000_header.png"));
+  s = testing::Call(*stub, image, &response);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(s.error_message().find("declares 20000 x 20000 PNG"), std::string::npos);
+  EXPECT_NE(s.error_message().find("--max-image-pixels"), std::string::npos) << s.error_message();
+  std::vector<uchar> bmp;
+  cv::imencode(".bmp", cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)), bmp);
+  image.set_image(std::string(bmp.begin(), bmp.end()));
+  s = testing::Call(*stub, image, &response);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("is not a PNG, TIFF or JPEG image"), std::string::npos)
+      << s.error_message();
+  // A capture whose second image differs in size from the first.
+  v1::SearchRequest capture;
+  for (const char* name : {"grey8.png", "rgb16.png", "grey8.png"}) {
+    capture.mutable_capture()->add_images(textile::testing::ReadFile(corpus / name));
+    capture.mutable_capture()->add_lights()->set_z(1);
+  }
+  s = testing::Call(*stub, capture, &response);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("field capture.images[1] declares 2 x 2 PNG"), std::string::npos)
+      << s.error_message();
+  v1::SearchRequest stored;
+  stored.set_sample_id("t000_r0");
+  EXPECT_TRUE(testing::Call(*stub, stored, &response).ok());
 }
 
 TEST_F(Server, ExpiredDeadlineStopsTheSearch) {

@@ -200,18 +200,24 @@ TEST_F(IndexJob, BadSamplesAreRecordedWithTheirCauseAndTheJobGoesOn) {
       << R"({"id": "lights", "path": "bad/lights"})" << "\n"
       << R"({"id": "escape", "path": "../../etc"})" << "\n"
       << R"({"id": "s002", "path": "samples/s003"})" << "\n"
-      << "{not json\n";
+      << "{not json\n"
+      << R"({"id": "bomb", "path": "bad/bomb.png"})" << "\n"
+      << R"({"id": "n", "path": "x", "n": 9999999999e99999997777775555})" << "\n";
   }
+  // 141 bytes whose header declares 20000 x 20000 (tests/fuzz/image_bombs.py)
+  fs::copy_file(
+      fs::path(TEXTILE_SOURCE_DIR) / "tests/fuzz/corpus/sample_image/grey_20000_header.png",
+      cat / "bad" / "bomb.png");
   const IndexRun run = RunIndex(2, cat / "manifest.jsonl", db);
   EXPECT_TRUE(testing::ExitedWith(run.result, 1));
   EXPECT_EQ(run.summary["skipped"], 11);
-  EXPECT_EQ(run.summary["failed"], 4);  // corrupt, missing, lights, s005
-  EXPECT_EQ(run.summary["manifest_errors"], 3);  // escape, duplicate, malformed
+  EXPECT_EQ(run.summary["failed"], 5);  // corrupt, missing, lights, s005, bomb
+  EXPECT_EQ(run.summary["manifest_errors"], 4);  // escape, duplicate, malformed, number
 
   auto s = OpenStore(db);
   std::map<std::string, store::ErrorRecord> errors;
   for (const auto& e : s->ListErrors()) errors[e.key] = e;
-  ASSERT_EQ(errors.size(), 7u);
+  ASSERT_EQ(errors.size(), 9u);
   EXPECT_NE(errors["sample/corrupt"].cause.find("img1.png"), std::string::npos)
       << errors["sample/corrupt"].cause;
   EXPECT_NE(errors["sample/missing"].cause.find("missing"), std::string::npos);
@@ -222,6 +228,12 @@ TEST_F(IndexJob, BadSamplesAreRecordedWithTheirCauseAndTheJobGoesOn) {
   EXPECT_EQ(errors["manifest/00000017"].sample, "s002");
   EXPECT_NE(errors["manifest/00000017"].cause.find("duplicate"), std::string::npos);
   EXPECT_TRUE(errors.count("manifest/00000018"));
+  EXPECT_NE(errors["sample/bomb"].cause.find("bomb.png declares 20000 x 20000 PNG"),
+            std::string::npos)
+      << errors["sample/bomb"].cause;
+  EXPECT_NE(errors["sample/bomb"].cause.find("--max-image-pixels"), std::string::npos);
+  EXPECT_NE(errors["manifest/00000020"].cause.find("number overflow"), std::string::npos)
+      << errors["manifest/00000020"].cause;
   s.reset();
   EXPECT_EQ(Snapshot(db), good_before);  // nothing already stored is lost
 }

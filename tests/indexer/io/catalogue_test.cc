@@ -87,7 +87,8 @@ TEST_F(Catalogue, MalformedLinesAreRecordedAndSkipped) {
 // A number beyond a double is nlohmann::json's out_of_range, not a parse_error: still the
 // line's issue, and the lines after it are read.
 TEST_F(Catalogue, ANumberBeyondADoubleIsThatLinesIssue) {
-  const fs::path manifest = WriteManifest(R"({"id": "n", "path": "a", "x": 9999999999e99999997777775555}
+  const fs::path manifest =
+      WriteManifest(R"({"id": "n", "path": "a", "x": 9999999999e99999997777775555}
 {"id": "ok", "path": "a"}
 )");
   const io::Catalogue c = io::ReadCatalogue(manifest);

@@ -10,11 +10,11 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "indexer/core/sample_error.h"
 #include "indexer/io/diligent_format.h"
@@ -58,8 +58,9 @@ std::string Chunk(const std::string& tag, const std::string& body) {
   std::string out;
   Be32(&out, uint32_t(body.size()));
   out += tag + body;
-  Be32(&out, uint32_t(crc32(crc32(0, nullptr, 0), reinterpret_cast<const Bytef*>((tag + body).data()),
-                            uInt(tag.size() + body.size()))));
+  Be32(&out,
+       uint32_t(crc32(crc32(0, nullptr, 0), reinterpret_cast<const Bytef*>((tag + body).data()),
+                      uInt(tag.size() + body.size()))));
   return out;
 }
 
@@ -98,7 +99,8 @@ std::string Tiff(const std::vector<TiffPage>& pages) {
     };
     entry(256, 4, 1, g.width);
     entry(257, 4, 1, g.height);
-    entry(258, 3, g.samples, g.samples <= 2 ? g.bits | (g.samples == 2 ? g.bits << 16 : 0) : bits_at);
+    entry(258, 3, g.samples,
+          g.samples <= 2 ? g.bits | (g.samples == 2 ? g.bits << 16 : 0) : bits_at);
     entry(259, 3, 1, 1);
     entry(262, 3, 1, g.samples >= 3 ? 2 : 1);
     entry(273, 4, 1, strip_at);
@@ -183,7 +185,8 @@ TEST(ImageHeader, TheSignaturePicksTheFormat) {
   EXPECT_EQ(io::SniffImageFormat(Encode(".jpg", cv::Mat(4, 4, CV_8UC1))), io::ImageFormat::kJpeg);
   EXPECT_EQ(io::SniffImageFormat(std::string("MM\0*", 4)), io::ImageFormat::kTiff);
   EXPECT_EQ(io::SniffImageFormat("\x93NUMPY\x01\x00"), io::ImageFormat::kNpy);
-  EXPECT_EQ(io::SniffImageFormat(Encode(".bmp", cv::Mat(4, 4, CV_8UC1))), io::ImageFormat::kUnknown);
+  EXPECT_EQ(io::SniffImageFormat(Encode(".bmp", cv::Mat(4, 4, CV_8UC1))),
+            io::ImageFormat::kUnknown);
   EXPECT_EQ(io::SniffImageFormat("NITF02.10"), io::ImageFormat::kUnknown);
   EXPECT_EQ(io::SniffImageFormat(""), io::ImageFormat::kUnknown);
 }
@@ -193,8 +196,9 @@ TEST(ImageHeader, OtherFormatsAreRefusedByName) {
   const std::string bmp = Encode(".bmp", cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
   const std::string e = Refusal([&] { io::DecodeLinearImage(bmp, "scan.bmp", "s"); });
   EXPECT_NE(e.find("scan.bmp is not a PNG, TIFF or JPEG image"), std::string::npos) << e;
-  EXPECT_NE(Refusal([] { io::DecodeLinearImage("\x93NUMPY\x01\x00v\x00", "a.png", "s"); })
-                .find(".npy array"),
+  EXPECT_NE(Refusal([] {
+              io::DecodeLinearImage("\x93NUMPY\x01\x00v\x00", "a.png", "s");
+            }).find(".npy array"),
             std::string::npos);
   const std::string pgm = Encode(".pgm", cv::Mat(4, 4, CV_8UC1));
   EXPECT_NE(Refusal([&] { io::DecodeLinearImageOpenCv(pgm, "x.pgm", "s"); }).find("x.pgm"),
@@ -202,33 +206,37 @@ TEST(ImageHeader, OtherFormatsAreRefusedByName) {
 }
 
 TEST(ImageHeader, ReadsWhatEachHeaderDeclares) {
-  const io::ImageHeader grey = io::ReadImageHeader(Encode(".png", cv::Mat(5, 7, CV_8UC1)), "g", "s");
+  const io::ImageHeader grey =
+      io::ReadImageHeader(Encode(".png", cv::Mat(5, 7, CV_8UC1)), "g", "s");
   EXPECT_EQ(grey.format, io::ImageFormat::kPng);
   EXPECT_EQ(grey.width, 7u);
   EXPECT_EQ(grey.height, 5u);
   EXPECT_EQ(grey.channels, 1);
   EXPECT_EQ(grey.bits_per_sample, 8);
-  const io::ImageHeader rgb16 = io::ReadImageHeader(Encode(".png", cv::Mat(3, 9, CV_16UC3)), "r", "s");
+  const io::ImageHeader rgb16 =
+      io::ReadImageHeader(Encode(".png", cv::Mat(3, 9, CV_16UC3)), "r", "s");
   EXPECT_EQ(rgb16.channels, 3);
   EXPECT_EQ(rgb16.bits_per_sample, 16);
-  const io::ImageHeader tif = io::ReadImageHeader(Encode(".tif", cv::Mat(6, 11, CV_16UC3)), "t", "s");
+  const io::ImageHeader tif =
+      io::ReadImageHeader(Encode(".tif", cv::Mat(6, 11, CV_16UC3)), "t", "s");
   EXPECT_EQ(tif.format, io::ImageFormat::kTiff);
   EXPECT_EQ(tif.width, 11u);
   EXPECT_EQ(tif.height, 6u);
   EXPECT_EQ(tif.channels, 3);
   EXPECT_EQ(tif.bits_per_sample, 16);
   EXPECT_EQ(tif.pages, 1);
-  const io::ImageHeader jpg = io::ReadImageHeader(Encode(".jpg", cv::Mat(13, 17, CV_8UC3)), "j", "s");
+  const io::ImageHeader jpg =
+      io::ReadImageHeader(Encode(".jpg", cv::Mat(13, 17, CV_8UC3)), "j", "s");
   EXPECT_EQ(jpg.format, io::ImageFormat::kJpeg);
   EXPECT_EQ(jpg.width, 17u);
   EXPECT_EQ(jpg.height, 13u);
   EXPECT_EQ(jpg.channels, 3);
   // A big-endian TIFF, as the Brodatz scans are stored.
-  const io::ImageHeader mm = io::ReadImageHeader(
-      std::string("MM\0*\0\0\0\x08\0\x02\x01\x00\0\x03\0\0\0\x01\x02\x00\0\0"
-                  "\x01\x01\0\x04\0\0\0\x01\0\0\x01\x80\0\0\0\0",
-                  38),
-      "mm.tif", "s");
+  const io::ImageHeader mm =
+      io::ReadImageHeader(std::string("MM\0*\0\0\0\x08\0\x02\x01\x00\0\x03\0\0\0\x01\x02\x00\0\0"
+                                      "\x01\x01\0\x04\0\0\0\x01\0\0\x01\x80\0\0\0\0",
+                                      38),
+                          "mm.tif", "s");
   EXPECT_EQ(mm.width, 512u);
   EXPECT_EQ(mm.height, 384u);
 }
@@ -240,7 +248,8 @@ TEST(ImageHeader, DeclaredHugeHeadersAreRefusedFast) {
   const std::string rgb16 = Png(12000, 12000, 16, 2, DeflatedZeros(1000));
   ExpectRefusedSmall([&] { io::DecodeLinearImage(rgb16, "rgb16.png", "s"); },
                      "rgb16.png declares 12000 x 12000 PNG, 3 channels of 16 bits (144000000 "
-                     "pixels), " + limit);
+                     "pixels), " +
+                         limit);
   const std::string tif = Tiff({{30000, 30000, 3, 8}});
   ExpectRefusedSmall([&] { io::DecodeLinearImageOpenCv(tif, "big.tif", "s"); },
                      "big.tif declares 30000 x 30000 TIFF, 3 channels of 8 bits");
@@ -277,22 +286,26 @@ TEST(ImageHeader, DeflateBombsAreRefusedFromTheirHeader) {
 // on past its rows) the stream is counted up to that size: refused, fast and small.
 TEST(ImageHeader, AnIdatPastItsHeaderIsRefused) {
   const std::string png = Png(16, 16, 8, 0, DeflatedZeros(uint64_t{400} << 20));
-  const std::string why = "long.png holds more pixel data than its header declares (16 x 16 PNG, "
-                          "1 channel of 8 bits: 272 bytes inflated";
+  const std::string why =
+      "long.png holds more pixel data than its header declares (16 x 16 PNG, "
+      "1 channel of 8 bits: 272 bytes inflated";
   ExpectRefusedSmall([&] { io::DecodeLinearImage(png, "long.png", "s"); }, why);
   ExpectRefusedSmall([&] { io::DecodeLinearImageOpenCv(png, "long.png", "s"); }, why);
   ExpectRefusedSmall([&] { io::DecodeMask(png, "long.png", "s"); }, why);
   // Interlaced (Adam7) and palette rows are counted as libpng reads them: exactly their
   // stream decodes.
-  for (const auto& [colour, depth, interlace] : {std::tuple{3, 4, 0}, {2, 16, 1}, {3, 1, 1}, {6, 8, 1}}) {
+  for (const auto& [colour, depth, interlace] :
+       {std::tuple{3, 4, 0}, {2, 16, 1}, {3, 1, 1}, {6, 8, 1}}) {
     const uint32_t w = 13, h = 7;
     const int channels = colour == 2 ? 3 : colour == 6 ? 4 : 1;
     uint64_t raw = 0;
     const int x0[] = {0, 4, 0, 2, 0, 1, 0}, dx[] = {8, 8, 4, 4, 2, 2, 1};
     const int y0[] = {0, 0, 4, 0, 2, 0, 1}, dy[] = {8, 8, 8, 4, 4, 2, 2};
     for (int p = 0; p < (interlace ? 7 : 1); ++p) {
-      const uint32_t cols = interlace ? (w > uint32_t(x0[p]) ? (w - x0[p] + dx[p] - 1) / dx[p] : 0) : w;
-      const uint32_t rows = interlace ? (h > uint32_t(y0[p]) ? (h - y0[p] + dy[p] - 1) / dy[p] : 0) : h;
+      const uint32_t cols =
+          interlace ? (w > uint32_t(x0[p]) ? (w - x0[p] + dx[p] - 1) / dx[p] : 0) : w;
+      const uint32_t rows =
+          interlace ? (h > uint32_t(y0[p]) ? (h - y0[p] + dy[p] - 1) / dy[p] : 0) : h;
       if (cols && rows) raw += rows * (1 + (uint64_t(cols) * channels * depth + 7) / 8);
     }
     std::string ihdr;
@@ -304,10 +317,12 @@ TEST(ImageHeader, AnIdatPastItsHeaderIsRefused) {
       return std::string("\x89PNG\r\n\x1a\n", 8) + Chunk("IHDR", ihdr) + plte +
              Chunk("IDAT", DeflatedZeros(n)) + Chunk("IEND", "");
     };
-    SCOPED_TRACE(std::to_string(colour) + "/" + std::to_string(depth) + "/" + std::to_string(interlace));
+    SCOPED_TRACE(std::to_string(colour) + "/" + std::to_string(depth) + "/" +
+                 std::to_string(interlace));
     EXPECT_EQ(io::DecodeLinearImage(file(raw), "ok.png", "s").size(), cv::Size(w, h));
-    EXPECT_NE(Refusal([&] { io::DecodeLinearImage(file(raw + 1), "more.png", "s"); })
-                  .find("more pixel data than its header declares"),
+    EXPECT_NE(Refusal([&] {
+                io::DecodeLinearImage(file(raw + 1), "more.png", "s");
+              }).find("more pixel data than its header declares"),
               std::string::npos);
   }
 }
@@ -349,10 +364,12 @@ TEST(ImageHeader, CutShortHeadersAreRefused) {
     EXPECT_NE(e.find("cut.png is cut short"), std::string::npos) << n << ": " << e;
   }
   const std::string tif = Tiff({{8, 6, 1, 8}});
-  EXPECT_NE(Refusal([&] { io::ReadImageHeader(tif.substr(0, 40), "cut.tif", "s"); }).find("cut short"),
-            std::string::npos);
-  EXPECT_NE(Refusal([] { io::ReadImageHeader("\xFF\xD8\xFF\xE0\x00\x10JFIF", "cut.jpg", "s"); })
-                .find("cut short"),
+  EXPECT_NE(
+      Refusal([&] { io::ReadImageHeader(tif.substr(0, 40), "cut.tif", "s"); }).find("cut short"),
+      std::string::npos);
+  EXPECT_NE(Refusal([] {
+              io::ReadImageHeader("\xFF\xD8\xFF\xE0\x00\x10JFIF", "cut.jpg", "s");
+            }).find("cut short"),
             std::string::npos);
 }
 
@@ -372,7 +389,8 @@ TEST(ImageHeader, ASampleIsCheckedWholeBeforeDecoding) {
   write("filenames.txt", "a.png\nb.png\nc.png\n");
   write("light_directions.txt", "0 0 1\n0.5 0 1\n0 0.5 1\n");
   std::string e = Refusal([&] { io::ReadPhotometricSample(dir, "s"); });
-  EXPECT_NE(e.find("image size mismatch: b.png declares 31x20, a.png 30x20"), std::string::npos) << e;
+  EXPECT_NE(e.find("image size mismatch: b.png declares 31x20, a.png 30x20"), std::string::npos)
+      << e;
   write("b.png", Encode(".png", cv::Mat(20, 30, CV_16UC3, cv::Scalar::all(200))));
   EXPECT_EQ(io::ReadPhotometricSample(dir, "s").images.size(), 3u);
   io::ImageLimits limits;

@@ -24,10 +24,11 @@ namespace fs = std::filesystem;
 // unix_ms is an int64: a float outside its range (converting one is undefined behaviour) or not
 // whole makes the record unreadable, its value the cause; whole floats inside it are taken.
 TEST(DecodeErrorRecord, AnIntegerFieldOutsideInt64IsRefused) {
-  for (const char* value : {R"({"sample": "a", "unix_ms": 1.7e22})", R"({"sample": "a", "unix_ms": -1e19})",
-                            R"({"sample": "a", "unix_ms": 9223372036854775808.0})",
-                            R"({"sample": "a", "unix_ms": 18446744073709551615})",
-                            R"({"sample": "a", "unix_ms": 1.5})"}) {
+  for (const char* value :
+       {R"({"sample": "a", "unix_ms": 1.7e22})", R"({"sample": "a", "unix_ms": -1e19})",
+        R"({"sample": "a", "unix_ms": 9223372036854775808.0})",
+        R"({"sample": "a", "unix_ms": 18446744073709551615})",
+        R"({"sample": "a", "unix_ms": 1.5})"}) {
     const ErrorRecord e = DecodeErrorRecord("sample/a", value);
     EXPECT_EQ(e.cause, value);
     EXPECT_EQ(e.unix_ms, 0);
