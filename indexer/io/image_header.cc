@@ -66,10 +66,11 @@ ImageHeader ParsePng(const Reader& r) {
   return h;
 }
 
-// One TIFF field's first value when it is a SHORT (3) or LONG (4) held in place (TIFF 6.0,
+// One TIFF field's value when it is one SHORT (3) or LONG (4), held in place (TIFF 6.0,
 // section 2: a value of 4 bytes or fewer is left-justified in the entry's last 4 bytes).
 uint64_t InlineValue(const Reader& r, uint64_t entry) {
   const uint64_t type = r.Get(entry + 2, 2);
+  if (r.Get(entry + 4, 4) != 1) r.Fail("has a TIFF size field of more than one value");
   if (type == 3) return r.Get(entry + 8, 2);
   if (type == 4) return r.Get(entry + 8, 4);
   r.Fail("has a TIFF size field of type " + std::to_string(type) + " (SHORT or LONG expected)");
@@ -94,9 +95,17 @@ ImageHeader ParseTiffPage(const Reader& r, uint64_t ifd, uint64_t* next) {
   ImageHeader h{ImageFormat::kTiff};
   h.channels = 1;  // the defaults of SamplesPerPixel and BitsPerSample
   h.bits_per_sample = 1;
+  uint64_t tile_width = 0, tile_length = 0;
+  std::set<uint64_t> read;
   for (uint64_t e = 0; e < entries; ++e) {
     const uint64_t at = ifd + 2 + 12 * e;
-    switch (r.Get(at, 2)) {
+    const uint64_t tag = r.Get(at, 2);
+    // libtiff keeps the first of a repeated field ("Duplicate field ignored"): a second one
+    // of a size field would make this parse and the decoder disagree.
+    if ((tag == 256 || tag == 257 || tag == 258 || tag == 277 || tag == 322 || tag == 323) &&
+        !read.insert(tag).second)
+      r.Fail("declares TIFF field " + std::to_string(tag) + " twice in one IFD");
+    switch (tag) {
       case 256:
         h.width = InlineValue(r, at);
         break;
@@ -109,12 +118,25 @@ ImageHeader ParseTiffPage(const Reader& r, uint64_t ifd, uint64_t* next) {
       case 277:
         h.channels = int(std::min<uint64_t>(InlineValue(r, at), 1 << 16));
         break;
+      case 322:
+        tile_width = InlineValue(r, at);
+        break;
+      case 323:
+        tile_length = InlineValue(r, at);
+        break;
       default:
         break;
     }
   }
   *next = r.Get(ifd + 2 + 12 * entries, 4);
   if (h.width == 0 || h.height == 0) r.Fail("has a TIFF page without ImageWidth or ImageLength");
+  // Tiles are multiples of 16 (TIFF 6.0, section 15) and the decoders allocate one whole: one
+  // larger than the page it tiles would be an allocation the page's size does not show.
+  const auto round16 = [](uint64_t n) { return (n + 15) / 16 * 16; };
+  if (tile_width > round16(h.width) || tile_length > round16(h.height))
+    r.Fail("declares TIFF tiles of " + std::to_string(tile_width) + " x " +
+           std::to_string(tile_length) + " for a page of " + std::to_string(h.width) + " x " +
+           std::to_string(h.height));
   return h;
 }
 

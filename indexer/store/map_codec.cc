@@ -25,6 +25,28 @@ std::string Shape(int width, int height, int channels) {
   return std::to_string(width) + " x " + std::to_string(height) + " x " + std::to_string(channels);
 }
 
+// A stored PNG map's IHDR (PNG spec 11.2.2) must declare the record's own size, and that size
+// stay within the readers' default pixel limit (io::kDefaultMaxImagePixels, 64 Mi): checked
+// before imdecode allocates for what a few bytes of deflate can declare.
+constexpr uint64_t kMaxPngMapPixels = uint64_t{64} << 20;
+
+void CheckPngSize(const proto::Map& map) {
+  const std::string& d = map.data();
+  if (d.size() < 24 || d.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || d.compare(12, 4, "IHDR") != 0)
+    Malformed(map, "PNG data does not decode (no PNG signature and IHDR)");
+  const auto be32 = [&](size_t i) {
+    return uint64_t(uint8_t(d[i])) << 24 | uint64_t(uint8_t(d[i + 1])) << 16 |
+           uint64_t(uint8_t(d[i + 2])) << 8 | uint64_t(uint8_t(d[i + 3]));
+  };
+  const uint64_t width = be32(16), height = be32(20);
+  if (width != uint64_t(map.width()) || height != uint64_t(map.height()))
+    Malformed(map, "PNG declares " + std::to_string(width) + " x " + std::to_string(height) +
+                       ", expected " + Shape(map.width(), map.height(), map.channels()));
+  if (width * height > kMaxPngMapPixels)
+    Malformed(map, "size " + Shape(map.width(), map.height(), map.channels()) + " is over " +
+                       std::to_string(kMaxPngMapPixels) + " pixels");
+}
+
 void SetShape(proto::Map* map, const cv::Mat& image, const std::string& kind) {
   map->set_kind(kind);
   map->set_width(image.cols);
@@ -104,6 +126,7 @@ cv::Mat DecodeMap(const proto::Map& map) {
         Malformed(map, std::to_string(map.channels()) + " channels (8-bit maps have 4 or 1)");
       // OpenCV asserts (throws cv::Exception) on an empty buffer (found by fuzzing): refuse first.
       if (map.data().empty()) Malformed(map, "no PNG data");
+      CheckPngSize(map);
       const std::vector<uchar> bytes(map.data().begin(), map.data().end());
       cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
       const int type = CV_8UC(map.channels());

@@ -351,6 +351,31 @@ TEST(ImageHeader, MultiPageTiffs) {
   const std::string odd = Tiff({{8, 6, 1, 8}, {4, 4, 1, 12}});
   EXPECT_NE(Refusal([&] { io::ReadImageHeader(odd, "odd.tif", "s"); }).find("12 bits per sample"),
             std::string::npos);
+  // A second ImageWidth (libtiff keeps the first: 20000 wide, not 1), and a width of two values.
+  std::string twice = Tiff({{20000, 8, 1, 8}});
+  const size_t compression = 8 + 2 + 12 * 3;  // entry 259 becomes a second 256
+  twice.replace(compression, 12,
+                std::string("\x00\x01\x03\x00\x01\x00\x00\x00\x01\x00\x00\x00", 12));
+  EXPECT_NE(Refusal([&] {
+              io::ReadImageHeader(twice, "twice.tif", "s");
+            }).find("declares TIFF field 256 twice in one IFD"),
+            std::string::npos);
+  std::string pair = Tiff({{8, 6, 1, 8}});
+  pair[8 + 2 + 4] = 2;  // ImageWidth's count
+  EXPECT_NE(
+      Refusal([&] { io::ReadImageHeader(pair, "pair.tif", "s"); }).find("more than one value"),
+      std::string::npos);
+  // A tile far larger than its page: the decoders would allocate the tile.
+  std::string tiled = Tiff({{8, 6, 1, 8}});
+  const size_t rows_per_strip = 8 + 2 + 12 * 7;  // entry 278 becomes TileWidth (322)
+  tiled[rows_per_strip] = char(322 & 0xff);
+  tiled[rows_per_strip + 1] = char(322 >> 8);
+  tiled[rows_per_strip + 8] = 0;
+  tiled[rows_per_strip + 10] = 1;  // 65536
+  EXPECT_NE(Refusal([&] {
+              io::ReadImageHeader(tiled, "tiled.tif", "s");
+            }).find("declares TIFF tiles of 65536 x 0 for a page of 8 x 6"),
+            std::string::npos);
   std::string loop = Tiff({{8, 6, 1, 8}});
   loop[8 + 2 + 12 * 9] = 8;  // the next IFD is the first again
   EXPECT_NE(Refusal([&] { io::ReadImageHeader(loop, "loop.tif", "s"); }).find("loop of TIFF IFDs"),

@@ -112,7 +112,16 @@ TEST(MapCodec, MalformedMapsAreRejectedNamingTheKind) {
       << DecodeError(m);
   m = png;
   m.set_width(5);  // the PNG says 6
-  EXPECT_NE(DecodeError(m).find("PNG decodes to 6 x 4 x 4, expected 5 x 4 x 4"), std::string::npos)
+  EXPECT_NE(DecodeError(m).find("PNG declares 6 x 4, expected 5 x 4 x 4"), std::string::npos)
+      << DecodeError(m);
+  // A header declaring 20000 x 20000 over a record of that size: refused before decoding.
+  m = png;
+  std::string data = m.data();
+  for (int at : {16, 20}) data.replace(at, 4, std::string("\x00\x00\x4e\x20", 4));
+  m.set_data(data);
+  m.set_width(20000);
+  m.set_height(20000);
+  EXPECT_NE(DecodeError(m).find("size 20000 x 20000 x 4 is over 67108864 pixels"), std::string::npos)
       << DecodeError(m);
   m = png;
   m.set_channels(1);  // a 4-channel PNG where a grey one is expected
