@@ -4,9 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <set>
+#include <utility>
 
 #include "indexer/core/sample_error.h"
+#include "indexer/io/image_header.h"
 
 namespace textile::query {
 namespace {
@@ -45,19 +48,29 @@ const TableInfo* LoadedFrom(const TableKey& base, const CatalogueInfo& info) {
   return nullptr;
 }
 
-// An upload's images (and mask) decode to at most limits.max_upload_pixels, as their headers
-// declare them: checked before anything is decoded. Bytes that are neither PNG nor TIFF are
-// left to the featuriser, which names them.
-void CheckUploadPixels(const std::vector<const std::string*>& images, const std::string& id,
-                       const RequestLimits& limits) {
+// An upload's images (a capture's mask last), as their headers declare them (io::ReadImageHeader:
+// PNG, TIFF or JPEG by signature, else refused by name): each within the process's pixel limit
+// (--max-image-pixels), all of a capture of one size, together within limits.max_upload_pixels.
+// Checked before anything is decoded.
+void CheckUploadPixels(const std::vector<std::pair<std::string, const std::string*>>& images,
+                       const std::string& id, const RequestLimits& limits) {
   uint64_t pixels = 0;
-  for (size_t i = 0; i < images.size(); ++i) {
-    if (ImageExtension(*images[i]).empty()) continue;
-    const std::optional<uint64_t> declared = DeclaredPixels(*images[i]);
-    if (!declared)
-      Invalid(id + ": uploaded image " + std::to_string(i) +
-              " is cut short before its size (not a whole PNG or TIFF)");
-    pixels += std::min(*declared, limits.max_upload_pixels + 1);
+  std::optional<io::ImageHeader> first;
+  for (const auto& [field, bytes] : images) {
+    if (bytes->empty()) continue;  // no mask
+    io::ImageHeader h;
+    try {
+      h = io::CheckImageHeader(*bytes, field, id);
+    } catch (const SampleError& e) {
+      const bool over = e.cause().find("--max-image-pixels") != std::string::npos;
+      throw SearchError(over ? SearchErrorCode::kResourceExhausted : SearchErrorCode::kInvalidArgument,
+                        e.what());
+    }
+    if (first && (h.width != first->width || h.height != first->height))
+      Invalid(id + ": " + field + " declares " + h.Shape() + ", " + images[0].first + " " +
+              first->Shape() + ": a capture's images are of one size");
+    if (!first) first = h;
+    pixels += std::min(h.pixels(), limits.max_upload_pixels + 1);
   }
   if (pixels > limits.max_upload_pixels)
     throw SearchError(SearchErrorCode::kResourceExhausted,
@@ -173,13 +186,15 @@ void PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
         break;
       case v1::SearchRequest::kImage:
         if (request.image().empty()) Invalid("the image is empty");
-        CheckUploadPixels({&request.image()}, id, limits);
+        CheckUploadPixels({{"field image", &request.image()}}, id, limits);
         plan->vectors = featurizer.FromImage(request.image(), id);
         break;
       case v1::SearchRequest::kCapture: {
-        std::vector<const std::string*> images;
-        for (const std::string& image : request.capture().images()) images.push_back(&image);
-        images.push_back(&request.capture().mask());
+        std::vector<std::pair<std::string, const std::string*>> images;
+        for (int i = 0; i < request.capture().images_size(); ++i)
+          images.push_back(
+              {"field capture.images[" + std::to_string(i) + "]", &request.capture().images(i)});
+        images.push_back({"field capture.mask", &request.capture().mask()});
         CheckUploadPixels(images, id, limits);
         plan->vectors = featurizer.FromCapture(request.capture(), id);
         break;

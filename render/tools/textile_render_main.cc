@@ -18,6 +18,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "indexer/serving/channel_credentials.h"
+#include "indexer/tools/image_limit_flags.h"
 #include "indexer/store/feature_store.h"
 #include "proto/textile/v1/render.grpc.pb.h"
 #include "render/egl_context.h"
@@ -91,6 +92,7 @@ void AddFlags(CLI::App& app, RenderOptions* o) {
   app.add_option("--egl", o->egl, "EGL platform (local renders)")->check(CLI::IsMember(render::kEglPlatformNames.Names()))
       ->capture_default_str();
   serving::AddClientSecurityFlags(app, &o->security);
+  tools::AddImageLimitFlags(app);  // --maps: the surface directory's files
 }
 
 // The view the flags describe; throws std::invalid_argument on a bad value.
