@@ -1,4 +1,4 @@
-// Per-stage cost of reconstruction (issue: reading, solve, integration for 512 x 512 with 3 and
+// Per-stage cost of reconstruction (reading, solve, integration for 512 x 512 with 3 and
 // 96 lights). One core: cv::setNumThreads(1). Run: build/bin/photometric_benchmark
 #include <filesystem>
 #include <string>
