@@ -1,10 +1,14 @@
 #include "query/search/query_featurizer.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "indexer/core/sample_error.h"
 #include "indexer/features/feature_proto.h"
@@ -56,6 +60,22 @@ std::string ImageExtension(const std::string& bytes) {
   return "";
 }
 
+std::string ResampleImage(const std::string& bytes, double zoom, bool mask, const std::string& id) {
+  const std::string ext = ImageExtension(bytes);
+  const cv::Mat buffer(1, int(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+  const cv::Mat image = ext.empty() ? cv::Mat() : cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw SampleError(id, "the uploaded image does not decode as PNG or TIFF");
+  const cv::Size size(std::max(1, int(std::lround(image.cols * zoom))),
+                      std::max(1, int(std::lround(image.rows * zoom))));
+  const int interpolation = mask ? cv::INTER_NEAREST : zoom < 1 ? cv::INTER_AREA : cv::INTER_LINEAR;
+  cv::Mat resized;
+  cv::resize(image, resized, size, 0, 0, interpolation);
+  std::vector<uchar> out;
+  if (!cv::imencode(ext == ".png" ? ".png" : ".tiff", resized, out))
+    throw SampleError(id, "cannot encode the uploaded image resampled by " + Number(zoom));
+  return std::string(out.begin(), out.end());
+}
+
 std::optional<uint64_t> DeclaredPixels(const std::string& bytes) {
   const auto byte = [&](size_t i) { return uint64_t(uint8_t(bytes[i])); };
   if (ImageExtension(bytes) == ".png") {
@@ -100,17 +120,18 @@ QueryVectors QueryFeaturizer::Featurise(const fs::path& path, const std::string&
   return out;
 }
 
-QueryVectors QueryFeaturizer::FromImage(const std::string& bytes, const std::string& id) const {
+QueryVectors QueryFeaturizer::FromImage(const std::string& bytes, const std::string& id,
+                                        double zoom) const {
   const std::string ext = ImageExtension(bytes);
   if (ext.empty()) throw SampleError(id, "the uploaded image is neither PNG nor TIFF");
   ScratchDir dir(scratch_dir_);
   const fs::path file = dir.path() / ("image" + ext);
-  WriteFile(file, bytes);
+  WriteFile(file, zoom == 1 ? bytes : ResampleImage(bytes, zoom, false, id));
   return Featurise(file, id, defaults_);
 }
 
 QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
-                                          const std::string& id) const {
+                                          const std::string& id, double zoom) const {
   if (capture.images_size() < 3)
     throw SampleError(id, "a photometric capture needs at least 3 images, got " +
                               std::to_string(capture.images_size()));
@@ -138,7 +159,8 @@ QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
       throw SampleError(id, "capture image " + std::to_string(i) + " is neither PNG nor TIFF");
     char name[32];
     std::snprintf(name, sizeof(name), "%03d%s", i + 1, ext.c_str());
-    WriteFile(dir.path() / name, capture.images(i));
+    WriteFile(dir.path() / name,
+              zoom == 1 ? capture.images(i) : ResampleImage(capture.images(i), zoom, false, id));
     names << name << "\n";
     const v1::Light& l = capture.lights(i);
     lights << Number(l.x()) << " " << Number(l.y()) << " " << Number(l.z()) << "\n";
@@ -150,7 +172,8 @@ QueryVectors QueryFeaturizer::FromCapture(const v1::PhotometricCapture& capture,
   if (!capture.mask().empty()) {
     if (ImageExtension(capture.mask()) != ".png")
       throw SampleError(id, "the capture's mask is not a PNG");
-    WriteFile(dir.path() / "mask.png", capture.mask());
+    WriteFile(dir.path() / "mask.png",
+              zoom == 1 ? capture.mask() : ResampleImage(capture.mask(), zoom, true, id));
   }
   return Featurise(dir.path(), id, options);
 }

@@ -186,6 +186,48 @@ grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& i
   return grpc::Status::OK;
 }
 
+std::vector<double> ScalePyramid(int n) {
+  if (n != 1 && n != 3 && n != 5)
+    throw std::invalid_argument("scales must be 0 (the server's default), 1 (off), 3 or 5; got " +
+                                std::to_string(n));
+  std::vector<double> zooms{1.0};
+  for (int j = -(n - 1) / 2; j <= (n - 1) / 2; ++j)
+    if (j != 0) zooms.push_back(std::exp2(j / 4.0));
+  return zooms;
+}
+
+grpc::Status PlanSearches(const v1::SearchRequest& request, const CatalogueInfo& info,
+                          const QueryFeaturizer& featurizer, const RequestLimits& limits,
+                          std::vector<SearchPlan>* plans) {
+  plans->clear();
+  std::vector<double> zooms;
+  try {
+    zooms = ScalePyramid(request.scales() == 0 ? limits.default_scales : request.scales());
+  } catch (const std::invalid_argument& e) {
+    return Invalid(e.what());
+  }
+  plans->emplace_back();
+  if (auto status = PlanSearch(request, info, featurizer, limits, &plans->front()); !status.ok())
+    return status;
+  const bool upload = request.query_case() == v1::SearchRequest::kImage ||
+                      request.query_case() == v1::SearchRequest::kCapture;
+  if (!upload) return grpc::Status::OK;
+  const std::string id = request.query_id().empty() ? "query" : request.query_id();
+  try {
+    for (size_t z = 1; z < zooms.size(); ++z) {
+      SearchPlan zoomed = plans->front();
+      zoomed.zoom = zooms[z];
+      zoomed.vectors = request.query_case() == v1::SearchRequest::kImage
+                           ? featurizer.FromImage(request.image(), id, zooms[z])
+                           : featurizer.FromCapture(request.capture(), id, zooms[z]);
+      plans->push_back(std::move(zoomed));
+    }
+  } catch (const SampleError& e) {
+    return Invalid(e.what());
+  }
+  return grpc::Status::OK;
+}
+
 grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan) {
   if (plan->sample_id.empty()) return grpc::Status::OK;
   const auto where = snapshot.Find(plan->sample_id);
@@ -300,6 +342,7 @@ void FillMatch(const Hit& hit, const SearchSpec& spec, bool fused, v1::Match* ma
   match->set_class_name(hit.class_name);
   match->set_distance(hit.distance);
   match->set_rotation_deg(hit.rotation_deg);
+  match->set_scale(1);
   if (!fused) return;
   for (size_t t = 0; t < hit.terms.size() && t < spec.terms.size(); ++t) {
     v1::MethodDistance* m = match->add_method_distances();

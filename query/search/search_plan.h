@@ -44,6 +44,8 @@ struct RequestLimits {
   // Pixels an upload may decode to, its images and mask together (96 DiLiGenT images of
   // 612 x 512 fit): about 16 bytes each while it is featurised.
   uint64_t max_upload_pixels = uint64_t(32) << 20;
+  // Zooms an uploaded query is searched at when its request's `scales` is 0 (ScalePyramid).
+  int default_scales = 3;
 };
 
 // A validated SearchRequest. Its vectors are known for uploads; a stored sample's are looked up
@@ -56,6 +58,7 @@ struct SearchPlan {
   std::string sample_id;
   QueryVectors vectors;
   std::string query_id;
+  double zoom = 1;  // the resampling of the upload its vectors were featurised at
 };
 
 // INVALID_ARGUMENT (naming the valid method or data names, or the loaded tables) for anything
@@ -64,6 +67,18 @@ struct SearchPlan {
 grpc::Status PlanSearch(const v1::SearchRequest& request, const CatalogueInfo& info,
                         const QueryFeaturizer& featurizer, const RequestLimits& limits,
                         SearchPlan* plan);
+// The query zooms of an n-scale pyramid, 2^(j/4) for j = -(n-1)/2 .. (n-1)/2, 1 first, then
+// the others in increasing order; n is 1, 3 or 5 (std::invalid_argument otherwise).
+std::vector<double> ScalePyramid(int n);
+// The searches a request runs: PlanSearch's, and for an uploaded image or capture one more per
+// zoom of the pyramid (request.scales, or limits.default_scales when 0), each featurised from
+// the upload resampled by its zoom; plans->front() is the unzoomed one. The answer to the
+// request is the k least of their matches, each id at its least distance (MergeZooms): exact
+// top k under the least-over-zooms distance, since an id among those k is among the k of the
+// zoom that attains its distance. INVALID_ARGUMENT naming `scales` for any other count.
+grpc::Status PlanSearches(const v1::SearchRequest& request, const CatalogueInfo& info,
+                          const QueryFeaturizer& featurizer, const RequestLimits& limits,
+                          std::vector<SearchPlan>* plans);
 // A stored sample's vectors from a snapshot; NOT_FOUND when it is not there.
 grpc::Status ResolveStoredQuery(const Snapshot& snapshot, SearchPlan* plan);
 // Once the vectors are known: a default fused ranking becomes DefaultFusion of the data types

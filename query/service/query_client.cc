@@ -103,7 +103,8 @@ nlohmann::json ResponseToJson(const std::string& query_id, const v1::SearchRespo
     matches.push_back({{"id", m.id()},
                        {"class", m.class_name()},
                        {"distance", m.distance()},
-                       {"rotation_deg", m.rotation_deg()}});
+                       {"rotation_deg", m.rotation_deg()},
+                       {"scale", m.scale()}});
   return {{"query", query_id}, {"matches", matches}};
 }
 

@@ -26,7 +26,7 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& servers,
 void SetQueryFromPath(const std::filesystem::path& path, const std::string& id,
                       v1::SearchRequest* request);
 
-// {"query": ID, "matches": [{"id", "class", "distance", "rotation_deg"}, ...]}: the line
+// {"query": ID, "matches": [{"id", "class", "distance", "rotation_deg", "scale"}, ...]}: the line
 // textile-query --json prints per query.
 nlohmann::json ResponseToJson(const std::string& query_id, const v1::SearchResponse& response);
 

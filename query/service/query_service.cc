@@ -1,6 +1,9 @@
 #include "query/service/query_service.h"
 
+#include <algorithm>
 #include <exception>
+#include <map>
+#include <mutex>
 
 #include "indexer/features/method_registry.h"
 #include "indexer/serving/call_deadline.h"
@@ -19,6 +22,70 @@ class SearchReactor : public grpc::ServerUnaryReactor {
 
  private:
   std::shared_ptr<StopToken> stop_;
+};
+
+// The searches of one request's zooms (PlanSearches), gathered as they complete; the last to
+// complete answers the call.
+class ZoomGather {
+ public:
+  ZoomGather(size_t n, v1::SearchResponse* response, std::function<void(const grpc::Status&)> finish)
+      : outcomes_(n), left_(n), response_(response), finish_(std::move(finish)) {}
+
+  void Done(size_t z, SearchOutcome out) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      outcomes_[z] = std::move(out);
+      if (--left_ > 0) return;
+    }
+    for (const SearchOutcome& o : outcomes_)
+      if (!o.status.ok()) return finish_(o.status);
+    if (outcomes_.size() == 1) {
+      const SearchOutcome& o = outcomes_.front();
+      FillResponse(o.plan, o.hits, o.counters, o.snapshot, o.search_ms, response_);
+    } else {
+      Merge();
+    }
+    finish_(grpc::Status::OK);
+  }
+
+ private:
+  // Each id at its least distance over the zooms (the unzoomed plan first, so an exact tie keeps
+  // zoom 1), the k least of them in HitBefore order.
+  void Merge() {
+    std::map<std::string, std::pair<Hit, double>> best;
+    SearchCounters counters;
+    double search_ms = 0;
+    for (SearchOutcome& o : outcomes_) {
+      for (Hit& hit : o.hits) {
+        auto it = best.find(hit.id);
+        if (it == best.end() || hit.distance < it->second.first.distance)
+          best[hit.id] = {std::move(hit), o.plan.zoom};
+      }
+      counters.candidates += o.counters.candidates;
+      counters.refined += o.counters.refined;
+      counters.scanned += o.counters.scanned;
+      counters.boxes += o.counters.boxes;
+      counters.clusters_visited += o.counters.clusters_visited;
+      counters.clusters_total += o.counters.clusters_total;
+      search_ms += o.search_ms;
+    }
+    std::vector<std::pair<Hit, double>> merged;
+    for (auto& [id, entry] : best) merged.push_back(std::move(entry));
+    std::sort(merged.begin(), merged.end(),
+              [](const auto& a, const auto& b) { return HitBefore(a.first, b.first); });
+    const SearchOutcome& front = outcomes_.front();
+    if (int(merged.size()) > front.plan.spec.k) merged.resize(front.plan.spec.k);
+    std::vector<Hit> hits;
+    for (auto& entry : merged) hits.push_back(entry.first);
+    FillResponse(front.plan, hits, counters, front.snapshot, search_ms, response_);
+    for (size_t i = 0; i < merged.size(); ++i) response_->mutable_matches(int(i))->set_scale(merged[i].second);
+  }
+
+  std::mutex mutex_;
+  std::vector<SearchOutcome> outcomes_;
+  size_t left_;
+  v1::SearchResponse* response_;
+  std::function<void(const grpc::Status&)> finish_;
 };
 
 }  // namespace
@@ -69,14 +136,13 @@ void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
     if (stop->expired())
       return finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded"));
     const auto info = engine.Info();
-    SearchPlan plan;
-    if (auto status = PlanSearch(request, *info, featurizer, limits, &plan); !status.ok())
+    std::vector<SearchPlan> plans;
+    if (auto status = PlanSearches(request, *info, featurizer, limits, &plans); !status.ok())
       return finish(status);
-    engine.Run(std::move(plan), stop, [response, finish](SearchOutcome out) {
-      if (out.status.ok())
-        FillResponse(out.plan, out.hits, out.counters, out.snapshot, out.search_ms, response);
-      finish(out.status);
-    });
+    auto gather = std::make_shared<ZoomGather>(plans.size(), response, finish);
+    for (size_t z = 0; z < plans.size(); ++z)
+      engine.Run(std::move(plans[z]), stop,
+                 [gather, z](SearchOutcome out) { gather->Done(z, std::move(out)); });
   } catch (const std::exception& e) {
     finish(grpc::Status(grpc::StatusCode::INTERNAL, std::string("search failed: ") + e.what()));
   }

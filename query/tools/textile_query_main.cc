@@ -45,9 +45,9 @@ int main(int argc, char** argv) {
       "query (a stored id, an image, a photometric sample directory, or every entry of a "
       "manifest). Without --method it uses the default fused ranking. --json prints one line "
       "per query: {\"query\": ID, \"matches\": [{\"id\", \"class\", \"distance\", "
-      "\"rotation_deg\"}, ...]}."};
+      "\"rotation_deg\", \"scale\"}, ...]}."};
   std::string server, id, image, sample, list, method, data, mode = "exact", weights;
-  int k = 10;
+  int k = 10, scales = 0;
   double deadline_ms = 0;
   bool fused = false, exclude_self = false, json = false, per_method = false;
   app.add_option("--server", server, "HOST:PORT, or a comma-separated list (round_robin)")
@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "exact | approx | brute")
       ->capture_default_str()
       ->check(CLI::IsMember({"exact", "approx", "brute"}));
+  app.add_option("--scales", scales,
+                 "zooms an uploaded query is searched at, 2^(j/4) apart: 1 (off), 3 or 5 "
+                 "(0: the server's --query-scales)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0, 1, 3, 5}));
   app.add_option("--deadline-ms", deadline_ms, "per-query deadline (0: none)");
   serving::ClientSecurityOptions security;
   serving::AddClientSecurityFlags(app, &security);
@@ -90,6 +95,7 @@ int main(int argc, char** argv) {
   base.set_method(method);
   base.set_data(data);
   base.set_k(k);
+  base.set_scales(scales);
   base.set_exclude_self(exclude_self);
   base.set_mode(mode == "approx" ? v1::APPROXIMATE : mode == "brute" ? v1::BRUTE_FORCE : v1::EXACT);
   try {

@@ -74,6 +74,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-upload-pixels", service.limits.max_upload_pixels,
                  "pixels an uploaded image or capture (all its images and mask) may decode to")
       ->capture_default_str();
+  app.add_option("--query-scales", service.limits.default_scales,
+                 "zooms an uploaded query is searched at, 2^(j/4) apart, when its request "
+                 "leaves scales 0: 1 (off), 3 or 5")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 3, 5}));
   app.add_option("--clusters", index.clusters, "clusters per index (0: about sqrt(rows))")
       ->capture_default_str();
   app.add_option("--projection-dims", index.projection_dims,
