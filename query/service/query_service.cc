@@ -25,11 +25,14 @@ class SearchReactor : public grpc::ServerUnaryReactor {
 };
 
 // The searches of one request's zooms (PlanSearches), gathered as they complete; the last to
-// complete answers the call.
+// complete answers the call. The zooms are kept here: an outcome's plan may be the one an MPI
+// shard decoded, which carries none.
 class ZoomGather {
  public:
-  ZoomGather(size_t n, v1::SearchResponse* response, std::function<void(const grpc::Status&)> finish)
-      : outcomes_(n), left_(n), response_(response), finish_(std::move(finish)) {}
+  ZoomGather(std::vector<double> zooms, v1::SearchResponse* response,
+             std::function<void(const grpc::Status&)> finish)
+      : zooms_(std::move(zooms)), outcomes_(zooms_.size()), left_(zooms_.size()),
+        response_(response), finish_(std::move(finish)) {}
 
   void Done(size_t z, SearchOutcome out) {
     {
@@ -55,11 +58,11 @@ class ZoomGather {
     std::map<std::string, std::pair<Hit, double>> best;
     SearchCounters counters;
     double search_ms = 0;
-    for (SearchOutcome& o : outcomes_) {
+    for (size_t z = 0; z < outcomes_.size(); ++z) {
+      SearchOutcome& o = outcomes_[z];
       for (Hit& hit : o.hits) {
-        auto it = best.find(hit.id);
-        if (it == best.end() || hit.distance < it->second.first.distance)
-          best[hit.id] = {std::move(hit), o.plan.zoom};
+        auto [it, added] = best.try_emplace(hit.id, hit, zooms_[z]);
+        if (!added && hit.distance < it->second.first.distance) it->second = {std::move(hit), zooms_[z]};
       }
       counters.candidates += o.counters.candidates;
       counters.refined += o.counters.refined;
@@ -82,6 +85,7 @@ class ZoomGather {
   }
 
   std::mutex mutex_;
+  const std::vector<double> zooms_;
   std::vector<SearchOutcome> outcomes_;
   size_t left_;
   v1::SearchResponse* response_;
@@ -139,7 +143,9 @@ void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
     std::vector<SearchPlan> plans;
     if (auto status = PlanSearches(request, *info, featurizer, limits, &plans); !status.ok())
       return finish(status);
-    auto gather = std::make_shared<ZoomGather>(plans.size(), response, finish);
+    std::vector<double> zooms;
+    for (const SearchPlan& p : plans) zooms.push_back(p.zoom);
+    auto gather = std::make_shared<ZoomGather>(std::move(zooms), response, finish);
     for (size_t z = 0; z < plans.size(); ++z)
       engine.Run(std::move(plans[z]), stop,
                  [gather, z](SearchOutcome out) { gather->Done(z, std::move(out)); });
