@@ -73,7 +73,7 @@ std::vector<double> ScalePyramid(int n);
 // The searches a request runs: PlanSearch's, and for an uploaded image or capture one more per
 // zoom of the pyramid (request.scales, or limits.default_scales when 0), each featurised from
 // the upload resampled by its zoom; plans->front() is the unzoomed one. The answer to the
-// request is the k least of their matches, each id at its least distance (MergeZooms): exact
+// request is the k least of their matches, each id at its least distance (AnswerSearch): exact
 // top k under the least-over-zooms distance, since an id among those k is among the k of the
 // zoom that attains its distance. INVALID_ARGUMENT naming `scales` for any other count.
 grpc::Status PlanSearches(const v1::SearchRequest& request, const CatalogueInfo& info,

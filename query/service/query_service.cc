@@ -62,7 +62,8 @@ class ZoomGather {
       SearchOutcome& o = outcomes_[z];
       for (Hit& hit : o.hits) {
         auto [it, added] = best.try_emplace(hit.id, hit, zooms_[z]);
-        if (!added && hit.distance < it->second.first.distance) it->second = {std::move(hit), zooms_[z]};
+        if (!added && hit.distance < it->second.first.distance)
+          it->second = {std::move(hit), zooms_[z]};
       }
       counters.candidates += o.counters.candidates;
       counters.refined += o.counters.refined;
@@ -81,7 +82,8 @@ class ZoomGather {
     std::vector<Hit> hits;
     for (auto& entry : merged) hits.push_back(entry.first);
     FillResponse(front.plan, hits, counters, front.snapshot, search_ms, response_);
-    for (size_t i = 0; i < merged.size(); ++i) response_->mutable_matches(int(i))->set_scale(merged[i].second);
+    for (size_t i = 0; i < merged.size(); ++i)
+      response_->mutable_matches(int(i))->set_scale(merged[i].second);
   }
 
   std::mutex mutex_;

@@ -58,8 +58,9 @@ void FillTable(const TableKey& key, const TableInfo& table, v1::Table* out);
 
 // What a Search call does once the worker pool runs it, without gRPC (the handler's body, also
 // driven by tests/fuzz/query_request_fuzzer.cc): the request validated and planned on the
-// engine's catalogue (PlanSearch), run on the engine (ResolveStoredQuery, FinishPlan, Search),
-// the response filled; `finish` gets the call's status exactly once. An exception the plan or
+// engine's catalogue (PlanSearches: one plan per query zoom of an upload), run on the engine
+// (ResolveStoredQuery, FinishPlan, Search), the zooms' matches merged by id at their least
+// distance, the response filled; `finish` gets the call's status exactly once. An exception the plan or
 // the search did not expect becomes INTERNAL.
 void AnswerSearch(SearchEngine& engine, const QueryFeaturizer& featurizer,
                   const RequestLimits& limits, const v1::SearchRequest& request,
