@@ -74,10 +74,11 @@ for dir in "$OUT"/sets/*/; do
     --summary "$OUT/stores/$name.summary.json" > /dev/null || fail "textile-index $name failed"
   tables=$("$BIN/textile-eval-check" tables --results "$results" --set "$name" "${all[@]}")
 
-  # Port 0: the server prints the port it got.
+  # Port 0: the server prints the port it got. One query scale: the report ranks the uploads as
+  # they are (docs/query.md, "Zoomed queries").
   : > "$OUT/stores/$name.server.out"
   "$BIN/textile-query-server" --db "$OUT/stores/$name" --listen 127.0.0.1:0 --tables "$tables" \
-    --catch-up-interval 0 > "$OUT/stores/$name.server.out" 2> "$OUT/stores/$name.server.err" &
+    --query-scales 1 --catch-up-interval 0 > "$OUT/stores/$name.server.out" 2> "$OUT/stores/$name.server.err" &
   server=$!
   address=""
   for _ in $(seq 600); do
