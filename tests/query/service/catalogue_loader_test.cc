@@ -88,7 +88,7 @@ TEST(CatalogueLoader, LoadsTheDefaultFusionsTransformedTables) {
   const auto snapshot = Publish(catalogue);
   ASSERT_EQ(snapshot->segments.size(), 2u);
   const auto rows = snapshot->TableRows();
-  EXPECT_EQ(rows.size(), 34u);  // 30 stored, 4 transformed for the defaults
+  EXPECT_EQ(rows.size(), 40u);  // 36 stored, 4 transformed for the defaults
   for (auto defaults : {DefaultAlbedoFusion(), DefaultPhotometricFusion()}) {
     for (const FusionEntry& e : defaults) {
       const TableKey key = KeyOf(e);

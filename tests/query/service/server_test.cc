@@ -348,9 +348,11 @@ TEST_F(Server, HealthReflectionAndInformation) {
     ASSERT_EQ(methods.default_fusion_size(), 4);  // photometric catalogue
     EXPECT_EQ(methods.default_fusion(0).method(), "mr8");
     EXPECT_EQ(methods.default_fusion(1).transform(), "centred");
-    ASSERT_EQ(methods.plain_image_fusion_size(), 3);
-    EXPECT_EQ(methods.plain_image_fusion(1).method(), "histogram");
-    EXPECT_EQ(methods.plain_image_fusion(1).transform(), "sqrt");
+    ASSERT_EQ(methods.plain_image_fusion_size(), 4);
+    EXPECT_EQ(methods.plain_image_fusion(1).method(), "clbp");
+    EXPECT_EQ(methods.plain_image_fusion(1).weight(), 2);
+    EXPECT_EQ(methods.plain_image_fusion(2).method(), "histogram");
+    EXPECT_EQ(methods.plain_image_fusion(2).transform(), "sqrt");
     for (const auto& w : methods.default_fusion()) EXPECT_GT(w.scale(), 0);
   }
   {
