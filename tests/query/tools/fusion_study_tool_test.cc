@@ -83,8 +83,8 @@ TEST_F(FusionStudyTool, ScoresEqualAnIndependentRanking) {
   const nlohmann::json& set = study["sets"][0];
   EXPECT_EQ(set["queries"], 9);
   EXPECT_EQ(set["gallery"], 9);
-  // Per data type: 10 stored tables, 9 centred (all but histogram), 1 sqrt (histogram).
-  EXPECT_EQ(set["tables"].size(), 60u);
+  // Per data type: 12 stored tables, 9 centred (the log-energy methods), 1 sqrt (histogram).
+  EXPECT_EQ(set["tables"].size(), 66u);
 
   // The same samples through the libraries.
   const io::Catalogue catalogue = io::ReadCatalogue(cat / "manifest.jsonl");
