@@ -22,7 +22,7 @@ function(textile_add_grpc_proto NAME PROTO)
 endfunction()
 textile_add_grpc_proto(render textile/v1/render.proto)
 textile_add_grpc_proto(query textile/v1/query.proto)
-# The health service's client (textile-web's /healthz).
+# The health service's client (textile-web's /healthz, the tests' health checks).
 textile_add_grpc_proto(grpc_health grpc_health.proto)
 # Messages between an MPI query server's ranks (query_shard.proto: internal, no service).
 add_library(textile_query_shard_proto query_shard.proto)

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "grpc_health_client.grpc.pb.h"
+#include "proto/grpc_health.grpc.pb.h"
 #include "grpc_reflection_client.grpc.pb.h"
 #include "indexer/store/feature_store.h"
 #include "proto/textile/v1/render.grpc.pb.h"

@@ -12,10 +12,12 @@ textile_add_test(NAME command_runner_test SRCS command_runner_test.cc DEPS texti
 textile_add_library(NAME testing_render
   SRCS render_maps.cc child_process.cc
   DEPS textile::testing textile::store textile::render)
-# Clients of gRPC's standard health and reflection services (tests check servers with them).
-add_library(textile_testing_grpc grpc_health_client.proto grpc_reflection_client.proto)
+# Clients of gRPC's standard health (proto/grpc_health.proto, shared with textile-web) and
+# reflection services (tests check servers with them).
+add_library(textile_testing_grpc grpc_reflection_client.proto)
 add_library(textile::testing_grpc ALIAS textile_testing_grpc)
-target_link_libraries(textile_testing_grpc PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_link_libraries(textile_testing_grpc PUBLIC protobuf::libprotobuf gRPC::grpc++
+  textile::grpc_health_proto)
 target_include_directories(textile_testing_grpc PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET textile_testing_grpc LANGUAGE cpp)
 protobuf_generate(TARGET textile_testing_grpc LANGUAGE grpc GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc

@@ -10,7 +10,7 @@
 
 #include "indexer/features/distance.h"
 #include "query/ranking/fusion_defaults.h"
-#include "grpc_health_client.grpc.pb.h"
+#include "proto/grpc_health.grpc.pb.h"
 #include "grpc_reflection_client.grpc.pb.h"
 #include "tests/testing/command_runner.h"
 #include "tests/testing/query_test_util.h"
