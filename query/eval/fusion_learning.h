@@ -27,8 +27,9 @@ struct FusionLearningOptions {
   int max_units = 8;        // weight units GreedySelect may spend
   double min_gain = 0.002;  // mAP a unit must add
   // Labelled samples used at most (every k-th in id order beyond it): the distance matrices
-  // grow with its square.
-  int max_samples = 3000;
+  // (a double per pair and table) grow with its square, 8 MB per table at 1000, and each fold
+  // holds a restricted copy beside them.
+  int max_samples = 1000;
   int threads = 1;
 
   // Throws std::invalid_argument naming the bad field.
